@@ -1,0 +1,41 @@
+//! `skeltrace`: skeletonize voxel volumes, render Mitsuba 3 scenes.
+//!
+//! A thin shell over the libraries: each subcommand parses its arguments, calls the library
+//! and reports. Errors end the process with a one-line message and a non-zero status.
+
+use clap::{Parser, Subcommand};
+
+mod compare;
+mod render;
+mod skeletonize;
+
+/// Curvilinear skeletons of voxel volumes, and a path tracer for Mitsuba 3 scenes.
+#[derive(Parser)]
+#[command(name = "skeltrace", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Compute the parameter-free curvilinear skeleton of a voxel volume.
+    Skeletonize(skeletonize::Args),
+    /// Render a Mitsuba 3 scene file or a built-in scene.
+    Render(render::Args),
+    /// Compare two images: MSE, relative MSE and the paper's 8-bit sRGB MSE.
+    Compare(compare::Args),
+}
+
+fn main() {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Skeletonize(args) => skeletonize::run(args),
+        Command::Render(args) => render::run(args),
+        Command::Compare(args) => compare::run(args),
+    };
+    if let Err(err) = result {
+        eprintln!("skeltrace: error: {err:#}");
+        std::process::exit(1);
+    }
+}

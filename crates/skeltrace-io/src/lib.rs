@@ -1,0 +1,2 @@
+//! Voxel volume readers and skeleton writers for skeltrace.
+#![deny(missing_docs)]

@@ -1,0 +1,1 @@
+//! Integrators: estimators of the radiance arriving along a camera ray.

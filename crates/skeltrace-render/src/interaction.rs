@@ -1,0 +1,38 @@
+//! What a ray hit: the surface point and its local geometry.
+
+use crate::math::{Frame, Vec2, Vec3};
+
+/// A ray's closest hit with the scene's surfaces.
+#[derive(Clone, Copy, Debug)]
+pub struct SurfaceInteraction {
+    /// Hit point, world space.
+    pub p: Vec3,
+    /// Distance along the ray.
+    pub t: f32,
+    /// Geometric normal (unit, world space; `flip_normals` already applied).
+    pub n: Vec3,
+    /// Shading frame: interpolated normal, on the same side as `n`.
+    pub sh_frame: Frame,
+    /// Texture coordinates.
+    pub uv: Vec2,
+    /// Direction toward the ray's origin, in the shading frame (Mitsuba's `si.wi`).
+    pub wi: Vec3,
+    /// Index of the shape hit in the scene's shape list.
+    pub shape: u32,
+    /// Index of the primitive (triangle) hit within the shape.
+    pub prim: u32,
+}
+
+impl SurfaceInteraction {
+    /// Local shading-frame coordinates of a world direction.
+    #[inline]
+    pub fn to_local(&self, v: Vec3) -> Vec3 {
+        self.sh_frame.to_local(v)
+    }
+
+    /// World coordinates of a local shading-frame direction.
+    #[inline]
+    pub fn to_world(&self, v: Vec3) -> Vec3 {
+        self.sh_frame.to_world(v)
+    }
+}

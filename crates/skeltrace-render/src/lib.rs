@@ -1,0 +1,16 @@
+//! A physically based CPU path tracer for Mitsuba 3 scene files.
+//!
+//! Conventions follow Mitsuba 3 so that the same file renders the same in both: colours are
+//! linear RGB ([`Spectrum`]), BSDFs work in a local shading frame whose z axis is the shading
+//! normal, `eval` returns the BSDF times the cosine of the incident direction, and a sample's
+//! weight is `eval / pdf`.
+#![deny(missing_docs)]
+
+pub mod bsdfs;
+pub mod integrators;
+pub mod interaction;
+pub mod math;
+pub mod sampler;
+pub mod textures;
+
+pub use math::{Frame, Ray, Spectrum};

@@ -1,0 +1,102 @@
+//! Rays, frames and colours; vectors are `glam`'s `Vec3`.
+
+pub use glam::{Mat4, Vec2, Vec3};
+
+/// Linear RGB radiance, reflectance or throughput (Mitsuba's `rgb` variants).
+pub type Spectrum = Vec3;
+
+/// A ray `o + t·d` for `t` in `[0, t_max)`; `d` is normalised.
+#[derive(Clone, Copy, Debug)]
+pub struct Ray {
+    /// Origin.
+    pub o: Vec3,
+    /// Unit direction.
+    pub d: Vec3,
+    /// Far end of the segment.
+    pub t_max: f32,
+}
+
+impl Ray {
+    /// A ray with an unbounded segment.
+    pub fn new(o: Vec3, d: Vec3) -> Self {
+        Self {
+            o,
+            d,
+            t_max: f32::INFINITY,
+        }
+    }
+
+    /// The point at parameter `t`.
+    pub fn at(&self, t: f32) -> Vec3 {
+        self.o + t * self.d
+    }
+}
+
+/// An orthonormal frame `(s, t, n)`; local coordinates have `n` as their z axis.
+#[derive(Clone, Copy, Debug)]
+pub struct Frame {
+    /// First tangent.
+    pub s: Vec3,
+    /// Second tangent.
+    pub t: Vec3,
+    /// Normal.
+    pub n: Vec3,
+}
+
+impl Frame {
+    /// A frame around unit normal `n`, with tangents chosen continuously (Duff et al. 2017).
+    pub fn from_normal(n: Vec3) -> Self {
+        let sign = 1f32.copysign(n.z);
+        let a = -1.0 / (sign + n.z);
+        let b = n.x * n.y * a;
+        let s = Vec3::new(1.0 + sign * n.x * n.x * a, sign * b, -sign * n.x);
+        let t = Vec3::new(b, sign + n.y * n.y * a, -n.y);
+        Self { s, t, n }
+    }
+
+    /// World direction to local coordinates.
+    #[inline]
+    pub fn to_local(&self, v: Vec3) -> Vec3 {
+        Vec3::new(v.dot(self.s), v.dot(self.t), v.dot(self.n))
+    }
+
+    /// Local direction to world coordinates.
+    #[inline]
+    pub fn to_world(&self, v: Vec3) -> Vec3 {
+        self.s * v.x + self.t * v.y + self.n * v.z
+    }
+}
+
+/// Cosine of a local direction's angle to the normal.
+#[inline]
+pub fn cos_theta(w: Vec3) -> f32 {
+    w.z
+}
+
+/// Luminance of a linear sRGB colour (Rec. 709 weights).
+#[inline]
+pub fn luminance(c: Spectrum) -> f32 {
+    c.dot(Vec3::new(0.212671, 0.715160, 0.072169))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn frames_are_orthonormal_and_invertible() {
+        for n in [
+            Vec3::Z,
+            -Vec3::Z,
+            Vec3::X,
+            Vec3::new(0.3, -0.5, 0.81).normalize(),
+        ] {
+            let f = Frame::from_normal(n);
+            assert!(
+                f.s.dot(f.t).abs() < 1e-6 && f.s.dot(f.n).abs() < 1e-6 && f.t.dot(f.n).abs() < 1e-6
+            );
+            let v = Vec3::new(0.2, 0.7, -0.4);
+            assert!((f.to_world(f.to_local(v)) - v).length() < 1e-5);
+        }
+    }
+}

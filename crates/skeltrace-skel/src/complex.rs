@@ -1,0 +1,368 @@
+//! Cubical complexes of Z³ (paper, Sec. 2, Def. 1) stored one byte per grid point.
+//!
+//! A face of Z³ is the product of one interval per axis, either `{a}` or `{a, a+1}`. We name
+//! it by its lowest corner (its *anchor*) and the set of axes along which it extends (its
+//! *mask*, 3 bits: bit `t` set means the face spans `{a_t, a_t + 1}` on axis `t`). The
+//! dimension of a face is the number of set bits of its mask: mask 0 is a vertex, masks
+//! 1, 2, 4 are the edges along x, y, z, masks 6, 5, 3 are the squares normal to x, y, z and
+//! mask 7 is the cube. The eight faces anchored at one point are the eight bits of one
+//! byte (bit `mask`), the encoding of skeletor (NOTES §1), 8× smaller than a Khalimsky grid.
+//!
+//! The grid of anchors is padded by one point on every side, so that the neighbours of any
+//! face of a volume's complex can be read without bound checks: anchors range over
+//! `-1..=X+1` on axis x, and faces anchored at `-1` or `X+1` are never present.
+//!
+//! Presence bits are atomic so that the parallel sub-steps of Alg. 1 can remove faces from
+//! one shared complex; a sub-step's removals touch distinct faces (Cor. 6), and bytes are
+//! updated with `fetch_and`, so concurrent removals in one byte are safe.
+
+use crate::Volume;
+use std::sync::atomic::{AtomicU8, Ordering::Relaxed};
+
+/// A face of Z³: an anchor (padded linear index of its lowest corner) and an axis mask.
+#[derive(Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Debug)]
+pub struct Face {
+    /// Padded linear index of the anchor point in the complex's grid.
+    pub anchor: usize,
+    /// Axes spanned by the face (bit `t` for axis `t`).
+    pub mask: u8,
+}
+
+impl Face {
+    /// Dimension of the face: 0 vertex, 1 edge, 2 square, 3 cube.
+    #[inline]
+    pub fn dim(self) -> u32 {
+        self.mask.count_ones()
+    }
+}
+
+/// Mask of the square normal to `axis`.
+#[inline]
+pub fn square_mask(axis: usize) -> u8 {
+    7 & !(1 << axis)
+}
+
+/// The axis of an edge mask (1, 2 or 4), or the normal axis of a square mask (6, 5 or 3).
+#[inline]
+pub fn mask_axis(mask: u8) -> usize {
+    let single = if mask.count_ones() == 2 {
+        7 & !mask
+    } else {
+        mask
+    };
+    single.trailing_zeros() as usize
+}
+
+/// A cubical complex X ⊑ F³ (Def. 1) on the padded grid of a volume.
+pub struct CubicalComplex {
+    shape: [usize; 3],
+    dims: [usize; 3],
+    strides: [usize; 3],
+    cells: Vec<AtomicU8>,
+}
+
+impl CubicalComplex {
+    /// The empty complex on the grid of a volume of `shape` voxels.
+    pub fn empty(shape: [usize; 3]) -> Self {
+        let dims = [shape[0] + 3, shape[1] + 3, shape[2] + 3];
+        let strides = [1, dims[0], dims[0] * dims[1]];
+        let n = dims[0] * dims[1] * dims[2];
+        let cells = (0..n).map(|_| AtomicU8::new(0)).collect();
+        Self {
+            shape,
+            dims,
+            strides,
+            cells,
+        }
+    }
+
+    /// The complex Ψ̂(S) of a volume: the closure of its voxels' cubes (Sec. 2).
+    pub fn from_volume(volume: &Volume) -> Self {
+        let shape = volume.shape();
+        let c = Self::empty(shape);
+        for z in 0..shape[2] {
+            for y in 0..shape[1] {
+                for x in 0..shape[0] {
+                    if volume.get(x as isize, y as isize, z as isize) {
+                        c.insert_closure(c.face_at([x as i64, y as i64, z as i64], 7));
+                    }
+                }
+            }
+        }
+        c
+    }
+
+    /// Shape `[X, Y, Z]` of the volume this complex lives on.
+    pub fn shape(&self) -> [usize; 3] {
+        self.shape
+    }
+
+    /// Bytes used by the presence bits (one per padded grid point).
+    pub fn heap_bytes(&self) -> usize {
+        self.cells.len()
+    }
+
+    /// Number of padded grid points, the bound of [`Face::anchor`].
+    pub fn grid_len(&self) -> usize {
+        self.cells.len()
+    }
+
+    /// Stride of `axis` in the padded grid.
+    #[inline]
+    pub fn stride(&self, axis: usize) -> usize {
+        self.strides[axis]
+    }
+
+    /// The face with anchor `corner` (unpadded coordinates, each in `-1..=shape+1`) and `mask`.
+    #[inline]
+    pub fn face_at(&self, corner: [i64; 3], mask: u8) -> Face {
+        let anchor = (0..3)
+            .map(|t| (corner[t] + 1) as usize * self.strides[t])
+            .sum();
+        Face { anchor, mask }
+    }
+
+    /// Unpadded coordinates of a face's anchor (its lowest corner).
+    #[inline]
+    pub fn corner(&self, face: Face) -> [i64; 3] {
+        let a = face.anchor;
+        let x = a % self.dims[0];
+        let y = (a / self.dims[0]) % self.dims[1];
+        let z = a / (self.dims[0] * self.dims[1]);
+        [x as i64 - 1, y as i64 - 1, z as i64 - 1]
+    }
+
+    /// Whether `face` belongs to the complex.
+    #[inline]
+    pub fn contains(&self, face: Face) -> bool {
+        self.cells[face.anchor].load(Relaxed) & (1 << face.mask) != 0
+    }
+
+    /// The eight presence bits of the faces anchored at `anchor` (bit `mask`).
+    #[inline]
+    pub fn bits(&self, anchor: usize) -> u8 {
+        self.cells[anchor].load(Relaxed)
+    }
+
+    /// Adds one face (without its closure).
+    #[inline]
+    pub fn insert(&self, face: Face) {
+        self.cells[face.anchor].fetch_or(1 << face.mask, Relaxed);
+    }
+
+    /// Removes one face; safe to call concurrently on distinct faces.
+    #[inline]
+    pub fn remove(&self, face: Face) {
+        self.cells[face.anchor].fetch_and(!(1 << face.mask), Relaxed);
+    }
+
+    /// Adds a face and all its faces (its closure f̂).
+    pub fn insert_closure(&self, face: Face) {
+        let mut sub = face.mask;
+        loop {
+            // Every face of `face` is anchored at anchor + (a subset of its axes).
+            let mut offsets = face.mask;
+            loop {
+                let anchor = face.anchor + self.offset(offsets & !sub & face.mask);
+                self.cells[anchor].fetch_or(1 << sub, Relaxed);
+                if offsets == 0 {
+                    break;
+                }
+                offsets = (offsets - 1) & face.mask;
+            }
+            if sub == 0 {
+                break;
+            }
+            sub = (sub - 1) & face.mask;
+        }
+    }
+
+    #[inline]
+    fn offset(&self, axes: u8) -> usize {
+        (0..3)
+            .filter(|t| axes & (1 << t) != 0)
+            .map(|t| self.strides[t])
+            .sum()
+    }
+
+    /// The faces of dimension `dim(face) − 1` of `face`, with the axis and side each lies on:
+    /// `(g, t, upper)` where `g` is the side of `face` at the lower (`upper == false`) or
+    /// upper end of axis `t`.
+    #[inline]
+    pub fn facets_of(&self, face: Face) -> impl Iterator<Item = (Face, usize, bool)> + '_ {
+        (0..3)
+            .filter(move |t| face.mask & (1 << t) != 0)
+            .flat_map(move |t| {
+                let mask = face.mask & !(1 << t);
+                [
+                    (
+                        Face {
+                            anchor: face.anchor,
+                            mask,
+                        },
+                        t,
+                        false,
+                    ),
+                    (
+                        Face {
+                            anchor: face.anchor + self.strides[t],
+                            mask,
+                        },
+                        t,
+                        true,
+                    ),
+                ]
+            })
+    }
+
+    /// The faces of dimension `dim(face) + 1` of Z³ that contain `face`, present or not, with
+    /// the axis `t` they add and whether `face` is their upper side along `t`.
+    #[inline]
+    pub fn cofaces_of(&self, face: Face) -> impl Iterator<Item = (Face, usize, bool)> + '_ {
+        (0..3)
+            .filter(move |t| face.mask & (1 << t) == 0)
+            .flat_map(move |t| {
+                let mask = face.mask | (1 << t);
+                [
+                    (
+                        Face {
+                            anchor: face.anchor,
+                            mask,
+                        },
+                        t,
+                        false,
+                    ),
+                    (
+                        Face {
+                            anchor: face.anchor - self.strides[t],
+                            mask,
+                        },
+                        t,
+                        true,
+                    ),
+                ]
+            })
+    }
+
+    /// If `face` is free for the complex (Def. 2), the unique face `f` that strictly contains
+    /// it, with the pair's direction `Dir(f, g)` and orientation `Orient(f, g)` (Sec. 3).
+    ///
+    /// Only the ≤ 6 faces of the next dimension are counted: in a complex, any face strictly
+    /// containing `g` contains one of them (NOTES §1).
+    #[inline]
+    pub fn free_coface(&self, face: Face) -> Option<(Face, usize, bool)> {
+        let mut found = None;
+        for c in self.cofaces_of(face) {
+            if self.contains(c.0) {
+                if found.is_some() {
+                    return None;
+                }
+                found = Some(c);
+            }
+        }
+        found
+    }
+
+    /// Whether `face` is a facet: present and contained in no other face of the complex.
+    #[inline]
+    pub fn is_facet(&self, face: Face) -> bool {
+        self.contains(face) && self.cofaces_of(face).all(|c| !self.contains(c.0))
+    }
+
+    /// Every face of the complex, in increasing anchor order.
+    pub fn faces(&self) -> impl Iterator<Item = Face> + '_ {
+        self.cells.iter().enumerate().flat_map(|(anchor, bits)| {
+            let bits = bits.load(Relaxed);
+            (0..8u8)
+                .filter(move |m| bits & (1 << m) != 0)
+                .map(move |mask| Face { anchor, mask })
+        })
+    }
+
+    /// Number of faces of each dimension `[vertices, edges, squares, cubes]`.
+    pub fn face_counts(&self) -> [usize; 4] {
+        let mut n = [0usize; 4];
+        for bits in &self.cells {
+            let bits = bits.load(Relaxed);
+            for m in 0..8u8 {
+                if bits & (1 << m) != 0 {
+                    n[m.count_ones() as usize] += 1;
+                }
+            }
+        }
+        n
+    }
+
+    /// Euler characteristic V − E + F − C.
+    pub fn euler_characteristic(&self) -> i64 {
+        let [v, e, f, c] = self.face_counts().map(|n| n as i64);
+        v - e + f - c
+    }
+}
+
+impl Clone for CubicalComplex {
+    fn clone(&self) -> Self {
+        let cells = self
+            .cells
+            .iter()
+            .map(|b| AtomicU8::new(b.load(Relaxed)))
+            .collect();
+        Self {
+            shape: self.shape,
+            dims: self.dims,
+            strides: self.strides,
+            cells,
+        }
+    }
+}
+
+impl std::fmt::Debug for CubicalComplex {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let [v, e, s, c] = self.face_counts();
+        write!(
+            f,
+            "CubicalComplex({:?}: {v} vertices, {e} edges, {s} squares, {c} cubes)",
+            self.shape
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn one_voxel_has_the_faces_of_a_cube() {
+        let v = Volume::from_fn([1, 1, 1], |_, _, _| true).unwrap();
+        let c = CubicalComplex::from_volume(&v);
+        assert_eq!(c.face_counts(), [8, 12, 6, 1]);
+        assert_eq!(c.euler_characteristic(), 1);
+    }
+
+    #[test]
+    fn every_square_of_a_lone_cube_is_free_and_points_to_the_cube() {
+        let v = Volume::from_fn([3, 3, 3], |x, y, z| (x, y, z) == (1, 1, 1)).unwrap();
+        let c = CubicalComplex::from_volume(&v);
+        let cube = c.face_at([1, 1, 1], 7);
+        let squares: Vec<_> = c.facets_of(cube).collect();
+        assert_eq!(squares.len(), 6);
+        for (g, t, upper) in squares {
+            let (f, dir, orient) = c.free_coface(g).expect("square of a lone cube is free");
+            assert_eq!((f, dir, orient), (cube, t, upper));
+        }
+        // Edges of a cube are in two squares: not free.
+        let edge = c.face_at([1, 1, 1], 1);
+        assert!(c.free_coface(edge).is_none());
+    }
+
+    #[test]
+    fn two_voxels_sharing_a_vertex_are_one_complex() {
+        let v = Volume::from_fn([2, 2, 2], |x, y, z| {
+            (x, y, z) == (0, 0, 0) || (x, y, z) == (1, 1, 1)
+        })
+        .unwrap();
+        let c = CubicalComplex::from_volume(&v);
+        assert_eq!(c.face_counts(), [15, 24, 12, 2]);
+        assert_eq!(c.euler_characteristic(), 1);
+    }
+}

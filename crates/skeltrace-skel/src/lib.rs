@@ -1,0 +1,23 @@
+//! Parameter-free curvilinear skeletons of 3D voxel volumes in the cubical complex framework.
+//!
+//! This crate implements the skeletonization of J. Chaussard, L. Noël, V. Biri and M. Couprie,
+//! *A 3D curvilinear skeletonization algorithm with application to path tracing*, DGCI 2013
+//! (`paper.txt` in the project's shared folder), with the choices recorded in its `NOTES.md`:
+//!
+//! 1. a [`Volume`] S becomes the cubical complex Ψ̂(S) ([`CubicalComplex`], Sec. 2);
+//! 2. the directional parallel collapse ParDirCollapse (Alg. 1) thins it layer by layer,
+//!    recording the birth, death and lifespan of faces (Def. 7-9);
+//! 3. the L1 distance map D1, the opening function Ω1 and the decenterness DC1 (Sec. 4.2)
+//!    decide which edges are kept (Alg. 2), with no user parameter;
+//! 4. the result is read as a graph: vertices, edges, squares left, and branches (Sec. 6).
+//!
+//! The library knows nothing of files or rendering: it takes voxels and returns skeletons.
+#![deny(missing_docs)]
+
+pub mod complex;
+mod error;
+mod volume;
+
+pub use complex::{CubicalComplex, Face};
+pub use error::Error;
+pub use volume::Volume;
