@@ -77,18 +77,37 @@ impl CubicalComplex {
     }
 
     /// The complex Ψ̂(S) of a volume: the closure of its voxels' cubes (Sec. 2).
+    ///
+    /// A face anchored at corner `c` with mask `m` is in Ψ̂(S) iff one of the voxels `c − δ`,
+    /// `δ` a set of axes disjoint from `m`, is in S. Each grid point reads the occupancy of
+    /// its 8 voxels `c − δ` and a 256-entry table turns it into the point's byte, one z
+    /// plane per task.
     pub fn from_volume(volume: &Volume) -> Self {
+        use rayon::prelude::*;
         let shape = volume.shape();
         let c = Self::empty(shape);
-        for z in 0..shape[2] {
-            for y in 0..shape[1] {
-                for x in 0..shape[0] {
-                    if volume.get(x as isize, y as isize, z as isize) {
-                        c.insert_closure(c.face_at([x as i64, y as i64, z as i64], 7));
+        let table = closure_table();
+        let plane = c.strides[2];
+        c.cells
+            .par_chunks(plane)
+            .enumerate()
+            .for_each(|(pz, cells)| {
+                let z = pz as isize - 1;
+                for py in 0..c.dims[1] {
+                    let y = py as isize - 1;
+                    for px in 0..c.dims[0] {
+                        let x = px as isize - 1;
+                        let mut occupancy = 0usize;
+                        for delta in 0..8usize {
+                            let (dx, dy, dz) = (delta & 1, (delta >> 1) & 1, delta >> 2);
+                            if volume.get(x - dx as isize, y - dy as isize, z - dz as isize) {
+                                occupancy |= 1 << delta;
+                            }
+                        }
+                        cells[px + c.dims[0] * py].store(table[occupancy], Relaxed);
                     }
                 }
-            }
-        }
+            });
         c
     }
 
@@ -158,13 +177,28 @@ impl CubicalComplex {
 
     /// Adds a face and all its faces (its closure f̂).
     pub fn insert_closure(&self, face: Face) {
+        self.for_each_closure_bit(face, |cell, bit| {
+            cell.fetch_or(bit, Relaxed);
+        });
+    }
+
+    /// Removes a face and all its faces (its closure f̂); safe to call concurrently.
+    pub fn remove_closure(&self, face: Face) {
+        self.for_each_closure_bit(face, |cell, bit| {
+            cell.fetch_and(!bit, Relaxed);
+        });
+    }
+
+    /// Calls `op(cell, bit)` for the presence bit of every face of `face`.
+    #[inline]
+    fn for_each_closure_bit(&self, face: Face, mut op: impl FnMut(&AtomicU8, u8)) {
         let mut sub = face.mask;
         loop {
             // Every face of `face` is anchored at anchor + (a subset of its axes).
             let mut offsets = face.mask;
             loop {
                 let anchor = face.anchor + self.offset(offsets & !sub & face.mask);
-                self.cells[anchor].fetch_or(1 << sub, Relaxed);
+                op(&self.cells[anchor], 1 << sub);
                 if offsets == 0 {
                     break;
                 }
@@ -298,6 +332,21 @@ impl CubicalComplex {
         let [v, e, f, c] = self.face_counts().map(|n| n as i64);
         v - e + f - c
     }
+}
+
+/// For each occupancy byte of the 8 voxels `c − δ` around a grid point `c` (bit `δ`, a set
+/// of axes), the presence byte of the faces anchored at `c` in the closure of those voxels.
+fn closure_table() -> [u8; 256] {
+    let mut table = [0u8; 256];
+    for (occupancy, byte) in table.iter_mut().enumerate() {
+        for mask in 0..8u8 {
+            // Face (c, mask) lies in the cube at c − δ iff δ avoids the face's own axes.
+            if (0..8usize).any(|delta| delta as u8 & mask == 0 && occupancy & (1 << delta) != 0) {
+                *byte |= 1 << mask;
+            }
+        }
+    }
+    table
 }
 
 impl Clone for CubicalComplex {

@@ -33,4 +33,7 @@ pub enum Error {
         /// The limit in force.
         limit_bytes: u64,
     },
+    /// The worker thread pool requested could not be built.
+    #[error("cannot build a pool of worker threads: {0}")]
+    ThreadPool(String),
 }

@@ -14,10 +14,21 @@
 //! The library knows nothing of files or rendering: it takes voxels and returns skeletons.
 #![deny(missing_docs)]
 
+pub mod collapse;
 pub mod complex;
+pub mod dates;
 mod error;
+mod filter;
+pub mod topology;
 mod volume;
 
+pub use collapse::{par_dir_collapse, CollapseOptions, CollapseStats, EdgeGuard};
 pub use complex::{CubicalComplex, Face};
+pub use dates::{DateSelection, Dates};
 pub use error::Error;
+pub use filter::{
+    curvilinear_skeleton_with_maps, peak_memory_estimate, Maps, ParseVariantError, Progress,
+    Skeleton, SkeletonOptions, Variant,
+};
+pub use topology::{betti, Betti};
 pub use volume::Volume;

@@ -1,0 +1,432 @@
+//! ParDirCollapse (paper, Alg. 1; NOTES §2): directional parallel collapse of a cubical
+//! complex, layer by layer, with an inhibitor set W.
+//!
+//! One layer computes L = closure of Border(X) once, then runs 18 sub-steps in the printed
+//! order — direction t = x, y, z; orientation s = 0, 1; dimension d = 3, 2, 1 of f — each
+//! removing every free pair (f, g) of the *current* X with that direction, orientation and
+//! dimension, g ∉ W and f ∈ L (then g ∈ L too, L being closed). By Cor. 6 the pairs of one
+//! sub-step can be removed together, so a sub-step runs in parallel.
+//!
+//! # Linear time
+//! A face becomes free at most once: cofaces are only ever removed, so once it has exactly
+//! one coface f it keeps f until f or itself goes, and then it is never free again. Each
+//! free face g waits in the queue of its sub-step (t, s, d), packed in a `u32` (anchor and
+//! mask; f is recovered from t and s). Removing (f, g) changes the coface counts of the
+//! faces of f only: the facets of f (which may become facets, i.e. be born, or free) and
+//! of g (which may become free). Only those are examined, so the work is proportional to
+//! the number of faces, plus the queue of each layer.
+//!
+//! # Determinism
+//! The set of pairs removed by a sub-step is a function of X, W and L alone (Cor. 6: the
+//! removals of one sub-step do not change which of its pairs are free), queues are split
+//! into chunks whose results are concatenated in order, and newly free faces are sorted, so
+//! the result and the dates do not depend on the number of threads.
+
+use crate::complex::{CubicalComplex, Face};
+use crate::dates::Dates;
+use rayon::prelude::*;
+
+/// Decides, when an edge is about to be removed, whether to add it to W instead (the
+/// one-pass variant of Alg. 2, [`Variant::OnePass`](crate::Variant::OnePass)).
+pub trait EdgeGuard: Sync {
+    /// Whether `edge`, anchored at `corner` (unpadded) and born at `birth` (Def. 8, as
+    /// recorded so far; the current layer if it was never a facet), must be kept rather
+    /// than removed in `layer` (1-based).
+    fn keep(&self, edge: Face, corner: [i64; 3], birth: u32, layer: u32) -> bool;
+}
+
+/// Parameters of [`par_dir_collapse`] besides X and W.
+#[derive(Clone, Copy, Default)]
+pub struct CollapseOptions<'a> {
+    /// ℓ, the number of layers to run; `None` for +∞ (until no free face outside W remains).
+    pub layers: Option<u32>,
+    /// Where to record birth and death dates (Def. 7-8), if anywhere.
+    pub dates: Option<&'a Dates>,
+    /// Adds edges to W during the collapse; needs `dates` recording edges.
+    pub guard: Option<&'a dyn EdgeGuard>,
+    /// Called after each layer with the fraction of X's faces removed so far.
+    pub progress: Option<&'a (dyn Fn(f64) + Sync)>,
+}
+
+/// What a run of [`par_dir_collapse`] did.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct CollapseStats {
+    /// Number of layers run (executions of Alg. 1's main loop).
+    pub layers: u32,
+    /// Number of free pairs removed.
+    pub removed_pairs: u64,
+    /// Largest number of queued free faces at the start of a layer.
+    pub peak_queue: usize,
+}
+
+/// Largest number of grid points whose faces fit the 29 bits of a queue entry's anchor.
+pub const MAX_GRID_POINTS: usize = 1 << 29;
+
+/// ParDirCollapse(X, W, ℓ) (Alg. 1): collapses `x` in place, never removing a face of `w`.
+///
+/// `w` is the inhibitor set W, a subcomplex on the same grid: a pair (f, g) is removed only
+/// if g ∉ W, and since W is closed, f ∈ W would imply g ∈ W, so no face of W is removed. W
+/// may grow during the run through [`CollapseOptions::guard`]. With `layers: None` the
+/// result has no free face outside W. Runs on the current rayon pool.
+///
+/// Panics (programming errors) if the grids of X, W and the dates differ, if the grid has
+/// more than [`MAX_GRID_POINTS`] points, or if a guard is given without edges' dates.
+pub fn par_dir_collapse(
+    x: &mut CubicalComplex,
+    w: &mut CubicalComplex,
+    options: &CollapseOptions,
+) -> CollapseStats {
+    assert_eq!(x.shape(), w.shape(), "X and W must share their grid");
+    assert!(
+        x.grid_len() <= MAX_GRID_POINTS,
+        "grid too large for u32 queues"
+    );
+    if let Some(dates) = options.dates {
+        assert_eq!(dates.len_points(), x.grid_len(), "dates of another grid");
+    }
+    assert!(
+        options.guard.is_none()
+            || options
+                .dates
+                .is_some_and(|d| [1, 2, 4].iter().all(|&m| d.selection().contains(m))),
+        "an edge guard needs the edges' birth dates"
+    );
+    Collapser::new(x, w, options).run()
+}
+
+/// Queue entries per parallel task.
+const CHUNK: usize = 4096;
+
+/// Number of sub-steps of a layer: 3 directions × 2 orientations × 3 dimensions.
+const SUB_STEPS: usize = 18;
+
+/// The sub-step (t, s, d) as an index in the printed loop order.
+#[derive(Clone, Copy)]
+struct SubStep {
+    t: usize,
+    upper: bool,
+    d: u32,
+}
+
+impl SubStep {
+    #[inline]
+    fn index(t: usize, upper: bool, d: u32) -> usize {
+        (t * 2 + upper as usize) * 3 + (3 - d as usize)
+    }
+
+    #[inline]
+    fn from_index(b: usize) -> Self {
+        Self {
+            t: b / 6,
+            upper: (b / 3) % 2 == 1,
+            d: 3 - (b % 3) as u32,
+        }
+    }
+}
+
+#[inline]
+fn pack(face: Face) -> u32 {
+    ((face.anchor as u32) << 3) | face.mask as u32
+}
+
+#[inline]
+fn unpack(entry: u32) -> Face {
+    Face {
+        anchor: (entry >> 3) as usize,
+        mask: (entry & 7) as u8,
+    }
+}
+
+/// Coface count of a present face and, when it is 1, the sub-step of its free pair.
+enum Cofaces {
+    None,
+    One(usize),
+    Many,
+}
+
+struct Collapser<'a> {
+    x: &'a CubicalComplex,
+    w: &'a CubicalComplex,
+    /// L = closure of Border(X), rebuilt at the start of each layer.
+    l: CubicalComplex,
+    strides: [usize; 3],
+    options: &'a CollapseOptions<'a>,
+    queues: [Vec<u32>; SUB_STEPS],
+    faces_at_start: u64,
+}
+
+impl<'a> Collapser<'a> {
+    fn new(
+        x: &'a mut CubicalComplex,
+        w: &'a mut CubicalComplex,
+        options: &'a CollapseOptions<'a>,
+    ) -> Self {
+        let strides = [0, 1, 2].map(|t| x.stride(t));
+        let faces_at_start = x.face_counts().iter().sum::<usize>() as u64;
+        Self {
+            l: CubicalComplex::empty(x.shape()),
+            x,
+            w,
+            strides,
+            options,
+            queues: Default::default(),
+            faces_at_start,
+        }
+    }
+
+    fn run(mut self) -> CollapseStats {
+        self.scan_free_faces();
+        let mut stats = CollapseStats {
+            layers: 0,
+            removed_pairs: 0,
+            peak_queue: 0,
+        };
+        let limit = self.options.layers.unwrap_or(u32::MAX);
+        while stats.layers < limit {
+            let (border, removable) = self.build_border_closure();
+            stats.peak_queue = stats.peak_queue.max(border.len());
+            if removable == 0 {
+                self.clear_border_closure(&border);
+                break;
+            }
+            stats.layers += 1;
+            for b in 0..SUB_STEPS {
+                stats.removed_pairs += self.sub_step(b, stats.layers) as u64;
+            }
+            self.clear_border_closure(&border);
+            if let Some(progress) = self.options.progress {
+                let removed = 2 * stats.removed_pairs;
+                progress(removed as f64 / self.faces_at_start.max(1) as f64);
+            }
+        }
+        stats
+    }
+
+    /// The coface f of a free face g in sub-step `step`.
+    #[inline]
+    fn coface(&self, g: Face, step: SubStep) -> Face {
+        let anchor = if step.upper {
+            g.anchor - self.strides[step.t]
+        } else {
+            g.anchor
+        };
+        Face {
+            anchor,
+            mask: g.mask | (1 << step.t),
+        }
+    }
+
+    /// Counts the present faces of dimension dim(g) + 1 containing the present face `g`.
+    #[inline]
+    fn cofaces(&self, g: Face) -> Cofaces {
+        let mut count = 0;
+        let mut last = 0;
+        let here = self.x.bits(g.anchor);
+        for t in 0..3 {
+            if g.mask & (1 << t) != 0 {
+                continue;
+            }
+            let bit = 1u8 << (g.mask | (1 << t));
+            if here & bit != 0 {
+                count += 1;
+                last = SubStep::index(t, false, g.dim() + 1);
+            }
+            if self.x.bits(g.anchor - self.strides[t]) & bit != 0 {
+                count += 1;
+                last = SubStep::index(t, true, g.dim() + 1);
+            }
+        }
+        match count {
+            0 => Cofaces::None,
+            1 => Cofaces::One(last),
+            _ => Cofaces::Many,
+        }
+    }
+
+    /// Queues every free face of the initial X and records the birth (0) of its facets.
+    fn scan_free_faces(&mut self) {
+        let plane = self.strides[2];
+        let planes = self.x.grid_len() / plane;
+        let this = &*self;
+        let found: Vec<Vec<u64>> = (0..planes)
+            .into_par_iter()
+            .map(|z| {
+                let mut found = Vec::new();
+                for anchor in z * plane..(z + 1) * plane {
+                    let bits = this.x.bits(anchor);
+                    for mask in (0..8u8).filter(|m| bits & (1 << m) != 0) {
+                        let face = Face { anchor, mask };
+                        match this.cofaces(face) {
+                            Cofaces::None => {
+                                if let Some(dates) = this.options.dates {
+                                    dates.record_birth(face, 0);
+                                }
+                            }
+                            Cofaces::One(b) => found.push(((b as u64) << 32) | pack(face) as u64),
+                            Cofaces::Many => {}
+                        }
+                    }
+                }
+                found
+            })
+            .collect();
+        for entry in found.into_iter().flatten() {
+            self.queues[(entry >> 32) as usize].push(entry as u32);
+        }
+    }
+
+    /// Drops the queued faces that are no longer free and inserts the closure of every
+    /// remaining free pair into L. Returns the packed cofaces f (to clear L afterwards) and
+    /// the number of free faces outside W.
+    fn build_border_closure(&mut self) -> (Vec<u32>, usize) {
+        let mut border = Vec::new();
+        let mut removable = 0;
+        for b in 0..SUB_STEPS {
+            let step = SubStep::from_index(b);
+            let mut queue = std::mem::take(&mut self.queues[b]);
+            queue.retain(|&e| {
+                let g = unpack(e);
+                self.x.contains(g) && self.x.contains(self.coface(g, step))
+            });
+            border.extend(queue.iter().map(|&e| pack(self.coface(unpack(e), step))));
+            removable += queue
+                .iter()
+                .filter(|&&e| !self.w.contains(unpack(e)))
+                .count();
+            self.queues[b] = queue;
+        }
+        let l = &self.l;
+        border.par_iter().with_min_len(CHUNK).for_each(|&f| {
+            l.insert_closure(unpack(f));
+        });
+        (border, removable)
+    }
+
+    fn clear_border_closure(&self, border: &[u32]) {
+        let l = &self.l;
+        border.par_iter().with_min_len(CHUNK).for_each(|&f| {
+            l.remove_closure(unpack(f));
+        });
+    }
+
+    /// One sub-step of `layer`: removes the free pairs of queue `b` that are in L and not
+    /// blocked by W, then queues the faces they made free and records births.
+    fn sub_step(&mut self, b: usize, layer: u32) -> usize {
+        let step = SubStep::from_index(b);
+        let queue = std::mem::take(&mut self.queues[b]);
+        let this = &*self;
+        let parts: Vec<(Vec<u32>, Vec<u32>)> = queue
+            .par_chunks(CHUNK)
+            .map(|chunk| {
+                let mut kept = Vec::new();
+                let mut removed = Vec::new();
+                for &e in chunk {
+                    match this.try_remove(unpack(e), step, layer) {
+                        Outcome::Gone => {}
+                        Outcome::Kept => kept.push(e),
+                        Outcome::Removed => removed.push(e),
+                    }
+                }
+                (kept, removed)
+            })
+            .collect();
+        let mut kept = Vec::with_capacity(parts.iter().map(|p| p.0.len()).sum());
+        let mut removed = Vec::with_capacity(parts.iter().map(|p| p.1.len()).sum());
+        for (k, r) in parts {
+            kept.extend(k);
+            removed.extend(r);
+        }
+        self.queues[b] = kept;
+        self.after_removals(&removed, step, layer);
+        removed.len()
+    }
+
+    /// Removes the free pair (f, g) of `step` if it is still there, in L and allowed.
+    #[inline]
+    fn try_remove(&self, g: Face, step: SubStep, layer: u32) -> Outcome {
+        let f = self.coface(g, step);
+        if !self.x.contains(g) || !self.x.contains(f) {
+            return Outcome::Gone;
+        }
+        if self.w.contains(g) || !self.l.contains(f) {
+            return Outcome::Kept;
+        }
+        if let Some(guard) = self.options.guard {
+            let edge = match step.d {
+                2 => Some(g),
+                1 => Some(f),
+                _ => None,
+            };
+            if let Some(edge) = edge {
+                let dates = self.options.dates.expect("checked in par_dir_collapse");
+                let birth = dates.birth(edge).map_or(layer, u32::from);
+                if guard.keep(edge, self.x.corner(edge), birth, layer) {
+                    // g is in the closure of the edge: the pair is blocked from now on.
+                    self.w.insert_closure(edge);
+                    return Outcome::Kept;
+                }
+            }
+        }
+        self.x.remove(f);
+        self.x.remove(g);
+        if let Some(dates) = self.options.dates {
+            dates.record_death(f, layer);
+            dates.record_death(g, layer);
+            // g had the coface f until now: it was not a facet before this layer.
+            dates.record_birth(g, layer);
+        }
+        Outcome::Removed
+    }
+
+    /// Examines the faces whose coface count the removed pairs lowered: the other facets
+    /// of each f, and the facets of each g. Those left with no coface are born (Def. 8),
+    /// those left with one are free and join the queue of their pair's sub-step.
+    fn after_removals(&mut self, removed: &[u32], step: SubStep, layer: u32) {
+        let this = &*self;
+        let mut fresh: Vec<u64> = removed
+            .par_chunks(CHUNK)
+            .flat_map_iter(|chunk| {
+                let mut fresh = Vec::new();
+                for &e in chunk {
+                    let g = unpack(e);
+                    let f = this.coface(g, step);
+                    let lowered = this
+                        .x
+                        .facets_of(f)
+                        .filter(|h| h.0 != g)
+                        .chain(this.x.facets_of(g));
+                    for (h, _, _) in lowered {
+                        if !this.x.contains(h) {
+                            continue;
+                        }
+                        match this.cofaces(h) {
+                            Cofaces::None => {
+                                if let Some(dates) = this.options.dates {
+                                    dates.record_birth(h, layer);
+                                }
+                            }
+                            Cofaces::One(b) => fresh.push(((b as u64) << 32) | pack(h) as u64),
+                            Cofaces::Many => {}
+                        }
+                    }
+                }
+                fresh
+            })
+            .collect();
+        // A face reached from two removed pairs is queued once.
+        fresh.par_sort_unstable();
+        fresh.dedup();
+        for entry in fresh {
+            self.queues[(entry >> 32) as usize].push(entry as u32);
+        }
+    }
+}
+
+enum Outcome {
+    /// f or g was already removed: g is no longer free.
+    Gone,
+    /// Still free but not removable in this sub-step (outside L, or g ∈ W).
+    Kept,
+    /// Removed now.
+    Removed,
+}

@@ -1,0 +1,154 @@
+//! Birth, death and lifespan of faces under ParDirCollapse (paper, Def. 7-9; NOTES §3).
+//!
+//! The dates are recorded by [`par_dir_collapse`](crate::collapse::par_dir_collapse) while
+//! it runs, in one pass, instead of rerunning Alg. 1 with ℓ = 1, 2, 3, ... as the definitions
+//! read: Alg. 1 with ℓ layers is the prefix of the unbounded run, so a face's death is the
+//! layer that removes it and its birth the layer that removes its last coface.
+//!
+//! Only the dimensions named by a [`DateSelection`] are stored (two `u16` per face), so that
+//! the pipeline can keep edges' dates (12 bytes per grid point) and tests can keep all.
+
+use crate::complex::{CubicalComplex, Face};
+use std::sync::atomic::{AtomicU16, Ordering::Relaxed};
+
+/// The stored value of a date that is +∞ (the face is never removed, or never a facet).
+const INFINITE: u16 = u16::MAX;
+
+/// The largest layer a date can hold; later layers are stored as this value.
+pub const MAX_LAYER: u16 = u16::MAX - 1;
+
+/// The face masks whose dates are recorded (bit `mask` set).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct DateSelection(u8);
+
+impl DateSelection {
+    /// Every face: vertices, edges, squares and cubes.
+    pub const ALL: Self = Self(0xff);
+    /// Edges only (masks 1, 2, 4), what Alg. 2 needs.
+    pub const EDGES: Self = Self((1 << 1) | (1 << 2) | (1 << 4));
+
+    /// Whether faces of `mask` are recorded.
+    #[inline]
+    pub fn contains(self, mask: u8) -> bool {
+        self.0 & (1 << mask) != 0
+    }
+}
+
+/// Birth and death dates (Def. 7-8) of the selected faces of a complex, indexed like it.
+pub struct Dates {
+    selection: DateSelection,
+    /// Slot of each mask among a grid point's recorded faces (unused for unselected masks).
+    slot: [u8; 8],
+    per_point: usize,
+    points: usize,
+    birth: Vec<AtomicU16>,
+    death: Vec<AtomicU16>,
+}
+
+impl Dates {
+    /// Dates for the faces of `selection` on the grid of `complex`, all +∞ until recorded.
+    pub fn new(complex: &CubicalComplex, selection: DateSelection) -> Self {
+        let mut slot = [u8::MAX; 8];
+        let mut per_point = 0;
+        for mask in 0..8u8 {
+            if selection.contains(mask) {
+                slot[mask as usize] = per_point as u8;
+                per_point += 1;
+            }
+        }
+        let n = complex.grid_len() * per_point;
+        let infinite = || (0..n).map(|_| AtomicU16::new(INFINITE)).collect();
+        Self {
+            selection,
+            slot,
+            per_point,
+            points: complex.grid_len(),
+            birth: infinite(),
+            death: infinite(),
+        }
+    }
+
+    /// The recorded face masks.
+    pub fn selection(&self) -> DateSelection {
+        self.selection
+    }
+
+    /// Number of grid points of the complex the dates belong to.
+    pub fn len_points(&self) -> usize {
+        self.points
+    }
+
+    /// Bytes held by the two date arrays.
+    pub fn heap_bytes(&self) -> usize {
+        (self.birth.len() + self.death.len()) * std::mem::size_of::<u16>()
+    }
+
+    /// Birth_X(f) (Def. 8): the number of layers after which `face` is a facet or gone;
+    /// `None` for +∞ (it stays in X without ever being a facet). Faces that are facets of X
+    /// have birth 0. Panics if the face's mask is not recorded (a programming error).
+    pub fn birth(&self, face: Face) -> Option<u16> {
+        finite(self.birth[self.index(face)].load(Relaxed))
+    }
+
+    /// Death_X(f) (Def. 7): the 1-based layer that removes `face`; `None` for +∞ (never
+    /// removed). Panics if the face's mask is not recorded (a programming error).
+    pub fn death(&self, face: Face) -> Option<u16> {
+        finite(self.death[self.index(face)].load(Relaxed))
+    }
+
+    /// Lifespan_X(f) (Def. 9): Death − Birth, `None` for +∞ (Death is +∞).
+    pub fn lifespan(&self, face: Face) -> Option<u16> {
+        let death = self.death(face)?;
+        // A face that dies is gone after its death layer, so Birth ≤ Death.
+        Some(death - self.birth(face).unwrap_or(death))
+    }
+
+    /// Records that `face` is a facet (or gone) after `layer` layers, unless an earlier
+    /// layer was already recorded. Safe to call concurrently.
+    #[inline]
+    pub(crate) fn record_birth(&self, face: Face, layer: u32) {
+        if self.selection.contains(face.mask) {
+            let date = &self.birth[self.index(face)];
+            let _ = date.compare_exchange(INFINITE, clamp(layer), Relaxed, Relaxed);
+        }
+    }
+
+    /// Records that `layer` removes `face`. Safe to call concurrently on distinct faces.
+    #[inline]
+    pub(crate) fn record_death(&self, face: Face, layer: u32) {
+        if self.selection.contains(face.mask) {
+            self.death[self.index(face)].store(clamp(layer), Relaxed);
+        }
+    }
+
+    #[inline]
+    fn index(&self, face: Face) -> usize {
+        assert!(
+            self.selection.contains(face.mask),
+            "dates of mask {} are not recorded",
+            face.mask
+        );
+        face.anchor * self.per_point + self.slot[face.mask as usize] as usize
+    }
+}
+
+impl std::fmt::Debug for Dates {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "Dates({:?}, {} bytes)",
+            self.selection,
+            self.heap_bytes()
+        )
+    }
+}
+
+#[inline]
+fn finite(date: u16) -> Option<u16> {
+    (date != INFINITE).then_some(date)
+}
+
+#[inline]
+fn clamp(layer: u32) -> u16 {
+    layer.min(MAX_LAYER as u32) as u16
+}

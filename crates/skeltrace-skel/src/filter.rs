@@ -1,0 +1,400 @@
+//! CurvilinearSkeleton (paper, Alg. 2; NOTES §5): the parameter-free filtered thinning, and
+//! the public pipeline from a volume to a skeleton.
+//!
+//! An edge is kept (put in the inhibitor set W of Alg. 1) when it lived long as a facet
+//! compared with how far from the medial axis it lies:
+//!
+//! Lifespan(e) > DC^cc(e) + Birth(e) − D^cc(e),
+//!
+//! with D^cc, DC^cc the largest D1 and DC1 = Ω1 − D1 over the voxels of S whose cube
+//! contains e (Sec. 4.2). Two variants are offered, see [`Variant`].
+
+use crate::collapse::{par_dir_collapse, CollapseOptions, EdgeGuard, MAX_GRID_POINTS};
+use crate::complex::{CubicalComplex, Face};
+use crate::dates::{DateSelection, Dates};
+use crate::topology::{betti, Betti};
+use crate::{Error, Volume};
+use rayon::prelude::*;
+use std::sync::atomic::{AtomicU64, Ordering::Relaxed};
+use std::time::Instant;
+
+/// Which form of Alg. 2 to run.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Variant {
+    /// Alg. 2 as printed: a full ParDirCollapse(X, ∅, +∞) records births and deaths; W is
+    /// the set of edges with Lifespan > DC^cc + Birth − D^cc (edges that never die are in
+    /// W); the result is ParDirCollapse(X, W, +∞) run again from the original X.
+    #[default]
+    Paper,
+    /// The authors' code (NOTES §5): a single ParDirCollapse(X, W, +∞) from W = ∅, where an
+    /// edge about to be removed in layer δ is added to W instead when
+    /// (δ − 1) − Birth > DC^cc + Birth − D^cc, Birth being its birth in this constrained run.
+    /// It differs from [`Variant::Paper`] in three ways: births are those of the constrained
+    /// collapse, not of the free one; the lifespan counts δ − 1 layers, not δ; and an edge
+    /// kept early blocks its neighbours' removal, which changes their dates. It needs no
+    /// second pass and no copy of X.
+    OnePass,
+}
+
+impl Variant {
+    /// Both variants, the default first.
+    pub const ALL: [Variant; 2] = [Variant::Paper, Variant::OnePass];
+
+    /// The variant's name on the command line: `paper` or `one-pass`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Variant::Paper => "paper",
+            Variant::OnePass => "one-pass",
+        }
+    }
+}
+
+impl std::fmt::Display for Variant {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// A variant name that is neither `paper` nor `one-pass`.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("unknown skeleton variant {got:?}: expected \"paper\" or \"one-pass\"")]
+pub struct ParseVariantError {
+    /// The name that was given.
+    pub got: String,
+}
+
+impl std::str::FromStr for Variant {
+    type Err = ParseVariantError;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Variant::ALL
+            .into_iter()
+            .find(|v| v.name() == s)
+            .ok_or_else(|| ParseVariantError { got: s.to_owned() })
+    }
+}
+
+/// A progress report: the running stage and the fraction of it done, in `[0, 1]`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Progress {
+    /// Name of the stage (the names of [`Skeleton::timings`]).
+    pub stage: &'static str,
+    /// Fraction of the stage done; for collapses, the fraction of X's faces removed, which
+    /// need not reach 1.
+    pub fraction: f64,
+}
+
+/// Options of [`curvilinear_skeleton`]; `Default` runs the default variant on the current
+/// rayon pool with no progress report and no memory limit.
+#[derive(Clone, Copy, Default)]
+pub struct SkeletonOptions<'a> {
+    /// The form of Alg. 2.
+    pub variant: Variant,
+    /// Number of worker threads; `None` uses the current rayon pool.
+    pub threads: Option<usize>,
+    /// Called a few hundred times at most with the stage and its progress.
+    pub progress: Option<&'a (dyn Fn(Progress) + Sync)>,
+    /// Refuse volumes whose [`peak_memory_estimate`] exceeds this many bytes.
+    pub memory_limit: Option<u64>,
+}
+
+/// A curvilinear skeleton and what is known of it.
+#[derive(Debug)]
+pub struct Skeleton {
+    /// The result of Alg. 2, a subcomplex of Ψ̂(S) with the same homotopy type.
+    pub complex: CubicalComplex,
+    /// The variant that produced it.
+    pub variant: Variant,
+    /// Betti numbers of the result (those of Ψ̂(S), collapses preserving homotopy).
+    pub betti: Betti,
+    /// Mean DC^cc of the result's vertices with respect to the input X (0 = on the medial
+    /// axis): how centred the skeleton is.
+    pub mean_decenterness: f64,
+    /// Seconds spent in each stage, in order.
+    pub timings: Vec<(&'static str, f64)>,
+}
+
+/// The per-voxel maps of Sec. 4.2 for a volume, x-fastest like [`Volume`], 0 outside S.
+#[derive(Clone, Copy, Debug)]
+pub struct Maps<'a> {
+    /// D1: L1 distance of each voxel to the complement.
+    pub distance: &'a [u16],
+    /// Ω1: the opening function.
+    pub opening: &'a [u16],
+}
+
+/// Bytes per grid point of the complex that the pipeline holds at its peak: the complex,
+/// L, W and the edges' birth and death dates (2 × 3 × u16).
+const BYTES_PER_POINT: u64 = 3 + 12;
+
+/// Bytes per voxel: D1, Ω1 and the scratch map of Ω1's computation (u16 each), and the
+/// collapse queues (measured below 2 per voxel on noise volumes; 4 allowed).
+const BYTES_PER_VOXEL: u64 = 6 + 4;
+
+/// Estimated peak memory in bytes of [`curvilinear_skeleton`] on a volume of `shape`,
+/// not counting the volume itself.
+pub fn peak_memory_estimate(shape: [usize; 3]) -> u64 {
+    let points: u64 = shape.iter().map(|&n| n as u64 + 3).product();
+    let voxels: u64 = shape.iter().map(|&n| n as u64).product();
+    points * BYTES_PER_POINT + voxels * BYTES_PER_VOXEL
+}
+
+/// CurvilinearSkeleton(Ψ̂(S)) (Alg. 2) of a volume S, with maps already computed.
+///
+/// Errors: [`Error::EmptyVolume`] when S is empty, [`Error::DataLength`] when a map does
+/// not have one value per voxel, [`Error::TooLarge`] when the estimated memory exceeds
+/// `options.memory_limit` or the grid exceeds the queues' 32-bit indices, and
+/// [`Error::ThreadPool`] when the requested pool cannot be built.
+pub fn curvilinear_skeleton_with_maps(
+    volume: &Volume,
+    maps: Maps,
+    options: &SkeletonOptions,
+) -> Result<Skeleton, Error> {
+    for map in [maps.distance, maps.opening] {
+        if map.len() != volume.len() {
+            return Err(Error::DataLength {
+                expected: volume.len(),
+                got: map.len(),
+            });
+        }
+    }
+    check_volume(volume, options)?;
+    in_pool(options.threads, || {
+        let mut stages = Stages::new(options.progress);
+        Ok(run(volume, maps, options.variant, &mut stages))
+    })?
+}
+
+/// Refuses empty volumes and volumes over the memory limit, before anything is allocated.
+pub(crate) fn check_volume(volume: &Volume, options: &SkeletonOptions) -> Result<(), Error> {
+    let shape = volume.shape();
+    let points: u64 = shape.iter().map(|&n| n as u64 + 3).product();
+    let needed = peak_memory_estimate(shape);
+    let limit = options.memory_limit.unwrap_or(u64::MAX);
+    if points > MAX_GRID_POINTS as u64 || needed > limit {
+        return Err(Error::TooLarge {
+            shape,
+            needed_bytes: needed,
+            limit_bytes: limit.min(MAX_GRID_POINTS as u64 * BYTES_PER_POINT),
+        });
+    }
+    if !volume.data().contains(&true) {
+        return Err(Error::EmptyVolume);
+    }
+    Ok(())
+}
+
+/// Runs `job` on a pool of `threads` threads, or on the current pool.
+pub(crate) fn in_pool<T: Send>(
+    threads: Option<usize>,
+    job: impl FnOnce() -> T + Send,
+) -> Result<T, Error> {
+    match threads {
+        None => Ok(job()),
+        Some(n) => rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .map(|pool| pool.install(job))
+            .map_err(|e| Error::ThreadPool(e.to_string())),
+    }
+}
+
+/// Alg. 2 and the result's statistics, on the current pool.
+pub(crate) fn run(volume: &Volume, maps: Maps, variant: Variant, stages: &mut Stages) -> Skeleton {
+    let fields = FaceMaps { volume, maps };
+    let complex = match variant {
+        Variant::Paper => paper(&fields, stages),
+        Variant::OnePass => one_pass(&fields, stages),
+    };
+    let betti = stages.run("topology", |_| betti(&complex));
+    let mean_decenterness = stages.run("decenterness", |_| fields.mean_decenterness(&complex));
+    Skeleton {
+        complex,
+        variant,
+        betti,
+        mean_decenterness,
+        timings: std::mem::take(&mut stages.timings),
+    }
+}
+
+/// Alg. 2 as printed: free collapse with dates, W from lifespans, constrained collapse.
+fn paper(fields: &FaceMaps, stages: &mut Stages) -> CubicalComplex {
+    let shape = fields.volume.shape();
+    let mut x = stages.run("complex", |_| CubicalComplex::from_volume(fields.volume));
+    let dates = Dates::new(&x, DateSelection::EDGES);
+    let mut w = CubicalComplex::empty(shape);
+    stages.run("collapse", |progress| {
+        let options = CollapseOptions {
+            dates: Some(&dates),
+            progress: Some(progress),
+            ..Default::default()
+        };
+        par_dir_collapse(&mut x, &mut w, &options)
+    });
+    drop(x);
+    let mut x = stages.run("complex", |_| CubicalComplex::from_volume(fields.volume));
+    stages.run("inhibitors", |_| fields.select_edges(&x, &dates, &w));
+    drop(dates);
+    stages.run("constrained collapse", |progress| {
+        let options = CollapseOptions {
+            progress: Some(progress),
+            ..Default::default()
+        };
+        par_dir_collapse(&mut x, &mut w, &options)
+    });
+    x
+}
+
+/// The authors' single constrained collapse, W growing through [`OnePassGuard`].
+fn one_pass(fields: &FaceMaps, stages: &mut Stages) -> CubicalComplex {
+    let shape = fields.volume.shape();
+    let mut x = stages.run("complex", |_| CubicalComplex::from_volume(fields.volume));
+    let dates = Dates::new(&x, DateSelection::EDGES);
+    let mut w = CubicalComplex::empty(shape);
+    let guard = OnePassGuard { fields };
+    stages.run("constrained collapse", |progress| {
+        let options = CollapseOptions {
+            dates: Some(&dates),
+            guard: Some(&guard),
+            progress: Some(progress),
+            ..Default::default()
+        };
+        par_dir_collapse(&mut x, &mut w, &options)
+    });
+    x
+}
+
+/// D1 and DC1 of a volume, read on the faces of its complex (D^cc, DC^cc of Sec. 4.2).
+struct FaceMaps<'a> {
+    volume: &'a Volume,
+    maps: Maps<'a>,
+}
+
+impl FaceMaps<'_> {
+    /// (D^cc(f), DC^cc(f)) of the face at `corner` with `mask`: the largest D1 and DC1 over
+    /// the voxels of S whose cube contains it, the voxels `corner − δ`, δ ⊆ axes ∉ mask.
+    fn face_values(&self, corner: [i64; 3], mask: u8) -> (i64, i64) {
+        let free = 7 & !mask;
+        let mut best = (0, 0);
+        let mut delta = free;
+        loop {
+            let v = [0, 1, 2].map(|t| corner[t] - ((delta >> t) & 1) as i64);
+            if self.volume.get(v[0] as isize, v[1] as isize, v[2] as isize) {
+                let i = self
+                    .volume
+                    .index(v[0] as usize, v[1] as usize, v[2] as usize);
+                let d = self.maps.distance[i] as i64;
+                let dc = self.maps.opening[i] as i64 - d;
+                best = (best.0.max(d), best.1.max(dc));
+            }
+            if delta == 0 {
+                break;
+            }
+            delta = (delta - 1) & free;
+        }
+        best
+    }
+
+    /// Alg. 2, line 1: puts into `w` (closed) every edge of `x` = Ψ̂(S) with
+    /// Lifespan > DC^cc + Birth − D^cc, or that never dies.
+    fn select_edges(&self, x: &CubicalComplex, dates: &Dates, w: &CubicalComplex) {
+        let plane = x.stride(2);
+        (0..x.grid_len() / plane).into_par_iter().for_each(|z| {
+            for anchor in z * plane..(z + 1) * plane {
+                let bits = x.bits(anchor);
+                for mask in [1u8, 2, 4].into_iter().filter(|m| bits & (1 << m) != 0) {
+                    let edge = Face { anchor, mask };
+                    let keep = match dates.death(edge) {
+                        None => true,
+                        Some(death) => {
+                            let birth = dates.birth(edge).unwrap_or(death) as i64;
+                            let (d, dc) = self.face_values(x.corner(edge), mask);
+                            death as i64 - birth > dc + birth - d
+                        }
+                    };
+                    if keep {
+                        w.insert_closure(edge);
+                    }
+                }
+            }
+        });
+    }
+
+    /// Mean DC^cc over the vertices of `skeleton`, with respect to the input S.
+    fn mean_decenterness(&self, skeleton: &CubicalComplex) -> f64 {
+        let (sum, count) = (0..skeleton.grid_len())
+            .into_par_iter()
+            .filter(|&a| skeleton.bits(a) & 1 != 0)
+            .map(|anchor| {
+                let corner = skeleton.corner(Face { anchor, mask: 0 });
+                (self.face_values(corner, 0).1 as f64, 1usize)
+            })
+            .reduce(|| (0.0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
+        if count == 0 {
+            0.0
+        } else {
+            sum / count as f64
+        }
+    }
+}
+
+/// The one-pass test (NOTES §5): keep an edge removed in layer δ when
+/// (δ − 1) − Birth > DC^cc + Birth − D^cc.
+struct OnePassGuard<'a> {
+    fields: &'a FaceMaps<'a>,
+}
+
+impl EdgeGuard for OnePassGuard<'_> {
+    fn keep(&self, edge: Face, corner: [i64; 3], birth: u32, layer: u32) -> bool {
+        let (d, dc) = self.fields.face_values(corner, edge.mask);
+        let birth = birth as i64;
+        (layer as i64 - 1) - birth > dc + birth - d
+    }
+}
+
+/// Times the stages of the pipeline and forwards throttled progress reports.
+pub(crate) struct Stages<'a> {
+    progress: Option<&'a (dyn Fn(Progress) + Sync)>,
+    timings: Vec<(&'static str, f64)>,
+}
+
+impl<'a> Stages<'a> {
+    pub(crate) fn new(progress: Option<&'a (dyn Fn(Progress) + Sync)>) -> Self {
+        Self {
+            progress,
+            timings: Vec::new(),
+        }
+    }
+
+    /// Runs `job` as stage `name`, giving it a fraction-done callback, and records its time.
+    pub(crate) fn run<T>(
+        &mut self,
+        name: &'static str,
+        job: impl FnOnce(&(dyn Fn(f64) + Sync)) -> T,
+    ) -> T {
+        let start = Instant::now();
+        // Reports at steps of at least 1% (f64 bits of the last fraction sent).
+        let last = AtomicU64::new(f64::NEG_INFINITY.to_bits());
+        let report = |fraction: f64| {
+            if let Some(progress) = self.progress {
+                if fraction - f64::from_bits(last.load(Relaxed)) >= 0.01 {
+                    last.store(fraction.to_bits(), Relaxed);
+                    progress(Progress {
+                        stage: name,
+                        fraction: fraction.clamp(0.0, 1.0),
+                    });
+                }
+            }
+        };
+        report(0.0);
+        let out = job(&report);
+        if let Some(progress) = self.progress {
+            progress(Progress {
+                stage: name,
+                fraction: 1.0,
+            });
+        }
+        self.timings.push((name, start.elapsed().as_secs_f64()));
+        out
+    }
+}
