@@ -15,6 +15,7 @@
 #![deny(missing_docs)]
 
 pub mod complex;
+pub mod distance;
 mod error;
 mod volume;
 
