@@ -17,6 +17,7 @@
 pub mod complex;
 pub mod distance;
 mod error;
+pub mod graph;
 mod volume;
 
 pub use complex::{CubicalComplex, Face};
