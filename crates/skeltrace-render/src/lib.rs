@@ -7,6 +7,7 @@
 #![deny(missing_docs)]
 
 pub mod bsdfs;
+pub mod image_io;
 pub mod integrators;
 pub mod interaction;
 pub mod math;

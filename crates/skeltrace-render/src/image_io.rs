@@ -1,0 +1,386 @@
+//! Reading and writing RGB images: textures, environment maps and rendered films.
+//!
+//! Pixels are stored as linear RGB floats, row 0 at the top of the image. 8- and 16-bit files
+//! (PNG, JPEG) are taken to be sRGB-encoded and are decoded to linear unless the caller asks for
+//! the raw values (Mitsuba's `raw` texture flag); floating-point files (OpenEXR, Radiance HDR)
+//! are linear already. Writers go through a temporary file in the destination directory that
+//! is renamed into place, so a failed write never leaves a half-written image behind.
+
+use std::path::{Path, PathBuf};
+
+/// A linear RGB image, row 0 at the top.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RgbImage {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// `width * height` pixels, row by row from the top.
+    pub data: Vec<[f32; 3]>,
+}
+
+impl RgbImage {
+    /// A black image.
+    pub fn new(width: u32, height: u32) -> Self {
+        Self {
+            width,
+            height,
+            data: vec![[0.0; 3]; width as usize * height as usize],
+        }
+    }
+
+    /// The pixel in column `x`, row `y` (from the top).
+    #[inline]
+    pub fn pixel(&self, x: u32, y: u32) -> [f32; 3] {
+        self.data[y as usize * self.width as usize + x as usize]
+    }
+
+    fn flat(&self) -> Vec<f32> {
+        self.data.iter().flatten().copied().collect()
+    }
+}
+
+/// An image that cannot be read or written.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum ImageError {
+    /// The file cannot be opened, created or renamed.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The operating system's error.
+        source: std::io::Error,
+    },
+    /// The file is not an image in a supported format (PNG, JPEG, OpenEXR, Radiance HDR).
+    #[error("{}: cannot decode image: {message}", path.display())]
+    Decode {
+        /// The file.
+        path: PathBuf,
+        /// The decoder's message.
+        message: String,
+    },
+    /// The image cannot be encoded (for example, an empty image or a size mismatch).
+    #[error("{}: cannot encode image: {message}", path.display())]
+    Encode {
+        /// The file.
+        path: PathBuf,
+        /// What went wrong.
+        message: String,
+    },
+}
+
+/// sRGB transfer function, encoded value in `[0, 1]` to linear.
+#[inline]
+pub fn srgb_to_linear(v: f32) -> f32 {
+    if v <= 0.04045 {
+        v / 12.92
+    } else {
+        ((v + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+/// Inverse sRGB transfer function, linear to encoded (not clamped).
+#[inline]
+pub fn linear_to_srgb(v: f32) -> f32 {
+    if v <= 0.0031308 {
+        12.92 * v
+    } else {
+        1.055 * v.powf(1.0 / 2.4) - 0.055
+    }
+}
+
+/// Reads an image as linear RGB; 8- and 16-bit files are sRGB-decoded.
+pub fn read_rgb(path: &Path) -> Result<RgbImage, ImageError> {
+    read_rgb_with(path, false)
+}
+
+/// Reads an image as RGB; with `raw`, 8- and 16-bit values are only scaled to `[0, 1]`
+/// (no sRGB decoding), as for textures holding non-colour data.
+pub fn read_rgb_with(path: &Path, raw: bool) -> Result<RgbImage, ImageError> {
+    let decode_error = |e: &dyn std::fmt::Display| ImageError::Decode {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    };
+    let reader = image::ImageReader::open(path).map_err(|source| ImageError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let reader = reader
+        .with_guessed_format()
+        .map_err(|source| ImageError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+    let img = reader.decode().map_err(|e| decode_error(&e))?;
+    let linear_file = matches!(
+        img.color(),
+        image::ColorType::Rgb32F | image::ColorType::Rgba32F
+    );
+    let decode = !raw && !linear_file;
+    let buf = img.to_rgb32f();
+    let (width, height) = buf.dimensions();
+    let data = buf
+        .pixels()
+        .map(|p| if decode { p.0.map(srgb_to_linear) } else { p.0 })
+        .collect();
+    Ok(RgbImage {
+        width,
+        height,
+        data,
+    })
+}
+
+/// Writes linear float RGB to an OpenEXR file, atomically.
+pub fn write_exr(path: &Path, img: &RgbImage) -> Result<(), ImageError> {
+    let buf = rgb_buffer::<f32>(path, img, img.flat())?;
+    write_atomic(path, |tmp| {
+        image::DynamicImage::ImageRgb32F(buf).save_with_format(tmp, image::ImageFormat::OpenExr)
+    })
+}
+
+/// Writes an 8-bit sRGB PNG, atomically; pixels are scaled by `2^exposure` and clamped.
+pub fn write_png(path: &Path, img: &RgbImage, exposure: f32) -> Result<(), ImageError> {
+    let scale = exposure.exp2();
+    let bytes = img
+        .data
+        .iter()
+        .flatten()
+        .map(|&v| {
+            let e = linear_to_srgb((v * scale).max(0.0)).min(1.0);
+            // NaN pixels become 0 rather than poisoning the file.
+            (e * 255.0 + 0.5) as u8
+        })
+        .collect();
+    let buf = rgb_buffer::<u8>(path, img, bytes)?;
+    write_atomic(path, |tmp| {
+        buf.save_with_format(tmp, image::ImageFormat::Png)
+    })
+}
+
+fn rgb_buffer<T: image::Primitive>(
+    path: &Path,
+    img: &RgbImage,
+    flat: Vec<T>,
+) -> Result<image::ImageBuffer<image::Rgb<T>, Vec<T>>, ImageError>
+where
+    image::Rgb<T>: image::Pixel<Subpixel = T>,
+{
+    let encode_error = |message: String| ImageError::Encode {
+        path: path.to_path_buf(),
+        message,
+    };
+    if img.width == 0 || img.height == 0 {
+        return Err(encode_error(format!(
+            "empty image ({}x{})",
+            img.width, img.height
+        )));
+    }
+    let expected = img.width as usize * img.height as usize;
+    if img.data.len() != expected {
+        return Err(encode_error(format!(
+            "{}x{} image has {} pixels, expected {expected}",
+            img.width,
+            img.height,
+            img.data.len()
+        )));
+    }
+    image::ImageBuffer::from_raw(img.width, img.height, flat)
+        .ok_or_else(|| encode_error("pixel buffer size mismatch".into()))
+}
+
+/// Runs `write` on a temporary file beside `path`, then renames it to `path`; on failure the
+/// temporary file is removed.
+fn write_atomic(
+    path: &Path,
+    write: impl FnOnce(&Path) -> image::ImageResult<()>,
+) -> Result<(), ImageError> {
+    let name = path.file_name().ok_or_else(|| ImageError::Encode {
+        path: path.to_path_buf(),
+        message: "not a file name".into(),
+    })?;
+    let mut tmp_name = std::ffi::OsString::from(".");
+    tmp_name.push(name);
+    tmp_name.push(format!(".{}.tmp", std::process::id()));
+    let tmp = path.with_file_name(tmp_name);
+    let result = write(&tmp)
+        .map_err(|e| match e {
+            image::ImageError::IoError(source) => ImageError::Io {
+                path: path.to_path_buf(),
+                source,
+            },
+            e => ImageError::Encode {
+                path: path.to_path_buf(),
+                message: e.to_string(),
+            },
+        })
+        .and_then(|()| {
+            std::fs::rename(&tmp, path).map_err(|source| ImageError::Io {
+                path: path.to_path_buf(),
+                source,
+            })
+        });
+    if result.is_err() {
+        // Best effort: the temporary file may not exist if creating it failed.
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn scratch_dir(tag: &str) -> PathBuf {
+        let dir =
+            std::env::temp_dir().join(format!("skeltrace-image-io-{tag}-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        dir
+    }
+
+    fn image_strategy(max_value: f32) -> impl Strategy<Value = RgbImage> {
+        (1u32..6, 1u32..6).prop_flat_map(move |(w, h)| {
+            prop::collection::vec(prop::array::uniform3(0.0f32..max_value), (w * h) as usize)
+                .prop_map(move |data| RgbImage {
+                    width: w,
+                    height: h,
+                    data,
+                })
+        })
+    }
+
+    #[test]
+    fn srgb_curves_are_inverse_and_monotone() {
+        let mut prev = -1.0;
+        for i in 0..=1000 {
+            let v = i as f32 / 1000.0;
+            let l = srgb_to_linear(v);
+            assert!(l > prev, "srgb_to_linear not increasing at {v}");
+            prev = l;
+            assert!((linear_to_srgb(l) - v).abs() < 1e-5, "round trip at {v}");
+        }
+        // The two branches meet continuously.
+        let k = 0.04045;
+        assert!((k / 12.92 - ((k + 0.055) / 1.055f32).powf(2.4)).abs() < 1e-6);
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(16))]
+
+        #[test]
+        fn exr_round_trip_is_exact(img in image_strategy(100.0)) {
+            let dir = scratch_dir("exr");
+            let path = dir.join("img.exr");
+            write_exr(&path, &img).unwrap();
+            let back = read_rgb(&path).unwrap();
+            prop_assert_eq!(back, img);
+        }
+
+        #[test]
+        fn png_round_trip_within_quantisation(img in image_strategy(1.0), exposure in -1.0f32..1.0) {
+            let dir = scratch_dir("png");
+            let path = dir.join("img.png");
+            write_png(&path, &img, exposure).unwrap();
+            let back = read_rgb(&path).unwrap();
+            prop_assert_eq!((back.width, back.height), (img.width, img.height));
+            let scale = exposure.exp2();
+            for (a, b) in img.data.iter().zip(&back.data) {
+                for c in 0..3 {
+                    // Compare in the encoded domain, where the step is 1/255.
+                    let want = linear_to_srgb(a[c] * scale).min(1.0);
+                    prop_assert!((linear_to_srgb(b[c]) - want).abs() <= 0.5 / 255.0 + 1e-4);
+                }
+            }
+            let raw = read_rgb_with(&path, true).unwrap();
+            for (r, b) in raw.data.iter().zip(&back.data) {
+                for c in 0..3 {
+                    prop_assert!((srgb_to_linear(r[c]) - b[c]).abs() < 1e-6);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn rows_start_at_the_top() {
+        let dir = scratch_dir("rows");
+        let path = dir.join("rows.png");
+        let mut img = RgbImage::new(2, 3);
+        img.data[0] = [1.0, 0.0, 0.0]; // top-left
+        img.data[5] = [0.0, 0.0, 1.0]; // bottom-right
+        write_png(&path, &img, 0.0).unwrap();
+        // Decode with the image crate directly: its row 0 is the file's first (top) row.
+        let direct = image::open(&path).unwrap().to_rgb8();
+        assert_eq!(direct.get_pixel(0, 0).0, [255, 0, 0]);
+        assert_eq!(direct.get_pixel(1, 2).0, [0, 0, 255]);
+        assert_eq!(read_rgb(&path).unwrap().pixel(1, 2), [0.0, 0.0, 1.0]);
+    }
+
+    #[test]
+    fn hdr_and_jpeg_are_read() {
+        let dir = scratch_dir("formats");
+        let pixels: Vec<image::Rgb<f32>> = (0..12)
+            .map(|i| image::Rgb([i as f32 * 0.5, 1.0, 2.0]))
+            .collect();
+        let hdr_path = dir.join("img.hdr");
+        let file = std::fs::File::create(&hdr_path).unwrap();
+        image::codecs::hdr::HdrEncoder::new(file)
+            .encode(&pixels, 4, 3)
+            .unwrap();
+        let hdr = read_rgb(&hdr_path).unwrap();
+        assert_eq!((hdr.width, hdr.height), (4, 3));
+        for (p, q) in pixels.iter().zip(&hdr.data) {
+            for c in 0..3 {
+                // RGBE keeps 8 bits of mantissa: relative error below 1/128.
+                assert!(
+                    (p.0[c] - q[c]).abs() <= p.0[c] / 128.0 + 1e-6,
+                    "{p:?} vs {q:?}"
+                );
+            }
+        }
+        let grey = image::RgbImage::from_pixel(8, 8, image::Rgb([128, 128, 128]));
+        let jpg_path = dir.join("img.jpg");
+        grey.save_with_format(&jpg_path, image::ImageFormat::Jpeg)
+            .unwrap();
+        let jpg = read_rgb(&jpg_path).unwrap();
+        let want = srgb_to_linear(128.0 / 255.0);
+        assert!(jpg.data.iter().flatten().all(|&v| (v - want).abs() < 0.01));
+    }
+
+    #[test]
+    fn errors_name_the_file_and_leave_nothing_behind() {
+        let dir = scratch_dir("errors");
+        let missing = dir.join("missing.png");
+        let err = read_rgb(&missing).unwrap_err().to_string();
+        assert!(err.contains("missing.png"), "{err}");
+
+        let garbage = dir.join("garbage.png");
+        std::fs::write(&garbage, b"not an image at all").unwrap();
+        let err = read_rgb(&garbage).unwrap_err();
+        assert!(matches!(err, ImageError::Decode { .. }), "{err}");
+        assert!(err.to_string().contains("garbage.png"));
+
+        let img = RgbImage::new(2, 2);
+        let nowhere = dir.join("no-such-dir").join("out.exr");
+        let err = write_exr(&nowhere, &img).unwrap_err().to_string();
+        assert!(err.contains("out.exr"), "{err}");
+
+        let bad = RgbImage {
+            width: 3,
+            height: 3,
+            data: vec![[0.0; 3]; 4],
+        };
+        let out = dir.join("bad.png");
+        assert!(matches!(
+            write_png(&out, &bad, 0.0),
+            Err(ImageError::Encode { .. })
+        ));
+        assert!(!out.exists());
+        let leftovers: Vec<_> = std::fs::read_dir(&dir)
+            .unwrap()
+            .filter_map(|e| e.ok())
+            .filter(|e| e.file_name().to_string_lossy().contains(".tmp"))
+            .collect();
+        assert!(leftovers.is_empty(), "{leftovers:?}");
+    }
+}
