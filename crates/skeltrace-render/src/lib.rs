@@ -7,6 +7,8 @@
 #![deny(missing_docs)]
 
 pub mod bsdfs;
+#[cfg(test)]
+pub(crate) mod chi2;
 pub mod image_io;
 pub mod integrators;
 pub mod interaction;
