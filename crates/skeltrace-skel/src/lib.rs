@@ -17,8 +17,10 @@
 pub mod collapse;
 pub mod complex;
 pub mod dates;
+pub mod distance;
 mod error;
 mod filter;
+pub mod graph;
 pub mod topology;
 mod volume;
 
