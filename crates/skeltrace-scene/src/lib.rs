@@ -9,9 +9,12 @@
 #![deny(missing_docs)]
 
 mod desc;
+mod mesh;
+pub mod obj;
 mod source;
 mod xml;
 
 pub use desc::{Loc, Object, ObjectKind, Properties, SceneError, Value};
+pub use mesh::TriangleMesh;
 pub use source::{base_dir, resolve, FileSource, FsSource, MemorySource};
 pub use xml::{load_file, load_str};
