@@ -10,7 +10,9 @@
 
 mod desc;
 mod mesh;
+pub mod mtl;
 pub mod obj;
+pub mod ply;
 mod source;
 mod xml;
 
