@@ -6,6 +6,31 @@
 //! tree into something renderable is the renderer's job: this crate only reads files.
 //!
 //! All file access goes through a [`FileSource`] ([`FsSource`] or [`MemorySource`]).
+//! Mesh files are parsed by [`obj`], [`mtl`] and [`ply`] into [`TriangleMesh`]es.
+//!
+//! # Example
+//!
+//! ```
+//! use skeltrace_scene::{load_mesh, load_str, resolve, base_dir, MemorySource, ObjectKind};
+//! use std::path::Path;
+//!
+//! let xml = r#"<scene version="3.0.0">
+//!     <default name="spp" value="16"/>
+//!     <bsdf type="diffuse" id="white"/>
+//!     <shape type="obj">
+//!         <string name="filename" value="tri.obj"/>
+//!         <ref id="white"/>
+//!     </shape>
+//! </scene>"#;
+//! let source = MemorySource::new().with("scenes/tri.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+//! let path = Path::new("scenes/scene.xml");
+//! let scene = load_str(xml, path, &[("spp".into(), "4".into())], &source)?;
+//! let shape = scene.children_of(ObjectKind::Shape).next().unwrap();
+//! let file = resolve(base_dir(&shape.loc.file), shape.string("filename")?.unwrap());
+//! let mesh = load_mesh(&file, &source)?;
+//! assert_eq!(mesh.len(), 1);
+//! # Ok::<(), skeltrace_scene::SceneError>(())
+//! ```
 #![deny(missing_docs)]
 
 mod desc;
@@ -17,6 +42,6 @@ mod source;
 mod xml;
 
 pub use desc::{Loc, Object, ObjectKind, Properties, SceneError, Value};
-pub use mesh::TriangleMesh;
+pub use mesh::{load_mesh, TriangleMesh};
 pub use source::{base_dir, resolve, FileSource, FsSource, MemorySource};
 pub use xml::{load_file, load_str};

@@ -1,6 +1,6 @@
 //! Indexed triangle meshes, and the checks every mesh file goes through.
 
-use crate::SceneError;
+use crate::{FileSource, SceneError};
 use glam::{Vec2, Vec3};
 use std::path::Path;
 
@@ -39,6 +39,24 @@ impl TriangleMesh {
     /// The three corner positions of triangle `t`.
     pub fn triangle(&self, t: usize) -> [Vec3; 3] {
         self.indices[t].map(|i| self.positions[i as usize])
+    }
+}
+
+/// Reads the mesh file at `path` through `source`, choosing the format by extension:
+/// `.obj` (all groups merged, as Mitsuba's `obj` shape) or `.ply`.
+pub fn load_mesh(path: &Path, source: &dyn FileSource) -> Result<TriangleMesh, SceneError> {
+    let extension = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
+    match extension.as_deref() {
+        Some("obj") => Ok(crate::obj::parse(&source.read(path)?, path)?.merged()),
+        Some("ply") => crate::ply::parse(&source.read(path)?, path),
+        _ => Err(mesh_error(
+            path,
+            None,
+            "unknown mesh format: expected a .obj or .ply file",
+        )),
     }
 }
 
@@ -104,6 +122,30 @@ impl Triangles {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::MemorySource;
+
+    #[test]
+    fn load_mesh_dispatches_on_the_extension() {
+        let tri = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+        let ply = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n\
+                   property float z\nelement face 1\nproperty list uchar int vertex_indices\n\
+                   end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+        let src = MemorySource::new()
+            .with("m/a.OBJ", tri)
+            .with("m/b.ply", ply)
+            .with("m/c.stl", tri);
+        let a = load_mesh(Path::new("m/a.OBJ"), &src).unwrap();
+        let b = load_mesh(Path::new("m/b.ply"), &src).unwrap();
+        assert_eq!(a, b);
+        let e = load_mesh(Path::new("m/c.stl"), &src)
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("m/c.stl: unknown mesh format"), "{e}");
+        let e = load_mesh(Path::new("m/d.ply"), &src)
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("m/d.ply"), "{e}");
+    }
 
     #[test]
     fn polygons_are_checked_and_fans_drop_zero_area_triangles() {

@@ -385,6 +385,16 @@ fn malformed_input_gives_located_errors() {
             "dir/main.xml:3",
             "property 'a': specified twice (first at dir/main.xml:2)",
         ),
+        (
+            "<scene version=\"3.0.0\">\n<bsdf type=\"d\"><float name=\"a\" value=\"1\">\n<float name=\"b\" value=\"2\"/></float></bsdf></scene>",
+            "dir/main.xml:3",
+            "<float> cannot contain elements",
+        ),
+        (
+            "<scene version=\"3.0.0\">\n<alias id=\"q\" as=\"r\"/></scene>",
+            "dir/main.xml:2",
+            "<alias> of unknown id 'q'",
+        ),
         ("<scene>\n</scene>", "dir/main.xml:1", "missing the required attribute 'version'"),
         ("<shape type=\"obj\"/>", "dir/main.xml:1", "root element must be <scene>"),
     ];
@@ -396,6 +406,20 @@ fn malformed_input_gives_located_errors() {
         );
         assert!(err.contains(fragment), "expected '{fragment}' in: {err}");
     }
+}
+
+#[test]
+fn an_alias_names_the_same_object() {
+    let xml = r#"<scene version="3.0.0"><bsdf type="diffuse" id="a"/><alias id="a" as="b"/>
+        <shape type="sphere"><ref id="b"/></shape><shape type="sphere"><ref id="a"/></shape></scene>"#;
+    let scene = parse(xml, &[]).unwrap();
+    let bsdfs: Vec<_> = scene
+        .children_of(ObjectKind::Shape)
+        .map(|s| s.children[0].clone())
+        .collect();
+    assert!(Arc::ptr_eq(&bsdfs[0], &bsdfs[1]));
+    let dup = xml.replace(r#"as="b""#, r#"as="a""#);
+    assert!(parse_err(&dup).contains("duplicate id 'a'"));
 }
 
 #[test]

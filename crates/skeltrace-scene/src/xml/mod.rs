@@ -410,6 +410,17 @@ impl Parser<'_> {
             }
         };
         let a = self.attrs(ctx, node, allowed)?;
+        if tag != "transform" {
+            if let Some(inner) = node.children().find(|n| n.is_element()) {
+                return Err(syntax(
+                    ctx.loc(inner),
+                    format!(
+                        "<{tag}> cannot contain elements, found <{}>",
+                        inner.tag_name().name()
+                    ),
+                ));
+            }
+        }
         let name = a.required("name")?.to_string();
         let bad = |message: String| SceneError::Property {
             loc: a.loc.clone(),
