@@ -76,6 +76,18 @@ struct GroupBuilder {
 }
 
 impl GroupBuilder {
+    fn new(name: String, material: Option<String>) -> Self {
+        GroupBuilder {
+            name,
+            material,
+            vertices: HashMap::new(),
+            positions: Vec::new(),
+            uvs: Vec::new(),
+            normals: Vec::new(),
+            triangles: Triangles::default(),
+        }
+    }
+
     fn vertex(&mut self, corner: Corner, file: &Attributes) -> u32 {
         if let Some(&i) = self.vertices.get(&corner) {
             return i;
@@ -120,70 +132,17 @@ struct Attributes {
 /// Parses an OBJ file; `path` names it in errors.
 pub fn parse(bytes: &[u8], path: &Path) -> Result<ObjFile, SceneError> {
     let text = String::from_utf8_lossy(bytes);
-    let mut attrs = Attributes::default();
-    let mut groups: Vec<GroupBuilder> = Vec::new();
-    let mut by_key: HashMap<(String, Option<String>), usize> = HashMap::new();
-    let (mut name, mut material) = (String::new(), None::<String>);
-    let mut current: Option<usize> = None;
-    let mut mtllibs = Vec::new();
+    let mut reader = Reader::default();
     for (n, raw) in text.lines().enumerate() {
-        let line = (n + 1) as u32;
-        let err = |message: String| mesh_error(path, Some(line), message);
         let content = raw.split('#').next().unwrap_or("").trim();
-        let Some((keyword, rest)) = split_keyword(content) else {
-            continue;
-        };
-        match keyword {
-            "v" => attrs
-                .positions
-                .push(Vec3::from_array(floats::<3>(rest, 3).map_err(err)?)),
-            "vt" => {
-                let [u, v] = floats::<2>(rest, 1).map_err(err)?;
-                attrs.uvs.push(Vec2::new(u, 1.0 - v));
-            }
-            "vn" => attrs
-                .normals
-                .push(Vec3::from_array(floats::<3>(rest, 3).map_err(err)?)),
-            "f" => {
-                let corners = rest
-                    .split_whitespace()
-                    .map(|t| corner(t, &attrs))
-                    .collect::<Result<Vec<_>, _>>()
-                    .map_err(err)?;
-                let v: Vec<u32> = corners.iter().map(|c| c.0).collect();
-                check_polygon(&v).map_err(err)?;
-                let g = *current.get_or_insert_with(|| {
-                    let key = (name.clone(), material.clone());
-                    *by_key.entry(key).or_insert_with(|| {
-                        groups.push(GroupBuilder {
-                            name: name.clone(),
-                            material: material.clone(),
-                            vertices: HashMap::new(),
-                            positions: Vec::new(),
-                            uvs: Vec::new(),
-                            normals: Vec::new(),
-                            triangles: Triangles::default(),
-                        });
-                        groups.len() - 1
-                    })
-                });
-                let group = &mut groups[g];
-                let local: Vec<u32> = corners.iter().map(|&c| group.vertex(c, &attrs)).collect();
-                group.triangles.add_fan(&local, &group.positions);
-            }
-            "o" | "g" => {
-                name = rest.split_whitespace().collect::<Vec<_>>().join(" ");
-                current = None;
-            }
-            "usemtl" => {
-                material = Some(rest.to_string()).filter(|m| !m.is_empty());
-                current = None;
-            }
-            "mtllib" => mtllibs.extend(rest.split_whitespace().map(str::to_string)),
-            _ => {}
+        if let Some((keyword, rest)) = split_keyword(content) {
+            reader
+                .statement(keyword, rest)
+                .map_err(|m| mesh_error(path, Some((n + 1) as u32), m))?;
         }
     }
-    let groups: Vec<ObjGroup> = groups
+    let groups: Vec<ObjGroup> = reader
+        .groups
         .into_iter()
         .map(GroupBuilder::finish)
         .filter(|g| !g.mesh.is_empty())
@@ -195,7 +154,89 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<ObjFile, SceneError> {
             "the file has no (non-degenerate) faces",
         ));
     }
-    Ok(ObjFile { groups, mtllibs })
+    Ok(ObjFile {
+        groups,
+        mtllibs: reader.mtllibs,
+    })
+}
+
+/// The state of a file being read.
+#[derive(Default)]
+struct Reader {
+    attrs: Attributes,
+    groups: Vec<GroupBuilder>,
+    /// Group index by `(name, material)`.
+    by_key: HashMap<(String, Option<String>), usize>,
+    name: String,
+    material: Option<String>,
+    /// The group that faces go to, until the next `o`, `g` or `usemtl`.
+    current: Option<usize>,
+    mtllibs: Vec<String>,
+}
+
+impl Reader {
+    fn statement(&mut self, keyword: &str, rest: &str) -> Result<(), String> {
+        match keyword {
+            "v" => self
+                .attrs
+                .positions
+                .push(Vec3::from_array(floats::<3>(rest, 3)?)),
+            "vt" => {
+                let [u, v] = floats::<2>(rest, 1)?;
+                self.attrs.uvs.push(Vec2::new(u, 1.0 - v));
+            }
+            "vn" => self
+                .attrs
+                .normals
+                .push(Vec3::from_array(floats::<3>(rest, 3)?)),
+            "f" => self.face(rest)?,
+            "o" | "g" => {
+                self.name = rest.split_whitespace().collect::<Vec<_>>().join(" ");
+                self.current = None;
+            }
+            "usemtl" => {
+                self.material = Some(rest.to_string()).filter(|m| !m.is_empty());
+                self.current = None;
+            }
+            "mtllib" => self
+                .mtllibs
+                .extend(rest.split_whitespace().map(str::to_string)),
+            _ => {}
+        }
+        Ok(())
+    }
+
+    fn face(&mut self, rest: &str) -> Result<(), String> {
+        let corners = rest
+            .split_whitespace()
+            .map(|t| corner(t, &self.attrs))
+            .collect::<Result<Vec<_>, _>>()?;
+        let v: Vec<u32> = corners.iter().map(|c| c.0).collect();
+        check_polygon(&v)?;
+        let g = self.current_group();
+        let group = &mut self.groups[g];
+        let local: Vec<u32> = corners
+            .iter()
+            .map(|&c| group.vertex(c, &self.attrs))
+            .collect();
+        group.triangles.add_fan(&local, &group.positions);
+        Ok(())
+    }
+
+    /// The group of the current name and material, created on its first face.
+    fn current_group(&mut self) -> usize {
+        if let Some(g) = self.current {
+            return g;
+        }
+        let key = (self.name.clone(), self.material.clone());
+        let groups = &mut self.groups;
+        let g = *self.by_key.entry(key).or_insert_with(|| {
+            groups.push(GroupBuilder::new(self.name.clone(), self.material.clone()));
+            groups.len() - 1
+        });
+        self.current = Some(g);
+        g
+    }
 }
 
 /// The first word of a statement and the rest of it, trimmed.

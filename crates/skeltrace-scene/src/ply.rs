@@ -330,97 +330,141 @@ impl VertexLayout {
 }
 
 fn read_body(header: &Header, r: &mut dyn ValueReader) -> Result<TriangleMesh, BodyError> {
-    let vertex_count = header
-        .elements
-        .iter()
-        .find(|e| e.name == "vertex")
-        .map_or(0, |e| e.count);
-    let mut mesh = TriangleMesh::default();
-    let (mut normals, mut uvs) = (Vec::new(), Vec::new());
-    let mut polygons: Vec<u32> = Vec::new();
-    let mut polygon_ends: Vec<usize> = Vec::new();
-    let mut record = Vec::new();
+    let mut body = Body {
+        vertex_count: header
+            .elements
+            .iter()
+            .find(|e| e.name == "vertex")
+            .map_or(0, |e| e.count),
+        ..Body::default()
+    };
     for element in &header.elements {
-        let at = |r: &dyn ValueReader, k: usize, m: String| {
-            (r.line(), format!("element '{}' #{k}: {m}", element.name))
-        };
-        let layout = match element.name.as_str() {
-            "vertex" => Some(VertexLayout::new(element).map_err(|m| (None, m))?),
-            _ => None,
-        };
-        let face_list = (element.name == "face").then(|| {
-            element
+        let role = Role::of(element).map_err(|m| (None, m))?;
+        for k in 0..element.count {
+            body.record(element, &role, r)
+                .map_err(|m| (r.line(), format!("element '{}' #{k}: {m}", element.name)))?;
+        }
+    }
+    body.finish().map_err(|m| (None, m))
+}
+
+/// What the records of an element are used for.
+enum Role {
+    Vertex(VertexLayout),
+    /// A face element, with the position of its vertex index list.
+    Face(usize),
+    Skipped,
+}
+
+impl Role {
+    fn of(element: &Element) -> Result<Role, String> {
+        match element.name.as_str() {
+            "vertex" => Ok(Role::Vertex(VertexLayout::new(element)?)),
+            "face" => element
                 .properties
                 .iter()
-                .position(|p| matches!(p, Property::List { name, .. } if name == "vertex_indices" || name == "vertex_index"))
-        });
-        if face_list == Some(None) {
-            return Err((None, "the face element has no vertex_indices list".into()));
+                .position(|p| {
+                    matches!(p, Property::List { name, .. }
+                        if name == "vertex_indices" || name == "vertex_index")
+                })
+                .map(Role::Face)
+                .ok_or_else(|| "the face element has no vertex_indices list".into()),
+            _ => Ok(Role::Skipped),
         }
-        for k in 0..element.count {
-            record.clear();
-            for (p, property) in element.properties.iter().enumerate() {
-                match *property {
-                    Property::Scalar { ty, .. } => {
-                        record.push(r.read(ty).map_err(|m| at(r, k, m))?)
+    }
+}
+
+/// The mesh data read so far.
+#[derive(Default)]
+struct Body {
+    vertex_count: usize,
+    positions: Vec<Vec3>,
+    normals: Vec<Vec3>,
+    uvs: Vec<Vec2>,
+    /// All polygons' indices, one after the other, and where each polygon ends.
+    polygons: Vec<u32>,
+    polygon_ends: Vec<usize>,
+    /// The scalar values of the current record.
+    scalars: Vec<f64>,
+}
+
+impl Body {
+    /// Reads one record of `element`, keeping what `role` asks for.
+    fn record(
+        &mut self,
+        element: &Element,
+        role: &Role,
+        r: &mut dyn ValueReader,
+    ) -> Result<(), String> {
+        self.scalars.clear();
+        for (p, property) in element.properties.iter().enumerate() {
+            match *property {
+                Property::Scalar { ty, .. } => self.scalars.push(r.read(ty)?),
+                Property::List { count, item, .. } => {
+                    let n = r.read(count)?;
+                    if n < 0.0 {
+                        return Err(format!("negative list length {n}"));
                     }
-                    Property::List { count, item, .. } => {
-                        let n = r.read(count).map_err(|m| at(r, k, m))?;
-                        if n < 0.0 {
-                            return Err(at(r, k, format!("negative list length {n}")));
-                        }
-                        let keep = face_list == Some(Some(p));
-                        for _ in 0..n as usize {
-                            let v = r.read(item).map_err(|m| at(r, k, m))?;
-                            if keep {
-                                polygons
-                                    .push(vertex_index(v, vertex_count).map_err(|m| at(r, k, m))?);
-                            }
-                        }
+                    let keep = matches!(role, Role::Face(list) if *list == p);
+                    for _ in 0..n as usize {
+                        let v = r.read(item)?;
                         if keep {
-                            let start = polygon_ends.last().copied().unwrap_or(0);
-                            check_polygon(&polygons[start..]).map_err(|m| at(r, k, m))?;
-                            polygon_ends.push(polygons.len());
+                            self.polygons.push(vertex_index(v, self.vertex_count)?);
                         }
+                    }
+                    if keep {
+                        let start = self.polygon_ends.last().copied().unwrap_or(0);
+                        check_polygon(&self.polygons[start..])?;
+                        self.polygon_ends.push(self.polygons.len());
                     }
                 }
             }
-            if let Some(layout) = &layout {
-                let get = |i: usize| record[i] as f32;
-                let p = layout.position.map(get);
-                let n = layout.normal.map(|i| i.map(get));
-                let t = layout.uv.map(|i| i.map(get));
-                let finite = all_finite(&p)
-                    && n.is_none_or(|n| all_finite(&n))
-                    && t.is_none_or(|t| all_finite(&t));
-                if !finite {
-                    let m = "NaN or infinite coordinate".to_string();
-                    return Err(at(r, k, m));
-                }
-                mesh.positions.push(Vec3::from_array(p));
-                normals.extend(n.map(Vec3::from_array));
-                uvs.extend(t.map(Vec2::from_array));
-            }
+        }
+        match role {
+            Role::Vertex(layout) => self.vertex(layout),
+            _ => Ok(()),
         }
     }
-    let mut triangles = Triangles::default();
-    let mut start = 0;
-    for end in polygon_ends {
-        triangles.add_fan(&polygons[start..end], &mesh.positions);
-        start = end;
+
+    /// Keeps the vertex attributes of the current record.
+    fn vertex(&mut self, layout: &VertexLayout) -> Result<(), String> {
+        let get = |i: usize| self.scalars[i] as f32;
+        let p = layout.position.map(get);
+        let n = layout.normal.map(|i| i.map(get));
+        let t = layout.uv.map(|i| i.map(get));
+        let finite =
+            all_finite(&p) && n.is_none_or(|n| all_finite(&n)) && t.is_none_or(|t| all_finite(&t));
+        if !finite {
+            return Err("NaN or infinite coordinate".into());
+        }
+        self.positions.push(Vec3::from_array(p));
+        self.normals.extend(n.map(Vec3::from_array));
+        self.uvs.extend(t.map(Vec2::from_array));
+        Ok(())
     }
-    if triangles.indices.is_empty() {
-        let why = match triangles.dropped {
-            0 => "the file has no faces".to_string(),
-            d => format!("all {d} triangles have zero area"),
-        };
-        return Err((None, why));
+
+    /// Triangulates the polygons into the final mesh.
+    fn finish(self) -> Result<TriangleMesh, String> {
+        let mut triangles = Triangles::default();
+        let mut start = 0;
+        for &end in &self.polygon_ends {
+            triangles.add_fan(&self.polygons[start..end], &self.positions);
+            start = end;
+        }
+        if triangles.indices.is_empty() {
+            return Err(match triangles.dropped {
+                0 => "the file has no faces".to_string(),
+                d => format!("all {d} triangles have zero area"),
+            });
+        }
+        Ok(TriangleMesh {
+            positions: self.positions,
+            normals: (!self.normals.is_empty()).then_some(self.normals),
+            uvs: (!self.uvs.is_empty()).then_some(self.uvs),
+            indices: triangles.indices,
+            degenerate_dropped: triangles.dropped,
+        })
     }
-    mesh.indices = triangles.indices;
-    mesh.degenerate_dropped = triangles.dropped;
-    mesh.normals = (!normals.is_empty()).then_some(normals);
-    mesh.uvs = (!uvs.is_empty()).then_some(uvs);
-    Ok(mesh)
 }
 
 /// A face's vertex index, checked against the number of vertices.
