@@ -531,3 +531,13 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn a_missing_scene_file_is_named() {
+    let err = load_file(Path::new("/nonexistent/dir/scene.xml"), &[]).unwrap_err();
+    assert!(matches!(err, SceneError::Io { .. }), "{err:?}");
+    assert!(
+        err.to_string().starts_with("/nonexistent/dir/scene.xml: "),
+        "{err}"
+    );
+}
