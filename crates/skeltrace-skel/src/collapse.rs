@@ -147,8 +147,10 @@ enum Cofaces {
 struct Collapser<'a> {
     x: &'a CubicalComplex,
     w: &'a CubicalComplex,
-    /// L = closure of Border(X), rebuilt at the start of each layer.
-    l: CubicalComplex,
+    /// The faces f of the free pairs (f, g) at the start of the layer: L = closure of
+    /// Border(X) is the set of their faces, so f ∈ L is read on f's cofaces (see
+    /// [`Collapser::in_border_closure`]) instead of writing whole closures.
+    tops: CubicalComplex,
     strides: [usize; 3],
     options: &'a CollapseOptions<'a>,
     queues: [Vec<u32>; SUB_STEPS],
@@ -164,7 +166,7 @@ impl<'a> Collapser<'a> {
         let strides = [0, 1, 2].map(|t| x.stride(t));
         let faces_at_start = x.face_counts().iter().sum::<usize>() as u64;
         Self {
-            l: CubicalComplex::empty(x.shape()),
+            tops: CubicalComplex::empty(x.shape()),
             x,
             w,
             strides,
@@ -213,6 +215,39 @@ impl<'a> Collapser<'a> {
         Face {
             anchor,
             mask: g.mask | (1 << step.t),
+        }
+    }
+
+    /// Whether `f` ∈ L: some face containing `f` (itself included) is the f of a free pair
+    /// at the layer's start. Those faces add a set A of axes to f's mask and are anchored
+    /// lower along a subset of A.
+    #[inline]
+    fn in_border_closure(&self, f: Face) -> bool {
+        let free = 7 & !f.mask;
+        let mut added = free;
+        loop {
+            let mask = f.mask | added;
+            let mut lower = added;
+            loop {
+                let shift: usize = (0..3)
+                    .filter(|t| lower & (1 << t) != 0)
+                    .map(|t| self.strides[t])
+                    .sum();
+                if self.tops.contains(Face {
+                    anchor: f.anchor - shift,
+                    mask,
+                }) {
+                    return true;
+                }
+                if lower == 0 {
+                    break;
+                }
+                lower = (lower - 1) & added;
+            }
+            if added == 0 {
+                return false;
+            }
+            added = (added - 1) & free;
         }
     }
 
@@ -275,9 +310,9 @@ impl<'a> Collapser<'a> {
         }
     }
 
-    /// Drops the queued faces that are no longer free and inserts the closure of every
-    /// remaining free pair into L. Returns the packed cofaces f (to clear L afterwards) and
-    /// the number of free faces outside W.
+    /// Drops the queued faces that are no longer free and marks the f of every remaining
+    /// free pair, which defines L. Returns the packed faces f (to clear the marks
+    /// afterwards) and the number of free faces outside W.
     fn build_border_closure(&mut self) -> (Vec<u32>, usize) {
         let mut border = Vec::new();
         let mut removable = 0;
@@ -295,17 +330,17 @@ impl<'a> Collapser<'a> {
                 .count();
             self.queues[b] = queue;
         }
-        let l = &self.l;
+        let tops = &self.tops;
         border.par_iter().with_min_len(CHUNK).for_each(|&f| {
-            l.insert_closure(unpack(f));
+            tops.insert(unpack(f));
         });
         (border, removable)
     }
 
     fn clear_border_closure(&self, border: &[u32]) {
-        let l = &self.l;
+        let tops = &self.tops;
         border.par_iter().with_min_len(CHUNK).for_each(|&f| {
-            l.remove_closure(unpack(f));
+            tops.remove(unpack(f));
         });
     }
 
@@ -348,7 +383,7 @@ impl<'a> Collapser<'a> {
         if !self.x.contains(g) || !self.x.contains(f) {
             return Outcome::Gone;
         }
-        if self.w.contains(g) || !self.l.contains(f) {
+        if self.w.contains(g) || !self.in_border_closure(f) {
             return Outcome::Kept;
         }
         if let Some(guard) = self.options.guard {

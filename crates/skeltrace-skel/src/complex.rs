@@ -177,28 +177,13 @@ impl CubicalComplex {
 
     /// Adds a face and all its faces (its closure f̂).
     pub fn insert_closure(&self, face: Face) {
-        self.for_each_closure_bit(face, |cell, bit| {
-            cell.fetch_or(bit, Relaxed);
-        });
-    }
-
-    /// Removes a face and all its faces (its closure f̂); safe to call concurrently.
-    pub fn remove_closure(&self, face: Face) {
-        self.for_each_closure_bit(face, |cell, bit| {
-            cell.fetch_and(!bit, Relaxed);
-        });
-    }
-
-    /// Calls `op(cell, bit)` for the presence bit of every face of `face`.
-    #[inline]
-    fn for_each_closure_bit(&self, face: Face, mut op: impl FnMut(&AtomicU8, u8)) {
         let mut sub = face.mask;
         loop {
             // Every face of `face` is anchored at anchor + (a subset of its axes).
             let mut offsets = face.mask;
             loop {
                 let anchor = face.anchor + self.offset(offsets & !sub & face.mask);
-                op(&self.cells[anchor], 1 << sub);
+                self.cells[anchor].fetch_or(1 << sub, Relaxed);
                 if offsets == 0 {
                     break;
                 }
@@ -402,6 +387,32 @@ mod tests {
         // Edges of a cube are in two squares: not free.
         let edge = c.face_at([1, 1, 1], 1);
         assert!(c.free_coface(edge).is_none());
+    }
+
+    #[test]
+    fn from_volume_equals_the_union_of_voxel_closures() {
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        for shape in [[1, 1, 1], [3, 2, 4], [5, 5, 5], [7, 3, 2]] {
+            let v = Volume::from_fn(shape, |_, _, _| {
+                state ^= state << 13;
+                state ^= state >> 7;
+                state ^= state << 17;
+                state % 3 == 0
+            })
+            .unwrap();
+            let fast = CubicalComplex::from_volume(&v);
+            let slow = CubicalComplex::empty(shape);
+            for z in 0..shape[2] {
+                for y in 0..shape[1] {
+                    for x in 0..shape[0] {
+                        if v.get(x as isize, y as isize, z as isize) {
+                            slow.insert_closure(slow.face_at([x as i64, y as i64, z as i64], 7));
+                        }
+                    }
+                }
+            }
+            assert!(fast.faces().eq(slow.faces()), "shape {shape:?}");
+        }
     }
 
     #[test]

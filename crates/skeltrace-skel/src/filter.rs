@@ -12,6 +12,8 @@
 use crate::collapse::{par_dir_collapse, CollapseOptions, EdgeGuard, MAX_GRID_POINTS};
 use crate::complex::{CubicalComplex, Face};
 use crate::dates::{DateSelection, Dates};
+use crate::distance::{distance_map, opening_function};
+use crate::graph::SkeletonGraph;
 use crate::topology::{betti, Betti};
 use crate::{Error, Volume};
 use rayon::prelude::*;
@@ -139,12 +141,49 @@ pub fn peak_memory_estimate(shape: [usize; 3]) -> u64 {
     points * BYTES_PER_POINT + voxels * BYTES_PER_VOXEL
 }
 
-/// CurvilinearSkeleton(Ψ̂(S)) (Alg. 2) of a volume S, with maps already computed.
+/// CurvilinearSkeleton(Ψ̂(S)) (Alg. 2) of a volume S: the public pipeline.
 ///
-/// Errors: [`Error::EmptyVolume`] when S is empty, [`Error::DataLength`] when a map does
-/// not have one value per voxel, [`Error::TooLarge`] when the estimated memory exceeds
-/// `options.memory_limit` or the grid exceeds the queues' 32-bit indices, and
+/// Computes D1 and Ω1 ([`distance`](crate::distance)), runs the chosen [`Variant`] of
+/// Alg. 2 and measures the result. Errors: [`Error::EmptyVolume`] when S is empty,
+/// [`Error::TooLarge`] when the estimated memory exceeds `options.memory_limit` (checked
+/// before allocating) or the grid exceeds the queues' 32-bit indices, and
 /// [`Error::ThreadPool`] when the requested pool cannot be built.
+///
+/// # Example
+/// ```
+/// use skeltrace_skel::{curvilinear_skeleton, SkeletonOptions, Volume};
+/// // A straight 3×3 tube along x: its skeleton is a path.
+/// let tube = Volume::from_fn([12, 3, 3], |_, _, _| true).unwrap();
+/// let skeleton = curvilinear_skeleton(&tube, &SkeletonOptions::default()).unwrap();
+/// assert_eq!(skeleton.betti.components, 1);
+/// assert_eq!(skeleton.graph().endpoints().len(), 2);
+/// ```
+pub fn curvilinear_skeleton(volume: &Volume, options: &SkeletonOptions) -> Result<Skeleton, Error> {
+    check_volume(volume, options)?;
+    in_pool(options.threads, || {
+        let mut stages = Stages::new(options.progress);
+        let distance = stages.run("distance map", |_| distance_map(volume));
+        let opening = stages.run("opening function", |_| opening_function(volume, &distance));
+        let maps = Maps {
+            distance: &distance,
+            opening: &opening,
+        };
+        run(volume, maps, options.variant, &mut stages)
+    })
+}
+
+impl Skeleton {
+    /// The result as a graph of vertices and edges (NOTES §6).
+    pub fn graph(&self) -> SkeletonGraph {
+        SkeletonGraph::from_complex(&self.complex)
+    }
+}
+
+/// CurvilinearSkeleton(Ψ̂(S)) (Alg. 2) of a volume S, with D1 and Ω1 already computed (to
+/// compare variants on the same maps, or to supply maps from elsewhere).
+///
+/// Errors: those of [`curvilinear_skeleton`], and [`Error::DataLength`] when a map does
+/// not have one value per voxel.
 pub fn curvilinear_skeleton_with_maps(
     volume: &Volume,
     maps: Maps,
@@ -161,12 +200,12 @@ pub fn curvilinear_skeleton_with_maps(
     check_volume(volume, options)?;
     in_pool(options.threads, || {
         let mut stages = Stages::new(options.progress);
-        Ok(run(volume, maps, options.variant, &mut stages))
-    })?
+        run(volume, maps, options.variant, &mut stages)
+    })
 }
 
 /// Refuses empty volumes and volumes over the memory limit, before anything is allocated.
-pub(crate) fn check_volume(volume: &Volume, options: &SkeletonOptions) -> Result<(), Error> {
+fn check_volume(volume: &Volume, options: &SkeletonOptions) -> Result<(), Error> {
     let shape = volume.shape();
     let points: u64 = shape.iter().map(|&n| n as u64 + 3).product();
     let needed = peak_memory_estimate(shape);
@@ -185,10 +224,7 @@ pub(crate) fn check_volume(volume: &Volume, options: &SkeletonOptions) -> Result
 }
 
 /// Runs `job` on a pool of `threads` threads, or on the current pool.
-pub(crate) fn in_pool<T: Send>(
-    threads: Option<usize>,
-    job: impl FnOnce() -> T + Send,
-) -> Result<T, Error> {
+fn in_pool<T: Send>(threads: Option<usize>, job: impl FnOnce() -> T + Send) -> Result<T, Error> {
     match threads {
         None => Ok(job()),
         Some(n) => rayon::ThreadPoolBuilder::new()
@@ -200,7 +236,7 @@ pub(crate) fn in_pool<T: Send>(
 }
 
 /// Alg. 2 and the result's statistics, on the current pool.
-pub(crate) fn run(volume: &Volume, maps: Maps, variant: Variant, stages: &mut Stages) -> Skeleton {
+fn run(volume: &Volume, maps: Maps, variant: Variant, stages: &mut Stages) -> Skeleton {
     let fields = FaceMaps { volume, maps };
     let complex = match variant {
         Variant::Paper => paper(&fields, stages),
@@ -353,13 +389,13 @@ impl EdgeGuard for OnePassGuard<'_> {
 }
 
 /// Times the stages of the pipeline and forwards throttled progress reports.
-pub(crate) struct Stages<'a> {
+struct Stages<'a> {
     progress: Option<&'a (dyn Fn(Progress) + Sync)>,
     timings: Vec<(&'static str, f64)>,
 }
 
 impl<'a> Stages<'a> {
-    pub(crate) fn new(progress: Option<&'a (dyn Fn(Progress) + Sync)>) -> Self {
+    fn new(progress: Option<&'a (dyn Fn(Progress) + Sync)>) -> Self {
         Self {
             progress,
             timings: Vec::new(),
@@ -367,11 +403,7 @@ impl<'a> Stages<'a> {
     }
 
     /// Runs `job` as stage `name`, giving it a fraction-done callback, and records its time.
-    pub(crate) fn run<T>(
-        &mut self,
-        name: &'static str,
-        job: impl FnOnce(&(dyn Fn(f64) + Sync)) -> T,
-    ) -> T {
+    fn run<T>(&mut self, name: &'static str, job: impl FnOnce(&(dyn Fn(f64) + Sync)) -> T) -> T {
         let start = Instant::now();
         // Reports at steps of at least 1% (f64 bits of the last fraction sent).
         let last = AtomicU64::new(f64::NEG_INFINITY.to_bits());

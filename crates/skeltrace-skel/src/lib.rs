@@ -29,8 +29,8 @@ pub use complex::{CubicalComplex, Face};
 pub use dates::{DateSelection, Dates};
 pub use error::Error;
 pub use filter::{
-    curvilinear_skeleton_with_maps, peak_memory_estimate, Maps, ParseVariantError, Progress,
-    Skeleton, SkeletonOptions, Variant,
+    curvilinear_skeleton, curvilinear_skeleton_with_maps, peak_memory_estimate, Maps,
+    ParseVariantError, Progress, Skeleton, SkeletonOptions, Variant,
 };
 pub use topology::{betti, Betti};
 pub use volume::Volume;

@@ -30,7 +30,10 @@ fn known_shapes() {
     // A ring of 8 voxels: one tunnel.
     assert_eq!(betti_of([3, 3, 1], |x, y, _| (x, y) != (1, 1)), b(1, 1, 0));
     // A hollow 3×3×3 box: one cavity.
-    assert_eq!(betti_of([3, 3, 3], |x, y, z| (x, y, z) != (1, 1, 1)), b(1, 0, 1));
+    assert_eq!(
+        betti_of([3, 3, 3], |x, y, z| (x, y, z) != (1, 1, 1)),
+        b(1, 0, 1)
+    );
     // A ring touching the grid's border on every side, and a box of rings (two tunnels).
     assert_eq!(
         betti_of([5, 3, 1], |x, y, _| (x, y) != (1, 1) && (x, y) != (3, 1)),
@@ -107,8 +110,7 @@ fn gf2_rank(mut rows: Vec<Vec<u64>>) -> usize {
     let mut rank = 0;
     let width = rows.first().map_or(0, |r| r.len() * 64);
     for col in 0..width {
-        let Some(p) = (rank..rows.len()).find(|&r| rows[r][col / 64] >> (col % 64) & 1 == 1)
-        else {
+        let Some(p) = (rank..rows.len()).find(|&r| rows[r][col / 64] >> (col % 64) & 1 == 1) else {
             continue;
         };
         rows.swap(rank, p);
@@ -136,9 +138,8 @@ fn betti_equals_boundary_ranks_on_random_complexes() {
             for y in 0..=shape[1] as i64 {
                 for x in 0..=shape[0] as i64 {
                     for mask in 0..8u8 {
-                        let fits = (0..3).all(|t| {
-                            mask & (1 << t) == 0 || [x, y, z][t] < shape[t] as i64
-                        });
+                        let fits =
+                            (0..3).all(|t| mask & (1 << t) == 0 || [x, y, z][t] < shape[t] as i64);
                         if fits && rng.uniform() < density / (1 + mask.count_ones()) as f64 {
                             c.insert_closure(c.face_at([x, y, z], mask));
                         }
