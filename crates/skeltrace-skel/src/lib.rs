@@ -18,6 +18,7 @@ pub mod complex;
 pub mod distance;
 mod error;
 pub mod graph;
+pub mod shapes;
 mod volume;
 
 pub use complex::{CubicalComplex, Face};
