@@ -177,6 +177,11 @@ fn expand(
             let v = v as usize;
             for s in steps {
                 for n in [v - s, v + s] {
+                    // A plain load first: most neighbours already have a budget as large,
+                    // and the read-modify-write is much dearer than the load.
+                    if best[n].load(Relaxed) >= level {
+                        continue;
+                    }
                     let old = best[n].fetch_max(level, Relaxed);
                     if old < level {
                         if old == 0 {
