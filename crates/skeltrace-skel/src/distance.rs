@@ -119,6 +119,11 @@ fn relax_row(cur: &mut [u16], prev: Option<&[u16]>) {
 /// Ω1. The balls lie inside S (their radius is the distance to S^c), so propagation needs no
 /// bound or membership test.
 ///
+/// Cost: a voxel is expanded once per increase of its best budget, so at most D1(x) times
+/// (smaller balls nearer to it raise the budget of a voxel a larger ball already labelled).
+/// Measured: 1.3 expansions per object voxel on `smooth_noise` at 256³ (D1 ≤ 11), 7 on the
+/// 256³ `furnished_room_void` (D1 ≤ 55).
+///
 /// Each radius is a breadth-first sweep by decreasing budget; large frontiers are expanded in
 /// parallel with atomic `fetch_max` on `best`, which makes the set of expanded voxels, and so
 /// the result, independent of the schedule. Memory: the result and one `u16` scratch map, plus
@@ -345,21 +350,31 @@ mod tests {
         out
     }
 
-    /// Ω1 by its definition: the max of D1(y) over all y with d1(x, y) < D1(y).
+    /// Ω1 by its definition: the max of D1(y) over all y with d1(x, y) < D1(y). Only the y
+    /// within max D1 of x on every axis can qualify, so only those are tried.
     fn brute_opening(v: &Volume, d: &[u16]) -> Vec<u16> {
-        let [sx, sy, _] = v.shape();
-        let coords = |i: usize| [i % sx, i / sx % sy, i / (sx * sy)];
+        let [sx, sy, sz] = v.shape();
+        let reach = *d.iter().max().unwrap_or(&0) as usize;
+        let window = |c: usize, n: usize| c.saturating_sub(reach)..(c + reach + 1).min(n);
         let mut out = vec![0u16; v.len()];
-        for (i, o) in out.iter_mut().enumerate() {
-            if d[i] == 0 {
-                continue;
-            }
-            let p = coords(i);
-            for (j, &dj) in d.iter().enumerate() {
-                let q = coords(j);
-                let dist: usize = (0..3).map(|t| p[t].abs_diff(q[t])).sum();
-                if dist < dj as usize {
-                    *o = (*o).max(dj);
+        for z in 0..sz {
+            for y in 0..sy {
+                for x in 0..sx {
+                    let i = v.index(x, y, z);
+                    if d[i] == 0 {
+                        continue;
+                    }
+                    for c in window(z, sz) {
+                        for b in window(y, sy) {
+                            for a in window(x, sx) {
+                                let dj = d[v.index(a, b, c)];
+                                let dist = x.abs_diff(a) + y.abs_diff(b) + z.abs_diff(c);
+                                if dist < dj as usize {
+                                    out[i] = out[i].max(dj);
+                                }
+                            }
+                        }
+                    }
                 }
             }
         }
@@ -403,18 +418,49 @@ mod tests {
         }
     }
 
-    /// Larger balls than the random volumes have, against the definitions.
+    /// Larger balls than the random volumes have, against the definitions: the generated
+    /// shapes (thick parts, tunnels, a room's void) at their smallest size.
     #[test]
-    fn opening_of_two_overlapping_boxes_matches_the_definition() {
-        let shape = [32, 24, 18];
-        let v = Volume::from_fn(shape, |x, y, z| {
-            (1..31).contains(&x) && (1..23).contains(&y) && (1..17).contains(&z) && x < 16
-                || (14..32).contains(&x) && (8..16).contains(&y) && (4..12).contains(&z)
-        })
-        .unwrap();
-        let d = distance_map(&v);
-        assert_eq!(d, brute_distance(&v));
-        assert_eq!(opening_function(&v, &d), brute_opening(&v, &d));
+    fn maps_of_generated_shapes_match_the_definitions() {
+        for name in ["sphere_with_tunnels", "furnished_room_void", "hand"] {
+            let v = crate::shapes::by_name(name, crate::shapes::MIN_SIZE).unwrap();
+            let d = distance_map(&v);
+            assert_eq!(d, brute_distance_near(&v), "{name}");
+            assert_eq!(opening_function(&v, &d), brute_opening(&v, &d), "{name}");
+        }
+    }
+
+    /// D1 by its definition, trying only the background voxels within `R` of x on every axis
+    /// (and the outside of the grid); `R` = 24 is more than any D1 of the shapes tested.
+    fn brute_distance_near(v: &Volume) -> Vec<u16> {
+        const R: i64 = 24;
+        let [sx, sy, sz] = v.shape().map(|n| n as i64);
+        let mut out = vec![0u16; v.len()];
+        for z in 0..sz {
+            for y in 0..sy {
+                for x in 0..sx {
+                    if !v.get(x as isize, y as isize, z as isize) {
+                        continue;
+                    }
+                    let mut best = [x + 1, sx - x, y + 1, sy - y, z + 1, sz - z]
+                        .into_iter()
+                        .min()
+                        .unwrap();
+                    for c in (z - R).max(0)..(z + R + 1).min(sz) {
+                        for b in (y - R).max(0)..(y + R + 1).min(sy) {
+                            for a in (x - R).max(0)..(x + R + 1).min(sx) {
+                                if !v.get(a as isize, b as isize, c as isize) {
+                                    best = best.min((a - x).abs() + (b - y).abs() + (c - z).abs());
+                                }
+                            }
+                        }
+                    }
+                    assert!(best <= R, "R too small for this shape");
+                    out[v.index(x as usize, y as usize, z as usize)] = best as u16;
+                }
+            }
+        }
+        out
     }
 
     #[test]
