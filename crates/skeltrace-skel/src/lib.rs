@@ -21,6 +21,7 @@ pub mod distance;
 mod error;
 mod filter;
 pub mod graph;
+pub mod shapes;
 pub mod topology;
 mod volume;
 
