@@ -23,6 +23,12 @@ pub enum Error {
         /// The file.
         path: PathBuf,
     },
+    /// The output file's extension names no supported skeleton format.
+    #[error("{}: unknown skeleton format (expected .json, .obj, .ply, .vtk or .npy)", path.display())]
+    UnknownSkeletonFormat {
+        /// The file.
+        path: PathBuf,
+    },
     /// A header is malformed: `field` names the field or line, `message` what was expected.
     #[error("{}: bad header: {field}: {message}", path.display())]
     Header {

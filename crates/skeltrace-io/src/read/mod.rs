@@ -12,6 +12,8 @@ mod pgm;
 mod raw;
 mod vol;
 
+pub(crate) use npy::MAGIC as NPY_MAGIC;
+
 use crate::dtype::{decode, Cut, DecodeError, Dtype};
 use crate::Error;
 use skeltrace_skel::Volume;
@@ -119,7 +121,7 @@ pub fn read_volume(path: impl AsRef<Path>, options: &ReadOptions) -> Result<Volu
 }
 
 /// The lower-case extension of `path`.
-fn extension(path: &Path) -> Option<String> {
+pub(crate) fn extension(path: &Path) -> Option<String> {
     path.extension()
         .and_then(|e| e.to_str())
         .map(str::to_ascii_lowercase)

@@ -1,0 +1,117 @@
+//! Skeleton writers, chosen by the output file's extension: `.json`, `.obj`, `.ply`, `.vtk`
+//! and `.npy`; and [`write_volume_npy`] for test volumes.
+//!
+//! Every writer writes to a temporary file in the destination's directory and renames it
+//! into place, so that an error never leaves a partial file behind.
+
+mod graph_double;
+mod json;
+mod mesh;
+mod npy;
+
+pub use graph_double::SkeletonGraph;
+pub use npy::write_volume_npy;
+
+use crate::Error;
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// A skeleton and what is known about it: everything a skeleton file records.
+#[derive(Clone, Copy, Debug)]
+pub struct SkeletonRecord<'a> {
+    /// The skeleton's faces, as a graph (NOTES §6).
+    pub graph: &'a SkeletonGraph,
+    /// The variant of Alg. 2 that produced it (`paper` or `one-pass`).
+    pub variant: &'a str,
+    /// Number of connected components (Betti number b0).
+    pub components: usize,
+    /// Number of independent cycles (Betti number b1).
+    pub cycles: usize,
+    /// Graph statistics recorded beside the faces.
+    pub stats: GraphStats,
+    /// Named durations of the pipeline's steps, in seconds.
+    pub timings: &'a [(&'a str, f64)],
+}
+
+/// Counts derived from a skeleton graph, and how centred it is.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct GraphStats {
+    /// Vertices of degree 1.
+    pub endpoints: usize,
+    /// Vertices of degree 3 or more.
+    pub junctions: usize,
+    /// Polylines between junctions and endpoints.
+    pub branches: usize,
+    /// Mean decenterness DC^cc of the skeleton's edges (Sec. 4.2).
+    pub mean_decenterness: f64,
+}
+
+/// Writes a skeleton, in the format named by the extension of `path`:
+///
+/// - `.json`: the `skeltrace-skeleton` schema, version 1 (below);
+/// - `.obj`: `v` lines, `l` lines (1-based), squares as `f` quads;
+/// - `.ply`: ASCII, `vertex`, `edge` and `face` elements;
+/// - `.vtk`: legacy ASCII `POLYDATA` with `POINTS`, `LINES` and `POLYGONS`;
+/// - `.npy`: a `uint8` volume of the input's shape (C order of axes x, y, z), 1 in every
+///   voxel whose closed cube contains a face of the skeleton, 0 elsewhere.
+///
+/// The JSON object has the keys `format` (`"skeltrace-skeleton"`), `version` (1), `shape`,
+/// `vertices` (`[x, y, z]` corner coordinates), `edges` (`[i, j]` vertex indices), `squares`
+/// (`[x, y, z, axis]`: lowest corner and normal axis), `cubes`, `components`, `cycles`,
+/// `variant`, `timings_s` (step name to seconds) and `stats` (`endpoints`, `junctions`,
+/// `branches`, `squares`, `mean_decenterness`). New versions only add keys.
+pub fn write_skeleton(path: impl AsRef<Path>, record: &SkeletonRecord) -> Result<(), Error> {
+    let path = path.as_ref();
+    let writer: fn(&mut dyn Write, &SkeletonRecord) -> std::io::Result<()> =
+        match crate::read::extension(path).as_deref() {
+            Some("json") => json::write,
+            Some("obj") => mesh::write_obj,
+            Some("ply") => mesh::write_ply,
+            Some("vtk") => mesh::write_vtk,
+            Some("npy") => npy::write_skeleton_voxels,
+            _ => {
+                return Err(Error::UnknownSkeletonFormat {
+                    path: path.to_path_buf(),
+                })
+            }
+        };
+    write_atomically(path, |out| writer(out, record))
+}
+
+/// Runs `write` on a temporary file beside `path`, then renames it to `path`; on any error
+/// the temporary file is removed and `path` is left as it was.
+pub(crate) fn write_atomically(
+    path: &Path,
+    write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+) -> Result<(), Error> {
+    let error = |source| Error::Write {
+        path: path.to_path_buf(),
+        source,
+    };
+    let temp = temporary_path(path);
+    let result = File::create_new(&temp).and_then(|file| {
+        let mut out = BufWriter::new(file);
+        write(&mut out)?;
+        let file = out.into_inner().map_err(|e| e.into_error())?;
+        file.sync_all()?;
+        std::fs::rename(&temp, path)
+    });
+    result.map_err(|e| {
+        // The temporary file may not exist (creation failed): nothing to report then.
+        let _ = std::fs::remove_file(&temp);
+        error(e)
+    })
+}
+
+/// `.<name>.<pid>-<n>.tmp` in the directory of `path`, unique within the process.
+fn temporary_path(path: &Path) -> PathBuf {
+    static COUNTER: AtomicUsize = AtomicUsize::new(0);
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let n = COUNTER.fetch_add(1, Ordering::Relaxed);
+    path.with_file_name(format!(".{name}.{}-{n}.tmp", std::process::id()))
+}
