@@ -60,12 +60,17 @@ impl<'a> Mesh<'a> {
 pub(crate) fn square_corners(c: [u32; 3], axis: u8) -> [[u32; 3]; 4] {
     let axis = usize::from(axis % 3);
     let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
-    let step = |p: [u32; 3], t: usize| {
-        let mut q = p;
-        q[t] += 1;
-        q
-    };
-    [c, step(c, u), step(step(c, u), v), step(c, v)]
+    // Plain calls, not a closure applied to its own result: rustc 1.95 at opt-level 1
+    // miscompiled `step(step(c, u), v)` with `step` a closure (it added e_u twice).
+    let cu = unit_step(c, u);
+    [c, cu, unit_step(cu, v), unit_step(c, v)]
+}
+
+/// `p + e_t`.
+fn unit_step(p: [u32; 3], t: usize) -> [u32; 3] {
+    let mut q = p;
+    q[t] += 1;
+    q
 }
 
 /// Wavefront OBJ: `v x y z`, `l i j`, `f a b c d`, indices 1-based.
