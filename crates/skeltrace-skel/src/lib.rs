@@ -15,7 +15,9 @@
 #![deny(missing_docs)]
 
 pub mod complex;
+pub mod distance;
 mod error;
+pub mod graph;
 mod volume;
 
 pub use complex::{CubicalComplex, Face};
