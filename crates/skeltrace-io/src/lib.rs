@@ -25,4 +25,4 @@ mod write;
 pub use dtype::{Dtype, Endian, Scalar};
 pub use error::Error;
 pub use read::{read_volume, Order, RawSpec, ReadOptions};
-pub use write::{write_skeleton, write_volume_npy, GraphStats, SkeletonGraph, SkeletonRecord};
+pub use write::{write_skeleton, write_volume_npy, SkeletonRecord};

@@ -66,11 +66,11 @@ pub(super) fn write(out: &mut dyn Write, record: &SkeletonRecord) -> io::Result<
         variant: record.variant,
         timings_s: Timings(record.timings),
         stats: Stats {
-            endpoints: record.stats.endpoints,
-            junctions: record.stats.junctions,
-            branches: record.stats.branches,
+            endpoints: g.endpoints().len(),
+            junctions: g.junctions().len(),
+            branches: g.branches().len(),
             squares: g.squares.len(),
-            mean_decenterness: record.stats.mean_decenterness,
+            mean_decenterness: record.mean_decenterness,
         },
     };
     serde_json::to_writer(&mut *out, &json)?;

@@ -3,7 +3,8 @@
 //! All three list the vertices (voxel-corner coordinates), the edges as line segments, and
 //! the squares left in the skeleton as quads.
 
-use super::{SkeletonGraph, SkeletonRecord};
+use super::SkeletonRecord;
+use skeltrace_skel::graph::SkeletonGraph;
 use std::collections::HashMap;
 use std::io::{self, Write};
 

@@ -4,15 +4,14 @@
 //! Every writer writes to a temporary file in the destination's directory and renames it
 //! into place, so that an error never leaves a partial file behind.
 
-mod graph_double;
 mod json;
 mod mesh;
 mod npy;
 
-pub use graph_double::SkeletonGraph;
 pub use npy::write_volume_npy;
 
 use crate::Error;
+use skeltrace_skel::graph::SkeletonGraph;
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
@@ -29,23 +28,11 @@ pub struct SkeletonRecord<'a> {
     pub components: usize,
     /// Number of independent cycles (Betti number b1).
     pub cycles: usize,
-    /// Graph statistics recorded beside the faces.
-    pub stats: GraphStats,
+    /// Mean decenterness DC^cc of the skeleton's edges (Sec. 4.2); NaN (JSON `null`) when
+    /// undefined.
+    pub mean_decenterness: f64,
     /// Named durations of the pipeline's steps, in seconds.
     pub timings: &'a [(&'a str, f64)],
-}
-
-/// Counts derived from a skeleton graph, and how centred it is.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct GraphStats {
-    /// Vertices of degree 1.
-    pub endpoints: usize,
-    /// Vertices of degree 3 or more.
-    pub junctions: usize,
-    /// Polylines between junctions and endpoints.
-    pub branches: usize,
-    /// Mean decenterness DC^cc of the skeleton's edges (Sec. 4.2).
-    pub mean_decenterness: f64,
 }
 
 /// Writes a skeleton, in the format named by the extension of `path`:
@@ -61,7 +48,8 @@ pub struct GraphStats {
 /// `vertices` (`[x, y, z]` corner coordinates), `edges` (`[i, j]` vertex indices), `squares`
 /// (`[x, y, z, axis]`: lowest corner and normal axis), `cubes`, `components`, `cycles`,
 /// `variant`, `timings_s` (step name to seconds) and `stats` (`endpoints`, `junctions`,
-/// `branches`, `squares`, `mean_decenterness`). New versions only add keys.
+/// `branches`, `squares`, `mean_decenterness`, from [`SkeletonGraph::endpoints`],
+/// [`SkeletonGraph::junctions`] and [`SkeletonGraph::branches`]). New versions only add keys.
 pub fn write_skeleton(path: impl AsRef<Path>, record: &SkeletonRecord) -> Result<(), Error> {
     let path = path.as_ref();
     let writer: fn(&mut dyn Write, &SkeletonRecord) -> std::io::Result<()> =
