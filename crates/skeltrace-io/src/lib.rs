@@ -24,5 +24,5 @@ mod write;
 
 pub use dtype::{Dtype, Endian, Scalar};
 pub use error::Error;
-pub use read::{read_volume, Order, RawSpec, ReadOptions};
-pub use write::{write_skeleton, write_volume_npy, SkeletonRecord};
+pub use read::{mem_available, read_volume, Order, RawSpec, ReadOptions};
+pub use write::{write_skeleton, write_volume_npy, SkeletonFormat, SkeletonRecord};

@@ -212,8 +212,9 @@ fn peak_memory_estimate(shape: [u64; 3]) -> u64 {
         .fold(64u64, |acc, &n| acc.saturating_mul(n.saturating_add(3)))
 }
 
-/// `MemAvailable` of `/proc/meminfo`, in bytes.
-fn mem_available() -> Option<u64> {
+/// `MemAvailable` of `/proc/meminfo`, in bytes: the memory limit [`read_volume`] applies
+/// by default; `None` where it cannot be read.
+pub fn mem_available() -> Option<u64> {
     let info = std::fs::read_to_string("/proc/meminfo").ok()?;
     let line = info.lines().find(|l| l.starts_with("MemAvailable:"))?;
     let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;

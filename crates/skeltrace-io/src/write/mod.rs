@@ -53,19 +53,48 @@ pub struct SkeletonRecord<'a> {
 pub fn write_skeleton(path: impl AsRef<Path>, record: &SkeletonRecord) -> Result<(), Error> {
     let path = path.as_ref();
     let writer: fn(&mut dyn Write, &SkeletonRecord) -> std::io::Result<()> =
-        match crate::read::extension(path).as_deref() {
-            Some("json") => json::write,
-            Some("obj") => mesh::write_obj,
-            Some("ply") => mesh::write_ply,
-            Some("vtk") => mesh::write_vtk,
-            Some("npy") => npy::write_skeleton_voxels,
+        match SkeletonFormat::from_path(path)? {
+            SkeletonFormat::Json => json::write,
+            SkeletonFormat::Obj => mesh::write_obj,
+            SkeletonFormat::Ply => mesh::write_ply,
+            SkeletonFormat::Vtk => mesh::write_vtk,
+            SkeletonFormat::Npy => npy::write_skeleton_voxels,
+        };
+    write_atomically(path, |out| writer(out, record))
+}
+
+/// The skeleton file formats of [`write_skeleton`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SkeletonFormat {
+    /// `.json`, the `skeltrace-skeleton` schema.
+    Json,
+    /// `.obj`, Wavefront OBJ.
+    Obj,
+    /// `.ply`, ASCII PLY.
+    Ply,
+    /// `.vtk`, legacy VTK `POLYDATA`.
+    Vtk,
+    /// `.npy`, a voxel volume.
+    Npy,
+}
+
+impl SkeletonFormat {
+    /// The format named by the extension of `path` (case-insensitive), so that a caller can
+    /// refuse a bad output name before computing anything.
+    pub fn from_path(path: &Path) -> Result<Self, Error> {
+        Ok(match crate::read::extension(path).as_deref() {
+            Some("json") => Self::Json,
+            Some("obj") => Self::Obj,
+            Some("ply") => Self::Ply,
+            Some("vtk") => Self::Vtk,
+            Some("npy") => Self::Npy,
             _ => {
                 return Err(Error::UnknownSkeletonFormat {
                     path: path.to_path_buf(),
                 })
             }
-        };
-    write_atomically(path, |out| writer(out, record))
+        })
+    }
 }
 
 /// Runs `write` on a temporary file beside `path`, then renames it to `path`; on any error
