@@ -188,7 +188,9 @@ fn check_memory(path: &Path, shape: [u64; 3], limit: Option<u64>) -> Result<(), 
             None => return Ok(()),
         },
     };
-    let needed = peak_memory_estimate(shape);
+    // The pipeline's own estimate, plus the volume it works on (one byte per voxel).
+    let voxels = shape.iter().fold(1u64, |a, &n| a.saturating_mul(n));
+    let needed = peak_memory_estimate(shape).saturating_add(voxels);
     if needed > available {
         return Err(Error::TooLarge {
             path: path.to_path_buf(),
