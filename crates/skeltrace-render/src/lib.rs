@@ -12,6 +12,7 @@ pub(crate) mod chi2;
 pub mod image_io;
 pub mod integrators;
 pub mod interaction;
+pub mod materials;
 pub mod math;
 pub mod sampler;
 pub mod textures;

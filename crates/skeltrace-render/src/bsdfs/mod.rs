@@ -8,6 +8,14 @@
 use crate::interaction::SurfaceInteraction;
 use crate::math::{Spectrum, Vec2, Vec3};
 
+pub mod diffuse;
+#[cfg(test)]
+mod tests;
+pub mod twosided;
+
+pub use diffuse::Diffuse;
+pub use twosided::TwoSided;
+
 /// A sampled incident direction.
 #[derive(Clone, Copy, Debug)]
 pub struct BsdfSample {
@@ -45,4 +53,73 @@ pub trait Bsdf: Send + Sync + std::fmt::Debug {
 
     /// The lobes this BSDF has.
     fn flags(&self) -> BsdfFlags;
+}
+
+impl BsdfSample {
+    /// A sample from a lobe with a density: `weight = eval / pdf`, relative IOR 1.
+    pub fn smooth(wi: Vec3, weight: Spectrum, pdf: f32) -> Self {
+        Self {
+            wi,
+            weight,
+            pdf,
+            delta: false,
+            eta: 1.0,
+        }
+    }
+
+    /// A sample from a Dirac delta lobe chosen with discrete probability `pdf`.
+    pub fn delta(wi: Vec3, weight: Spectrum, pdf: f32, eta: f32) -> Self {
+        Self {
+            wi,
+            weight,
+            pdf,
+            delta: true,
+            eta,
+        }
+    }
+}
+
+/// Mirror reflection of a local direction about the normal.
+#[inline]
+pub fn reflect(w: Vec3) -> Vec3 {
+    Vec3::new(-w.x, -w.y, w.z)
+}
+
+/// Mirror reflection of `w` about the unit vector `m` (a microfacet normal).
+#[inline]
+pub fn reflect_about(w: Vec3, m: Vec3) -> Vec3 {
+    2.0 * w.dot(m) * m - w
+}
+
+/// Shirley–Chiu concentric map from the unit square to the unit disk (Mitsuba's
+/// `square_to_uniform_disk_concentric`).
+pub fn square_to_uniform_disk_concentric(u: Vec2) -> Vec2 {
+    let (x, y) = (2.0 * u.x - 1.0, 2.0 * u.y - 1.0);
+    if x == 0.0 && y == 0.0 {
+        return Vec2::ZERO;
+    }
+    let quarter = std::f32::consts::FRAC_PI_4;
+    let (r, phi) = if x.abs() > y.abs() {
+        (x, quarter * (y / x))
+    } else {
+        (y, 2.0 * quarter - quarter * (x / y))
+    };
+    Vec2::new(r * phi.cos(), r * phi.sin())
+}
+
+/// Cosine-weighted direction on the upper hemisphere (Malley's method on the concentric disk).
+pub fn square_to_cosine_hemisphere(u: Vec2) -> Vec3 {
+    let p = square_to_uniform_disk_concentric(u);
+    let z = (1.0 - p.length_squared()).max(0.0).sqrt();
+    Vec3::new(p.x, p.y, z)
+}
+
+/// Density of [`square_to_cosine_hemisphere`]: `cos θ / π` on the upper hemisphere.
+#[inline]
+pub fn square_to_cosine_hemisphere_pdf(w: Vec3) -> f32 {
+    if w.z > 0.0 {
+        w.z * std::f32::consts::FRAC_1_PI
+    } else {
+        0.0
+    }
 }

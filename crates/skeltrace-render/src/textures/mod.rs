@@ -1,7 +1,16 @@
 //! Textures: spatially varying reflectance and other parameters, indexed by `uv`.
 
 use crate::interaction::SurfaceInteraction;
-use crate::math::Spectrum;
+use crate::math::{Mat4, Spectrum, Vec2};
+use glam::Vec4;
+
+pub mod bitmap;
+pub mod checkerboard;
+pub mod constant;
+
+pub use bitmap::BitmapTexture;
+pub use checkerboard::Checkerboard;
+pub use constant::ConstantTexture;
 
 /// A texture evaluated at a surface point.
 pub trait Texture: Send + Sync + std::fmt::Debug {
@@ -10,4 +19,26 @@ pub trait Texture: Send + Sync + std::fmt::Debug {
 
     /// Mean value over the texture, for sampling weights.
     fn mean(&self) -> Spectrum;
+}
+
+/// The `to_uv` transform of Mitsuba's textures: an affine map of texture coordinates, given
+/// in the scene as a 4×4 `<transform>` applied to the point `(u, v, 0)`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct UvTransform(Mat4);
+
+impl UvTransform {
+    /// The identity map.
+    pub const IDENTITY: Self = Self(Mat4::IDENTITY);
+
+    /// The map `(u, v) ↦ (m · (u, v, 0, 1)).xy`.
+    pub fn new(m: Mat4) -> Self {
+        Self(m)
+    }
+
+    /// Transformed texture coordinates.
+    #[inline]
+    pub fn apply(&self, uv: Vec2) -> Vec2 {
+        let p = self.0 * Vec4::new(uv.x, uv.y, 0.0, 1.0);
+        Vec2::new(p.x, p.y)
+    }
 }

@@ -1,0 +1,105 @@
+//! Two-sided adapter (Mitsuba's `twosided`).
+//!
+//! | Parameter | Type | Default | Meaning |
+//! |---|---|---|---|
+//! | (nested) | bsdf | — | The BSDF of the front face; a second nested BSDF, if given, is used for the back face |
+//!
+//! One-sided BSDFs are black below the surface. This adapter mirrors `wo` and `wi` to the upper
+//! side when `wo` is below it, so that both faces of a surface scatter; directions on
+//! opposite sides still give zero, as for the wrapped reflection-only BSDF.
+//!
+//! ```xml
+//! <bsdf type="twosided">
+//!     <bsdf type="diffuse"/>
+//! </bsdf>
+//! ```
+
+use super::{Bsdf, BsdfFlags, BsdfSample};
+use crate::interaction::SurfaceInteraction;
+use crate::materials::MaterialLoader;
+use crate::math::{Spectrum, Vec2, Vec3};
+use skeltrace_scene::{Object, ObjectKind, SceneError};
+use std::sync::Arc;
+
+/// Mirrors a one-sided BSDF to both faces.
+#[derive(Debug)]
+pub struct TwoSided {
+    front: Arc<dyn Bsdf>,
+    back: Arc<dyn Bsdf>,
+}
+
+/// `w` reflected through the tangent plane.
+#[inline]
+fn flip(w: Vec3) -> Vec3 {
+    Vec3::new(w.x, w.y, -w.z)
+}
+
+impl TwoSided {
+    /// Uses `front` above the surface and `back` (mirrored) below it.
+    pub fn new(front: Arc<dyn Bsdf>, back: Arc<dyn Bsdf>) -> Self {
+        Self { front, back }
+    }
+
+    /// Builds the adapter from its scene object and its one or two nested BSDFs.
+    pub fn from_object(obj: &Object, loader: &mut MaterialLoader) -> Result<Self, SceneError> {
+        loader.check_properties(obj, &[])?;
+        let nested: Vec<_> = obj.children_of(ObjectKind::Bsdf).cloned().collect();
+        let (front, back) = match nested.as_slice() {
+            [one] => {
+                let b = loader.bsdf(one)?;
+                (b.clone(), b)
+            }
+            [front, back] => (loader.bsdf(front)?, loader.bsdf(back)?),
+            _ => {
+                return Err(obj.error(format!(
+                    "expected one or two nested BSDFs, found {}",
+                    nested.len()
+                )))
+            }
+        };
+        Ok(Self::new(front, back))
+    }
+
+    /// The BSDF facing `wo`, and whether directions must be mirrored for it.
+    fn side(&self, wo: Vec3) -> (&dyn Bsdf, bool) {
+        if wo.z < 0.0 {
+            (&*self.back, true)
+        } else {
+            (&*self.front, false)
+        }
+    }
+}
+
+impl Bsdf for TwoSided {
+    fn sample(&self, si: &SurfaceInteraction, wo: Vec3, u1: f32, u2: Vec2) -> Option<BsdfSample> {
+        let (bsdf, mirrored) = self.side(wo);
+        if !mirrored {
+            return bsdf.sample(si, wo, u1, u2);
+        }
+        let mut s = bsdf.sample(si, flip(wo), u1, u2)?;
+        s.wi = flip(s.wi);
+        Some(s)
+    }
+
+    fn eval(&self, si: &SurfaceInteraction, wo: Vec3, wi: Vec3) -> Spectrum {
+        match self.side(wo) {
+            (bsdf, false) => bsdf.eval(si, wo, wi),
+            (bsdf, true) => bsdf.eval(si, flip(wo), flip(wi)),
+        }
+    }
+
+    fn pdf(&self, si: &SurfaceInteraction, wo: Vec3, wi: Vec3) -> f32 {
+        match self.side(wo) {
+            (bsdf, false) => bsdf.pdf(si, wo, wi),
+            (bsdf, true) => bsdf.pdf(si, flip(wo), flip(wi)),
+        }
+    }
+
+    fn flags(&self) -> BsdfFlags {
+        let (f, b) = (self.front.flags(), self.back.flags());
+        BsdfFlags {
+            delta: f.delta || b.delta,
+            smooth: f.smooth || b.smooth,
+        }
+    }
+}

@@ -1,0 +1,383 @@
+//! Turning the scene tree's `<bsdf>` and `<texture>` objects into renderable BSDFs.
+//!
+//! A [`MaterialLoader`] builds each plugin from its properties, with Mitsuba 3's names and
+//! defaults. A BSDF or texture referenced from several places (`<ref id="..."/>`) is built once:
+//! objects are cached by identity, and image files by path. Unknown plugins and properties are
+//! errors that name the file and line, or, when the loader is lenient, warnings with a
+//! fallback (a grey diffuse BSDF, the property's default).
+
+use crate::bsdfs::{Bsdf, Diffuse, TwoSided};
+use crate::image_io::{self, RgbImage};
+use crate::math::{Spectrum, Vec3};
+use crate::textures::{BitmapTexture, Checkerboard, ConstantTexture, Texture};
+use skeltrace_scene::{Object, ObjectKind, SceneError, Value};
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+/// The BSDF plugins the loader can build.
+pub const SUPPORTED_BSDFS: &[&str] = &["diffuse", "twosided"];
+
+/// The texture plugins the loader can build.
+pub const SUPPORTED_TEXTURES: &[&str] = &["bitmap", "checkerboard"];
+
+/// Builds BSDFs and textures from scene objects, caching shared ones.
+#[derive(Debug)]
+pub struct MaterialLoader {
+    base_dir: PathBuf,
+    lenient: bool,
+    /// Built BSDFs by object identity; the `Arc<Object>` keeps the address from being reused.
+    bsdfs: HashMap<usize, (Arc<Object>, Arc<dyn Bsdf>)>,
+    textures: HashMap<usize, (Arc<Object>, Arc<dyn Texture>)>,
+    bitmaps: HashMap<(PathBuf, bool), Arc<RgbImage>>,
+    /// Problems that were tolerated because the loader is lenient, in the order met.
+    pub warnings: Vec<String>,
+}
+
+impl MaterialLoader {
+    /// A loader resolving relative file names against `base_dir` (the scene file's folder).
+    /// With `lenient`, unsupported plugins and unknown properties are warnings, not errors.
+    pub fn new(base_dir: impl Into<PathBuf>, lenient: bool) -> Self {
+        Self {
+            base_dir: base_dir.into(),
+            lenient,
+            bsdfs: HashMap::new(),
+            textures: HashMap::new(),
+            bitmaps: HashMap::new(),
+            warnings: Vec::new(),
+        }
+    }
+
+    /// The BSDF described by `obj` (a `<bsdf>` object), built once per object.
+    pub fn bsdf(&mut self, obj: &Arc<Object>) -> Result<Arc<dyn Bsdf>, SceneError> {
+        let key = Arc::as_ptr(obj) as usize;
+        if let Some((_, bsdf)) = self.bsdfs.get(&key) {
+            return Ok(bsdf.clone());
+        }
+        if obj.kind != ObjectKind::Bsdf {
+            return Err(obj.error(format!("expected a <bsdf>, found a {:?}", obj.kind)));
+        }
+        let bsdf: Arc<dyn Bsdf> = match obj.plugin.as_str() {
+            "diffuse" => Arc::new(Diffuse::from_object(obj, self)?),
+            "twosided" => Arc::new(TwoSided::from_object(obj, self)?),
+            other => {
+                let message = format!(
+                    "unsupported BSDF plugin '{other}' (supported: {})",
+                    SUPPORTED_BSDFS.join(", ")
+                );
+                if !self.lenient {
+                    return Err(obj.error(message));
+                }
+                self.warn(obj, format!("{message}; using a grey diffuse BSDF"));
+                Arc::new(Diffuse::new(Arc::new(ConstantTexture(Vec3::splat(0.5)))))
+            }
+        };
+        self.bsdfs.insert(key, (obj.clone(), bsdf.clone()));
+        Ok(bsdf)
+    }
+
+    /// Property `name` of `owner` as a texture: an `<rgb>`/`<spectrum>` or `<float>` becomes
+    /// a constant, a nested or referenced `<texture>` is built (once); `default` when unset.
+    pub fn texture(
+        &mut self,
+        owner: &Object,
+        name: &str,
+        default: Spectrum,
+    ) -> Result<Arc<dyn Texture>, SceneError> {
+        match owner.value(name) {
+            None => Ok(Arc::new(ConstantTexture(default))),
+            Some(Value::Object(tex)) if tex.kind == ObjectKind::Texture => {
+                self.texture_object(tex, default)
+            }
+            Some(_) => {
+                let c = owner.rgb(name)?.map_or(default, Vec3::from_array);
+                Ok(Arc::new(ConstantTexture(c)))
+            }
+        }
+    }
+
+    fn texture_object(
+        &mut self,
+        obj: &Arc<Object>,
+        default: Spectrum,
+    ) -> Result<Arc<dyn Texture>, SceneError> {
+        let key = Arc::as_ptr(obj) as usize;
+        if let Some((_, tex)) = self.textures.get(&key) {
+            return Ok(tex.clone());
+        }
+        let tex: Arc<dyn Texture> = match obj.plugin.as_str() {
+            "bitmap" => Arc::new(BitmapTexture::from_object(obj, self)?),
+            "checkerboard" => Arc::new(Checkerboard::from_object(obj, self)?),
+            other => {
+                let message = format!(
+                    "unsupported texture plugin '{other}' (supported: {})",
+                    SUPPORTED_TEXTURES.join(", ")
+                );
+                if !self.lenient {
+                    return Err(obj.error(message));
+                }
+                self.warn(obj, format!("{message}; using the constant {default}"));
+                Arc::new(ConstantTexture(default))
+            }
+        };
+        self.textures.insert(key, (obj.clone(), tex.clone()));
+        Ok(tex)
+    }
+
+    /// The image `filename` (relative to the scene's folder), read once per path and mode.
+    pub fn bitmap(
+        &mut self,
+        owner: &Object,
+        filename: &str,
+        raw: bool,
+    ) -> Result<Arc<RgbImage>, SceneError> {
+        let path = resolve(&self.base_dir, filename);
+        if let Some(img) = self.bitmaps.get(&(path.clone(), raw)) {
+            return Ok(img.clone());
+        }
+        let img = image_io::read_rgb_with(&path, raw).map_err(|e| owner.error(e.to_string()))?;
+        let img = Arc::new(img);
+        self.bitmaps.insert((path, raw), img.clone());
+        Ok(img)
+    }
+
+    /// Checks that `obj` sets no property outside `known` (Mitsuba rejects unused ones, which
+    /// are usually misspellings); with a lenient loader, a warning instead.
+    pub fn check_properties(&mut self, obj: &Object, known: &[&str]) -> Result<(), SceneError> {
+        for (name, _, loc) in &obj.props.entries {
+            if known.contains(&name.as_str()) {
+                continue;
+            }
+            let message = if known.is_empty() {
+                "this plugin takes no properties".to_string()
+            } else {
+                format!("unknown property (expected one of: {})", known.join(", "))
+            };
+            let err = SceneError::Property {
+                loc: loc.clone(),
+                plugin: obj.plugin.clone(),
+                name: name.clone(),
+                message,
+            };
+            if !self.lenient {
+                return Err(err);
+            }
+            self.warnings.push(format!("{err}; ignored"));
+        }
+        Ok(())
+    }
+
+    fn warn(&mut self, obj: &Object, message: String) {
+        self.warnings
+            .push(format!("{}: {}: {message}", obj.loc, obj.plugin));
+    }
+}
+
+/// `name` relative to `base`, unless it is absolute.
+fn resolve(base: &Path, name: &str) -> PathBuf {
+    let p = Path::new(name);
+    if p.is_absolute() {
+        p.to_path_buf()
+    } else {
+        base.join(p)
+    }
+}
+
+/// String property `name` of `obj` as one of `options`, `default` when unset; an error listing
+/// the options otherwise.
+pub fn choice<T: Copy>(
+    obj: &Object,
+    name: &str,
+    options: &[(&str, T)],
+    default: T,
+) -> Result<T, SceneError> {
+    let Some(value) = obj.string(name)? else {
+        return Ok(default);
+    };
+    options
+        .iter()
+        .find(|(n, _)| *n == value)
+        .map(|(_, t)| *t)
+        .ok_or_else(|| {
+            let names: Vec<_> = options.iter().map(|(n, _)| *n).collect();
+            SceneError::Property {
+                loc: obj
+                    .props
+                    .entries
+                    .iter()
+                    .find(|(n, _, _)| n == name)
+                    .map(|(_, _, l)| l.clone())
+                    .unwrap_or_else(|| obj.loc.clone()),
+                plugin: obj.plugin.clone(),
+                name: name.to_string(),
+                message: format!("'{value}' is not one of: {}", names.join(", ")),
+            }
+        })
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+    use crate::interaction::SurfaceInteraction;
+    use crate::math::{Frame, Vec2};
+    use skeltrace_scene::{Loc, Properties};
+
+    /// A scene object built in code, as the XML parser would produce it.
+    pub(crate) fn object(kind: ObjectKind, plugin: &str, props: Vec<(&str, Value)>) -> Object {
+        let loc = Loc {
+            file: Arc::new(PathBuf::from("test.xml")),
+            line: 7,
+        };
+        Object {
+            kind,
+            plugin: plugin.to_string(),
+            id: None,
+            props: Properties {
+                entries: props
+                    .into_iter()
+                    .map(|(n, v)| (n.to_string(), v, loc.clone()))
+                    .collect(),
+            },
+            children: Vec::new(),
+            loc,
+        }
+    }
+
+    /// A surface interaction at texture coordinates `uv`.
+    pub(crate) fn si_at(uv: Vec2) -> SurfaceInteraction {
+        SurfaceInteraction {
+            p: Vec3::ZERO,
+            t: 1.0,
+            n: Vec3::Z,
+            sh_frame: Frame::from_normal(Vec3::Z),
+            uv,
+            wi: Vec3::Z,
+            shape: 0,
+            prim: 0,
+        }
+    }
+
+    #[test]
+    fn referenced_bsdfs_are_built_once() {
+        let mut loader = MaterialLoader::new(".", false);
+        let shared = Arc::new(object(ObjectKind::Bsdf, "diffuse", vec![]));
+        let mut outer = object(ObjectKind::Bsdf, "twosided", vec![]);
+        outer.children = vec![shared.clone()];
+        let outer = Arc::new(outer);
+        let a = loader.bsdf(&outer).unwrap();
+        let b = loader.bsdf(&outer).unwrap();
+        assert!(Arc::ptr_eq(&a, &b));
+        let inner1 = loader.bsdf(&shared).unwrap();
+        let inner2 = loader.bsdf(&shared).unwrap();
+        assert!(Arc::ptr_eq(&inner1, &inner2));
+        assert_eq!(loader.bsdfs.len(), 2);
+    }
+
+    #[test]
+    fn unsupported_plugins_are_errors_or_lenient_fallbacks() {
+        let obj = Arc::new(object(ObjectKind::Bsdf, "hair", vec![]));
+        let err = MaterialLoader::new(".", false)
+            .bsdf(&obj)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("test.xml:7"), "{err}");
+        assert!(err.contains("'hair'") && err.contains("diffuse"), "{err}");
+        let mut lenient = MaterialLoader::new(".", true);
+        let bsdf = lenient.bsdf(&obj).unwrap();
+        assert_eq!(lenient.warnings.len(), 1);
+        let (wo, wi) = (Vec3::Z, Vec3::new(0.6, 0.0, 0.8));
+        let f = bsdf.eval(&si_at(Vec2::ZERO), wo, wi);
+        assert!(
+            (f - Vec3::splat(0.5 * 0.8 / std::f32::consts::PI))
+                .abs()
+                .max_element()
+                < 1e-6
+        );
+    }
+
+    #[test]
+    fn unknown_properties_and_bad_choices_are_located() {
+        let obj = Arc::new(object(
+            ObjectKind::Bsdf,
+            "diffuse",
+            vec![("reflectanse", Value::Float(0.3))],
+        ));
+        let err = MaterialLoader::new(".", false)
+            .bsdf(&obj)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("test.xml:7")
+                && err.contains("reflectanse")
+                && err.contains("reflectance"),
+            "{err}"
+        );
+        let mut lenient = MaterialLoader::new(".", true);
+        lenient.bsdf(&obj).unwrap();
+        assert_eq!(lenient.warnings.len(), 1);
+
+        let tex = object(
+            ObjectKind::Texture,
+            "bitmap",
+            vec![("filter_type", Value::String("cubic".into()))],
+        );
+        let err = choice(&tex, "filter_type", &[("bilinear", 0), ("nearest", 1)], 0)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("'cubic'") && err.contains("bilinear, nearest"),
+            "{err}"
+        );
+    }
+
+    #[test]
+    fn textures_from_values_and_objects() {
+        let mut loader = MaterialLoader::new(".", false);
+        let checker = Arc::new(object(
+            ObjectKind::Texture,
+            "checkerboard",
+            vec![("color1", Value::Rgb([0.9, 0.1, 0.2]))],
+        ));
+        let owner = object(
+            ObjectKind::Bsdf,
+            "diffuse",
+            vec![
+                ("a", Value::Float(0.25)),
+                ("b", Value::Rgb([0.1, 0.2, 0.3])),
+                ("c", Value::Object(checker.clone())),
+                ("d", Value::Bool(true)),
+            ],
+        );
+        let si = si_at(Vec2::new(0.7, 0.2));
+        let t = |l: &mut MaterialLoader, n| l.texture(&owner, n, Vec3::splat(0.5)).unwrap();
+        assert_eq!(t(&mut loader, "a").eval(&si), Vec3::splat(0.25));
+        assert_eq!(t(&mut loader, "b").eval(&si), Vec3::new(0.1, 0.2, 0.3));
+        assert_eq!(t(&mut loader, "c").eval(&si), Vec3::new(0.9, 0.1, 0.2));
+        assert_eq!(t(&mut loader, "unset").eval(&si), Vec3::splat(0.5));
+        assert!(Arc::ptr_eq(&t(&mut loader, "c"), &t(&mut loader, "c")));
+        let err = loader
+            .texture(&owner, "d", Vec3::ZERO)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("property 'd'"), "{err}");
+    }
+
+    #[test]
+    fn missing_bitmaps_name_the_file() {
+        let tex = Arc::new(object(
+            ObjectKind::Texture,
+            "bitmap",
+            vec![("filename", Value::String("nope/missing.png".into()))],
+        ));
+        let owner = object(
+            ObjectKind::Bsdf,
+            "diffuse",
+            vec![("reflectance", Value::Object(tex))],
+        );
+        let err = MaterialLoader::new("/scenes", false)
+            .texture(&owner, "reflectance", Vec3::ZERO)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("/scenes/nope/missing.png"), "{err}");
+    }
+}

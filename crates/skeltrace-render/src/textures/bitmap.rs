@@ -1,0 +1,244 @@
+//! Image texture (Mitsuba's `bitmap`).
+//!
+//! | Parameter | Type | Default | Meaning |
+//! |---|---|---|---|
+//! | `filename` | string | — | Image file (PNG, JPEG, OpenEXR, Radiance HDR), relative to the scene |
+//! | `filter_type` | string | `bilinear` | `bilinear` interpolation or `nearest` texel |
+//! | `wrap_mode` | string | `repeat` | Outside `[0, 1]²`: `repeat`, `mirror` or `clamp` |
+//! | `raw` | boolean | false | Use 8/16-bit values as they are instead of sRGB-decoding them |
+//! | `to_uv` | transform | identity | Map applied to the texture coordinates first |
+//!
+//! As in Mitsuba 3, `v = 0` is the image's top row and texel `(i, j)` has its centre at
+//! `((i + ½) / width, (j + ½) / height)`; 8- and 16-bit images are converted to linear RGB when
+//! loaded, so interpolation happens in linear space.
+//!
+//! ```xml
+//! <texture type="bitmap" name="reflectance">
+//!     <string name="filename" value="textures/wood.jpg"/>
+//!     <string name="filter_type" value="bilinear"/>
+//! </texture>
+//! ```
+
+use super::{Texture, UvTransform};
+use crate::image_io::RgbImage;
+use crate::interaction::SurfaceInteraction;
+use crate::materials::{choice, MaterialLoader};
+use crate::math::{Spectrum, Vec2, Vec3};
+use skeltrace_scene::{Object, SceneError};
+use std::sync::Arc;
+
+/// How texels are combined at a lookup.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FilterType {
+    /// Bilinear interpolation of the four nearest texel centres.
+    Bilinear,
+    /// The texel containing the point.
+    Nearest,
+}
+
+/// How texel indices outside the image are mapped back into it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum WrapMode {
+    /// Periodic tiling.
+    Repeat,
+    /// Tiling with every other copy mirrored.
+    Mirror,
+    /// The nearest edge texel.
+    Clamp,
+}
+
+impl WrapMode {
+    /// Maps texel index `i` into `0..n`.
+    fn wrap(self, i: i64, n: i64) -> usize {
+        let i = match self {
+            WrapMode::Repeat => i.rem_euclid(n),
+            WrapMode::Mirror => {
+                let j = i.rem_euclid(2 * n);
+                if j >= n {
+                    2 * n - j - 1
+                } else {
+                    j
+                }
+            }
+            WrapMode::Clamp => i.clamp(0, n - 1),
+        };
+        i as usize
+    }
+}
+
+/// A texture looked up in an RGB image.
+#[derive(Debug)]
+pub struct BitmapTexture {
+    image: Arc<RgbImage>,
+    filter: FilterType,
+    wrap: WrapMode,
+    to_uv: UvTransform,
+    mean: Spectrum,
+}
+
+impl BitmapTexture {
+    /// A texture over `image` (which must have at least one pixel).
+    pub fn new(
+        image: Arc<RgbImage>,
+        filter: FilterType,
+        wrap: WrapMode,
+        to_uv: UvTransform,
+    ) -> Self {
+        let sum = image
+            .data
+            .iter()
+            .fold(Vec3::ZERO, |acc, p| acc + Vec3::from_array(*p));
+        let mean = sum / image.data.len().max(1) as f32;
+        Self {
+            image,
+            filter,
+            wrap,
+            to_uv,
+            mean,
+        }
+    }
+
+    /// Builds the texture from its scene object; the image is loaded through `loader`'s cache.
+    pub fn from_object(obj: &Object, loader: &mut MaterialLoader) -> Result<Self, SceneError> {
+        loader.check_properties(
+            obj,
+            &["filename", "filter_type", "wrap_mode", "raw", "to_uv"],
+        )?;
+        let filename = obj
+            .string("filename")?
+            .ok_or_else(|| obj.error("missing required property 'filename'"))?;
+        let filter = choice(
+            obj,
+            "filter_type",
+            &[
+                ("bilinear", FilterType::Bilinear),
+                ("nearest", FilterType::Nearest),
+            ],
+            FilterType::Bilinear,
+        )?;
+        let wrap = choice(
+            obj,
+            "wrap_mode",
+            &[
+                ("repeat", WrapMode::Repeat),
+                ("mirror", WrapMode::Mirror),
+                ("clamp", WrapMode::Clamp),
+            ],
+            WrapMode::Repeat,
+        )?;
+        let raw = obj.bool_or("raw", false)?;
+        let image = loader.bitmap(obj, filename, raw)?;
+        if image.data.is_empty() {
+            return Err(obj.error(format!("'{filename}' has no pixels")));
+        }
+        let to_uv = UvTransform::new(obj.transform("to_uv")?);
+        Ok(Self::new(image, filter, wrap, to_uv))
+    }
+
+    fn texel(&self, x: i64, y: i64) -> Vec3 {
+        let (w, h) = (self.image.width as i64, self.image.height as i64);
+        let x = self.wrap.wrap(x, w) as u32;
+        let y = self.wrap.wrap(y, h) as u32;
+        Vec3::from_array(self.image.pixel(x, y))
+    }
+
+    /// The filtered value at texture coordinates `uv` (after `to_uv`).
+    fn lookup(&self, uv: Vec2) -> Vec3 {
+        let res = Vec2::new(self.image.width as f32, self.image.height as f32);
+        match self.filter {
+            FilterType::Nearest => {
+                let p = (uv * res).floor();
+                self.texel(p.x as i64, p.y as i64)
+            }
+            FilterType::Bilinear => {
+                // Texel centres sit at half-integer positions.
+                let p = uv * res - 0.5;
+                let p0 = p.floor();
+                let f = p - p0;
+                let (x, y) = (p0.x as i64, p0.y as i64);
+                let top = self.texel(x, y).lerp(self.texel(x + 1, y), f.x);
+                let bottom = self.texel(x, y + 1).lerp(self.texel(x + 1, y + 1), f.x);
+                top.lerp(bottom, f.y)
+            }
+        }
+    }
+}
+
+impl Texture for BitmapTexture {
+    fn eval(&self, si: &SurfaceInteraction) -> Spectrum {
+        self.lookup(self.to_uv.apply(si.uv))
+    }
+
+    fn mean(&self) -> Spectrum {
+        self.mean
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn image(w: u32, h: u32) -> Arc<RgbImage> {
+        let data = (0..w * h)
+            .map(|i| [i as f32, (i * i) as f32 * 0.1, 1.0 - i as f32])
+            .collect();
+        Arc::new(RgbImage {
+            width: w,
+            height: h,
+            data,
+        })
+    }
+
+    proptest! {
+        #[test]
+        fn wrap_modes_stay_in_range_and_fix_the_inside(i in -50i64..50, n in 1i64..7) {
+            for mode in [WrapMode::Repeat, WrapMode::Mirror, WrapMode::Clamp] {
+                let j = mode.wrap(i, n);
+                prop_assert!((j as i64) < n);
+                if (0..n).contains(&i) {
+                    prop_assert_eq!(j as i64, i);
+                }
+            }
+            prop_assert_eq!(WrapMode::Repeat.wrap(i, n), WrapMode::Repeat.wrap(i + n, n));
+            prop_assert_eq!(WrapMode::Mirror.wrap(i, n), WrapMode::Mirror.wrap(-1 - i, n));
+        }
+
+        #[test]
+        fn bilinear_hits_texel_centres_and_stays_in_their_hull(
+            x in 0u32..4, y in 0u32..3, fu in 0.0f32..1.0, fv in 0.0f32..1.0
+        ) {
+            let img = image(4, 3);
+            let tex = BitmapTexture::new(img.clone(), FilterType::Bilinear, WrapMode::Clamp,
+                UvTransform::IDENTITY);
+            let centre = Vec2::new((x as f32 + 0.5) / 4.0, (y as f32 + 0.5) / 3.0);
+            let want = Vec3::from_array(img.pixel(x, y));
+            prop_assert!((tex.lookup(centre) - want).abs().max_element() < 1e-4);
+            let v = tex.lookup(Vec2::new(fu, fv));
+            let lo = img.data.iter().fold(Vec3::INFINITY, |a, p| a.min(Vec3::from_array(*p)));
+            let hi = img.data.iter().fold(Vec3::NEG_INFINITY, |a, p| a.max(Vec3::from_array(*p)));
+            prop_assert!(v.cmpge(lo - 1e-4).all() && v.cmple(hi + 1e-4).all());
+        }
+    }
+
+    #[test]
+    fn v_zero_is_the_top_row() {
+        let img = image(2, 2);
+        let tex = BitmapTexture::new(
+            img.clone(),
+            FilterType::Nearest,
+            WrapMode::Repeat,
+            UvTransform::IDENTITY,
+        );
+        assert_eq!(
+            tex.lookup(Vec2::new(0.1, 0.1)),
+            Vec3::from_array(img.pixel(0, 0))
+        );
+        assert_eq!(
+            tex.lookup(Vec2::new(0.9, 0.9)),
+            Vec3::from_array(img.pixel(1, 1))
+        );
+        let mean = img.data.iter().map(|p| Vec3::from_array(*p)).sum::<Vec3>() / 4.0;
+        assert!((tex.mean() - mean).abs().max_element() < 1e-6);
+    }
+}

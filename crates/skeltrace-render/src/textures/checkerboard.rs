@@ -1,0 +1,71 @@
+//! Checkerboard texture (Mitsuba's `checkerboard`).
+//!
+//! | Parameter | Type | Default | Meaning |
+//! |---|---|---|---|
+//! | `color0` | rgb, float or texture | 0.4 | Colour of the squares whose `u` and `v` halves agree |
+//! | `color1` | rgb, float or texture | 0.2 | Colour of the other squares |
+//! | `to_uv` | transform | identity | Map applied to the texture coordinates first |
+//!
+//! In transformed coordinates each unit square holds 2×2 checks: `color0` where the
+//! fractional parts of `u` and `v` are both at most ½ or both above ½, `color1` elsewhere.
+//!
+//! ```xml
+//! <texture type="checkerboard" name="reflectance">
+//!     <rgb name="color0" value="0.8"/>
+//!     <rgb name="color1" value="0.2"/>
+//!     <transform name="to_uv"><scale x="10" y="10"/></transform>
+//! </texture>
+//! ```
+
+use super::{Texture, UvTransform};
+use crate::interaction::SurfaceInteraction;
+use crate::materials::MaterialLoader;
+use crate::math::{Spectrum, Vec3};
+use skeltrace_scene::{Object, SceneError};
+use std::sync::Arc;
+
+/// A two-colour checkerboard.
+#[derive(Debug)]
+pub struct Checkerboard {
+    color0: Arc<dyn Texture>,
+    color1: Arc<dyn Texture>,
+    to_uv: UvTransform,
+}
+
+impl Checkerboard {
+    /// A checkerboard of two textures.
+    pub fn new(color0: Arc<dyn Texture>, color1: Arc<dyn Texture>, to_uv: UvTransform) -> Self {
+        Self {
+            color0,
+            color1,
+            to_uv,
+        }
+    }
+
+    /// Builds the texture from its scene object.
+    pub fn from_object(obj: &Object, loader: &mut MaterialLoader) -> Result<Self, SceneError> {
+        loader.check_properties(obj, &["color0", "color1", "to_uv"])?;
+        Ok(Self::new(
+            loader.texture(obj, "color0", Vec3::splat(0.4))?,
+            loader.texture(obj, "color1", Vec3::splat(0.2))?,
+            UvTransform::new(obj.transform("to_uv")?),
+        ))
+    }
+}
+
+impl Texture for Checkerboard {
+    fn eval(&self, si: &SurfaceInteraction) -> Spectrum {
+        let uv = self.to_uv.apply(si.uv);
+        let upper_u = uv.x - uv.x.floor() > 0.5;
+        let upper_v = uv.y - uv.y.floor() > 0.5;
+        if upper_u == upper_v {
+            self.color0.eval(si)
+        } else {
+            self.color1.eval(si)
+        }
+    }
+
+    fn mean(&self) -> Spectrum {
+        0.5 * (self.color0.mean() + self.color1.mean())
+    }
+}

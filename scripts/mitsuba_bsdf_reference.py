@@ -1,0 +1,184 @@
+"""Reference values from Mitsuba 3 (scalar_rgb) for skeltrace's BSDF and texture tests.
+
+Writes crates/skeltrace-render/src/bsdfs/testdata/mitsuba_reference.json: for each BSDF
+configuration (a Mitsuba dict, which the Rust test turns into a scene object), eval and pdf at
+random direction pairs, and for delta BSDFs the sampled direction and weight for given u1.
+Also texture values (bitmap and checkerboard) at random uv. Conventions: `wo` is the
+direction toward the viewer (Mitsuba's si.wi), `wi` the light direction (Mitsuba's wo).
+
+Usage: python3 scripts/mitsuba_bsdf_reference.py
+"""
+import json
+import os
+
+import drjit as dr
+import mitsuba as mi
+import numpy as np
+
+mi.set_variant("scalar_rgb")
+ROOT = os.path.join(os.path.dirname(__file__), "..", "crates", "skeltrace-render", "src")
+OUT = os.path.join(ROOT, "bsdfs", "testdata")
+rng = np.random.default_rng(1)
+
+AL_ETA = [1.65746, 0.880369, 0.521229]
+AL_K = [9.22387, 6.26952, 4.837]
+
+SMOOTH = [
+    {"type": "diffuse", "reflectance": [0.3, 0.5, 0.7]},
+    {"type": "twosided", "bsdf": {"type": "diffuse", "reflectance": [0.8, 0.6, 0.2]}},
+    {"type": "roughconductor", "distribution": "ggx", "alpha": 0.1, "eta": AL_ETA, "k": AL_K},
+    {"type": "roughconductor", "distribution": "beckmann", "alpha": 0.25, "eta": AL_ETA, "k": AL_K,
+     "specular_reflectance": [0.9, 0.8, 0.7]},
+    {"type": "roughconductor", "distribution": "ggx", "alpha_u": 0.05, "alpha_v": 0.3, "material": "Au"},
+    {"type": "roughconductor", "distribution": "beckmann", "alpha_u": 0.4, "alpha_v": 0.1,
+     "sample_visible": False, "material": "Cu"},
+    {"type": "roughconductor", "distribution": "ggx", "alpha": 0.5, "sample_visible": False},
+    {"type": "twosided", "bsdf": {"type": "roughconductor", "distribution": "ggx", "alpha": 0.2,
+                                  "material": "Ag"}},
+    {"type": "plastic", "diffuse_reflectance": [0.2, 0.4, 0.6]},
+    {"type": "plastic", "diffuse_reflectance": [0.9, 0.4, 0.1], "nonlinear": True, "int_ior": 1.9},
+    {"type": "roughplastic", "diffuse_reflectance": [0.2, 0.4, 0.6]},
+    {"type": "roughplastic", "distribution": "ggx", "alpha": 0.3, "nonlinear": True,
+     "diffuse_reflectance": [0.9, 0.4, 0.1], "specular_reflectance": [0.5, 0.5, 0.5]},
+    {"type": "roughplastic", "distribution": "beckmann", "alpha": 0.05, "int_ior": "water"},
+]
+DELTA = [
+    {"type": "conductor"},
+    {"type": "conductor", "material": "Cr"},
+    {"type": "conductor", "eta": AL_ETA, "k": AL_K, "specular_reflectance": [0.5, 0.7, 0.9]},
+    {"type": "dielectric"},
+    {"type": "dielectric", "int_ior": 1.5, "ext_ior": 1.0,
+     "specular_transmittance": [0.9, 0.8, 0.7], "specular_reflectance": [0.6, 0.7, 0.8]},
+    {"type": "dielectric", "int_ior": "diamond", "ext_ior": "water"},
+    {"type": "plastic", "diffuse_reflectance": [0.2, 0.4, 0.6], "specular_reflectance": [0.7, 0.8, 0.9]},
+]
+
+
+def to_mitsuba(d):
+    """Our JSON dict -> Mitsuba load_dict dict (colours as rgb)."""
+    out = {}
+    for k, v in d.items():
+        if isinstance(v, dict):
+            out[k] = to_mitsuba(v)
+        elif isinstance(v, list):
+            out[k] = {"type": "rgb", "value": v}
+        else:
+            out[k] = v
+    return out
+
+
+def random_dir(upper_fraction):
+    v = rng.normal(size=3)
+    v /= np.linalg.norm(v)
+    if rng.uniform() < upper_fraction:
+        v[2] = abs(v[2])
+    return v
+
+
+def si_with(wo):
+    si = dr.zeros(mi.SurfaceInteraction3f)
+    si.wi = mi.Vector3f(*wo)
+    si.uv = mi.Point2f(0.5, 0.5)
+    return si
+
+
+def smooth_cases():
+    cases = []
+    ctx = mi.BSDFContext()
+    for d in SMOOTH:
+        bsdf = mi.load_dict(to_mitsuba(d))
+        pts = []
+        for i in range(40):
+            wo = random_dir(0.9)
+            if i % 3 == 0:
+                # Near-specular pairs exercise the lobe's peak.
+                wi = np.array([-wo[0], -wo[1], wo[2]]) + 0.1 * rng.normal(size=3)
+                wi /= np.linalg.norm(wi)
+            else:
+                wi = random_dir(0.9)
+            si = si_with(wo)
+            ev = bsdf.eval(ctx, si, mi.Vector3f(*wi))
+            pdf = bsdf.pdf(ctx, si, mi.Vector3f(*wi))
+            pts.append({"wo": wo.tolist(), "wi": wi.tolist(), "eval": list(map(float, ev)),
+                        "pdf": float(pdf)})
+        cases.append({"bsdf": d, "points": pts})
+    return cases
+
+
+def delta_cases():
+    cases = []
+    ctx = mi.BSDFContext()
+    for d in DELTA:
+        bsdf = mi.load_dict(to_mitsuba(d))
+        pts = []
+        for i in range(20):
+            wo = random_dir(0.5 if d["type"] == "dielectric" else 1.0)
+            u1 = float(rng.uniform())
+            u2 = rng.uniform(size=2)
+            si = si_with(wo)
+            bs, weight = bsdf.sample(ctx, si, u1, mi.Point2f(*u2))
+            if not mi.has_flag(bs.sampled_type, mi.BSDFFlags.Delta):
+                continue  # plastic's diffuse lobe: a different sampling map
+            pts.append({"wo": wo.tolist(), "u1": u1, "u2": u2.tolist(),
+                        "wi": list(map(float, bs.wo)), "weight": list(map(float, weight)),
+                        "pdf": float(bs.pdf), "eta": float(bs.eta)})
+        cases.append({"bsdf": d, "samples": pts})
+    return cases
+
+
+def texture_cases():
+    # A 3x2 8-bit sRGB PNG with distinct texels.
+    img = np.array([[[10, 200, 30], [250, 0, 128], [60, 60, 60]],
+                    [[0, 0, 255], [128, 255, 5], [220, 180, 90]]], dtype=np.uint8)
+    path = os.path.join(OUT, "texels.png")
+    mi.Bitmap(img).write(path)
+    cases = []
+    uvs = [rng.uniform(-1.5, 2.5, size=2).tolist() for _ in range(30)]
+    transform = mi.ScalarTransform4f().translate([0.3, -0.2, 0]) @ \
+        mi.ScalarTransform4f().rotate([0, 0, 1], 30) @ mi.ScalarTransform4f().scale([2, 3, 1])
+    for filt in ["bilinear", "nearest"]:
+        for wrap in ["repeat", "mirror", "clamp"]:
+            for raw in [False, True]:
+                d = {"type": "bitmap", "filename": "texels.png", "filter_type": filt,
+                     "wrap_mode": wrap, "raw": raw}
+                tex = mi.load_dict({**d, "filename": path})
+                cases.append({"texture": d, "values": eval_texture(tex, uvs)})
+    tex = mi.load_dict({"type": "bitmap", "filename": path, "to_uv": transform})
+    cases.append({"texture": {"type": "bitmap", "filename": "texels.png", "to_uv": "trs"},
+                  "values": eval_texture(tex, uvs)})
+    tex = mi.load_dict({"type": "checkerboard", "to_uv": transform,
+                        "color0": {"type": "rgb", "value": [0.1, 0.2, 0.3]},
+                        "color1": {"type": "rgb", "value": [0.9, 0.8, 0.7]}})
+    cases.append({"texture": {"type": "checkerboard", "to_uv": "trs", "color0": [0.1, 0.2, 0.3],
+                              "color1": [0.9, 0.8, 0.7]}, "values": eval_texture(tex, uvs)})
+    tex = mi.load_dict({"type": "checkerboard"})
+    cases.append({"texture": {"type": "checkerboard"}, "values": eval_texture(tex, uvs)})
+    return cases
+
+
+def eval_texture(tex, uvs):
+    si = dr.zeros(mi.SurfaceInteraction3f)
+    out = []
+    for uv in uvs:
+        si.uv = mi.Point2f(*uv)
+        out.append({"uv": uv, "value": list(map(float, tex.eval(si)))})
+    return out
+
+
+def conductor_presets():
+    names = sorted({f.split(".")[0] for f in os.listdir(os.path.join(
+        os.path.dirname(mi.__file__), "data", "ior")) if f.endswith(".eta.spd")})
+    table = {}
+    for m in names:
+        p = mi.traverse(mi.load_dict({"type": "conductor", "material": m}))
+        table[m] = [list(map(float, p["eta.value"])), list(map(float, p["k.value"]))]
+    return table
+
+
+if __name__ == "__main__":
+    os.makedirs(OUT, exist_ok=True)
+    ref = {"smooth": smooth_cases(), "delta": delta_cases(), "textures": texture_cases()}
+    with open(os.path.join(OUT, "mitsuba_reference.json"), "w") as f:
+        json.dump(ref, f, indent=0)
+    for m, (eta, k) in conductor_presets().items():
+        print(f'    ("{m}", [{eta[0]:.6}, {eta[1]:.6}, {eta[2]:.6}], [{k[0]:.6}, {k[1]:.6}, {k[2]:.6}]),')
