@@ -6,7 +6,9 @@
 //! weight is `eval / pdf`.
 #![deny(missing_docs)]
 
+pub mod accel;
 pub mod bsdfs;
+pub mod geometry;
 pub mod integrators;
 pub mod interaction;
 pub mod math;

@@ -1,0 +1,66 @@
+//! Ray–scene intersection behind a small trait, so that backends can be swapped (the default
+//! is [`ObvhsAccel`]; an Embree backend would implement the same trait), and the robust ray
+//! offsets every backend relies on.
+
+mod obvhs;
+mod triangle;
+
+pub use self::obvhs::ObvhsAccel;
+pub use triangle::WatertightRay;
+
+use crate::geometry::PrimitiveHit;
+use crate::interaction::SurfaceInteraction;
+use crate::math::{Ray, Vec3};
+
+/// A ray's closest hit: which shape and primitive, where along the ray, and the barycentric
+/// coordinates for triangles.
+#[derive(Clone, Copy, Debug)]
+pub struct Hit {
+    /// Index of the shape in the scene's shape list.
+    pub shape: u32,
+    /// The primitive, the distance and barycentrics.
+    pub prim: PrimitiveHit,
+}
+
+/// An acceleration structure over all shapes of a scene.
+pub trait Accel: Send + Sync {
+    /// The closest hit with `t` in `(0, ray.t_max)`.
+    fn closest_hit(&self, ray: &Ray) -> Option<Hit>;
+
+    /// Whether anything is hit with `t` in `(0, ray.t_max)`.
+    fn occluded(&self, ray: &Ray) -> bool;
+}
+
+/// Relative size of ray-origin offsets, Mitsuba's `math::RayEpsilon` (1500 ulp at 1).
+pub const RAY_EPSILON: f32 = f32::EPSILON * 0.5 * 1500.0;
+/// Shadow rays stop this fraction short of their target, Mitsuba's `math::ShadowEpsilon`.
+pub const SHADOW_EPSILON: f32 = RAY_EPSILON * 10.0;
+
+/// `p` moved off the surface with geometric normal `n`, to the side of direction `d`, by an
+/// amount proportional to the magnitude of `p` (floating-point error grows with it).
+#[inline]
+pub fn offset_origin(p: Vec3, n: Vec3, d: Vec3) -> Vec3 {
+    let mag = (1.0 + p.abs().max_element()) * RAY_EPSILON;
+    p + n * mag.copysign(n.dot(d))
+}
+
+impl SurfaceInteraction {
+    /// A ray leaving the surface in world direction `d`, origin offset off the surface.
+    #[inline]
+    pub fn spawn_ray(&self, d: Vec3) -> Ray {
+        Ray::new(offset_origin(self.p, self.n, d), d)
+    }
+
+    /// A shadow ray from the surface toward point `target`, stopping just short of it.
+    #[inline]
+    pub fn spawn_ray_to(&self, target: Vec3) -> Ray {
+        let o = offset_origin(self.p, self.n, target - self.p);
+        let d = target - o;
+        let dist = d.length();
+        Ray {
+            o,
+            d: d / dist,
+            t_max: dist * (1.0 - SHADOW_EPSILON),
+        }
+    }
+}

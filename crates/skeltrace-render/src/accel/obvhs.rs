@@ -1,0 +1,280 @@
+//! The default backend: every triangle of every mesh in one compressed wide BVH (obvhs's
+//! CWBVH, built with its PLOC builder), and the analytic shapes (spheres, disks) in a plain
+//! list tested after it — scenes have few of them, so a second BVH would not pay off. A
+//! scene with a single triangle keeps it in that list too (obvhs needs two primitives).
+
+use super::triangle::WatertightRay;
+use super::{Accel, Hit};
+use crate::geometry::{Geometry, PrimitiveHit};
+use crate::math::{Ray, Vec2, Vec3};
+use obvhs::cwbvh::{builder::build_cwbvh_from_tris, CwBvh};
+use obvhs::triangle::Triangle;
+use obvhs::BvhBuildParams;
+use std::sync::Arc;
+use std::time::Duration;
+
+/// CWBVH over all triangles plus a list of analytic shapes.
+pub struct ObvhsAccel {
+    /// `None` when the scene has no triangles.
+    bvh: Option<CwBvh>,
+    /// Triangles in the BVH's primitive order, so leaves index them directly.
+    triangles: Vec<[Vec3; 3]>,
+    /// `(shape, triangle within shape)` of each entry of `triangles`.
+    ids: Vec<(u32, u32)>,
+    /// `(shape index, geometry)` of the analytic shapes.
+    analytic: Vec<(u32, Arc<Geometry>)>,
+}
+
+impl ObvhsAccel {
+    /// Builds the structure over `shapes`, indexed as in the scene.
+    pub fn new(shapes: &[Arc<Geometry>]) -> Self {
+        let mut tris = Vec::new();
+        let mut ids = Vec::new();
+        let mut analytic = Vec::new();
+        for (s, g) in shapes.iter().enumerate() {
+            match g.as_ref() {
+                Geometry::Mesh(m) => {
+                    for i in 0..m.triangle_count() {
+                        tris.push(m.triangle(i));
+                        ids.push((s as u32, i as u32));
+                    }
+                }
+                Geometry::Sphere(_) | Geometry::Disk(_) => analytic.push((s as u32, g.clone())),
+            }
+        }
+        if tris.len() < 2 {
+            return Self {
+                bvh: None,
+                triangles: tris,
+                ids,
+                analytic,
+            };
+        }
+        let obvhs_tris: Vec<Triangle> = tris
+            .iter()
+            .map(|t| Triangle {
+                v0: t[0].into(),
+                v1: t[1].into(),
+                v2: t[2].into(),
+            })
+            .collect();
+        let bvh = build_cwbvh_from_tris(
+            &obvhs_tris,
+            BvhBuildParams::medium_build(),
+            &mut Duration::default(),
+        );
+        let order = &bvh.primitive_indices;
+        Self {
+            triangles: order.iter().map(|&i| tris[i as usize]).collect(),
+            ids: order.iter().map(|&i| ids[i as usize]).collect(),
+            bvh: Some(bvh),
+            analytic,
+        }
+    }
+
+    /// Intersection with the unindexed primitives: analytic shapes and a lone triangle.
+    fn list_hit(&self, ray: &Ray) -> Option<Hit> {
+        let mut best = None;
+        let mut ray = *ray;
+        if self.bvh.is_none() {
+            if let Some(tri) = self.triangles.first() {
+                if let Some((t, b)) = WatertightRay::new(&ray).intersect(tri, ray.t_max) {
+                    let (shape, prim) = self.ids[0];
+                    ray.t_max = t;
+                    best = Some(Hit {
+                        shape,
+                        prim: PrimitiveHit { t, prim, b },
+                    });
+                }
+            }
+        }
+        for (shape, g) in &self.analytic {
+            if let Some(t) = Self::analytic_t(g, &ray) {
+                ray.t_max = t;
+                best = Some(Hit {
+                    shape: *shape,
+                    prim: PrimitiveHit {
+                        t,
+                        prim: 0,
+                        b: Vec2::ZERO,
+                    },
+                });
+            }
+        }
+        best
+    }
+
+    fn obvhs_ray(ray: &Ray) -> obvhs::ray::Ray {
+        obvhs::ray::Ray::new(ray.o.into(), ray.d.into(), 0.0, ray.t_max)
+    }
+
+    fn analytic_t(g: &Geometry, ray: &Ray) -> Option<f32> {
+        match g {
+            Geometry::Sphere(s) => s.intersect(ray),
+            Geometry::Disk(d) => d.intersect(ray),
+            Geometry::Mesh(_) => None,
+        }
+    }
+}
+
+impl Accel for ObvhsAccel {
+    fn closest_hit(&self, ray: &Ray) -> Option<Hit> {
+        let mut best: Option<Hit> = None;
+        let mut ray = *ray;
+        if let Some(bvh) = &self.bvh {
+            let wr = WatertightRay::new(&ray);
+            let mut found = (f32::INFINITY, 0usize, Vec2::ZERO);
+            let mut rh = obvhs::ray::RayHit::none();
+            let hit = bvh.ray_traverse(Self::obvhs_ray(&ray), &mut rh, |r, id| {
+                match wr.intersect(&self.triangles[id], r.tmax) {
+                    Some((t, b)) => {
+                        found = (t, id, b);
+                        t
+                    }
+                    None => f32::INFINITY,
+                }
+            });
+            if hit {
+                // The closure's last accepted hit is the closest one (t only decreases).
+                let (t, id, b) = found;
+                let (shape, prim) = self.ids[id];
+                best = Some(Hit {
+                    shape,
+                    prim: PrimitiveHit { t, prim, b },
+                });
+                ray.t_max = t;
+            }
+        }
+        self.list_hit(&ray).or(best)
+    }
+
+    fn occluded(&self, ray: &Ray) -> bool {
+        if let Some(bvh) = &self.bvh {
+            let wr = WatertightRay::new(ray);
+            let miss = bvh.ray_traverse_miss(Self::obvhs_ray(ray), |r, id| {
+                wr.intersect(&self.triangles[id], r.tmax)
+                    .map_or(f32::INFINITY, |(t, _)| t)
+            });
+            if !miss {
+                return true;
+            }
+        }
+        self.list_hit(ray).is_some()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::{Disk, Mesh, MeshData, Sphere};
+    use crate::math::Mat4;
+
+    /// A brute-force oracle: test every primitive.
+    fn brute_force(shapes: &[Arc<Geometry>], ray: &Ray) -> Option<(u32, u32, f32)> {
+        let wr = WatertightRay::new(ray);
+        let mut best: Option<(u32, u32, f32)> = None;
+        let mut t_max = ray.t_max;
+        for (s, g) in shapes.iter().enumerate() {
+            let hits: Vec<(u32, f32)> = match g.as_ref() {
+                Geometry::Mesh(m) => (0..m.triangle_count())
+                    .filter_map(|i| {
+                        wr.intersect(&m.triangle(i), t_max)
+                            .map(|(t, _)| (i as u32, t))
+                    })
+                    .collect(),
+                other => ObvhsAccel::analytic_t(other, &Ray { t_max, ..*ray })
+                    .map(|t| (0, t))
+                    .into_iter()
+                    .collect(),
+            };
+            for (p, t) in hits {
+                if t < t_max {
+                    t_max = t;
+                    best = Some((s as u32, p, t));
+                }
+            }
+        }
+        best
+    }
+
+    /// Deterministic pseudo-random numbers for reproducible scenes.
+    fn lcg(state: &mut u64) -> f32 {
+        *state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (*state >> 40) as f32 / (1u64 << 24) as f32
+    }
+
+    fn random_scene(seed: u64) -> Vec<Arc<Geometry>> {
+        let mut st = seed;
+        let mut r = || lcg(&mut st) * 4.0 - 2.0;
+        let mut data = MeshData::default();
+        for i in 0..300u32 {
+            let c = Vec3::new(r(), r(), r());
+            for _ in 0..3 {
+                data.positions.push(c + 0.3 * Vec3::new(r(), r(), r()));
+            }
+            data.indices.push([3 * i, 3 * i + 1, 3 * i + 2]);
+        }
+        let mesh = Mesh::new(data, &Mat4::IDENTITY, true, false).unwrap();
+        let sphere = Sphere::new(Vec3::new(0.5, 0.2, -0.3), 0.4, &Mat4::IDENTITY, false).unwrap();
+        let disk = Disk::new(&Mat4::from_translation(Vec3::new(-1.0, 0.5, 0.0)), false).unwrap();
+        vec![
+            Arc::new(Geometry::Mesh(mesh)),
+            Arc::new(Geometry::Sphere(sphere)),
+            Arc::new(Geometry::Disk(disk)),
+            Arc::new(Geometry::Mesh(
+                Mesh::cube(&Mat4::from_scale(Vec3::splat(3.0)), false).unwrap(),
+            )),
+        ]
+    }
+
+    #[test]
+    fn closest_hit_and_occlusion_match_brute_force() {
+        let shapes = random_scene(7);
+        let accel = ObvhsAccel::new(&shapes);
+        let mut st = 99u64;
+        for _ in 0..2000 {
+            let mut r = || lcg(&mut st) * 2.0 - 1.0;
+            let o = Vec3::new(r(), r(), r()) * 2.0;
+            let d = Vec3::new(r(), r(), r()).normalize();
+            let t_max = if r() > 0.0 {
+                f32::INFINITY
+            } else {
+                (r() + 1.0) * 2.0
+            };
+            let ray = Ray { o, d, t_max };
+            let got = accel
+                .closest_hit(&ray)
+                .map(|h| (h.shape, h.prim.prim, h.prim.t));
+            let want = brute_force(&shapes, &ray);
+            match (got, want) {
+                (Some(g), Some(w)) => {
+                    assert!((g.2 - w.2).abs() <= 1e-5 * (1.0 + w.2), "{g:?} vs {w:?}");
+                    // Equal t with different primitives is a tie, not an error.
+                    assert!(g.0 == w.0 && g.1 == w.1 || (g.2 - w.2).abs() < 1e-6);
+                }
+                (None, None) => {}
+                other => panic!("mismatch {other:?} for {ray:?}"),
+            }
+            assert_eq!(accel.occluded(&ray), want.is_some());
+        }
+    }
+
+    #[test]
+    fn a_single_triangle_and_no_triangles_work() {
+        let data = MeshData {
+            positions: vec![Vec3::ZERO, Vec3::X, Vec3::Y],
+            indices: vec![[0, 1, 2]],
+            ..Default::default()
+        };
+        let one = vec![Arc::new(Geometry::Mesh(
+            Mesh::new(data, &Mat4::IDENTITY, false, false).unwrap(),
+        ))];
+        let accel = ObvhsAccel::new(&one);
+        let ray = Ray::new(Vec3::new(0.2, 0.2, 1.0), -Vec3::Z);
+        let h = accel.closest_hit(&ray).unwrap();
+        assert!((h.prim.t - 1.0).abs() < 1e-6 && (h.prim.b - Vec2::new(0.2, 0.2)).length() < 1e-6);
+        assert!(ObvhsAccel::new(&[]).closest_hit(&ray).is_none());
+    }
+}

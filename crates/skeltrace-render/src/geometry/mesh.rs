@@ -1,0 +1,439 @@
+//! Triangle meshes in world space, with Mitsuba 3's conventions for normals and uvs.
+
+use super::transform::{transform_normal, transform_point};
+use super::{face_forward, LocalGeometry, PositionSample};
+use crate::math::{Mat4, Vec2, Vec3};
+
+/// A mesh as read from a file or generated, in object space (the fields of
+/// `skeltrace_scene::TriangleMesh`).
+#[derive(Clone, Debug, Default)]
+pub struct MeshData {
+    /// Vertex positions.
+    pub positions: Vec<Vec3>,
+    /// Per-vertex normals, if the file has them.
+    pub normals: Option<Vec<Vec3>>,
+    /// Per-vertex texture coordinates, if the file has them.
+    pub uvs: Option<Vec<Vec2>>,
+    /// Triangles as vertex indices.
+    pub indices: Vec<[u32; 3]>,
+}
+
+/// A world-space triangle mesh with an area distribution for uniform point sampling.
+#[derive(Debug)]
+pub struct Mesh {
+    positions: Vec<Vec3>,
+    /// Shading normals per vertex (world space, unit); `None` means face normals.
+    normals: Option<Vec<Vec3>>,
+    uvs: Option<Vec<Vec2>>,
+    indices: Vec<[u32; 3]>,
+    flip_normals: bool,
+    /// Cumulative triangle areas; the last entry is the total area.
+    area_cdf: Vec<f32>,
+    /// Zero-area triangles removed at construction.
+    pub dropped_degenerate: usize,
+}
+
+impl Mesh {
+    /// Transforms `data` to world space and validates it.
+    ///
+    /// Vertex normals are transformed by the inverse transpose of `to_world`. As in Mitsuba,
+    /// a mesh without normals gets angle-weighted vertex normals, unless `face_normals` is
+    /// set, which discards vertex normals altogether. `flip_normals` flips geometric and
+    /// shading normals. Triangles with zero area are dropped (counted in
+    /// [`Mesh::dropped_degenerate`]); the error names what is wrong otherwise.
+    pub fn new(
+        data: MeshData,
+        to_world: &Mat4,
+        face_normals: bool,
+        flip_normals: bool,
+    ) -> Result<Self, String> {
+        let MeshData {
+            positions,
+            normals,
+            uvs,
+            indices,
+        } = data;
+        validate_attributes(&positions, normals.as_deref(), uvs.as_deref(), &indices)?;
+        let positions: Vec<Vec3> = positions
+            .iter()
+            .map(|&p| transform_point(to_world, p))
+            .collect();
+        if let Some(i) = positions.iter().position(|p| !p.is_finite()) {
+            return Err(format!("vertex {i} is not finite after to_world"));
+        }
+        let total = indices.len();
+        let indices: Vec<[u32; 3]> = indices
+            .into_iter()
+            .filter(|t| triangle_area(&positions, t) > 0.0)
+            .collect();
+        if indices.is_empty() {
+            return Err(format!("all {total} triangles have zero area"));
+        }
+        let normals = if face_normals {
+            None
+        } else {
+            Some(match normals {
+                Some(ns) => ns.iter().map(|&n| transform_normal(to_world, n)).collect(),
+                None => vertex_normals(&positions, &indices),
+            })
+        };
+        let mut area_cdf = Vec::with_capacity(indices.len());
+        let mut sum = 0.0f64;
+        for t in &indices {
+            sum += triangle_area(&positions, t) as f64;
+            area_cdf.push(sum as f32);
+        }
+        Ok(Self {
+            dropped_degenerate: total - indices.len(),
+            positions,
+            normals,
+            uvs,
+            indices,
+            flip_normals,
+            area_cdf,
+        })
+    }
+
+    /// Mitsuba's `rectangle`: `[-1, 1]²` in the `z = 0` plane, normal `+z`,
+    /// `uv = ((x + 1) / 2, (y + 1) / 2)`, then `to_world`.
+    pub fn rectangle(to_world: &Mat4, flip_normals: bool) -> Result<Self, String> {
+        let positions = vec![
+            Vec3::new(-1.0, -1.0, 0.0),
+            Vec3::new(1.0, -1.0, 0.0),
+            Vec3::new(1.0, 1.0, 0.0),
+            Vec3::new(-1.0, 1.0, 0.0),
+        ];
+        let uvs = positions
+            .iter()
+            .map(|p| (p.truncate() + 1.0) * 0.5)
+            .collect();
+        let data = MeshData {
+            positions,
+            normals: Some(vec![Vec3::Z; 4]),
+            uvs: Some(uvs),
+            indices: vec![[0, 1, 2], [2, 3, 0]],
+        };
+        Self::new(data, to_world, false, flip_normals)
+    }
+
+    /// Mitsuba's `cube`: `[-1, 1]³`, 24 vertices and 12 triangles with outward normals, each
+    /// face mapped onto `[0, 1]²` exactly as Mitsuba 3's cube plugin does, then `to_world`.
+    pub fn cube(to_world: &Mat4, flip_normals: bool) -> Result<Self, String> {
+        // Faces in Mitsuba's vertex order: -y, +y, +x, +z, -x, -z; four corners each.
+        const FACES: [(Vec3, [[f32; 3]; 4]); 6] = [
+            (
+                Vec3::NEG_Y,
+                [
+                    [1., -1., -1.],
+                    [1., -1., 1.],
+                    [-1., -1., 1.],
+                    [-1., -1., -1.],
+                ],
+            ),
+            (
+                Vec3::Y,
+                [[1., 1., -1.], [-1., 1., -1.], [-1., 1., 1.], [1., 1., 1.]],
+            ),
+            (
+                Vec3::X,
+                [[1., -1., -1.], [1., 1., -1.], [1., 1., 1.], [1., -1., 1.]],
+            ),
+            (
+                Vec3::Z,
+                [[1., -1., 1.], [1., 1., 1.], [-1., 1., 1.], [-1., -1., 1.]],
+            ),
+            (
+                Vec3::NEG_X,
+                [
+                    [-1., -1., 1.],
+                    [-1., 1., 1.],
+                    [-1., 1., -1.],
+                    [-1., -1., -1.],
+                ],
+            ),
+            (
+                Vec3::NEG_Z,
+                [
+                    [1., 1., -1.],
+                    [1., -1., -1.],
+                    [-1., -1., -1.],
+                    [-1., 1., -1.],
+                ],
+            ),
+        ];
+        const CORNER_UVS: [[f32; 2]; 4] = [[0., 1.], [1., 1.], [1., 0.], [0., 0.]];
+        let mut data = MeshData::default();
+        let (mut normals, mut uvs) = (Vec::new(), Vec::new());
+        for (f, (n, corners)) in FACES.iter().enumerate() {
+            let base = 4 * f as u32;
+            for (c, uv) in corners.iter().zip(CORNER_UVS) {
+                data.positions.push(Vec3::from(*c));
+                normals.push(*n);
+                uvs.push(Vec2::from(uv));
+            }
+            data.indices.push([base, base + 1, base + 2]);
+            data.indices.push([base + 3, base, base + 2]);
+        }
+        data.normals = Some(normals);
+        data.uvs = Some(uvs);
+        Self::new(data, to_world, false, flip_normals)
+    }
+
+    /// Number of triangles.
+    pub fn triangle_count(&self) -> usize {
+        self.indices.len()
+    }
+
+    /// The three world-space vertices of triangle `i`.
+    #[inline]
+    pub fn triangle(&self, i: usize) -> [Vec3; 3] {
+        let [a, b, c] = self.indices[i];
+        [
+            self.positions[a as usize],
+            self.positions[b as usize],
+            self.positions[c as usize],
+        ]
+    }
+
+    /// Total surface area.
+    pub fn surface_area(&self) -> f32 {
+        *self
+            .area_cdf
+            .last()
+            .expect("a mesh has at least one triangle")
+    }
+
+    /// Bounding box of the vertices that triangles use.
+    pub fn bounds(&self) -> (Vec3, Vec3) {
+        self.positions
+            .iter()
+            .fold((Vec3::INFINITY, Vec3::NEG_INFINITY), |(lo, hi), &p| {
+                (lo.min(p), hi.max(p))
+            })
+    }
+
+    /// A point uniform by area: a triangle chosen in proportion to its area with `u.y`
+    /// (the sample is then rescaled and reused, as Mitsuba does), and a point uniform in it.
+    pub fn sample_position(&self, u: Vec2) -> PositionSample {
+        let total = self.surface_area();
+        let target = u.y * total;
+        let i = self
+            .area_cdf
+            .partition_point(|&c| c <= target)
+            .min(self.indices.len() - 1);
+        let lo = if i == 0 { 0.0 } else { self.area_cdf[i - 1] };
+        let width = self.area_cdf[i] - lo;
+        let uy = ((target - lo) / width).clamp(0.0, 1.0 - f32::EPSILON);
+        // Uniform point in a triangle (Mitsuba's square_to_uniform_triangle).
+        let s = (1.0 - u.x).max(0.0).sqrt();
+        let b = Vec2::new(1.0 - s, s * uy);
+        let g = self.local_geometry(i as u32, b);
+        PositionSample {
+            p: g.p,
+            n: g.sh_n,
+            uv: g.uv,
+            pdf: 1.0 / total,
+        }
+    }
+
+    /// Position, normals and uv at barycentric coordinates `b = (b1, b2)` of triangle `prim`.
+    pub(crate) fn local_geometry(&self, prim: u32, b: Vec2) -> LocalGeometry {
+        let idx = self.indices[prim as usize].map(|i| i as usize);
+        let b0 = 1.0 - b.x - b.y;
+        let [p0, p1, p2] = idx.map(|i| self.positions[i]);
+        let p = p0 * b0 + p1 * b.x + p2 * b.y;
+        let sign = if self.flip_normals { -1.0 } else { 1.0 };
+        let n = sign * (p1 - p0).cross(p2 - p0).normalize();
+        let sh_n = match &self.normals {
+            Some(ns) => {
+                let s = ns[idx[0]] * b0 + ns[idx[1]] * b.x + ns[idx[2]] * b.y;
+                // A degenerate interpolated normal falls back to the face normal.
+                let s = s.normalize_or_zero() * sign;
+                if s == Vec3::ZERO {
+                    n
+                } else {
+                    s
+                }
+            }
+            None => n,
+        };
+        let uv = match &self.uvs {
+            Some(uvs) => uvs[idx[0]] * b0 + uvs[idx[1]] * b.x + uvs[idx[2]] * b.y,
+            None => b,
+        };
+        LocalGeometry {
+            p,
+            n: face_forward(n, sh_n),
+            sh_n,
+            uv,
+        }
+    }
+}
+
+fn triangle_area(positions: &[Vec3], t: &[u32; 3]) -> f32 {
+    let [a, b, c] = t.map(|i| positions[i as usize]);
+    0.5 * (b - a).cross(c - a).length()
+}
+
+/// Checks indices, attribute counts and finiteness before anything is transformed.
+fn validate_attributes(
+    positions: &[Vec3],
+    normals: Option<&[Vec3]>,
+    uvs: Option<&[Vec2]>,
+    indices: &[[u32; 3]],
+) -> Result<(), String> {
+    if indices.is_empty() {
+        return Err("the mesh has no triangles".into());
+    }
+    if let Some(i) = positions.iter().position(|p| !p.is_finite()) {
+        return Err(format!(
+            "vertex {i} has a non-finite position {:?}",
+            positions[i]
+        ));
+    }
+    let n = positions.len();
+    if normals.is_some_and(|ns| ns.len() != n) || uvs.is_some_and(|uv| uv.len() != n) {
+        return Err(format!("normal or uv count differs from the {n} positions"));
+    }
+    if let Some(ns) = normals {
+        if let Some(i) = ns.iter().position(|v| !v.is_finite()) {
+            return Err(format!("vertex {i} has a non-finite normal"));
+        }
+    }
+    if let Some(uv) = uvs {
+        if let Some(i) = uv.iter().position(|v| !v.is_finite()) {
+            return Err(format!("vertex {i} has non-finite texture coordinates"));
+        }
+    }
+    for (f, t) in indices.iter().enumerate() {
+        if let Some(&i) = t.iter().find(|&&i| i as usize >= n) {
+            return Err(format!(
+                "triangle {f} uses vertex {i}, but there are {n} vertices"
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Angle-weighted vertex normals (Thürmer & Wüthrich), what Mitsuba computes for meshes
+/// without normals.
+fn vertex_normals(positions: &[Vec3], indices: &[[u32; 3]]) -> Vec<Vec3> {
+    let mut acc = vec![Vec3::ZERO; positions.len()];
+    for t in indices {
+        let p = t.map(|i| positions[i as usize]);
+        let n = (p[1] - p[0]).cross(p[2] - p[0]).normalize();
+        for k in 0..3 {
+            let e1 = (p[(k + 1) % 3] - p[k]).normalize();
+            let e2 = (p[(k + 2) % 3] - p[k]).normalize();
+            let angle = e1.dot(e2).clamp(-1.0, 1.0).acos();
+            acc[t[k] as usize] += n * angle;
+        }
+    }
+    acc.into_iter().map(|n| n.normalize_or_zero()).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn unit_square() -> MeshData {
+        MeshData {
+            positions: vec![Vec3::ZERO, Vec3::X, Vec3::new(1.0, 1.0, 0.0), Vec3::Y],
+            normals: None,
+            uvs: None,
+            indices: vec![[0, 1, 2], [0, 2, 3]],
+        }
+    }
+
+    #[test]
+    fn rectangle_matches_mitsuba_parameterisation() {
+        let m = Mat4::from_scale(Vec3::new(2.0, 3.0, 1.0));
+        let r = Mesh::rectangle(&m, false).unwrap();
+        assert!((r.surface_area() - 24.0).abs() < 1e-5);
+        for prim in 0..2 {
+            for b in [Vec2::new(0.2, 0.3), Vec2::new(0.6, 0.1)] {
+                let g = r.local_geometry(prim, b);
+                let expected = Vec2::new(g.p.x / 2.0 + 1.0, g.p.y / 3.0 + 1.0) * 0.5;
+                assert!((g.uv - expected).length() < 1e-6);
+                assert!((g.n - Vec3::Z).length() < 1e-6);
+            }
+        }
+        let flipped = Mesh::rectangle(&m, true).unwrap();
+        assert!((flipped.local_geometry(0, Vec2::splat(0.3)).n + Vec3::Z).length() < 1e-6);
+    }
+
+    #[test]
+    fn cube_normals_point_outward_and_agree_with_winding() {
+        let c = Mesh::cube(&Mat4::IDENTITY, false).unwrap();
+        assert_eq!(c.triangle_count(), 12);
+        assert!((c.surface_area() - 24.0).abs() < 1e-5);
+        for prim in 0..12 {
+            let g = c.local_geometry(prim, Vec2::splat(1.0 / 3.0));
+            assert!(g.n.dot(g.p) > 0.0, "face {prim} points inward");
+            assert!(
+                (g.n - g.sh_n).length() < 1e-6,
+                "face {prim}: winding vs normal"
+            );
+        }
+    }
+
+    #[test]
+    fn sampling_is_uniform_by_area() {
+        // Two triangles of areas 1 and 3: the second should get 3/4 of the samples.
+        let data = MeshData {
+            positions: vec![
+                Vec3::ZERO,
+                Vec3::new(2.0, 0.0, 0.0),
+                Vec3::new(0.0, 1.0, 0.0),
+                Vec3::new(10.0, 0.0, 0.0),
+                Vec3::new(12.0, 0.0, 0.0),
+                Vec3::new(10.0, 3.0, 0.0),
+            ],
+            indices: vec![[0, 1, 2], [3, 4, 5]],
+            ..Default::default()
+        };
+        let m = Mesh::new(data, &Mat4::IDENTITY, false, false).unwrap();
+        let n = 64;
+        let mut second = 0;
+        for i in 0..n {
+            for j in 0..n {
+                let u = Vec2::new((i as f32 + 0.5) / n as f32, (j as f32 + 0.5) / n as f32);
+                let s = m.sample_position(u);
+                assert!((s.pdf - 0.25).abs() < 1e-6);
+                second += (s.p.x >= 10.0) as usize;
+            }
+        }
+        assert_eq!(second, n * n * 3 / 4);
+    }
+
+    #[test]
+    fn bad_meshes_are_rejected_with_reasons() {
+        let mut nan = unit_square();
+        nan.positions[2].y = f32::NAN;
+        let err = Mesh::new(nan, &Mat4::IDENTITY, false, false).unwrap_err();
+        assert!(err.contains("vertex 2"), "{err}");
+        let mut out = unit_square();
+        out.indices[1][2] = 7;
+        let err = Mesh::new(out, &Mat4::IDENTITY, false, false).unwrap_err();
+        assert!(err.contains("triangle 1 uses vertex 7"), "{err}");
+        let mut flat = unit_square();
+        flat.positions = vec![Vec3::ZERO, Vec3::X, Vec3::new(2.0, 0.0, 0.0), Vec3::X * 3.0];
+        let err = Mesh::new(flat, &Mat4::IDENTITY, false, false).unwrap_err();
+        assert!(err.contains("zero area"), "{err}");
+        let mut one_flat = unit_square();
+        one_flat.indices.push([1, 1, 2]);
+        let m = Mesh::new(one_flat, &Mat4::IDENTITY, false, false).unwrap();
+        assert_eq!(m.dropped_degenerate, 1);
+    }
+
+    #[test]
+    fn recomputed_normals_of_a_flat_mesh_are_the_face_normal() {
+        let m = Mesh::new(unit_square(), &Mat4::IDENTITY, false, false).unwrap();
+        let g = m.local_geometry(1, Vec2::new(0.25, 0.5));
+        assert!((g.sh_n - Vec3::Z).length() < 1e-6);
+        assert!(
+            (g.uv - Vec2::new(0.25, 0.5)).length() < 1e-6,
+            "uv defaults to barycentrics"
+        );
+    }
+}

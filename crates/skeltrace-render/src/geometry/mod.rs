@@ -1,0 +1,126 @@
+//! Shapes: triangle meshes (`obj`, `ply`, `rectangle`, `cube`) and the analytic `sphere` and
+//! `disk`, all stored in world space.
+//!
+//! Each shape knows how to turn a ray hit into a [`SurfaceInteraction`] and how to sample a
+//! point uniformly by area (what area emitters and next-event estimation need). BSDFs and
+//! emitters are attached to shapes by the scene ([`crate::scene::Shape`]).
+
+mod disk;
+mod mesh;
+mod sphere;
+mod transform;
+
+pub use disk::Disk;
+pub use mesh::{Mesh, MeshData};
+pub use sphere::Sphere;
+pub use transform::{transform_normal, transform_point, transform_vector};
+
+use crate::interaction::SurfaceInteraction;
+use crate::math::{Frame, Ray, Vec2, Vec3};
+
+/// A point sampled on a shape's surface.
+#[derive(Clone, Copy, Debug)]
+pub struct PositionSample {
+    /// The point, world space.
+    pub p: Vec3,
+    /// Its normal (the shading normal for meshes with vertex normals, as in Mitsuba).
+    pub n: Vec3,
+    /// Its texture coordinates.
+    pub uv: Vec2,
+    /// Area density of the sample (`1 / surface area` for uniform sampling).
+    pub pdf: f32,
+}
+
+/// Where a ray met a primitive, as found by the acceleration structure.
+#[derive(Clone, Copy, Debug)]
+pub struct PrimitiveHit {
+    /// Distance along the ray.
+    pub t: f32,
+    /// Index of the primitive within its shape (the triangle; 0 for analytic shapes).
+    pub prim: u32,
+    /// Barycentric coordinates `(b1, b2)` of the hit for triangles; unused otherwise.
+    pub b: Vec2,
+}
+
+/// The geometry of one shape.
+#[derive(Debug)]
+pub enum Geometry {
+    /// A triangle mesh.
+    Mesh(Mesh),
+    /// An analytic sphere.
+    Sphere(Sphere),
+    /// An analytic disk.
+    Disk(Disk),
+}
+
+impl Geometry {
+    /// Total surface area.
+    pub fn surface_area(&self) -> f32 {
+        match self {
+            Geometry::Mesh(m) => m.surface_area(),
+            Geometry::Sphere(s) => s.surface_area(),
+            Geometry::Disk(d) => d.surface_area(),
+        }
+    }
+
+    /// A point chosen uniformly by area from the uniform sample `u`.
+    pub fn sample_position(&self, u: Vec2) -> PositionSample {
+        match self {
+            Geometry::Mesh(m) => m.sample_position(u),
+            Geometry::Sphere(s) => s.sample_position(u),
+            Geometry::Disk(d) => d.sample_position(u),
+        }
+    }
+
+    /// The surface interaction of a hit found by the acceleration structure; `shape` is the
+    /// shape's index in the scene, stored in the interaction.
+    pub fn interaction(&self, ray: &Ray, hit: &PrimitiveHit, shape: u32) -> SurfaceInteraction {
+        let local = match self {
+            Geometry::Mesh(m) => m.local_geometry(hit.prim, hit.b),
+            Geometry::Sphere(s) => s.local_geometry(ray.at(hit.t)),
+            Geometry::Disk(d) => d.local_geometry(ray.at(hit.t)),
+        };
+        let sh_frame = Frame::from_normal(local.sh_n);
+        SurfaceInteraction {
+            p: local.p,
+            t: hit.t,
+            n: local.n,
+            sh_frame,
+            uv: local.uv,
+            wi: sh_frame.to_local(-ray.d),
+            shape,
+            prim: hit.prim,
+        }
+    }
+
+    /// The world-space bounding box `(min, max)`.
+    pub fn bounds(&self) -> (Vec3, Vec3) {
+        match self {
+            Geometry::Mesh(m) => m.bounds(),
+            Geometry::Sphere(s) => s.bounds(),
+            Geometry::Disk(d) => d.bounds(),
+        }
+    }
+}
+
+/// The local geometry at a surface point, before the shading frame is built.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct LocalGeometry {
+    pub p: Vec3,
+    /// Geometric normal, on the same side as `sh_n`.
+    pub n: Vec3,
+    /// Shading normal.
+    pub sh_n: Vec3,
+    pub uv: Vec2,
+}
+
+/// Orients the geometric normal `n` to the side of the shading normal `sh_n`, as the shared
+/// [`SurfaceInteraction`] contract requires.
+#[inline]
+pub(crate) fn face_forward(n: Vec3, sh_n: Vec3) -> Vec3 {
+    if n.dot(sh_n) < 0.0 {
+        -n
+    } else {
+        n
+    }
+}
