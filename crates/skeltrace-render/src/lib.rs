@@ -8,6 +8,7 @@
 
 pub mod accel;
 pub mod bsdfs;
+pub mod emitters;
 pub mod geometry;
 pub mod integrators;
 pub mod interaction;

@@ -2,6 +2,7 @@
 
 use super::transform::{transform_normal, transform_point};
 use super::{face_forward, LocalGeometry, PositionSample};
+use crate::emitters::Distribution1D;
 use crate::math::{Mat4, Vec2, Vec3};
 
 /// A mesh as read from a file or generated, in object space (the fields of
@@ -27,8 +28,9 @@ pub struct Mesh {
     uvs: Option<Vec<Vec2>>,
     indices: Vec<[u32; 3]>,
     flip_normals: bool,
-    /// Cumulative triangle areas; the last entry is the total area.
-    area_cdf: Vec<f32>,
+    /// Triangles by area, for uniform sampling.
+    area_pmf: Distribution1D,
+    area: f32,
     /// Zero-area triangles removed at construction.
     pub dropped_degenerate: usize,
 }
@@ -77,12 +79,8 @@ impl Mesh {
                 None => vertex_normals(&positions, &indices),
             })
         };
-        let mut area_cdf = Vec::with_capacity(indices.len());
-        let mut sum = 0.0f64;
-        for t in &indices {
-            sum += triangle_area(&positions, t) as f64;
-            area_cdf.push(sum as f32);
-        }
+        let areas: Vec<f32> = indices.iter().map(|t| triangle_area(&positions, t)).collect();
+        let area_pmf = Distribution1D::new(&areas);
         Ok(Self {
             dropped_degenerate: total - indices.len(),
             positions,
@@ -90,7 +88,8 @@ impl Mesh {
             uvs,
             indices,
             flip_normals,
-            area_cdf,
+            area: area_pmf.total() as f32,
+            area_pmf,
         })
     }
 
@@ -197,13 +196,10 @@ impl Mesh {
 
     /// Total surface area.
     pub fn surface_area(&self) -> f32 {
-        *self
-            .area_cdf
-            .last()
-            .expect("a mesh has at least one triangle")
+        self.area
     }
 
-    /// Bounding box of the vertices that triangles use.
+    /// Bounding box of the vertices.
     pub fn bounds(&self) -> (Vec3, Vec3) {
         self.positions
             .iter()
@@ -215,15 +211,7 @@ impl Mesh {
     /// A point uniform by area: a triangle chosen in proportion to its area with `u.y`
     /// (the sample is then rescaled and reused, as Mitsuba does), and a point uniform in it.
     pub fn sample_position(&self, u: Vec2) -> PositionSample {
-        let total = self.surface_area();
-        let target = u.y * total;
-        let i = self
-            .area_cdf
-            .partition_point(|&c| c <= target)
-            .min(self.indices.len() - 1);
-        let lo = if i == 0 { 0.0 } else { self.area_cdf[i - 1] };
-        let width = self.area_cdf[i] - lo;
-        let uy = ((target - lo) / width).clamp(0.0, 1.0 - f32::EPSILON);
+        let (i, uy) = self.area_pmf.sample_reuse(u.y);
         // Uniform point in a triangle (Mitsuba's square_to_uniform_triangle).
         let s = (1.0 - u.x).max(0.0).sqrt();
         let b = Vec2::new(1.0 - s, s * uy);
@@ -232,7 +220,7 @@ impl Mesh {
             p: g.p,
             n: g.sh_n,
             uv: g.uv,
-            pdf: 1.0 / total,
+            pdf: 1.0 / self.area,
         }
     }
 

@@ -1,0 +1,78 @@
+//! Mitsuba's `area` emitter: constant `radiance` leaving a shape's surface.
+
+use super::{DirectionSample, Emitter, EmitterFlags};
+use crate::geometry::Geometry;
+use crate::math::{Spectrum, Vec2, Vec3};
+use std::sync::Arc;
+
+/// Uniform radiance on a shape, sampled uniformly by area (as Mitsuba does for meshes).
+///
+/// One-sided as in Mitsuba (light leaves the side the normal points to) unless `two_sided`,
+/// which skeltrace uses for OBJ materials with `Ke`, whose file gives no orientation.
+#[derive(Debug)]
+pub struct AreaEmitter {
+    shape: Arc<Geometry>,
+    radiance: Spectrum,
+    two_sided: bool,
+}
+
+impl AreaEmitter {
+    /// An emitter of `radiance` on `shape`.
+    pub fn new(shape: Arc<Geometry>, radiance: Spectrum, two_sided: bool) -> Self {
+        Self {
+            shape,
+            radiance,
+            two_sided,
+        }
+    }
+
+    /// Whether light leaves a point with normal `n` toward `wo`.
+    #[inline]
+    fn emits_toward(&self, n: Vec3, wo: Vec3) -> bool {
+        self.two_sided || n.dot(wo) > 0.0
+    }
+}
+
+impl Emitter for AreaEmitter {
+    fn sample_direction(&self, ref_p: Vec3, u: Vec2) -> Option<(DirectionSample, Spectrum)> {
+        let ps = self.shape.sample_position(u);
+        let to = ps.p - ref_p;
+        let dist2 = to.length_squared();
+        let dist = dist2.sqrt();
+        let d = to / dist;
+        let cos = ps.n.dot(d).abs();
+        if !(cos > 0.0 && dist > 0.0) || !self.emits_toward(ps.n, -d) {
+            return None;
+        }
+        let pdf = ps.pdf * dist2 / cos;
+        let ds = DirectionSample {
+            p: ps.p,
+            n: ps.n,
+            d,
+            dist,
+            pdf,
+            delta: false,
+        };
+        Some((ds, self.radiance / pdf))
+    }
+
+    fn pdf_direction(&self, _ref_p: Vec3, ds: &DirectionSample) -> f32 {
+        let cos = ds.n.dot(ds.d);
+        if cos == 0.0 || !self.emits_toward(ds.n, -ds.d) {
+            return 0.0;
+        }
+        ds.dist * ds.dist / (self.shape.surface_area() * cos.abs())
+    }
+
+    fn eval(&self, n: Vec3, wo: Vec3) -> Spectrum {
+        if self.emits_toward(n, wo) {
+            self.radiance
+        } else {
+            Spectrum::ZERO
+        }
+    }
+
+    fn flags(&self) -> EmitterFlags {
+        EmitterFlags::default()
+    }
+}

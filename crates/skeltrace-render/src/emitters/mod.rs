@@ -1,0 +1,72 @@
+//! Emitters: area lights on shapes, point lights and environment lights, with Mitsuba 3's
+//! sampling interface (a direction from a reference point, its solid-angle density, and the
+//! radiance of a hit or escaped ray).
+
+mod area;
+mod constant;
+mod distribution;
+mod envmap;
+mod point;
+
+pub use area::AreaEmitter;
+pub use constant::ConstantEmitter;
+pub use distribution::{Distribution1D, Distribution2D};
+pub use envmap::EnvironmentMap;
+pub use point::PointEmitter;
+
+use crate::math::{Spectrum, Vec2, Vec3};
+
+/// A direction toward an emitter, sampled from a reference point or found by a ray.
+#[derive(Clone, Copy, Debug)]
+pub struct DirectionSample {
+    /// The point on the emitter (unused for infinite emitters).
+    pub p: Vec3,
+    /// The emitter's normal there (the shading normal, as Mitsuba's `si.sh_frame.n`).
+    pub n: Vec3,
+    /// Unit direction from the reference point toward `p`.
+    pub d: Vec3,
+    /// Distance to `p`; infinite for environment emitters.
+    pub dist: f32,
+    /// Solid-angle density of `d` (1 for a delta emitter, whose sample is certain).
+    pub pdf: f32,
+    /// Whether the emitter is a Dirac delta in position (a point light).
+    pub delta: bool,
+}
+
+/// What kind of emitter this is, for integrators that treat them differently.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct EmitterFlags {
+    /// A delta position (a point light): cannot be hit by rays, no MIS.
+    pub delta: bool,
+    /// At infinity (constant, envmap): seen by rays that escape the scene.
+    pub infinite: bool,
+}
+
+/// A light source.
+pub trait Emitter: Send + Sync + std::fmt::Debug {
+    /// Samples a direction from `ref_p` toward the emitter with the uniform sample `u`;
+    /// returns the sample and the weight `radiance / pdf` arriving at `ref_p`, visibility not
+    /// tested. `None` when the sample carries no light (e.g. the back of a one-sided light).
+    fn sample_direction(&self, ref_p: Vec3, u: Vec2) -> Option<(DirectionSample, Spectrum)>;
+
+    /// Solid-angle density with which [`Emitter::sample_direction`] from `ref_p` returns
+    /// `ds` (its `p`, `n`, `d` and `dist` are read); zero for delta emitters.
+    fn pdf_direction(&self, ref_p: Vec3, ds: &DirectionSample) -> f32;
+
+    /// Radiance leaving the emitter toward unit direction `wo`. For surface emitters `n` is
+    /// the normal at the emitting point; for infinite emitters `n` is ignored and `-wo` is
+    /// the direction toward the environment. Zero for delta emitters.
+    fn eval(&self, n: Vec3, wo: Vec3) -> Spectrum;
+
+    /// The emitter's kind.
+    fn flags(&self) -> EmitterFlags;
+}
+
+/// A uniformly distributed direction on the unit sphere.
+#[inline]
+pub(crate) fn uniform_sphere(u: Vec2) -> Vec3 {
+    let z = 1.0 - 2.0 * u.x;
+    let r = (1.0 - z * z).max(0.0).sqrt();
+    let (s, c) = (std::f32::consts::TAU * u.y).sin_cos();
+    Vec3::new(r * c, r * s, z)
+}
