@@ -8,8 +8,11 @@
 
 pub mod accel;
 pub mod bsdfs;
+#[cfg(test)]
+pub(crate) mod chi2;
 pub mod emitters;
 pub mod geometry;
+pub mod image_io;
 pub mod integrators;
 pub mod interaction;
 pub mod math;
