@@ -17,6 +17,7 @@ pub mod integrators;
 pub mod interaction;
 pub mod math;
 pub mod sampler;
+pub mod scene;
 pub mod textures;
 
 pub use math::{Frame, Ray, Spectrum};

@@ -166,7 +166,8 @@ impl Accel for ObvhsAccel {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geometry::{Disk, Mesh, MeshData, Sphere};
+    use crate::geometry::{Disk, Mesh, Sphere};
+    use skeltrace_scene::TriangleMesh;
     use crate::math::Mat4;
 
     /// A brute-force oracle: test every primitive.
@@ -208,7 +209,7 @@ mod tests {
     fn random_scene(seed: u64) -> Vec<Arc<Geometry>> {
         let mut st = seed;
         let mut r = || lcg(&mut st) * 4.0 - 2.0;
-        let mut data = MeshData::default();
+        let mut data = TriangleMesh::default();
         for i in 0..300u32 {
             let c = Vec3::new(r(), r(), r());
             for _ in 0..3 {
@@ -263,7 +264,7 @@ mod tests {
 
     #[test]
     fn a_single_triangle_and_no_triangles_work() {
-        let data = MeshData {
+        let data = TriangleMesh {
             positions: vec![Vec3::ZERO, Vec3::X, Vec3::Y],
             indices: vec![[0, 1, 2]],
             ..Default::default()

@@ -4,20 +4,7 @@ use super::transform::{transform_normal, transform_point};
 use super::{face_forward, LocalGeometry, PositionSample};
 use crate::emitters::Distribution1D;
 use crate::math::{Mat4, Vec2, Vec3};
-
-/// A mesh as read from a file or generated, in object space (the fields of
-/// `skeltrace_scene::TriangleMesh`).
-#[derive(Clone, Debug, Default)]
-pub struct MeshData {
-    /// Vertex positions.
-    pub positions: Vec<Vec3>,
-    /// Per-vertex normals, if the file has them.
-    pub normals: Option<Vec<Vec3>>,
-    /// Per-vertex texture coordinates, if the file has them.
-    pub uvs: Option<Vec<Vec2>>,
-    /// Triangles as vertex indices.
-    pub indices: Vec<[u32; 3]>,
-}
+use skeltrace_scene::TriangleMesh;
 
 /// A world-space triangle mesh with an area distribution for uniform point sampling.
 #[derive(Debug)]
@@ -31,12 +18,13 @@ pub struct Mesh {
     /// Triangles by area, for uniform sampling.
     area_pmf: Distribution1D,
     area: f32,
-    /// Zero-area triangles removed at construction.
+    /// Zero-area triangles removed, by the file parser or at construction.
     pub dropped_degenerate: usize,
 }
 
 impl Mesh {
-    /// Transforms `data` to world space and validates it.
+    /// Transforms `data` (as read by `skeltrace_scene`, or generated) to world space and
+    /// validates it.
     ///
     /// Vertex normals are transformed by the inverse transpose of `to_world`. As in Mitsuba,
     /// a mesh without normals gets angle-weighted vertex normals, unless `face_normals` is
@@ -44,16 +32,17 @@ impl Mesh {
     /// shading normals. Triangles with zero area are dropped (counted in
     /// [`Mesh::dropped_degenerate`]); the error names what is wrong otherwise.
     pub fn new(
-        data: MeshData,
+        data: TriangleMesh,
         to_world: &Mat4,
         face_normals: bool,
         flip_normals: bool,
     ) -> Result<Self, String> {
-        let MeshData {
+        let TriangleMesh {
             positions,
             normals,
             uvs,
             indices,
+            degenerate_dropped,
         } = data;
         validate_attributes(&positions, normals.as_deref(), uvs.as_deref(), &indices)?;
         let positions: Vec<Vec3> = positions
@@ -82,7 +71,7 @@ impl Mesh {
         let areas: Vec<f32> = indices.iter().map(|t| triangle_area(&positions, t)).collect();
         let area_pmf = Distribution1D::new(&areas);
         Ok(Self {
-            dropped_degenerate: total - indices.len(),
+            dropped_degenerate: degenerate_dropped + total - indices.len(),
             positions,
             normals,
             uvs,
@@ -106,11 +95,12 @@ impl Mesh {
             .iter()
             .map(|p| (p.truncate() + 1.0) * 0.5)
             .collect();
-        let data = MeshData {
+        let data = TriangleMesh {
             positions,
             normals: Some(vec![Vec3::Z; 4]),
             uvs: Some(uvs),
             indices: vec![[0, 1, 2], [2, 3, 0]],
+            degenerate_dropped: 0,
         };
         Self::new(data, to_world, false, flip_normals)
     }
@@ -161,7 +151,7 @@ impl Mesh {
             ),
         ];
         const CORNER_UVS: [[f32; 2]; 4] = [[0., 1.], [1., 1.], [1., 0.], [0., 0.]];
-        let mut data = MeshData::default();
+        let mut data = TriangleMesh::default();
         let (mut normals, mut uvs) = (Vec::new(), Vec::new());
         for (f, (n, corners)) in FACES.iter().enumerate() {
             let base = 4 * f as u32;
@@ -324,12 +314,13 @@ fn vertex_normals(positions: &[Vec3], indices: &[[u32; 3]]) -> Vec<Vec3> {
 mod tests {
     use super::*;
 
-    fn unit_square() -> MeshData {
-        MeshData {
+    fn unit_square() -> TriangleMesh {
+        TriangleMesh {
             positions: vec![Vec3::ZERO, Vec3::X, Vec3::new(1.0, 1.0, 0.0), Vec3::Y],
             normals: None,
             uvs: None,
             indices: vec![[0, 1, 2], [0, 2, 3]],
+            degenerate_dropped: 0,
         }
     }
 
@@ -368,7 +359,7 @@ mod tests {
     #[test]
     fn sampling_is_uniform_by_area() {
         // Two triangles of areas 1 and 3: the second should get 3/4 of the samples.
-        let data = MeshData {
+        let data = TriangleMesh {
             positions: vec![
                 Vec3::ZERO,
                 Vec3::new(2.0, 0.0, 0.0),

@@ -11,7 +11,7 @@ mod sphere;
 mod transform;
 
 pub use disk::Disk;
-pub use mesh::{Mesh, MeshData};
+pub use mesh::Mesh;
 pub use sphere::Sphere;
 pub use transform::{transform_normal, transform_point, transform_vector};
 

@@ -1,1 +1,32 @@
 //! Integrators: estimators of the radiance arriving along a camera ray.
+
+mod path;
+mod strategy;
+
+pub use path::PathIntegrator;
+pub use strategy::{BsdfSampling, DirectionStrategy};
+
+use crate::math::{Ray, Spectrum};
+use crate::sampler::Sampler;
+use crate::scene::Scene;
+use skeltrace_scene::{Object, SceneError};
+
+/// An estimator of the radiance `L_i` arriving at a ray's origin from its direction.
+pub trait Integrator: Send + Sync {
+    /// One Monte Carlo estimate of the radiance along `ray`, drawing numbers from `sampler`.
+    fn li(&self, scene: &Scene, ray: Ray, sampler: &mut dyn Sampler) -> Spectrum;
+}
+
+/// The integrator plugins this renderer implements.
+pub const SUPPORTED: &[&str] = &["path"];
+
+/// Builds the integrator described by a scene file's `<integrator>` element.
+pub fn from_object(obj: &Object) -> Result<Box<dyn Integrator>, SceneError> {
+    match obj.plugin.as_str() {
+        "path" => Ok(Box::new(PathIntegrator::from_object(obj)?)),
+        other => Err(obj.error(format!(
+            "unsupported integrator '{other}' (supported: {})",
+            SUPPORTED.join(", ")
+        ))),
+    }
+}
