@@ -18,6 +18,8 @@ pub mod interaction;
 pub mod math;
 pub mod sampler;
 pub mod scene;
+#[cfg(test)]
+pub(crate) mod test_util;
 pub mod textures;
 
 pub use math::{Frame, Ray, Spectrum};

@@ -45,7 +45,12 @@ impl SceneBuilder {
     }
 
     /// Adds a shape with `bsdf` and optionally an area light; returns its index.
-    pub fn add_shape(&mut self, geometry: Geometry, bsdf: Arc<dyn Bsdf>, light: Option<AreaLight>) -> u32 {
+    pub fn add_shape(
+        &mut self,
+        geometry: Geometry,
+        bsdf: Arc<dyn Bsdf>,
+        light: Option<AreaLight>,
+    ) -> u32 {
         let geometry = Arc::new(geometry);
         let emitter = light.map(|l| {
             let e = AreaEmitter::new(geometry.clone(), l.radiance, l.two_sided);
@@ -201,7 +206,12 @@ impl Scene {
 
     /// Density with which [`Scene::sample_emitter_direction`] from `ref_p` picks emitter
     /// `emitter` and returns `ds`.
-    pub fn pdf_emitter_direction(&self, ref_p: Vec3, ds: &DirectionSample, emitter: &dyn Emitter) -> f32 {
+    pub fn pdf_emitter_direction(
+        &self,
+        ref_p: Vec3,
+        ds: &DirectionSample,
+        emitter: &dyn Emitter,
+    ) -> f32 {
         emitter.pdf_direction(ref_p, ds) * self.emitter_pmf()
     }
 }

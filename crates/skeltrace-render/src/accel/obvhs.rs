@@ -167,8 +167,8 @@ impl Accel for ObvhsAccel {
 mod tests {
     use super::*;
     use crate::geometry::{Disk, Mesh, Sphere};
-    use skeltrace_scene::TriangleMesh;
     use crate::math::Mat4;
+    use skeltrace_scene::TriangleMesh;
 
     /// A brute-force oracle: test every primitive.
     fn brute_force(shapes: &[Arc<Geometry>], ray: &Ray) -> Option<(u32, u32, f32)> {

@@ -65,10 +65,8 @@ impl Distribution2D {
     /// The density proportional to `weights` (`width * height` entries).
     pub fn new(weights: &[f32], width: usize, height: usize) -> Self {
         assert_eq!(weights.len(), width * height, "weights must cover the grid");
-        let conditional: Vec<Distribution1D> = weights
-            .chunks(width)
-            .map(Distribution1D::new)
-            .collect();
+        let conditional: Vec<Distribution1D> =
+            weights.chunks(width).map(Distribution1D::new).collect();
         let row_sums: Vec<f32> = weights
             .chunks(width)
             .map(|r| r.iter().map(|&w| w.max(0.0) as f64).sum::<f64>() as f32)
@@ -132,7 +130,10 @@ mod tests {
         let sum: f32 = w.iter().sum();
         for (c, wi) in counts.iter().zip(w) {
             let expected = wi / sum * (n * n) as f32;
-            assert!((*c as f32 - expected).abs() <= 0.02 * (n * n) as f32, "{counts:?}");
+            assert!(
+                (*c as f32 - expected).abs() <= 0.02 * (n * n) as f32,
+                "{counts:?}"
+            );
         }
         // The density integrates to one over the unit square.
         let integral: f32 = (0..6)

@@ -70,3 +70,6 @@ pub(crate) fn uniform_sphere(u: Vec2) -> Vec3 {
     let (s, c) = (std::f32::consts::TAU * u.y).sin_cos();
     Vec3::new(r * c, r * s, z)
 }
+
+#[cfg(test)]
+mod tests;

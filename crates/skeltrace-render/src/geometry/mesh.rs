@@ -68,7 +68,10 @@ impl Mesh {
                 None => vertex_normals(&positions, &indices),
             })
         };
-        let areas: Vec<f32> = indices.iter().map(|t| triangle_area(&positions, t)).collect();
+        let areas: Vec<f32> = indices
+            .iter()
+            .map(|t| triangle_area(&positions, t))
+            .collect();
         let area_pmf = Distribution1D::new(&areas);
         Ok(Self {
             dropped_degenerate: degenerate_dropped + total - indices.len(),

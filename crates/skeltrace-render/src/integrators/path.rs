@@ -61,7 +61,9 @@ impl PathIntegrator {
         let max_depth = obj.int_or("max_depth", -1)?;
         let rr_depth = obj.int_or("rr_depth", 5)?;
         if max_depth < -1 {
-            return Err(obj.error(format!("max_depth must be -1 (infinite) or >= 0, found {max_depth}")));
+            return Err(obj.error(format!(
+                "max_depth must be -1 (infinite) or >= 0, found {max_depth}"
+            )));
         }
         if rr_depth <= 0 {
             return Err(obj.error(format!("rr_depth must be positive, found {rr_depth}")));
@@ -90,7 +92,13 @@ impl<S: DirectionStrategy> PathIntegrator<S> {
     /// MIS weight of emission found by a scattered ray: 1 after a delta sample or without
     /// next-event estimation, else the power heuristic against the emitter's density.
     #[inline]
-    fn emission_weight(&self, scene: &Scene, prev: &Vertex, ds: &DirectionSample, e: &dyn Emitter) -> f32 {
+    fn emission_weight(
+        &self,
+        scene: &Scene,
+        prev: &Vertex,
+        ds: &DirectionSample,
+        e: &dyn Emitter,
+    ) -> f32 {
         if prev.delta || !self.nee {
             return 1.0;
         }

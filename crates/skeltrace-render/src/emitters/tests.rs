@@ -1,0 +1,265 @@
+//! Emitter tests: each sampler against its own density (chi-square, with densities computed
+//! from ray hits as the integrator does), and Monte Carlo irradiance against closed forms.
+
+use super::*;
+use crate::chi2::{assert_chi2, Chi2Test, Pcg32};
+use crate::geometry::{Disk, Geometry, Mesh};
+use crate::math::Mat4;
+use crate::sampler::Sampler;
+use crate::scene::{AreaLight, Scene, SceneBuilder};
+use crate::test_util::{Lambert, Stats};
+use std::f32::consts::PI;
+use std::sync::Arc;
+
+const TESTS: usize = 8;
+
+fn chi2() -> Chi2Test {
+    Chi2Test {
+        cos_bins: 24,
+        phi_bins: 48,
+        samples: 60_000,
+        test_count: TESTS,
+        ires: 24,
+        ..Chi2Test::default()
+    }
+}
+
+/// A scene holding one emitting shape, so that densities can be computed from ray hits.
+fn lit_shape(geometry: Geometry, two_sided: bool) -> Scene {
+    let mut b = SceneBuilder::new();
+    let light = AreaLight {
+        radiance: Spectrum::splat(2.0),
+        two_sided,
+    };
+    b.add_shape(geometry, Arc::new(Lambert(Spectrum::ZERO)), Some(light));
+    b.build()
+}
+
+/// The density of direction `d` from `ref_p` for the scene's first emitter, found the way the
+/// path integrator finds it: by tracing the ray and asking the emitter about the hit.
+fn pdf_by_ray(scene: &Scene, ref_p: Vec3, d: Vec3) -> f64 {
+    let emitter = scene.emitters()[0].as_ref();
+    let ray = crate::math::Ray::new(ref_p, d);
+    match scene.intersect(&ray) {
+        Some(si) => {
+            let ds = DirectionSample {
+                p: si.p,
+                n: si.sh_frame.n,
+                d,
+                dist: si.t,
+                pdf: 0.0,
+                delta: false,
+            };
+            emitter.pdf_direction(ref_p, &ds) as f64
+        }
+        None if emitter.flags().infinite => {
+            let ds = DirectionSample {
+                p: ref_p + d,
+                n: -d,
+                d,
+                dist: f32::INFINITY,
+                pdf: 0.0,
+                delta: false,
+            };
+            emitter.pdf_direction(ref_p, &ds) as f64
+        }
+        None => 0.0,
+    }
+}
+
+fn check_area(what: &str, geometry: Geometry, two_sided: bool, ref_p: Vec3) {
+    let scene = lit_shape(geometry, two_sided);
+    let e = scene.emitters()[0].clone();
+    assert_chi2(
+        what,
+        &chi2(),
+        |rng: &mut Pcg32| e.sample_direction(ref_p, rng.next_2d()).map(|(ds, _)| ds.d),
+        |d| pdf_by_ray(&scene, ref_p, d),
+    );
+}
+
+#[test]
+fn area_emitter_on_a_rectangle_samples_its_density() {
+    // Large and close, so that most of the density is away from its discontinuous edge
+    // (which the harness's per-bin integration resolves only approximately).
+    let m = Mat4::from_rotation_x(0.4) * Mat4::from_scale(Vec3::new(3.0, 2.0, 1.0));
+    let rect = Geometry::Mesh(Mesh::rectangle(&m, false).unwrap());
+    check_area("rectangle", rect, false, Vec3::new(0.3, -0.2, 0.6));
+}
+
+#[test]
+fn two_sided_area_emitter_on_a_disk_samples_its_density() {
+    let m = Mat4::from_translation(Vec3::new(0.0, 0.5, 0.0)) * Mat4::from_rotation_y(1.2);
+    let d = Disk::new(&m, false).unwrap();
+    // The reference point is behind the disk's normal: only a two-sided light reaches it.
+    let behind = Vec3::new(-1.0, 0.3, 0.0);
+    check_area("two-sided disk", Geometry::Disk(d), true, behind);
+}
+
+#[test]
+fn one_sided_area_emitter_is_dark_from_behind() {
+    let rect = Geometry::Mesh(Mesh::rectangle(&Mat4::IDENTITY, false).unwrap());
+    let scene = lit_shape(rect, false);
+    let e = scene.emitters()[0].as_ref();
+    let mut rng = Pcg32::new(3);
+    let behind = Vec3::new(0.1, 0.2, -1.0);
+    for _ in 0..1000 {
+        assert!(e.sample_direction(behind, rng.next_2d()).is_none());
+        let d = (Vec3::new(rng.next_1d(), rng.next_1d(), 0.0) * 2.0
+            - Vec3::new(1.0, 1.0, 0.0)
+            - behind)
+            .normalize();
+        assert_eq!(pdf_by_ray(&scene, behind, d), 0.0);
+    }
+    assert_eq!(e.eval(Vec3::Z, -Vec3::Z), Spectrum::ZERO);
+    assert_eq!(e.eval(Vec3::Z, Vec3::Z), Spectrum::splat(2.0));
+}
+
+#[test]
+fn constant_emitter_samples_its_density() {
+    let e = ConstantEmitter::new(Spectrum::ONE);
+    let ref_p = Vec3::new(1.0, 2.0, 3.0);
+    let dummy = DirectionSample {
+        p: ref_p,
+        n: Vec3::Z,
+        d: Vec3::Z,
+        dist: f32::INFINITY,
+        pdf: 0.0,
+        delta: false,
+    };
+    assert_chi2(
+        "constant",
+        &chi2(),
+        |rng: &mut Pcg32| e.sample_direction(ref_p, rng.next_2d()).map(|(ds, _)| ds.d),
+        |d| e.pdf_direction(ref_p, &DirectionSample { d, ..dummy }) as f64,
+    );
+}
+
+/// A 16×8 map with a bright spot, a dark band and random texels.
+fn test_map(to_world: &Mat4) -> EnvironmentMap {
+    let (w, h) = (16, 8);
+    let mut rng = Pcg32::new(11);
+    let pixels: Vec<[f32; 3]> = (0..w * h)
+        .map(|i| {
+            let base = rng.next_1d() + 0.05;
+            match (i % w, i / w) {
+                (3, 2) => [40.0, 30.0, 20.0],
+                (_, 6) => [0.0; 3],
+                _ => [base, base * 0.5, base * 2.0],
+            }
+        })
+        .collect();
+    EnvironmentMap::new(w, h, &pixels, 1.5, to_world).unwrap()
+}
+
+#[test]
+fn envmap_samples_its_density() {
+    let m = Mat4::from_rotation_y(0.7) * Mat4::from_rotation_x(0.3);
+    let e = test_map(&m);
+    let ref_p = Vec3::ZERO;
+    let dummy = DirectionSample {
+        p: ref_p,
+        n: Vec3::Z,
+        d: Vec3::Z,
+        dist: f32::INFINITY,
+        pdf: 0.0,
+        delta: false,
+    };
+    assert_chi2(
+        "envmap",
+        &chi2(),
+        |rng: &mut Pcg32| e.sample_direction(ref_p, rng.next_2d()).map(|(ds, _)| ds.d),
+        |d| e.pdf_direction(ref_p, &DirectionSample { d, ..dummy }) as f64,
+    );
+}
+
+#[test]
+fn envmap_follows_mitsuba_orientation() {
+    // One bright texel at column 3 of 16, row 2 of 8: u = 3.5/16, v = 2.5/8. Mitsuba's
+    // direction for (u, v): θ = vπ, φ = 2πu, d = (sinθ sinφ, cosθ, −sinθ cosφ).
+    let (w, h) = (16usize, 8usize);
+    let mut pixels = vec![[0.0f32; 3]; w * h];
+    pixels[2 * w + 3] = [1.0, 2.0, 3.0];
+    let e = EnvironmentMap::new(w, h, &pixels, 1.0, &Mat4::IDENTITY).unwrap();
+    let (theta, phi) = (2.5 / 8.0 * PI, 3.5 / 16.0 * 2.0 * PI);
+    let d = Vec3::new(
+        theta.sin() * phi.sin(),
+        theta.cos(),
+        -theta.sin() * phi.cos(),
+    );
+    // At a texel centre the bilinear lookup returns the texel.
+    assert!((e.eval(Vec3::ZERO, -d) - Vec3::new(1.0, 2.0, 3.0)).length() < 1e-3);
+    // Every sample lands on that texel's footprint.
+    let mut rng = Pcg32::new(5);
+    for _ in 0..100 {
+        let (ds, _) = e.sample_direction(Vec3::ZERO, rng.next_2d()).unwrap();
+        assert!(ds.d.dot(d) > (0.5f32).cos(), "{:?} far from {d:?}", ds.d);
+    }
+    // A rotation of the map rotates its directions.
+    let r = Mat4::from_rotation_y(1.0);
+    let rotated = EnvironmentMap::new(w, h, &pixels, 1.0, &r).unwrap();
+    let rd = r.transform_vector3(d);
+    assert!((rotated.eval(Vec3::ZERO, -rd) - Vec3::new(1.0, 2.0, 3.0)).length() < 1e-3);
+}
+
+/// Monte Carlo irradiance at `p` with normal `n` from next-event samples of `e`.
+fn irradiance(e: &dyn Emitter, p: Vec3, n: Vec3, samples: usize) -> Stats {
+    let mut rng = Pcg32::new(17);
+    let mut st = Stats::default();
+    for _ in 0..samples {
+        let v = e
+            .sample_direction(p, rng.next_2d())
+            .map_or(0.0, |(ds, w)| (w.x * ds.d.dot(n).max(0.0)) as f64);
+        st.add(v);
+    }
+    st
+}
+
+#[test]
+fn irradiance_matches_closed_forms() {
+    // Disk of radius R at height h facing the point: E = L π R² / (h² + R²).
+    let (r, h, l) = (0.7f32, 1.3f32, 2.0f32);
+    let m = Mat4::from_translation(Vec3::new(0.0, 0.0, h))
+        * Mat4::from_scale(Vec3::splat(r))
+        * Mat4::from_rotation_x(PI);
+    let scene = lit_shape(Geometry::Disk(Disk::new(&m, false).unwrap()), false);
+    let e = irradiance(scene.emitters()[0].as_ref(), Vec3::ZERO, Vec3::Z, 40_000);
+    let want = l * PI * r * r / (h * h + r * r);
+    assert!(
+        e.agrees(want as f64, 4.0, 1e-4),
+        "disk: {} ± {} vs {want}",
+        e.mean(),
+        e.std_error()
+    );
+    // A uniform environment: E = π L.
+    let c = ConstantEmitter::new(Spectrum::splat(l));
+    let e = irradiance(&c, Vec3::ZERO, Vec3::Z, 40_000);
+    assert!(
+        e.agrees((PI * l) as f64, 4.0, 1e-4),
+        "constant: {}",
+        e.mean()
+    );
+    // A point light: E = I cos θ / r².
+    let p = PointEmitter::new(Vec3::new(0.0, 1.0, 2.0), Spectrum::splat(3.0));
+    let e = irradiance(&p, Vec3::ZERO, Vec3::Z, 10);
+    let want = 3.0 * (2.0 / 5f32.sqrt()) / 5.0;
+    assert!((e.mean() - want as f64).abs() < 1e-5);
+    assert!(p.flags().delta && p.eval(Vec3::Z, Vec3::Z) == Spectrum::ZERO);
+}
+
+#[test]
+fn envmap_power_matches_its_integral() {
+    // ∫ L dω over the sphere, by importance sampling vs by uniform sampling.
+    let e = test_map(&Mat4::IDENTITY);
+    let mut rng = Pcg32::new(23);
+    let (mut is, mut uni) = (Stats::default(), Stats::default());
+    for _ in 0..40_000 {
+        let (_, w) = e.sample_direction(Vec3::ZERO, rng.next_2d()).unwrap();
+        is.add(w.y as f64);
+        let d = uniform_sphere(rng.next_2d());
+        uni.add((e.eval(Vec3::ZERO, -d).y * 4.0 * PI) as f64);
+    }
+    let diff = (is.mean() - uni.mean()).abs();
+    let se = (is.std_error().powi(2) + uni.std_error().powi(2)).sqrt();
+    assert!(diff < 4.0 * se, "{} vs {} (se {se})", is.mean(), uni.mean());
+}
