@@ -7,10 +7,15 @@
 #![deny(missing_docs)]
 
 pub mod bsdfs;
+pub mod film;
 pub mod integrators;
 pub mod interaction;
 pub mod math;
+pub mod metrics;
+pub mod render;
 pub mod sampler;
+pub mod samplers;
+pub mod sensors;
 pub mod textures;
 
 pub use math::{Frame, Ray, Spectrum};

@@ -1,0 +1,351 @@
+//! Progressive rendering: passes of a few samples per pixel over tiles, in parallel.
+//!
+//! The image is reproducible: each camera sample draws from its own stream keyed by
+//! `(seed, pixel, sample index)` ([`IndependentSampler::for_sample`]), tiles are splatted
+//! into their own [`ImageBlock`]s and merged in a fixed order, so the same seed and sample
+//! count give the same bits for any number of threads.
+
+use crate::film::{Film, ImageBlock, PixelRect};
+use crate::math::{Ray, Spectrum, Vec2};
+use crate::sampler::Sampler;
+use crate::samplers::IndependentSampler;
+use crate::sensors::Camera;
+use rayon::prelude::*;
+use std::ops::{ControlFlow, Range};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+/// When to stop rendering.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum RenderBudget {
+    /// After this many samples per pixel.
+    Spp(u32),
+    /// After the first pass that ends past this much time (at least one pass is rendered).
+    Time(Duration),
+}
+
+/// How to render.
+#[derive(Clone, Copy, Debug)]
+pub struct RenderSettings {
+    /// When to stop.
+    pub budget: RenderBudget,
+    /// Samples per pixel of each pass (the last pass of an spp budget may take fewer).
+    pub spp_per_pass: u32,
+    /// Seed of the sample streams.
+    pub seed: u64,
+    /// Side of the square tiles rendered in parallel, in pixels.
+    pub tile_size: u32,
+}
+
+impl RenderSettings {
+    /// Settings for `budget` with one sample per pass, seed 0 and 32-pixel tiles.
+    pub fn new(budget: RenderBudget) -> Self {
+        Self {
+            budget,
+            spp_per_pass: 1,
+            seed: 0,
+            tile_size: 32,
+        }
+    }
+}
+
+/// The state after a pass, given to the pass callback.
+#[derive(Debug)]
+pub struct PassReport<'a> {
+    /// Everything accumulated so far.
+    pub film: &'a Film,
+    /// Samples per pixel accumulated so far.
+    pub spp: u32,
+    /// Time since rendering started.
+    pub elapsed: Duration,
+}
+
+/// A finished (or interrupted) render.
+#[derive(Debug)]
+pub struct Rendered {
+    /// The accumulated samples of all completed passes.
+    pub film: Film,
+    /// Samples per pixel in `film`.
+    pub spp: u32,
+    /// Wall-clock rendering time.
+    pub elapsed: Duration,
+    /// Whether `cancel` (or the callback) stopped the render before its budget.
+    pub cancelled: bool,
+}
+
+/// Renders `camera`'s image with `radiance`, the estimate of the radiance arriving along a
+/// camera ray (an integrator's `li`), on the current rayon thread pool.
+///
+/// After each pass, `on_pass` sees the accumulated film (to write checkpoints or show
+/// progress) and may stop the render with `ControlFlow::Break`. Setting `cancel` (from a
+/// Ctrl-C handler) stops it too: the pass in flight is dropped, so that the film always holds
+/// exactly `spp` samples per pixel.
+pub fn render<F>(
+    camera: &Camera,
+    radiance: &F,
+    settings: &RenderSettings,
+    cancel: &AtomicBool,
+    on_pass: &mut dyn FnMut(&PassReport) -> ControlFlow<()>,
+) -> Rendered
+where
+    F: Fn(&Ray, &mut dyn Sampler) -> Spectrum + Sync,
+{
+    let start = Instant::now();
+    let mut film = Film::new(camera.film);
+    let tiles = PixelRect::tiles(camera.film.width, camera.film.height, settings.tile_size);
+    let per_pass = settings.spp_per_pass.max(1);
+    let mut spp = 0;
+    let mut cancelled = false;
+    loop {
+        let pass_spp = match settings.budget {
+            RenderBudget::Spp(n) if spp >= n => break,
+            RenderBudget::Spp(n) => per_pass.min(n - spp),
+            RenderBudget::Time(t) if spp > 0 && start.elapsed() >= t => break,
+            RenderBudget::Time(_) => per_pass,
+        };
+        let samples = spp..spp + pass_spp;
+        let blocks: Option<Vec<ImageBlock>> = tiles
+            .par_iter()
+            .map(|&rect| {
+                let go = !cancel.load(Ordering::Relaxed);
+                go.then(|| {
+                    render_tile(
+                        camera,
+                        &film,
+                        rect,
+                        samples.clone(),
+                        settings.seed,
+                        radiance,
+                    )
+                })
+            })
+            .collect();
+        let Some(blocks) = blocks else {
+            cancelled = true;
+            break;
+        };
+        for block in &blocks {
+            film.merge(block);
+        }
+        spp += pass_spp;
+        let report = PassReport {
+            film: &film,
+            spp,
+            elapsed: start.elapsed(),
+        };
+        if on_pass(&report).is_break() || cancel.load(Ordering::Relaxed) {
+            cancelled = !matches!(settings.budget, RenderBudget::Spp(n) if spp >= n);
+            break;
+        }
+    }
+    Rendered {
+        film,
+        spp,
+        elapsed: start.elapsed(),
+        cancelled,
+    }
+}
+
+/// Samples `samples` of every pixel of `rect` into a new block.
+fn render_tile<F>(
+    camera: &Camera,
+    film: &Film,
+    rect: PixelRect,
+    samples: Range<u32>,
+    seed: u64,
+    radiance: &F,
+) -> ImageBlock
+where
+    F: Fn(&Ray, &mut dyn Sampler) -> Spectrum + Sync,
+{
+    let mut block = film.block(rect);
+    let (width, height) = (camera.film.width, camera.film.height);
+    let inv_size = Vec2::new(1.0 / width as f32, 1.0 / height as f32);
+    for y in rect.y0..rect.y0 + rect.height {
+        for x in rect.x0..rect.x0 + rect.width {
+            let pixel = u64::from(y) * u64::from(width) + u64::from(x);
+            for s in samples.clone() {
+                let mut sampler = IndependentSampler::for_sample(seed, pixel, s.into());
+                let p = Vec2::new(x as f32, y as f32) + sampler.next_2d();
+                let ray = camera.sensor.sample_ray(p * inv_size);
+                let l = radiance(&ray, &mut sampler);
+                block.put(p, l);
+            }
+        }
+    }
+    block
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::film::{FilmDesc, Filter};
+    use crate::math::{Mat4, Vec3};
+    use crate::samplers::SamplerDesc;
+    use crate::sensors::PerspectiveSensor;
+
+    fn camera(width: u32, height: u32, filter: Filter) -> Camera {
+        let film = FilmDesc {
+            width,
+            height,
+            filter,
+        };
+        Camera {
+            sensor: PerspectiveSensor::new(Mat4::IDENTITY, 1.0, film.aspect(), 1e-2, 1e4),
+            film,
+            sampler: SamplerDesc::default(),
+        }
+    }
+
+    /// A radiance that depends on the ray and on several sampler draws, so that any change
+    /// in the streams or in the ray shows up.
+    fn noisy(ray: &Ray, sampler: &mut dyn Sampler) -> Spectrum {
+        let a = sampler.next_1d();
+        let b = sampler.next_2d();
+        Vec3::new(a, b.x * (1.0 + ray.d.x), b.y + ray.d.y.abs())
+    }
+
+    fn run(cam: &Camera, settings: &RenderSettings, threads: usize) -> Rendered {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        let cancel = AtomicBool::new(false);
+        pool.install(|| {
+            render(cam, &noisy, settings, &cancel, &mut |_| {
+                ControlFlow::Continue(())
+            })
+        })
+    }
+
+    #[test]
+    fn same_seed_gives_the_same_bits_for_any_thread_count() {
+        let cam = camera(37, 23, Filter::Gaussian { stddev: 0.5 });
+        let mut settings = RenderSettings::new(RenderBudget::Spp(5));
+        settings.spp_per_pass = 2;
+        settings.tile_size = 8;
+        settings.seed = 42;
+        let one = run(&cam, &settings, 1).film.develop();
+        assert_eq!(one, run(&cam, &settings, 3).film.develop());
+        settings.seed = 43;
+        assert_ne!(one, run(&cam, &settings, 3).film.develop());
+    }
+
+    /// Samples are keyed by their index, not by their pass: splitting them differently into
+    /// passes or tiles changes only the rounding of the sums.
+    #[test]
+    fn the_image_does_not_depend_on_passes_or_tiles() {
+        let cam = camera(20, 12, Filter::Tent { radius: 1.0 });
+        let mut a = RenderSettings::new(RenderBudget::Spp(6));
+        a.tile_size = 5;
+        let mut b = a;
+        b.spp_per_pass = 4;
+        b.tile_size = 16;
+        let (ia, ib) = (run(&cam, &a, 2), run(&cam, &b, 2));
+        assert_eq!((ia.spp, ib.spp), (6, 6));
+        for (pa, pb) in ia.film.develop().iter().zip(ib.film.develop()) {
+            for c in 0..3 {
+                assert!((pa[c] - pb[c]).abs() <= 1e-5 * pb[c].abs().max(1.0));
+            }
+        }
+    }
+
+    /// With a box filter each pixel is the mean of its own uniform draws: the image mean is
+    /// ½ and the spread across pixels is that of a mean of `spp` uniforms, 1/(12·spp). Shared
+    /// or correlated streams between pixels or samples would shrink or inflate the spread.
+    #[test]
+    fn pixels_average_independent_samples() {
+        let cam = camera(64, 48, Filter::default_box());
+        let spp = 16;
+        let cancel = AtomicBool::new(false);
+        let uniform = |_: &Ray, s: &mut dyn Sampler| Spectrum::splat(s.next_1d());
+        let r = render(
+            &cam,
+            &uniform,
+            &RenderSettings::new(RenderBudget::Spp(spp)),
+            &cancel,
+            &mut |_| ControlFlow::Continue(()),
+        );
+        let values: Vec<f64> = r.film.develop().iter().map(|p| f64::from(p[0])).collect();
+        let n = values.len() as f64;
+        let mean = values.iter().sum::<f64>() / n;
+        let var = values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0);
+        let expected_var = 1.0 / (12.0 * f64::from(spp));
+        assert!(
+            (mean - 0.5).abs() < 4.0 * (expected_var / n).sqrt(),
+            "{mean}"
+        );
+        // The sample variance of n values has relative standard deviation ≈ √(2/n)·(kurtosis).
+        assert!(
+            (var / expected_var - 1.0).abs() < 0.15,
+            "{var} vs {expected_var}"
+        );
+    }
+
+    #[test]
+    fn cancelling_keeps_the_completed_passes() {
+        let cam = camera(16, 16, Filter::default_box());
+        let mut settings = RenderSettings::new(RenderBudget::Spp(100));
+        settings.spp_per_pass = 3;
+        let cancel = AtomicBool::new(false);
+        let mut passes = 0;
+        let r = render(&cam, &noisy, &settings, &cancel, &mut |report| {
+            passes += 1;
+            if report.spp >= 6 {
+                cancel.store(true, Ordering::Relaxed);
+            }
+            ControlFlow::Continue(())
+        });
+        assert!(r.cancelled);
+        assert_eq!((r.spp, passes), (6, 2));
+        let mut six = settings;
+        six.budget = RenderBudget::Spp(6);
+        assert_eq!(r.film.develop(), run(&cam, &six, 1).film.develop());
+    }
+
+    #[test]
+    fn a_cancelled_start_renders_nothing() {
+        let cam = camera(8, 8, Filter::default_box());
+        let cancel = AtomicBool::new(true);
+        let settings = RenderSettings::new(RenderBudget::Spp(4));
+        let r = render(&cam, &noisy, &settings, &cancel, &mut |_| {
+            ControlFlow::Continue(())
+        });
+        assert!(r.cancelled);
+        assert_eq!(r.spp, 0);
+        assert!(r.film.develop().iter().all(|p| *p == [0.0; 3]));
+    }
+
+    #[test]
+    fn time_budgets_render_whole_passes_until_the_time_is_up() {
+        let cam = camera(8, 8, Filter::default_box());
+        let cancel = AtomicBool::new(false);
+        let mut settings = RenderSettings::new(RenderBudget::Time(Duration::ZERO));
+        settings.spp_per_pass = 2;
+        let mut go = |_: &PassReport| ControlFlow::Continue(());
+        let r = render(&cam, &noisy, &settings, &cancel, &mut go);
+        assert_eq!((r.spp, r.cancelled), (2, false));
+        let slow = |ray: &Ray, s: &mut dyn Sampler| {
+            std::thread::sleep(Duration::from_micros(200));
+            noisy(ray, s)
+        };
+        settings.budget = RenderBudget::Time(Duration::from_millis(30));
+        let r = render(&cam, &slow, &settings, &cancel, &mut go);
+        assert!(r.elapsed >= Duration::from_millis(30) && r.spp >= 2 && r.spp % 2 == 0);
+    }
+
+    #[test]
+    fn the_callback_can_stop_the_render() {
+        let cam = camera(8, 8, Filter::default_box());
+        let cancel = AtomicBool::new(false);
+        let settings = RenderSettings::new(RenderBudget::Spp(10));
+        let r = render(&cam, &noisy, &settings, &cancel, &mut |report| {
+            if report.spp == 3 {
+                ControlFlow::Break(())
+            } else {
+                ControlFlow::Continue(())
+            }
+        });
+        assert_eq!((r.spp, r.cancelled), (3, true));
+    }
+}
