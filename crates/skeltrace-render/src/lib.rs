@@ -7,7 +7,10 @@
 #![deny(missing_docs)]
 
 pub mod bsdfs;
+#[cfg(test)]
+pub(crate) mod chi2;
 pub mod film;
+pub mod image_io;
 pub mod integrators;
 pub mod interaction;
 pub mod math;

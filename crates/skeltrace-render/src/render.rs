@@ -243,7 +243,7 @@ mod tests {
         b.tile_size = 16;
         let (ia, ib) = (run(&cam, &a, 2), run(&cam, &b, 2));
         assert_eq!((ia.spp, ib.spp), (6, 6));
-        for (pa, pb) in ia.film.develop().iter().zip(ib.film.develop()) {
+        for (pa, pb) in ia.film.develop().data.iter().zip(ib.film.develop().data) {
             for c in 0..3 {
                 assert!((pa[c] - pb[c]).abs() <= 1e-5 * pb[c].abs().max(1.0));
             }
@@ -266,7 +266,13 @@ mod tests {
             &cancel,
             &mut |_| ControlFlow::Continue(()),
         );
-        let values: Vec<f64> = r.film.develop().iter().map(|p| f64::from(p[0])).collect();
+        let values: Vec<f64> = r
+            .film
+            .develop()
+            .data
+            .iter()
+            .map(|p| f64::from(p[0]))
+            .collect();
         let n = values.len() as f64;
         let mean = values.iter().sum::<f64>() / n;
         let var = values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0);
@@ -313,7 +319,7 @@ mod tests {
         });
         assert!(r.cancelled);
         assert_eq!(r.spp, 0);
-        assert!(r.film.develop().iter().all(|p| *p == [0.0; 3]));
+        assert!(r.film.develop().data.iter().all(|p| *p == [0.0; 3]));
     }
 
     #[test]

@@ -10,6 +10,7 @@ mod filters;
 
 pub use filters::Filter;
 
+use crate::image_io::RgbImage;
 use crate::math::{Spectrum, Vec2};
 use skeltrace_scene::{Object, ObjectKind, SceneError};
 
@@ -227,10 +228,10 @@ impl Film {
         }
     }
 
-    /// The image: each pixel's weighted mean radiance (black where no sample reached),
-    /// row-major with row 0 at the top.
-    pub fn develop(&self) -> Vec<[f32; 3]> {
-        self.data
+    /// The image: each pixel's weighted mean radiance (black where no sample reached).
+    pub fn develop(&self) -> RgbImage {
+        let data = self
+            .data
             .iter()
             .map(|&[r, g, b, w]| {
                 if w > 0.0 {
@@ -239,7 +240,12 @@ impl Film {
                     [0.0; 3]
                 }
             })
-            .collect()
+            .collect();
+        RgbImage {
+            width: self.desc.width,
+            height: self.desc.height,
+            data,
+        }
     }
 }
 
@@ -337,7 +343,7 @@ mod tests {
             block.put(p, c);
         }
         film.merge(&block);
-        for px in film.develop() {
+        for px in film.develop().data {
             for (k, v) in px.iter().enumerate() {
                 assert!((v - c[k]).abs() <= c[k] * 1e-4);
             }
