@@ -19,8 +19,9 @@
 //! # Determinism
 //! The set of pairs removed by a sub-step is a function of X, W and L alone (Cor. 6: the
 //! removals of one sub-step do not change which of its pairs are free), queues are split
-//! into chunks whose results are concatenated in order, and newly free faces are sorted, so
-//! the result and the dates do not depend on the number of threads.
+//! into chunks whose results are concatenated in order, and a queued pair is removed by
+//! whichever of its copies clears g first, so the result and the dates do not depend on the
+//! number of threads.
 
 use crate::complex::{CubicalComplex, Face};
 use crate::dates::Dates;
@@ -152,6 +153,8 @@ struct Collapser<'a> {
     /// [`Collapser::in_border_closure`]) instead of writing whole closures.
     tops: CubicalComplex,
     strides: [usize; 3],
+    /// Sum of the strides of each set of axes (bit t for axis t).
+    offsets: [usize; 8],
     options: &'a CollapseOptions<'a>,
     queues: [Vec<u32>; SUB_STEPS],
     faces_at_start: u64,
@@ -164,12 +167,19 @@ impl<'a> Collapser<'a> {
         options: &'a CollapseOptions<'a>,
     ) -> Self {
         let strides = [0, 1, 2].map(|t| x.stride(t));
+        let offsets: [usize; 8] = std::array::from_fn(|axes| {
+            (0..3)
+                .filter(|t| axes & (1 << t) != 0)
+                .map(|t| strides[t])
+                .sum()
+        });
         let faces_at_start = x.face_counts().iter().sum::<usize>() as u64;
         Self {
             tops: CubicalComplex::empty(x.shape()),
             x,
             w,
             strides,
+            offsets,
             options,
             queues: Default::default(),
             faces_at_start,
@@ -220,23 +230,20 @@ impl<'a> Collapser<'a> {
 
     /// Whether `f` ∈ L: some face containing `f` (itself included) is the f of a free pair
     /// at the layer's start. Those faces add a set A of axes to f's mask and are anchored
-    /// lower along a subset of A.
+    /// lower along a subset of A; f itself, the usual answer, is tried first.
     #[inline]
     fn in_border_closure(&self, f: Face) -> bool {
         let free = 7 & !f.mask;
-        let mut added = free;
+        let mut added = 0u8;
         loop {
             let mask = f.mask | added;
             let mut lower = added;
             loop {
-                let shift: usize = (0..3)
-                    .filter(|t| lower & (1 << t) != 0)
-                    .map(|t| self.strides[t])
-                    .sum();
-                if self.tops.contains(Face {
-                    anchor: f.anchor - shift,
+                let top = Face {
+                    anchor: f.anchor - self.offsets[lower as usize],
                     mask,
-                }) {
+                };
+                if self.tops.contains(top) {
                     return true;
                 }
                 if lower == 0 {
@@ -244,10 +251,11 @@ impl<'a> Collapser<'a> {
                 }
                 lower = (lower - 1) & added;
             }
-            if added == 0 {
+            if added == free {
                 return false;
             }
-            added = (added - 1) & free;
+            // Next subset of `free` in increasing order.
+            added = (added.wrapping_sub(free)) & free;
         }
     }
 
@@ -348,7 +356,10 @@ impl<'a> Collapser<'a> {
     /// blocked by W, then queues the faces they made free and records births.
     fn sub_step(&mut self, b: usize, layer: u32) -> usize {
         let step = SubStep::from_index(b);
-        let queue = std::mem::take(&mut self.queues[b]);
+        let mut queue = std::mem::take(&mut self.queues[b]);
+        // In anchor order, the sub-step sweeps the grid once instead of once per run of
+        // faces queued by earlier sub-steps.
+        queue.par_sort_unstable();
         let this = &*self;
         let parts: Vec<(Vec<u32>, Vec<u32>)> = queue
             .par_chunks(CHUNK)
@@ -402,8 +413,11 @@ impl<'a> Collapser<'a> {
                 }
             }
         }
+        // Of two queued copies of g, the one that clears g's bit removes the pair.
+        if !self.x.take(g) {
+            return Outcome::Gone;
+        }
         self.x.remove(f);
-        self.x.remove(g);
         if let Some(dates) = self.options.dates {
             dates.record_death(f, layer);
             dates.record_death(g, layer);
@@ -418,41 +432,64 @@ impl<'a> Collapser<'a> {
     /// those left with one are free and join the queue of their pair's sub-step.
     fn after_removals(&mut self, removed: &[u32], step: SubStep, layer: u32) {
         let this = &*self;
-        let mut fresh: Vec<u64> = removed
+        let parts: Vec<Vec<Vec<u32>>> = removed
             .par_chunks(CHUNK)
-            .flat_map_iter(|chunk| {
-                let mut fresh = Vec::new();
+            .map(|chunk| {
+                let mut fresh = vec![Vec::new(); SUB_STEPS];
                 for &e in chunk {
                     let g = unpack(e);
                     let f = this.coface(g, step);
-                    let lowered = this
-                        .x
-                        .facets_of(f)
-                        .filter(|h| h.0 != g)
-                        .chain(this.x.facets_of(g));
-                    for (h, _, _) in lowered {
-                        if !this.x.contains(h) {
-                            continue;
+                    this.for_each_facet(f, |h| {
+                        if h != g {
+                            this.examine(h, layer, &mut fresh);
                         }
-                        match this.cofaces(h) {
-                            Cofaces::None => {
-                                if let Some(dates) = this.options.dates {
-                                    dates.record_birth(h, layer);
-                                }
-                            }
-                            Cofaces::One(b) => fresh.push(((b as u64) << 32) | pack(h) as u64),
-                            Cofaces::Many => {}
-                        }
-                    }
+                    });
+                    this.for_each_facet(g, |h| this.examine(h, layer, &mut fresh));
                 }
                 fresh
             })
             .collect();
-        // A face reached from two removed pairs is queued once.
-        fresh.par_sort_unstable();
-        fresh.dedup();
-        for entry in fresh {
-            self.queues[(entry >> 32) as usize].push(entry as u32);
+        for part in parts {
+            for (queue, fresh) in self.queues.iter_mut().zip(part) {
+                queue.extend(fresh);
+            }
+        }
+    }
+
+    /// Calls `op` on the faces of dimension dim(face) − 1 of `face`.
+    #[inline]
+    fn for_each_facet(&self, face: Face, mut op: impl FnMut(Face)) {
+        for t in 0..3 {
+            if face.mask & (1 << t) != 0 {
+                let mask = face.mask & !(1 << t);
+                op(Face {
+                    anchor: face.anchor,
+                    mask,
+                });
+                op(Face {
+                    anchor: face.anchor + self.strides[t],
+                    mask,
+                });
+            }
+        }
+    }
+
+    /// Records the birth of `h` if it became a facet, or queues it if it became free. A face
+    /// reached from two removed pairs is queued twice: the copies are harmless, as only one
+    /// can remove g (see [`Collapser::try_remove`]), and the others are then dropped.
+    #[inline]
+    fn examine(&self, h: Face, layer: u32, fresh: &mut [Vec<u32>]) {
+        if !self.x.contains(h) {
+            return;
+        }
+        match self.cofaces(h) {
+            Cofaces::None => {
+                if let Some(dates) = self.options.dates {
+                    dates.record_birth(h, layer);
+                }
+            }
+            Cofaces::One(b) => fresh[b].push(pack(h)),
+            Cofaces::Many => {}
         }
     }
 }

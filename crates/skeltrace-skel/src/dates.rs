@@ -41,8 +41,8 @@ pub struct Dates {
     slot: [u8; 8],
     per_point: usize,
     points: usize,
-    birth: Vec<AtomicU16>,
-    death: Vec<AtomicU16>,
+    /// Birth then death of each recorded face, side by side: one cache line for both.
+    dates: Vec<AtomicU16>,
 }
 
 impl Dates {
@@ -56,15 +56,13 @@ impl Dates {
                 per_point += 1;
             }
         }
-        let n = complex.grid_len() * per_point;
-        let infinite = || (0..n).map(|_| AtomicU16::new(INFINITE)).collect();
+        let n = 2 * complex.grid_len() * per_point;
         Self {
             selection,
             slot,
             per_point,
             points: complex.grid_len(),
-            birth: infinite(),
-            death: infinite(),
+            dates: (0..n).map(|_| AtomicU16::new(INFINITE)).collect(),
         }
     }
 
@@ -80,20 +78,20 @@ impl Dates {
 
     /// Bytes held by the two date arrays.
     pub fn heap_bytes(&self) -> usize {
-        (self.birth.len() + self.death.len()) * std::mem::size_of::<u16>()
+        self.dates.len() * std::mem::size_of::<u16>()
     }
 
     /// Birth_X(f) (Def. 8): the number of layers after which `face` is a facet or gone;
     /// `None` for +∞ (it stays in X without ever being a facet). Faces that are facets of X
     /// have birth 0. Panics if the face's mask is not recorded (a programming error).
     pub fn birth(&self, face: Face) -> Option<u16> {
-        finite(self.birth[self.index(face)].load(Relaxed))
+        finite(self.dates[self.index(face)].load(Relaxed))
     }
 
     /// Death_X(f) (Def. 7): the 1-based layer that removes `face`; `None` for +∞ (never
     /// removed). Panics if the face's mask is not recorded (a programming error).
     pub fn death(&self, face: Face) -> Option<u16> {
-        finite(self.death[self.index(face)].load(Relaxed))
+        finite(self.dates[self.index(face) + 1].load(Relaxed))
     }
 
     /// Lifespan_X(f) (Def. 9): Death − Birth, `None` for +∞ (Death is +∞).
@@ -108,7 +106,7 @@ impl Dates {
     #[inline]
     pub(crate) fn record_birth(&self, face: Face, layer: u32) {
         if self.selection.contains(face.mask) {
-            let date = &self.birth[self.index(face)];
+            let date = &self.dates[self.index(face)];
             let _ = date.compare_exchange(INFINITE, clamp(layer), Relaxed, Relaxed);
         }
     }
@@ -117,10 +115,11 @@ impl Dates {
     #[inline]
     pub(crate) fn record_death(&self, face: Face, layer: u32) {
         if self.selection.contains(face.mask) {
-            self.death[self.index(face)].store(clamp(layer), Relaxed);
+            self.dates[self.index(face) + 1].store(clamp(layer), Relaxed);
         }
     }
 
+    /// Index of the birth of `face` in `dates`; its death follows.
     #[inline]
     fn index(&self, face: Face) -> usize {
         assert!(
@@ -128,7 +127,7 @@ impl Dates {
             "dates of mask {} are not recorded",
             face.mask
         );
-        face.anchor * self.per_point + self.slot[face.mask as usize] as usize
+        2 * (face.anchor * self.per_point + self.slot[face.mask as usize] as usize)
     }
 }
 
