@@ -1,0 +1,118 @@
+"""Benchmark of skeltrace's Alg. 2 against scikit-image's 3D skeletonize (Lee 1994).
+
+Both run as child processes on the same volumes, in the same run: seeded smooth-noise volumes
+(written as .npy) and the shared DGtal volumes. For each, prints the algorithm time (without
+reading the input), the child's wall time and peak resident memory, the throughput in grid
+voxels per second, and the ratios scikit-image / skeltrace.
+
+    scripts/bench-skeleton [--sizes 128,256,512] [--variant paper] [--timeout 1800]
+
+Child mode (used by the benchmark itself): ``bench_skeleton.py skimage VOLUME`` prints
+``{"seconds": ..., "skeleton_voxels": ...}`` for scikit-image's skeletonize of VOLUME.
+"""
+
+import argparse
+import json
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import skeltrace_tools as tools
+
+
+def noise_volume(size, seed, fill=0.5, sigma=2.4):
+    """A seeded smooth random volume: white noise blurred by a Gaussian of ``sigma`` voxels,
+    thresholded so that a fraction ``fill`` is object (the shape of skeltrace's
+    ``smooth_noise``, drawn with NumPy's generator)."""
+    import numpy as np
+    from scipy.ndimage import gaussian_filter
+
+    field = np.random.default_rng(seed).random((size,) * 3, dtype=np.float32)
+    field = gaussian_filter(field, sigma, mode="nearest", output=field)
+    return field > np.quantile(field, 1.0 - fill)
+
+
+def load(path):
+    """A volume file as a boolean array indexed [x, y, z] (.npy or DGtal .vol)."""
+    import numpy as np
+
+    path = Path(path)
+    return np.load(path) != 0 if path.suffix == ".npy" else tools.read_vol(path)
+
+
+def skimage_child(path):
+    """Child mode: scikit-image's skeletonize of one volume, timed without the loading."""
+    from skimage.morphology import skeletonize
+
+    volume = load(path)
+    start = time.perf_counter()
+    skeleton = skeletonize(volume)
+    seconds = time.perf_counter() - start
+    print(json.dumps({"seconds": seconds, "skeleton_voxels": int(skeleton.sum())}))
+
+
+def bench(args):
+    import numpy as np
+
+    binary = tools.build_cli()
+    sizes = [int(s) for s in args.sizes.split(",") if s]
+    with tempfile.TemporaryDirectory(prefix="skeltrace-bench-") as tmp:
+        inputs = []
+        for size in sizes:
+            path = Path(tmp) / f"noise-{size}.npy"
+            np.save(path, noise_volume(size, seed=size).astype(np.uint8))
+            inputs.append(path)
+        inputs += tools.shared_volumes()
+        header = (
+            f"{'volume':<18} {'voxels':>11} | {'skeltrace s':>11} {'wall':>7} {'MiB':>7} "
+            f"{'Mvox/s':>7} | {'skimage s':>10} {'wall':>7} {'MiB':>7} {'Mvox/s':>7} | "
+            f"{'time x':>6} {'mem x':>6}"
+        )
+        print(f"variant {args.variant}; ratios are scikit-image / skeltrace")
+        print(header)
+        print("-" * len(header))
+        for path in inputs:
+            print(row(binary, path, args), flush=True)
+
+
+def mvox(voxels, seconds):
+    """Millions of grid voxels per second (NaN when the run failed)."""
+    return voxels / seconds / 1e6 if seconds > 0 else float("nan")
+
+
+def row(binary, path, args):
+    """One table line: both tools on one volume."""
+    voxels = load(path).size
+    record, st_wall, st_rss = tools.skeletonize(
+        binary, path, args.variant, timeout=args.timeout
+    )
+    st_time = sum(record["timings_s"].values()) if record else float("nan")
+    sk_time, sk_wall, sk_rss = float("nan"), float("nan"), float("nan")
+    if not args.skip_skimage:
+        status, sk_wall, sk_rss, out = tools.run_measured(
+            [sys.executable, __file__, "skimage", str(path)], args.timeout
+        )
+        if status == 0:
+            sk_time = json.loads(out)["seconds"]
+    return (
+        f"{path.name:<18} {voxels:>11} | {st_time:>11.3f} {st_wall:>7.2f} {st_rss:>7.0f} "
+        f"{mvox(voxels, st_time):>7.2f} | {sk_time:>10.3f} {sk_wall:>7.2f} {sk_rss:>7.0f} "
+        f"{mvox(voxels, sk_time):>7.2f} | {sk_time / st_time:>6.2f} {sk_rss / st_rss:>6.2f}"
+    )
+
+
+def main():
+    if len(sys.argv) == 3 and sys.argv[1] == "skimage":
+        skimage_child(sys.argv[2])
+        return
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--sizes", default="128,256,512", help="noise volume sizes (N for N³)")
+    parser.add_argument("--variant", default="paper", choices=["paper", "one-pass"])
+    parser.add_argument("--timeout", type=float, default=1800, help="seconds per run")
+    parser.add_argument("--skip-skimage", action="store_true", help="time skeltrace only")
+    bench(parser.parse_args())
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,113 @@
+"""Shared helpers of the skeleton scripts (bench-skeleton, compare-variants).
+
+Reads DGtal ``.vol`` volumes, builds and runs the ``skeltrace`` binary, and runs child
+processes while measuring their wall time and peak resident memory (``os.wait4``).
+"""
+
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+import zlib
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+SHARED_VOLUMES = Path("/work/shared/volumes")
+# Grey-level volumes need a threshold (object = value > threshold); the others are binary.
+THRESHOLDS = {"lobsterCroped.vol": 40}
+
+
+def build_cli():
+    """Builds ``skeltrace`` in release and returns the path of the binary."""
+    subprocess.run(
+        ["cargo", "build", "--release", "--quiet", "-p", "skeltrace-cli"],
+        cwd=ROOT,
+        check=True,
+    )
+    return ROOT / "target" / "release" / "skeltrace"
+
+
+def shared_volumes():
+    """The ``.vol`` files of the shared volume folder, sorted by name."""
+    return sorted(SHARED_VOLUMES.glob("*.vol"))
+
+
+def read_vol(path):
+    """Reads a DGtal ``.vol`` file into a boolean array indexed ``[x, y, z]``.
+
+    The header is ``Key: value`` lines ending with a line ``.``; the X·Y·Z voxel bytes follow,
+    x fastest, zlib-compressed when ``Version: 3``. Object voxels are the values above the
+    volume's threshold in ``THRESHOLDS`` (0 by default).
+    """
+    import numpy as np
+
+    data = Path(path).read_bytes()
+    header = {}
+    pos = 0
+    while True:
+        end = data.index(b"\n", pos)
+        line = data[pos:end].decode("ascii").strip()
+        pos = end + 1
+        if line == ".":
+            break
+        key, _, value = line.partition(":")
+        header[key.strip()] = value.strip()
+    shape = tuple(int(header[k]) for k in ("X", "Y", "Z"))
+    body = data[pos:]
+    if header.get("Version") == "3":
+        body = zlib.decompress(body)
+    voxels = np.frombuffer(body, dtype=np.uint8, count=shape[0] * shape[1] * shape[2])
+    # x fastest: the flat array is C order over (z, y, x).
+    grid = voxels.reshape(shape[::-1]).transpose(2, 1, 0)
+    return grid > THRESHOLDS.get(Path(path).name, 0)
+
+
+def run_measured(argv, timeout=None):
+    """Runs ``argv``; returns (exit status, wall seconds, peak RSS in MiB, stdout text).
+
+    Peak memory is the child's own ``ru_maxrss`` from ``os.wait4``. A child still running
+    after ``timeout`` seconds is killed and reported with status ``None``.
+    """
+    with tempfile.TemporaryFile() as out, tempfile.TemporaryFile() as err:
+        start = time.perf_counter()
+        child = subprocess.Popen(argv, stdout=out, stderr=err)
+        deadline = None if timeout is None else start + timeout
+        while True:
+            pid, status, usage = os.wait4(child.pid, os.WNOHANG)
+            if pid:
+                break
+            if deadline is not None and time.perf_counter() > deadline:
+                child.kill()
+                os.wait4(child.pid, 0)
+                child.returncode = -9
+                return None, time.perf_counter() - start, float("nan"), ""
+            time.sleep(0.02)
+        wall = time.perf_counter() - start
+        code = os.waitstatus_to_exitcode(status)
+        child.returncode = code  # reaped by wait4: tell Popen
+        if code != 0:
+            err.seek(0)
+            sys.stderr.write(err.read().decode(errors="replace"))
+        out.seek(0)
+        return code, wall, usage.ru_maxrss / 1024.0, out.read().decode()
+
+
+def skeletonize(binary, source, variant, extra=(), timeout=None):
+    """Runs ``skeltrace skeletonize`` on ``source`` (a path or ``builtin:NAME[:SIZE]``).
+
+    Returns (JSON record or None on failure, wall seconds, peak RSS in MiB).
+    """
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "skeleton.json"
+        argv = [str(binary), "skeletonize", str(source), "-o", str(out), "--variant", variant]
+        argv += list(extra)
+        name = Path(str(source)).name
+        if name in THRESHOLDS:
+            argv += ["--threshold", str(THRESHOLDS[name])]
+        argv.append("--quiet")
+        status, wall, rss, _ = run_measured(argv, timeout)
+        if status != 0:
+            return None, wall, rss
+        return json.loads(out.read_text()), wall, rss
