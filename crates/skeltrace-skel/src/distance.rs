@@ -142,7 +142,7 @@ pub fn opening_function(volume: &Volume, d1: &[u16]) -> Vec<u16> {
     let omega: Vec<AtomicU16> = (0..d1.len()).map(|_| AtomicU16::new(0)).collect();
     // best[z] = 1 + the largest budget propagated through z; 0 = not reached yet.
     let best: Vec<AtomicU16> = (0..d1.len()).map(|_| AtomicU16::new(0)).collect();
-    let blocks = CentreBlocks::new(volume.shape(), d1);
+    let mut blocks = CentreBlocks::new(volume.shape(), d1);
     let [sx, sy, _] = volume.shape();
     let steps = [1, sx, sx * sy];
     let mut active = Vec::new();
@@ -223,7 +223,7 @@ struct CentreBlocks {
     /// Block indices by decreasing max D1.
     by_max: Vec<u32>,
     /// Position in `by_max` of the next block to activate.
-    next: std::cell::Cell<usize>,
+    next: usize,
     max_radius: u16,
 }
 
@@ -253,19 +253,20 @@ impl CentreBlocks {
             counts,
             ranges,
             by_max,
-            next: std::cell::Cell::new(0),
+            next: 0,
             max_radius,
         }
     }
 
     /// Brings `active` to the blocks whose D1 range contains `r`, for decreasing `r`.
-    fn update_active(&self, active: &mut Vec<u32>, r: u16) {
-        let mut i = self.next.get();
-        while i < self.by_max.len() && self.ranges[self.by_max[i] as usize].1 >= r {
-            active.push(self.by_max[i]);
-            i += 1;
+    fn update_active(&mut self, active: &mut Vec<u32>, r: u16) {
+        while let Some(&b) = self.by_max.get(self.next) {
+            if self.ranges[b as usize].1 < r {
+                break;
+            }
+            active.push(b);
+            self.next += 1;
         }
-        self.next.set(i);
         active.retain(|&b| self.ranges[b as usize].0 <= r);
     }
 
