@@ -5,17 +5,18 @@ use std::path::PathBuf;
 /// Everything that can go wrong while reading a volume or writing a skeleton.
 ///
 /// Each variant carries the path of the file concerned; `Display` is one line of the form
-/// `<path>: <problem>`, suitable for a command-line error message.
+/// `<path>: <problem>`, suitable for a command-line error message. Underlying errors are
+/// part of that line, not a `source()` chain, so that chain printers do not repeat them.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum Error {
     /// The file does not exist or cannot be opened or read.
-    #[error("{}: cannot read: {source}", path.display())]
+    #[error("{}: cannot read: {error}", path.display())]
     Read {
         /// The file.
         path: PathBuf,
         /// The operating system's error.
-        source: std::io::Error,
+        error: std::io::Error,
     },
     /// The file's extension names no supported format.
     #[error("{}: unknown volume format (expected .npy, .vol, .pgm, .nrrd, or --shape/--dtype for raw data)", path.display())]
@@ -82,12 +83,12 @@ pub enum Error {
         expected: u64,
     },
     /// Compressed data that cannot be decompressed.
-    #[error("{}: corrupt compressed data: {source}", path.display())]
+    #[error("{}: corrupt compressed data: {error}", path.display())]
     Decompress {
         /// The file.
         path: PathBuf,
         /// The decoder's error.
-        source: std::io::Error,
+        error: std::io::Error,
     },
     /// A NaN in floating-point voxel data: it is neither object nor background.
     #[error("{}: NaN at voxel ({}, {}, {})", path.display(), voxel[0], voxel[1], voxel[2])]
@@ -136,20 +137,20 @@ pub enum Error {
         message: String,
     },
     /// The volume library refused the data (shape or length).
-    #[error("{}: {source}", path.display())]
+    #[error("{}: {error}", path.display())]
     Volume {
         /// The file.
         path: PathBuf,
         /// The volume library's error.
-        source: skeltrace_skel::Error,
+        error: skeltrace_skel::Error,
     },
     /// The output file cannot be written; nothing is left behind.
-    #[error("{}: cannot write: {source}", path.display())]
+    #[error("{}: cannot write: {error}", path.display())]
     Write {
         /// The file.
         path: PathBuf,
         /// The operating system's error.
-        source: std::io::Error,
+        error: std::io::Error,
     },
 }
 

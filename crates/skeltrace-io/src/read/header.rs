@@ -36,9 +36,9 @@ impl<'a, R: BufRead> HeaderLines<'a, R> {
             .by_ref()
             .take((MAX_HEADER_BYTES - self.read) as u64 + 1)
             .read_until(b'\n', &mut bytes)
-            .map_err(|source| Error::Read {
+            .map_err(|error| Error::Read {
                 path: self.path.to_path_buf(),
-                source,
+                error,
             })?;
         self.read += n;
         self.line += 1;

@@ -87,9 +87,9 @@ pub fn read_volume(path: impl AsRef<Path>, options: &ReadOptions) -> Result<Volu
             message: "NaN is not a threshold".into(),
         });
     }
-    let file = File::open(path).map_err(|source| Error::Read {
+    let file = File::open(path).map_err(|error| Error::Read {
         path: path.to_path_buf(),
-        source,
+        error,
     })?;
     let input = BufReader::new(file);
     let opened = match (options.raw, extension(path).as_deref()) {
@@ -147,8 +147,8 @@ fn load(path: &Path, opened: Opened, options: &ReadOptions) -> Result<Volume, Er
                 path,
                 voxel: storage_coords(index, shape, layout.order),
             },
-            DecodeError::Io(source) if layout.compressed => Error::Decompress { path, source },
-            DecodeError::Io(source) => Error::Read { path, source },
+            DecodeError::Io(error) if layout.compressed => Error::Decompress { path, error },
+            DecodeError::Io(error) => Error::Read { path, error },
         }
     })?;
     let volume = match layout.order {
@@ -158,9 +158,9 @@ fn load(path: &Path, opened: Opened, options: &ReadOptions) -> Result<Volume, Er
             Volume::from_fn(shape, |x, y, z| stored[z + sz * (y + sy * x)])
         }
     }
-    .map_err(|source| Error::Volume {
+    .map_err(|error| Error::Volume {
         path: path.to_path_buf(),
-        source,
+        error,
     })?;
     if volume.count() == 0 {
         return Err(Error::EmptyVolume {

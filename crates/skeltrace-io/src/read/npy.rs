@@ -99,7 +99,7 @@ fn read_header_text(path: &Path, input: &mut impl Read) -> Result<String, Error>
             std::io::ErrorKind::UnexpectedEof => header_error(path, field, "end of file"),
             _ => Error::Read {
                 path: path.to_path_buf(),
-                source: e,
+                error: e,
             },
         })?;
         Ok(buf)

@@ -103,9 +103,9 @@ pub(crate) fn write_atomically(
     path: &Path,
     write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
 ) -> Result<(), Error> {
-    let error = |source| Error::Write {
+    let error = |error| Error::Write {
         path: path.to_path_buf(),
-        source,
+        error,
     };
     let temp = temporary_path(path);
     let result = File::create_new(&temp).and_then(|file| {
