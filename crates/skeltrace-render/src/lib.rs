@@ -6,14 +6,26 @@
 //! weight is `eval / pdf`.
 #![deny(missing_docs)]
 
+pub mod accel;
 pub mod bsdfs;
 #[cfg(test)]
 pub(crate) mod chi2;
+pub mod emitters;
+pub mod film;
+pub mod geometry;
 pub mod image_io;
 pub mod integrators;
 pub mod interaction;
+pub mod materials;
 pub mod math;
+pub mod metrics;
+pub mod render;
 pub mod sampler;
+pub mod samplers;
+pub mod scene;
+pub mod sensors;
+#[cfg(test)]
+pub(crate) mod test_util;
 pub mod textures;
 
 pub use math::{Frame, Ray, Spectrum};

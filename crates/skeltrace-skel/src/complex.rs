@@ -77,18 +77,37 @@ impl CubicalComplex {
     }
 
     /// The complex Ψ̂(S) of a volume: the closure of its voxels' cubes (Sec. 2).
+    ///
+    /// A face anchored at corner `c` with mask `m` is in Ψ̂(S) iff one of the voxels `c − δ`,
+    /// `δ` a set of axes disjoint from `m`, is in S. Each grid point reads the occupancy of
+    /// its 8 voxels `c − δ` and a 256-entry table turns it into the point's byte, one z
+    /// plane per task.
     pub fn from_volume(volume: &Volume) -> Self {
+        use rayon::prelude::*;
         let shape = volume.shape();
         let c = Self::empty(shape);
-        for z in 0..shape[2] {
-            for y in 0..shape[1] {
-                for x in 0..shape[0] {
-                    if volume.get(x as isize, y as isize, z as isize) {
-                        c.insert_closure(c.face_at([x as i64, y as i64, z as i64], 7));
+        let table = closure_table();
+        let plane = c.strides[2];
+        c.cells
+            .par_chunks(plane)
+            .enumerate()
+            .for_each(|(pz, cells)| {
+                let z = pz as isize - 1;
+                for py in 0..c.dims[1] {
+                    let y = py as isize - 1;
+                    for px in 0..c.dims[0] {
+                        let x = px as isize - 1;
+                        let mut occupancy = 0usize;
+                        for delta in 0..8usize {
+                            let (dx, dy, dz) = (delta & 1, (delta >> 1) & 1, delta >> 2);
+                            if volume.get(x - dx as isize, y - dy as isize, z - dz as isize) {
+                                occupancy |= 1 << delta;
+                            }
+                        }
+                        cells[px + c.dims[0] * py].store(table[occupancy], Relaxed);
                     }
                 }
-            }
-        }
+            });
         c
     }
 
@@ -300,6 +319,21 @@ impl CubicalComplex {
     }
 }
 
+/// For each occupancy byte of the 8 voxels `c − δ` around a grid point `c` (bit `δ`, a set
+/// of axes), the presence byte of the faces anchored at `c` in the closure of those voxels.
+fn closure_table() -> [u8; 256] {
+    let mut table = [0u8; 256];
+    for (occupancy, byte) in table.iter_mut().enumerate() {
+        for mask in 0..8u8 {
+            // Face (c, mask) lies in the cube at c − δ iff δ avoids the face's own axes.
+            if (0..8usize).any(|delta| delta as u8 & mask == 0 && occupancy & (1 << delta) != 0) {
+                *byte |= 1 << mask;
+            }
+        }
+    }
+    table
+}
+
 impl Clone for CubicalComplex {
     fn clone(&self) -> Self {
         let cells = self
@@ -353,6 +387,32 @@ mod tests {
         // Edges of a cube are in two squares: not free.
         let edge = c.face_at([1, 1, 1], 1);
         assert!(c.free_coface(edge).is_none());
+    }
+
+    #[test]
+    fn from_volume_equals_the_union_of_voxel_closures() {
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        for shape in [[1, 1, 1], [3, 2, 4], [5, 5, 5], [7, 3, 2]] {
+            let v = Volume::from_fn(shape, |_, _, _| {
+                state ^= state << 13;
+                state ^= state >> 7;
+                state ^= state << 17;
+                state.is_multiple_of(3)
+            })
+            .unwrap();
+            let fast = CubicalComplex::from_volume(&v);
+            let slow = CubicalComplex::empty(shape);
+            for z in 0..shape[2] {
+                for y in 0..shape[1] {
+                    for x in 0..shape[0] {
+                        if v.get(x as isize, y as isize, z as isize) {
+                            slow.insert_closure(slow.face_at([x as i64, y as i64, z as i64], 7));
+                        }
+                    }
+                }
+            }
+            assert!(fast.faces().eq(slow.faces()), "shape {shape:?}");
+        }
     }
 
     #[test]
