@@ -70,6 +70,11 @@ pub(crate) struct Chi2Test {
     pub test_count: usize,
     /// Random stream.
     pub seed: u64,
+    /// `None`: the pdf must be the sampler's exact density, its missing mass matching the
+    /// rejected samples. `Some(tol)`: test only the shape (expectations rescaled to the samples
+    /// binned) and require the pdf's mass to match the accepted fraction within `tol`, for
+    /// pdfs that are normalised only approximately (Beckmann's rational Smith function).
+    pub mass_tolerance: Option<f64>,
 }
 
 impl Default for Chi2Test {
@@ -83,6 +88,7 @@ impl Default for Chi2Test {
             significance: 0.01,
             test_count: 1,
             seed: 7,
+            mass_tolerance: None,
         }
     }
 }
@@ -155,10 +161,21 @@ impl Chi2Test {
         if !mass.is_finite() || mass > 1.0 + 1e-2 {
             return fail(format!("the pdf integrates to {mass} over the sphere"));
         }
-        // The extra bin: samples not returned as directions, against the pdf's missing mass.
         let binned: f64 = observed.iter().sum();
-        observed.push(self.samples as f64 - binned);
-        expected.push((1.0 - mass).max(0.0) * self.samples as f64);
+        if let Some(tol) = self.mass_tolerance {
+            let accepted = binned / self.samples as f64;
+            if (mass - accepted).abs() > tol {
+                return fail(format!(
+                    "the pdf integrates to {mass} but {accepted} of the samples were accepted"
+                ));
+            }
+            let scale = binned / (mass * self.samples as f64);
+            expected.iter_mut().for_each(|e| *e *= scale);
+        } else {
+            // The extra bin: samples not returned as directions, against the missing mass.
+            observed.push(self.samples as f64 - binned);
+            expected.push((1.0 - mass).max(0.0) * self.samples as f64);
+        }
         match pooled_statistic(&observed, &expected, self.min_expected) {
             Ok((statistic, dof)) => Chi2Outcome {
                 statistic,
@@ -208,7 +225,18 @@ impl Chi2Test {
                     let w = Vec3::new((s * phi.cos()) as f32, (s * phi.sin()) as f32, c as f32);
                     pdf(w.normalize())
                 };
-                let integral = simpson_2d(density, [c0, c0 + dc], [p0, p0 + dp], self.ires);
+                // Refine until doubling the resolution changes little: sharp lobes need it.
+                let (xs, ys) = ([c0, c0 + dc], [p0, p0 + dp]);
+                let mut n = self.ires.max(2);
+                let mut integral = simpson_2d(density, xs, ys, n);
+                while n < 256 {
+                    let finer = simpson_2d(density, xs, ys, 2 * n);
+                    let converged = (finer - integral).abs() <= 1e-4 * finer.abs() + 1e-12;
+                    (integral, n) = (finer, 2 * n);
+                    if converged {
+                        break;
+                    }
+                }
                 out.push(integral * self.samples as f64);
             }
         }
@@ -483,6 +511,24 @@ mod tests {
         // A pdf with too much mass.
         let outcome = test.run(sample, |w| 1.5 * cosine_pdf(w));
         assert!(!outcome.passed(), "{outcome}");
+    }
+
+    #[test]
+    fn approximately_normalised_pdfs_are_tested_for_shape() {
+        let sample = |rng: &mut Pcg32| Some(square_to_cosine_hemisphere(rng.next_2d()));
+        let scaled = |w: Vec3| 0.997 * cosine_pdf(w);
+        // Strictly, 0.3 % of missing mass among 100k samples is detected...
+        assert!(!small_test().run(sample, scaled).passed());
+        // ...but it is within a 0.5 % tolerance, and the shape is right.
+        let tolerant = Chi2Test {
+            mass_tolerance: Some(0.005),
+            ..small_test()
+        };
+        assert_chi2("scaled cosine", &tolerant, sample, scaled);
+        // Beyond the tolerance, or with the wrong shape, it fails.
+        assert!(!tolerant.run(sample, |w| 0.99 * cosine_pdf(w)).passed());
+        let uniform = |w: Vec3| if w.z > 0.0 { 0.5 / PI } else { 0.0 };
+        assert!(!tolerant.run(sample, uniform).passed());
     }
 
     #[test]

@@ -6,7 +6,9 @@
 //! errors that name the file and line, or, when the loader is lenient, warnings with a
 //! fallback (a grey diffuse BSDF, the property's default).
 
-use crate::bsdfs::{Bsdf, Diffuse, TwoSided};
+use crate::bsdfs::{
+    Bsdf, Conductor, Dielectric, Diffuse, Plastic, RoughConductor, RoughPlastic, TwoSided,
+};
 use crate::image_io::{self, RgbImage};
 use crate::math::{Spectrum, Vec3};
 use crate::textures::{BitmapTexture, Checkerboard, ConstantTexture, Texture};
@@ -16,7 +18,15 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 /// The BSDF plugins the loader can build.
-pub const SUPPORTED_BSDFS: &[&str] = &["diffuse", "twosided"];
+pub const SUPPORTED_BSDFS: &[&str] = &[
+    "diffuse",
+    "twosided",
+    "conductor",
+    "roughconductor",
+    "dielectric",
+    "plastic",
+    "roughplastic",
+];
 
 /// The texture plugins the loader can build.
 pub const SUPPORTED_TEXTURES: &[&str] = &["bitmap", "checkerboard"];
@@ -60,6 +70,11 @@ impl MaterialLoader {
         let bsdf: Arc<dyn Bsdf> = match obj.plugin.as_str() {
             "diffuse" => Arc::new(Diffuse::from_object(obj, self)?),
             "twosided" => Arc::new(TwoSided::from_object(obj, self)?),
+            "conductor" => Arc::new(Conductor::from_object(obj, self)?),
+            "roughconductor" => Arc::new(RoughConductor::from_object(obj, self)?),
+            "dielectric" => Arc::new(Dielectric::from_object(obj, self)?),
+            "plastic" => Arc::new(Plastic::from_object(obj, self)?),
+            "roughplastic" => Arc::new(RoughPlastic::from_object(obj, self)?),
             other => {
                 let message = format!(
                     "unsupported BSDF plugin '{other}' (supported: {})",

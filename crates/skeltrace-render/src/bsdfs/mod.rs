@@ -8,12 +8,24 @@
 use crate::interaction::SurfaceInteraction;
 use crate::math::{Spectrum, Vec2, Vec3};
 
+pub mod conductor;
+pub mod dielectric;
 pub mod diffuse;
+pub mod fresnel;
+pub mod microfacet;
+pub mod plastic;
+pub mod roughconductor;
+pub mod roughplastic;
 #[cfg(test)]
 mod tests;
 pub mod twosided;
 
+pub use conductor::Conductor;
+pub use dielectric::Dielectric;
 pub use diffuse::Diffuse;
+pub use plastic::Plastic;
+pub use roughconductor::RoughConductor;
+pub use roughplastic::RoughPlastic;
 pub use twosided::TwoSided;
 
 /// A sampled incident direction.

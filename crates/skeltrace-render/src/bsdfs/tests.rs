@@ -226,3 +226,171 @@ fn twosided_mirrors_the_lower_side() {
     check_weights("twosided diffuse, back", &bsdf, dir(120.0, 40.0));
     check_reciprocity("twosided diffuse", &bsdf);
 }
+
+// ------------------------------------------------------------------------------------------
+// Building BSDFs from scene objects
+// ------------------------------------------------------------------------------------------
+
+use crate::materials::tests::object;
+use crate::materials::MaterialLoader;
+use skeltrace_scene::{Object, ObjectKind, Value};
+
+fn testdata() -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("src/bsdfs/testdata")
+}
+
+/// The `to_uv` of the reference script: translate(0.3, −0.2) · rotate_z(30°) · scale(2, 3).
+fn reference_to_uv() -> glam::Mat4 {
+    glam::Mat4::from_translation(Vec3::new(0.3, -0.2, 0.0))
+        * glam::Mat4::from_rotation_z(30f32.to_radians())
+        * glam::Mat4::from_scale(Vec3::new(2.0, 3.0, 1.0))
+}
+
+/// A scene object from the reference file's description of a Mitsuba plugin.
+fn object_from_json(kind: ObjectKind, desc: &serde_json::Value) -> Arc<Object> {
+    let map = desc.as_object().expect("an object");
+    let plugin = map["type"].as_str().expect("a plugin name");
+    let mut props = Vec::new();
+    let mut children = Vec::new();
+    for (name, v) in map {
+        let value = match v {
+            _ if name == "type" => continue,
+            serde_json::Value::Object(_) => {
+                children.push(object_from_json(ObjectKind::Bsdf, v));
+                continue;
+            }
+            serde_json::Value::String(t) if name == "to_uv" && t == "trs" => {
+                Value::Transform(reference_to_uv())
+            }
+            serde_json::Value::String(t) => Value::String(t.clone()),
+            serde_json::Value::Bool(b) => Value::Bool(*b),
+            serde_json::Value::Number(x) => Value::Float(x.as_f64().unwrap()),
+            serde_json::Value::Array(a) => {
+                let c: Vec<f32> = a.iter().map(|x| x.as_f64().unwrap() as f32).collect();
+                Value::Rgb([c[0], c[1], c[2]])
+            }
+            serde_json::Value::Null => panic!("null property {name}"),
+        };
+        props.push((name.as_str(), value));
+    }
+    let mut obj = object(kind, plugin, props);
+    obj.children = children;
+    Arc::new(obj)
+}
+
+fn vec3(v: &serde_json::Value) -> Vec3 {
+    let a: Vec<f32> = v
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap() as f32)
+        .collect();
+    Vec3::new(a[0], a[1], a[2])
+}
+
+fn reference() -> serde_json::Value {
+    serde_json::from_str(include_str!("testdata/mitsuba_reference.json")).unwrap()
+}
+
+/// `a ≈ b` within relative `rel` per channel, plus `abs` absolute slack.
+fn close3(a: Vec3, b: Vec3, rel: f32, abs: f32) -> bool {
+    (a - b).abs().cmple(rel * a.abs().max(b.abs()) + abs).all()
+}
+
+#[test]
+fn smooth_bsdfs_match_mitsuba() {
+    let si = si();
+    for case in reference()["smooth"].as_array().unwrap() {
+        let obj = object_from_json(ObjectKind::Bsdf, &case["bsdf"]);
+        let bsdf = MaterialLoader::new(testdata(), false)
+            .bsdf(&obj)
+            .unwrap_or_else(|e| panic!("{e}"));
+        for p in case["points"].as_array().unwrap() {
+            let (wo, wi) = (vec3(&p["wo"]), vec3(&p["wi"]));
+            let want_f = vec3(&p["eval"]);
+            let want_pdf = p["pdf"].as_f64().unwrap() as f32;
+            let f = bsdf.eval(&si, wo, wi);
+            let pdf = bsdf.pdf(&si, wo, wi);
+            assert!(
+                close3(f, want_f, 3e-3, 1e-5),
+                "{}: wo {wo} wi {wi}: eval {f}, Mitsuba {want_f}",
+                case["bsdf"]
+            );
+            assert!(
+                (pdf - want_pdf).abs() <= 3e-3 * pdf.max(want_pdf) + 1e-5,
+                "{}: wo {wo} wi {wi}: pdf {pdf}, Mitsuba {want_pdf}",
+                case["bsdf"]
+            );
+        }
+    }
+}
+
+#[test]
+fn delta_samples_match_mitsuba() {
+    let si = si();
+    for case in reference()["delta"].as_array().unwrap() {
+        let obj = object_from_json(ObjectKind::Bsdf, &case["bsdf"]);
+        let bsdf = MaterialLoader::new(testdata(), false)
+            .bsdf(&obj)
+            .unwrap_or_else(|e| panic!("{e}"));
+        let samples = case["samples"].as_array().unwrap();
+        assert!(!samples.is_empty());
+        for p in samples {
+            let wo = vec3(&p["wo"]);
+            let u1 = p["u1"].as_f64().unwrap() as f32;
+            let u2 = vec3(&serde_json::json!([p["u2"][0], p["u2"][1], 0.0])).truncate();
+            let s = bsdf
+                .sample(&si, wo, u1, u2)
+                .unwrap_or_else(|| panic!("{}: no sample at wo {wo}", case["bsdf"]));
+            let what = format!("{}: wo {wo}, u1 {u1}", case["bsdf"]);
+            assert!(s.delta, "{what}");
+            assert!(
+                (s.wi - vec3(&p["wi"])).length() < 1e-4,
+                "{what}: wi {}",
+                s.wi
+            );
+            assert!(
+                close3(s.weight, vec3(&p["weight"]), 1e-3, 1e-6),
+                "{what}: weight {} vs {}",
+                s.weight,
+                p["weight"]
+            );
+            let (pdf, eta) = (
+                p["pdf"].as_f64().unwrap() as f32,
+                p["eta"].as_f64().unwrap(),
+            );
+            assert!(
+                (s.pdf - pdf).abs() < 1e-3 * pdf.max(1.0),
+                "{what}: pdf {}",
+                s.pdf
+            );
+            assert!((s.eta as f64 - eta).abs() < 1e-4, "{what}: eta {}", s.eta);
+        }
+    }
+}
+
+#[test]
+fn textures_match_mitsuba() {
+    for case in reference()["textures"].as_array().unwrap() {
+        let tex = object_from_json(ObjectKind::Texture, &case["texture"]);
+        let owner = object(
+            ObjectKind::Bsdf,
+            "diffuse",
+            vec![("reflectance", Value::Object(tex))],
+        );
+        let mut loader = MaterialLoader::new(testdata(), false);
+        let t = loader
+            .texture(&owner, "reflectance", Vec3::ZERO)
+            .unwrap_or_else(|e| panic!("{e}"));
+        for p in case["values"].as_array().unwrap() {
+            let uv = vec3(&serde_json::json!([p["uv"][0], p["uv"][1], 0.0])).truncate();
+            let got = t.eval(&si_at(uv));
+            let want = vec3(&p["value"]);
+            assert!(
+                close3(got, want, 1e-3, 1e-4),
+                "{}: uv {uv}: {got} vs Mitsuba {want}",
+                case["texture"]
+            );
+        }
+    }
+}

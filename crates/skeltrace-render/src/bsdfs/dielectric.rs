@@ -1,0 +1,88 @@
+//! Smooth dielectric (Mitsuba's `dielectric`): glass, water, and other clear interfaces.
+//!
+//! | Parameter | Type | Default | Meaning |
+//! |---|---|---|---|
+//! | `int_ior` | float or string | `bk7` (1.5046) | IOR of the inside, a number or a name (see [`IOR_TABLE`](super::fresnel::IOR_TABLE)) |
+//! | `ext_ior` | float or string | `air` (1.000277) | IOR of the outside |
+//! | `specular_reflectance` | rgb, float or texture | 1 | Multiplier of the reflected light; not physical |
+//! | `specular_transmittance` | rgb, float or texture | 1 | Multiplier of the transmitted light; not physical |
+//!
+//! Two delta lobes, reflection and refraction, chosen with the Fresnel probabilities, so a
+//! sample's weight is the lobe's multiplier alone; refracted radiance is scaled by
+//! `1 / η²` (radiance transport, as Mitsuba's `TransportMode::Radiance`). The normal points
+//! outside; both sides are handled.
+//!
+//! ```xml
+//! <bsdf type="dielectric">
+//!     <string name="int_ior" value="water"/>
+//!     <string name="ext_ior" value="air"/>
+//! </bsdf>
+//! ```
+
+use super::fresnel::{fresnel_dielectric, ior_property, refract};
+use super::{reflect, Bsdf, BsdfFlags, BsdfSample};
+use crate::interaction::SurfaceInteraction;
+use crate::materials::MaterialLoader;
+use crate::math::{Spectrum, Vec2, Vec3};
+use crate::textures::Texture;
+use skeltrace_scene::{Object, SceneError};
+use std::sync::Arc;
+
+/// A smooth dielectric interface.
+#[derive(Debug)]
+pub struct Dielectric {
+    eta: f32,
+    specular_reflectance: Arc<dyn Texture>,
+    specular_transmittance: Arc<dyn Texture>,
+}
+
+impl Dielectric {
+    /// Builds the BSDF from its scene object.
+    pub fn from_object(obj: &Object, loader: &mut MaterialLoader) -> Result<Self, SceneError> {
+        loader.check_properties(
+            obj,
+            &[
+                "int_ior",
+                "ext_ior",
+                "specular_reflectance",
+                "specular_transmittance",
+            ],
+        )?;
+        let int_ior = ior_property(obj, "int_ior", "bk7")?;
+        let ext_ior = ior_property(obj, "ext_ior", "air")?;
+        Ok(Self {
+            eta: int_ior / ext_ior,
+            specular_reflectance: loader.texture(obj, "specular_reflectance", Vec3::ONE)?,
+            specular_transmittance: loader.texture(obj, "specular_transmittance", Vec3::ONE)?,
+        })
+    }
+}
+
+impl Bsdf for Dielectric {
+    fn sample(&self, si: &SurfaceInteraction, wo: Vec3, u1: f32, _u2: Vec2) -> Option<BsdfSample> {
+        let f = fresnel_dielectric(wo.z, self.eta);
+        if u1 < f.r {
+            let weight = self.specular_reflectance.eval(si);
+            return Some(BsdfSample::delta(reflect(wo), weight, f.r, 1.0));
+        }
+        let wi = refract(wo, f.cos_theta_t, f.eta_ti);
+        // Radiance is compressed into the smaller solid angle of the denser side.
+        let weight = self.specular_transmittance.eval(si) * (f.eta_ti * f.eta_ti);
+        Some(BsdfSample::delta(wi, weight, 1.0 - f.r, f.eta_it))
+    }
+
+    fn eval(&self, _si: &SurfaceInteraction, _wo: Vec3, _wi: Vec3) -> Spectrum {
+        Spectrum::ZERO
+    }
+
+    fn pdf(&self, _si: &SurfaceInteraction, _wo: Vec3, _wi: Vec3) -> f32 {
+        0.0
+    }
+
+    fn flags(&self) -> BsdfFlags {
+        BsdfFlags {
+            delta: true,
+            smooth: false,
+        }
+    }
+}
