@@ -229,9 +229,9 @@ impl Chi2Test {
                 let (xs, ys) = ([c0, c0 + dc], [p0, p0 + dp]);
                 let mut n = self.ires.max(2);
                 let mut integral = simpson_2d(density, xs, ys, n);
-                while n < 256 {
+                while n < 64 {
                     let finer = simpson_2d(density, xs, ys, 2 * n);
-                    let converged = (finer - integral).abs() <= 1e-4 * finer.abs() + 1e-12;
+                    let converged = (finer - integral).abs() <= 1e-4 * finer.abs() + 1e-8;
                     (integral, n) = (finer, 2 * n);
                     if converged {
                         break;

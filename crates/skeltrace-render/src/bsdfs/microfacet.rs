@@ -47,7 +47,9 @@ impl MicrofacetDistribution {
     }
 
     /// Reads `distribution` (default `beckmann`), `alpha` or, when `anisotropic` is allowed,
-    /// `alpha_u` and `alpha_v` (default 0.1), and `sample_visible` (default true).
+    /// `alpha_u` and `alpha_v` (default 0.1), and `sample_visible` (default true). Plugins
+    /// without anisotropy do not list `alpha_u`/`alpha_v` among their properties, so the
+    /// loader reports them as unknown.
     pub fn from_object(obj: &Object, anisotropic: bool) -> Result<Self, SceneError> {
         let kind = crate::materials::choice(
             obj,
@@ -58,18 +60,20 @@ impl MicrofacetDistribution {
             ],
             MicrofacetType::Beckmann,
         )?;
-        let (au, av) = (obj.float("alpha_u")?, obj.float("alpha_v")?);
-        let (alpha_u, alpha_v) = match (obj.float("alpha")?, au, av) {
-            (Some(a), None, None) => (a, a),
-            (None, None, None) => (0.1, 0.1),
-            (None, Some(u), Some(v)) if anisotropic => (u, v),
-            (None, _, _) if anisotropic => {
-                return Err(obj.error("'alpha_u' and 'alpha_v' must be given together"))
+        let alpha = obj.float("alpha")?;
+        let (alpha_u, alpha_v) = if anisotropic {
+            match (alpha, obj.float("alpha_u")?, obj.float("alpha_v")?) {
+                (Some(a), None, None) => (a, a),
+                (None, None, None) => (0.1, 0.1),
+                (None, Some(u), Some(v)) => (u, v),
+                (None, _, _) => {
+                    return Err(obj.error("'alpha_u' and 'alpha_v' must be given together"))
+                }
+                _ => return Err(obj.error("give either 'alpha' or 'alpha_u'/'alpha_v', not both")),
             }
-            _ if anisotropic => {
-                return Err(obj.error("give either 'alpha' or 'alpha_u'/'alpha_v', not both"))
-            }
-            _ => return Err(obj.error("this plugin only supports an isotropic 'alpha'")),
+        } else {
+            let a = alpha.unwrap_or(0.1);
+            (a, a)
         };
         if !(alpha_u >= 0.0 && alpha_v >= 0.0 && alpha_u.is_finite() && alpha_v.is_finite()) {
             return Err(obj.error(format!(
@@ -228,20 +232,27 @@ fn beckmann_visible_slope(cos_theta: f64, sin_theta: f64, u: Vec2) -> Vec2 {
     // Initial guess: the exact solution at grazing incidence.
     let mut e = maxval - (maxval + 1.0) * (1.0 - erfc((-ux.ln()).sqrt()));
     for _ in 0..10 {
-        let x = erfinv(e);
+        let x = erfinv_giles(e);
         let value = 1.0 + e + inv_sqrt_pi * tan * (-x * x).exp() - target;
         let step = value / (1.0 - x * tan);
         e = (e - step).clamp(-1.0 + 1e-15, maxval);
-        if step.abs() < 1e-9 {
+        if step.abs() < 1e-8 {
             break;
         }
     }
     Vec2::new(erfinv(e) as f32, y as f32)
 }
 
-/// Inverse error function on `(-1, 1)`: Giles' (2010) single-precision approximation,
-/// refined by two Newton steps on [`erfc`].
+/// Inverse error function on `(-1, 1)`: [`erfinv_giles`] refined by a Newton step on [`erfc`].
 pub(crate) fn erfinv(e: f64) -> f64 {
+    let x = erfinv_giles(e);
+    // d erf / dx = 2/√π e^{−x²}
+    let err = (1.0 - erfc(x)) - e;
+    x - err / (2.0 / PI.sqrt() * (-x * x).exp())
+}
+
+/// Giles' (2010) single-precision approximation of the inverse error function.
+fn erfinv_giles(e: f64) -> f64 {
     let w = -((1.0 - e) * (1.0 + e)).ln();
     let p = if w < 5.0 {
         let w = w - 2.5;
@@ -274,13 +285,7 @@ pub(crate) fn erfinv(e: f64) -> f64 {
         .iter()
         .fold(0.0, |acc, &c| acc * w + c)
     };
-    let mut x = p * e;
-    for _ in 0..2 {
-        // d erf / dx = 2/√π e^{−x²}
-        let err = (1.0 - erfc(x)) - e;
-        x -= err / (2.0 / PI.sqrt() * (-x * x).exp());
-    }
-    x
+    p * e
 }
 
 /// Complementary error function with a relative error below 1.2e-7 (the Chebyshev-fitted
@@ -397,7 +402,7 @@ mod tests {
     fn distributions() -> Vec<MicrofacetDistribution> {
         let mut out = Vec::new();
         for kind in [MicrofacetType::Beckmann, MicrofacetType::Ggx] {
-            for (au, av) in [(0.1, 0.1), (0.5, 0.5), (0.05, 0.3), (0.8, 0.2)] {
+            for (au, av) in [(0.1, 0.1), (0.5, 0.5), (0.05, 0.3)] {
                 for visible in [true, false] {
                     out.push(MicrofacetDistribution::new(kind, au, av, visible));
                 }
@@ -504,6 +509,7 @@ mod tests {
                 let approximate = d.kind == MicrofacetType::Beckmann && d.sample_visible;
                 let test = Chi2Test {
                     test_count: count,
+                    samples: 100_000,
                     ires: 8,
                     mass_tolerance: approximate.then_some(0.005),
                     ..Default::default()

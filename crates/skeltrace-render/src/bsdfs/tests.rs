@@ -394,3 +394,319 @@ fn textures_match_mitsuba() {
         }
     }
 }
+
+// ------------------------------------------------------------------------------------------
+// Rough conductors, plastics, smooth conductors and dielectrics
+// ------------------------------------------------------------------------------------------
+
+/// A BSDF built by the loader from a plugin name and properties.
+fn build(plugin: &str, props: Vec<(&str, Value)>) -> Arc<dyn Bsdf> {
+    let obj = Arc::new(object(ObjectKind::Bsdf, plugin, props));
+    MaterialLoader::new(testdata(), false)
+        .bsdf(&obj)
+        .unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn string(v: &str) -> Value {
+    Value::String(v.into())
+}
+
+const AL_ETA: Value = Value::Rgb([1.65746, 0.880369, 0.521229]);
+const AL_K: Value = Value::Rgb([9.22387, 6.26952, 4.837]);
+
+/// Rough configurations: (description, plugin, properties, Beckmann).
+fn rough_bsdfs() -> Vec<(String, Arc<dyn Bsdf>, bool)> {
+    let mut out = Vec::new();
+    let conductors: [(&str, Vec<(&str, Value)>); 5] = [
+        (
+            "ggx 0.2",
+            vec![
+                ("distribution", string("ggx")),
+                ("alpha", Value::Float(0.2)),
+            ],
+        ),
+        (
+            "ggx 0.05 x 0.3",
+            vec![
+                ("distribution", string("ggx")),
+                ("alpha_u", Value::Float(0.05)),
+                ("alpha_v", Value::Float(0.3)),
+            ],
+        ),
+        ("beckmann 0.25", vec![("alpha", Value::Float(0.25))]),
+        (
+            "beckmann 0.4 x 0.1, all normals",
+            vec![
+                ("alpha_u", Value::Float(0.4)),
+                ("alpha_v", Value::Float(0.1)),
+                ("sample_visible", Value::Bool(false)),
+            ],
+        ),
+        (
+            "ggx 0.6, all normals",
+            vec![
+                ("distribution", string("ggx")),
+                ("alpha", Value::Float(0.6)),
+                ("sample_visible", Value::Bool(false)),
+            ],
+        ),
+    ];
+    for (what, mut props) in conductors {
+        let beckmann = !what.starts_with("ggx");
+        props.extend([("eta", AL_ETA), ("k", AL_K)]);
+        let what = format!("roughconductor {what}");
+        out.push((what, build("roughconductor", props), beckmann));
+    }
+    let plastics: [(&str, Vec<(&str, Value)>); 2] = [
+        (
+            "ggx 0.3",
+            vec![
+                ("distribution", string("ggx")),
+                ("alpha", Value::Float(0.3)),
+            ],
+        ),
+        (
+            "beckmann 0.1, nonlinear",
+            vec![
+                ("nonlinear", Value::Bool(true)),
+                ("int_ior", Value::Float(1.9)),
+            ],
+        ),
+    ];
+    for (what, mut props) in plastics {
+        let beckmann = what.starts_with("beckmann");
+        props.push(("diffuse_reflectance", Value::Rgb([0.7, 0.4, 0.2])));
+        let what = format!("roughplastic {what}");
+        out.push((what, build("roughplastic", props), beckmann));
+    }
+    out
+}
+
+/// Chi-square and weight checks at three viewing angles, for every rough BSDF, for smooth
+/// plastic's diffuse lobe (its delta samples are the rejected ones) and for a two-sided rough
+/// conductor seen from below.
+#[test]
+fn rough_and_coated_samples_match_pdf_and_weights() {
+    let mut cases = rough_bsdfs();
+    cases.push((
+        "plastic".into(),
+        build(
+            "plastic",
+            vec![("diffuse_reflectance", Value::Rgb([0.2, 0.5, 0.1]))],
+        ),
+        false,
+    ));
+    let wos = [dir(15.0, 20.0), dir(60.0, 200.0), dir(85.0, 110.0)];
+    let count = cases.len() * wos.len() + 1;
+    for (what, bsdf, beckmann) in &cases {
+        for &wo in &wos {
+            let test = Chi2Test {
+                test_count: count,
+                samples: 100_000,
+                ires: 8,
+                mass_tolerance: beckmann.then_some(0.005),
+                ..Default::default()
+            };
+            chi2_with(what, &**bsdf, wo, &test);
+            check_weights(what, &**bsdf, wo);
+        }
+        check_reciprocity(what, &**bsdf);
+    }
+    let inner = build(
+        "roughconductor",
+        vec![
+            ("distribution", string("ggx")),
+            ("alpha", Value::Float(0.3)),
+        ],
+    );
+    let twosided = TwoSided::new(inner.clone(), inner);
+    let below = dir(130.0, 45.0);
+    chi2_bsdf("twosided roughconductor", &twosided, below, count);
+    check_weights("twosided roughconductor", &twosided, below);
+}
+
+/// Chi-square test with explicit parameters.
+fn chi2_with(what: &str, bsdf: &dyn Bsdf, wo: Vec3, test: &Chi2Test) {
+    let si = si();
+    assert_chi2(
+        &format!("{what}, wo = {wo}"),
+        test,
+        |rng| {
+            let u1 = rng.next_1d();
+            let s = bsdf.sample(&si, wo, u1, rng.next_2d())?;
+            (!s.delta).then_some(s.wi)
+        },
+        |wi| bsdf.pdf(&si, wo, wi) as f64,
+    );
+}
+
+/// With `F = 1` the rough conductor loses only what single scattering misses: its
+/// Monte-Carlo albedo (mean of `G1(wi)` weights) equals the quadrature of `eval`, approaches 1
+/// when smooth, and drops with roughness at grazing angles.
+#[test]
+fn rough_mirror_loses_only_the_multiple_scattering_energy() {
+    let mut grazing = Vec::new();
+    for (alpha, kind) in [(0.05, "ggx"), (0.3, "ggx"), (0.8, "ggx"), (0.3, "beckmann")] {
+        let bsdf = build(
+            "roughconductor",
+            vec![
+                ("distribution", string(kind)),
+                ("alpha", Value::Float(alpha)),
+            ],
+        );
+        for theta in [0.0, 60.0, 80.0] {
+            let wo = dir(theta, 30.0);
+            let mc = albedo_mc(&*bsdf, wo, 40_000).x;
+            let quad = albedo_quadrature(&*bsdf, wo, alpha as f32).x;
+            assert!(
+                (mc - quad).abs() < 0.01,
+                "{kind} {alpha} at {theta}°: MC {mc}, quadrature {quad}"
+            );
+            assert!(quad <= 1.0 + 2e-3, "{kind} {alpha} at {theta}°: {quad}");
+            if alpha < 0.1 && theta < 70.0 {
+                assert!(quad > 0.99, "{kind} {alpha} at {theta}°: {quad}");
+            }
+            if theta == 80.0 && kind == "ggx" {
+                grazing.push(quad);
+            }
+        }
+    }
+    assert!(grazing.windows(2).all(|w| w[1] < w[0]), "{grazing:?}");
+}
+
+#[test]
+fn smooth_conductor_reflects_with_conductor_fresnel() {
+    let si = si();
+    let mirror = build("conductor", vec![]);
+    let gold = build("conductor", vec![("material", string("Au"))]);
+    let (eta, k) = (
+        Vec3::new(0.143036, 0.375307, 1.44205),
+        Vec3::new(3.983, 2.38556, 1.60336),
+    );
+    for theta in [0.0, 30.0, 70.0, 89.0] {
+        let wo = dir(theta, 75.0);
+        let s = mirror.sample(&si, wo, 0.3, Vec2::splat(0.5)).unwrap();
+        assert!(s.delta && (s.wi - reflect(wo)).length() < 1e-6);
+        assert!(
+            (s.weight - Vec3::ONE).abs().max_element() < 1e-6,
+            "{}",
+            s.weight
+        );
+        let g = gold.sample(&si, wo, 0.3, Vec2::splat(0.5)).unwrap();
+        let want = fresnel::fresnel_conductor_rgb(wo.z, eta, k);
+        assert!((g.weight - want).abs().max_element() < 1e-6);
+        assert_eq!(gold.eval(&si, wo, s.wi), Vec3::ZERO);
+        assert_eq!(gold.pdf(&si, wo, s.wi), 0.0);
+    }
+    assert!(gold.sample(&si, dir(100.0, 0.0), 0.3, Vec2::ZERO).is_none());
+}
+
+/// Reflection and refraction are chosen with probabilities `F` and `1 − F` (checked against
+/// the angle form of the Fresnel equations), refraction obeys Snell's law, and refracted
+/// radiance is scaled by `1/η²`.
+#[test]
+fn dielectric_splits_by_fresnel() {
+    let si = si();
+    let bsdf = build(
+        "dielectric",
+        vec![
+            ("int_ior", Value::Float(1.5)),
+            ("ext_ior", string("vacuum")),
+        ],
+    );
+    for theta in [0.0f32, 20.0, 50.0, 80.0, 120.0, 150.0, 175.0] {
+        let wo = dir(theta, 40.0);
+        let inside = wo.z < 0.0;
+        let (eta_i, eta_t) = if inside { (1.5f64, 1.0) } else { (1.0, 1.5) };
+        let ti = (wo.z.abs() as f64).acos();
+        let st = eta_i / eta_t * ti.sin();
+        let fresnel = if st >= 1.0 {
+            1.0
+        } else {
+            let tt = st.asin();
+            let rs = ((ti - tt).sin() / (ti + tt).sin()).powi(2);
+            let rp = ((ti - tt).tan() / (ti + tt).tan()).powi(2);
+            if ti == 0.0 {
+                ((eta_i - eta_t) / (eta_i + eta_t)).powi(2)
+            } else {
+                0.5 * (rs + rp)
+            }
+        };
+        let n = 10_000;
+        let (mut reflected, mut prob_sum) = (0usize, 0.0f64);
+        for i in 0..n {
+            let u1 = (i as f32 + 0.5) / n as f32;
+            let s = bsdf.sample(&si, wo, u1, Vec2::ZERO).unwrap();
+            assert!(s.delta);
+            if s.wi.z * wo.z > 0.0 {
+                reflected += 1;
+                assert!((s.wi - reflect(wo)).length() < 1e-5);
+                assert!((s.weight - Vec3::ONE).abs().max_element() < 1e-5);
+                assert!((s.pdf as f64 - fresnel).abs() < 1e-4);
+            } else {
+                assert!((s.pdf as f64 - (1.0 - fresnel)).abs() < 1e-4);
+                let sin_t = s.wi.truncate().length() as f64;
+                let sin_i = wo.truncate().length() as f64;
+                assert!((eta_i * sin_i - eta_t * sin_t).abs() < 1e-4);
+                let scale = (eta_i / eta_t).powi(2) as f32;
+                assert!((s.weight - Vec3::splat(scale)).abs().max_element() < 1e-5);
+                assert!((s.eta as f64 - eta_t / eta_i).abs() < 1e-5);
+            }
+            prob_sum += s.pdf as f64 / n as f64;
+        }
+        let frac = reflected as f64 / n as f64;
+        assert!(
+            (frac - fresnel).abs() < 2e-4,
+            "θ {theta}: {frac} vs F {fresnel}"
+        );
+        // E[pdf] = F² + (1 − F)²: the two lobe probabilities are F and 1 − F.
+        let want = fresnel * fresnel + (1.0 - fresnel).powi(2);
+        assert!((prob_sum - want).abs() < 1e-3, "θ {theta}");
+    }
+}
+
+#[test]
+fn inconsistent_parameters_are_rejected() {
+    let loader_err = |plugin: &str, props: Vec<(&str, Value)>| {
+        let obj = Arc::new(object(ObjectKind::Bsdf, plugin, props));
+        MaterialLoader::new(testdata(), false)
+            .bsdf(&obj)
+            .map(|_| ())
+            .unwrap_err()
+            .to_string()
+    };
+    let e = loader_err(
+        "conductor",
+        vec![("material", string("Au")), ("eta", AL_ETA)],
+    );
+    assert!(e.contains("not both"), "{e}");
+    let e = loader_err("conductor", vec![("material", string("unobtainium"))]);
+    assert!(e.contains("'unobtainium'") && e.contains("Cu"), "{e}");
+    let e = loader_err(
+        "roughplastic",
+        vec![
+            ("alpha_u", Value::Float(0.1)),
+            ("alpha_v", Value::Float(0.2)),
+        ],
+    );
+    assert!(e.contains("'alpha_u'") && e.contains("alpha,"), "{e}");
+    let e = loader_err(
+        "roughconductor",
+        vec![("alpha", Value::Float(0.1)), ("alpha_v", Value::Float(0.2))],
+    );
+    assert!(e.contains("not both"), "{e}");
+    let e = loader_err("roughconductor", vec![("alpha_u", Value::Float(0.1))]);
+    assert!(e.contains("together"), "{e}");
+    let e = loader_err("roughconductor", vec![("distribution", string("phong"))]);
+    assert!(e.contains("'phong'") && e.contains("ggx"), "{e}");
+    let e = loader_err(
+        "roughplastic",
+        vec![
+            ("int_ior", Value::Float(1.2)),
+            ("ext_ior", Value::Float(1.2)),
+        ],
+    );
+    assert!(e.contains("differ"), "{e}");
+    let e = loader_err("dielectric", vec![("int_ior", string("unobtainium"))]);
+    assert!(e.contains("bk7"), "{e}");
+}
