@@ -12,9 +12,9 @@ use crate::bsdfs::{
 use crate::image_io::{self, RgbImage};
 use crate::math::{Spectrum, Vec3};
 use crate::textures::{BitmapTexture, Checkerboard, ConstantTexture, Texture};
-use skeltrace_scene::{Object, ObjectKind, SceneError, Value};
+use skeltrace_scene::{resolve, Object, ObjectKind, SceneError, Value};
 use std::collections::HashMap;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::Arc;
 
 /// The BSDF plugins the loader can build.
@@ -185,16 +185,6 @@ impl MaterialLoader {
     fn warn(&mut self, obj: &Object, message: String) {
         self.warnings
             .push(format!("{}: {}: {message}", obj.loc, obj.plugin));
-    }
-}
-
-/// `name` relative to `base`, unless it is absolute.
-fn resolve(base: &Path, name: &str) -> PathBuf {
-    let p = Path::new(name);
-    if p.is_absolute() {
-        p.to_path_buf()
-    } else {
-        base.join(p)
     }
 }
 
@@ -394,5 +384,91 @@ pub(crate) mod tests {
             .unwrap_err()
             .to_string();
         assert!(err.contains("/scenes/nope/missing.png"), "{err}");
+    }
+
+    /// Every BSDF object of a scene tree: top-level, nested in shapes or in other BSDFs.
+    fn bsdf_objects(obj: &Arc<Object>, out: &mut Vec<Arc<Object>>) {
+        if obj.kind == ObjectKind::Bsdf {
+            out.push(obj.clone());
+        }
+        let named = obj.props.entries.iter().filter_map(|(_, v, _)| match v {
+            Value::Object(o) => Some(o),
+            _ => None,
+        });
+        for child in obj.children.iter().chain(named) {
+            bsdf_objects(child, out);
+        }
+    }
+
+    #[test]
+    fn veach_ajar_materials_load() {
+        let path = std::path::Path::new("/work/shared/scenes/veach-ajar/scene.xml");
+        let scene = Arc::new(skeltrace_scene::load_file(path, &[]).unwrap());
+        let mut objects = Vec::new();
+        bsdf_objects(&scene, &mut objects);
+        let mut loader = MaterialLoader::new(skeltrace_scene::base_dir(path), false);
+        let mut plugins = std::collections::BTreeSet::new();
+        for obj in &objects {
+            loader.bsdf(obj).unwrap_or_else(|e| panic!("{e}"));
+            plugins.insert(obj.plugin.as_str());
+        }
+        assert!(loader.warnings.is_empty(), "{:?}", loader.warnings);
+        let want = ["dielectric", "diffuse", "roughconductor", "twosided"];
+        assert_eq!(plugins.into_iter().collect::<Vec<_>>(), want);
+        // Three distinct JPEG textures, each read once, sRGB-decoded into [0, 1].
+        assert_eq!(loader.bitmaps.len(), 3);
+        for img in loader.bitmaps.values() {
+            let flat = img.data.iter().flatten();
+            assert!(flat.clone().all(|v| (0.0..=1.0).contains(v)));
+            assert!(flat.clone().any(|&v| v > 0.05) && flat.clone().any(|&v| v < 0.95));
+        }
+    }
+
+    /// The XML snippets in the plugins' documentation are valid scenes that the loader builds
+    /// (the bitmap example's image does not exist, so it must fail by naming that file).
+    #[test]
+    fn documentation_snippets_load() {
+        let sources = [
+            include_str!("bsdfs/diffuse.rs"),
+            include_str!("bsdfs/twosided.rs"),
+            include_str!("bsdfs/conductor.rs"),
+            include_str!("bsdfs/roughconductor.rs"),
+            include_str!("bsdfs/dielectric.rs"),
+            include_str!("bsdfs/plastic.rs"),
+            include_str!("bsdfs/roughplastic.rs"),
+            include_str!("textures/checkerboard.rs"),
+            include_str!("textures/bitmap.rs"),
+        ];
+        for src in sources {
+            let doc: String = src
+                .lines()
+                .take_while(|l| l.starts_with("//!"))
+                .map(|l| l.trim_start_matches("//!").trim_start())
+                .collect::<Vec<_>>()
+                .join("\n");
+            let start = doc.find("```xml").expect("an XML example") + "```xml".len();
+            let snippet = &doc[start..start + doc[start..].find("```").unwrap()];
+            let snippet = if snippet.contains("<texture") {
+                format!("<bsdf type=\"diffuse\">{snippet}</bsdf>")
+            } else {
+                snippet.to_string()
+            };
+            let xml = format!("<scene version=\"3.0.0\">{snippet}</scene>");
+            let path = std::path::Path::new("/nowhere/doc.xml");
+            let scene = skeltrace_scene::load_str(&xml, path, &[], &skeltrace_scene::FsSource)
+                .unwrap_or_else(|e| panic!("{e}\n{xml}"));
+            let bsdf = scene.children_of(ObjectKind::Bsdf).next().unwrap().clone();
+            let mut loader = MaterialLoader::new("/nowhere", false);
+            match loader.bsdf(&bsdf) {
+                Ok(_) => assert!(!xml.contains("bitmap"), "{xml}"),
+                Err(e) => {
+                    let e = e.to_string();
+                    assert!(
+                        xml.contains("bitmap") && e.contains("wood.jpg"),
+                        "{e}\n{xml}"
+                    );
+                }
+            }
+        }
     }
 }

@@ -60,6 +60,9 @@ impl Coating {
     ) -> Result<Self, SceneError> {
         let int_ior = ior_property(obj, "int_ior", "polypropylene")?;
         let ext_ior = ior_property(obj, "ext_ior", "air")?;
+        if int_ior == ext_ior {
+            return Err(obj.error("the interior and exterior IORs must differ"));
+        }
         let diffuse_reflectance = loader.texture(obj, "diffuse_reflectance", Vec3::splat(0.5))?;
         let specular_reflectance = loader.texture(obj, "specular_reflectance", Vec3::ONE)?;
         // Mitsuba weighs the lobes by the plain channel means of the reflectances.

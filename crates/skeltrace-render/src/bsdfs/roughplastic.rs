@@ -58,9 +58,6 @@ impl RoughPlastic {
         known.extend(Coating::PROPERTIES);
         loader.check_properties(obj, &known)?;
         let coating = Coating::from_object(obj, loader)?;
-        if coating.eta == 1.0 {
-            return Err(obj.error("the interior and exterior IORs must differ"));
-        }
         let distr = MicrofacetDistribution::from_object(obj, false)?;
         Ok(Self::new(coating, distr))
     }

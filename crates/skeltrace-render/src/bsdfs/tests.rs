@@ -707,6 +707,14 @@ fn inconsistent_parameters_are_rejected() {
         ],
     );
     assert!(e.contains("differ"), "{e}");
+    let mut wrapper = object(ObjectKind::Bsdf, "twosided", vec![]);
+    wrapper.children = vec![Arc::new(object(ObjectKind::Bsdf, "dielectric", vec![]))];
+    let e = MaterialLoader::new(testdata(), false)
+        .bsdf(&Arc::new(wrapper))
+        .map(|_| ())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("transmission"), "{e}");
     let e = loader_err("dielectric", vec![("int_ior", string("unobtainium"))]);
     assert!(e.contains("bk7"), "{e}");
 }

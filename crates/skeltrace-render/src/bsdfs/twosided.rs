@@ -21,6 +21,9 @@ use crate::math::{Spectrum, Vec2, Vec3};
 use skeltrace_scene::{Object, ObjectKind, SceneError};
 use std::sync::Arc;
 
+/// Plugins that transmit light, which Mitsuba's `twosided` refuses to wrap.
+const TRANSMISSIVE: &[&str] = &["dielectric", "thindielectric", "roughdielectric"];
+
 /// Mirrors a one-sided BSDF to both faces.
 #[derive(Debug)]
 pub struct TwoSided {
@@ -44,6 +47,15 @@ impl TwoSided {
     pub fn from_object(obj: &Object, loader: &mut MaterialLoader) -> Result<Self, SceneError> {
         loader.check_properties(obj, &[])?;
         let nested: Vec<_> = obj.children_of(ObjectKind::Bsdf).cloned().collect();
+        if let Some(t) = nested
+            .iter()
+            .find(|b| TRANSMISSIVE.contains(&b.plugin.as_str()))
+        {
+            return Err(obj.error(format!(
+                "cannot wrap '{}': only BSDFs without transmission can be made two-sided",
+                t.plugin
+            )));
+        }
         let (front, back) = match nested.as_slice() {
             [one] => {
                 let b = loader.bsdf(one)?;
