@@ -80,7 +80,7 @@ impl WatertightRay {
         }
         let inv_det = 1.0 / det;
         let t = t_scaled * inv_det;
-        if !(t < t_max) {
+        if t >= t_max || t.is_nan() {
             return None;
         }
         // Reject hits that are not certainly in front of the origin (pbrt-v4's bound).

@@ -41,7 +41,7 @@ impl Emitter for AreaEmitter {
         let dist = dist2.sqrt();
         let d = to / dist;
         let cos = ps.n.dot(d).abs();
-        if !(cos > 0.0 && dist > 0.0) || !self.emits_toward(ps.n, -d) {
+        if !(cos > 0.0 && dist > 0.0 && self.emits_toward(ps.n, -d)) {
             return None;
         }
         let pdf = ps.pdf * dist2 / cos;

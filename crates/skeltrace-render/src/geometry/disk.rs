@@ -23,7 +23,7 @@ impl Disk {
         let dy = transform_vector(to_world, Vec3::Y);
         let area = PI * dx.cross(dy).length();
         let to_object = to_world.inverse();
-        if !(area > 0.0 && area.is_finite()) || !to_object.is_finite() {
+        if !(area > 0.0 && area.is_finite() && to_object.is_finite()) {
             return Err("to_world must be invertible".into());
         }
         let n = transform_normal(to_world, Vec3::Z);

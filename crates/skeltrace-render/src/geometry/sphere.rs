@@ -40,7 +40,7 @@ impl Sphere {
             return Err("to_world must be a rotation, translation and uniform scale".into());
         }
         let radius = radius * s;
-        if !(radius > 0.0 && radius.is_finite()) || !center.is_finite() {
+        if !(radius > 0.0 && radius.is_finite() && center.is_finite()) {
             return Err(format!(
                 "radius must be positive and finite, found {radius}"
             ));

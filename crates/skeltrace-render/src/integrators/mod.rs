@@ -30,3 +30,6 @@ pub fn from_object(obj: &Object) -> Result<Box<dyn Integrator>, SceneError> {
         ))),
     }
 }
+
+#[cfg(test)]
+mod tests;

@@ -233,7 +233,7 @@ impl<S: DirectionStrategy> Integrator for PathIntegrator<S> {
             depth += 1;
             // ---------------------- Russian roulette ----------------------
             let beta_max = beta.max_element();
-            if !(beta_max > 0.0) {
+            if beta_max <= 0.0 || beta_max.is_nan() {
                 break;
             }
             if depth >= self.rr_depth {

@@ -1,0 +1,177 @@
+//! Integrator tests: furnaces with closed-form answers at several depths, and next-event
+//! estimation against pure BSDF sampling.
+
+use super::*;
+use crate::chi2::Pcg32;
+use crate::emitters::ConstantEmitter;
+use crate::geometry::{Geometry, Mesh, Sphere};
+use crate::math::{Mat4, Vec3};
+use crate::scene::{AreaLight, SceneBuilder};
+use crate::test_util::{Lambert, Stats};
+use std::sync::Arc;
+
+fn path(max_depth: u32, nee: bool) -> PathIntegrator {
+    PathIntegrator {
+        max_depth,
+        nee,
+        ..PathIntegrator::default()
+    }
+}
+
+/// Mean and error of the green channel of `n` estimates along rays from `make_ray`.
+fn estimate(
+    scene: &Scene,
+    integrator: &dyn Integrator,
+    n: usize,
+    seed: u64,
+    mut make_ray: impl FnMut(&mut Pcg32) -> Ray,
+) -> Stats {
+    let mut rng = Pcg32::new(seed);
+    let mut st = Stats::default();
+    for _ in 0..n {
+        let ray = make_ray(&mut rng);
+        st.add(integrator.li(scene, ray, &mut rng).y as f64);
+    }
+    st
+}
+
+#[test]
+fn white_furnace_returns_the_environment() {
+    // An albedo-1 diffuse sphere in a uniform environment: every path ends in the
+    // environment after any number of bounces, so L = L_env at every depth ≥ 2.
+    let l_env = 0.8;
+    let mut b = SceneBuilder::new();
+    let s = Sphere::new(Vec3::ZERO, 1.0, &Mat4::IDENTITY, false).unwrap();
+    b.add_shape(Geometry::Sphere(s), Arc::new(Lambert(Vec3::ONE)), None);
+    b.add_emitter(Arc::new(ConstantEmitter::new(Vec3::splat(l_env))))
+        .unwrap();
+    let scene = b.build();
+    let toward_sphere = |rng: &mut Pcg32| {
+        let o = Vec3::new(0.0, 0.0, -3.0);
+        let target = Vec3::new(rng.next_1d() - 0.5, rng.next_1d() - 0.5, 0.0) * 1.2;
+        Ray::new(o, (target - o).normalize())
+    };
+    for (depth, nee) in [
+        (2, true),
+        (3, false),
+        (5, true),
+        (u32::MAX, true),
+        (u32::MAX, false),
+    ] {
+        let st = estimate(&scene, &path(depth, nee), 20_000, 1, toward_sphere);
+        assert!(
+            st.agrees(l_env as f64, 4.0, 1e-4),
+            "depth {depth}, nee {nee}: {} ± {}",
+            st.mean(),
+            st.std_error()
+        );
+    }
+    // Depth 1 sees only emitters: the sphere is black, the background is L_env.
+    let hit = path(1, true).li(
+        &scene,
+        Ray::new(Vec3::new(0.0, 0.0, -3.0), Vec3::Z),
+        &mut Pcg32::new(2),
+    );
+    let miss = path(1, true).li(
+        &scene,
+        Ray::new(Vec3::new(0.0, 0.0, -3.0), Vec3::Y),
+        &mut Pcg32::new(2),
+    );
+    assert_eq!((hit.y, miss.y), (0.0, l_env));
+}
+
+#[test]
+fn emitting_enclosure_sums_the_geometric_series() {
+    // Inside a closed diffuse sphere of albedo ρ that emits L_e inward everywhere, the
+    // radiance of paths of at most d segments is L_e (1 + ρ + … + ρ^(d−1)).
+    let (rho, le) = (0.6f32, 1.0f32);
+    let mut b = SceneBuilder::new();
+    let s = Sphere::new(Vec3::ZERO, 1.0, &Mat4::IDENTITY, true).unwrap();
+    let light = AreaLight {
+        radiance: Vec3::splat(le),
+        two_sided: false,
+    };
+    b.add_shape(
+        Geometry::Sphere(s),
+        Arc::new(Lambert(Vec3::splat(rho))),
+        Some(light),
+    );
+    let scene = b.build();
+    let from_inside = |rng: &mut Pcg32| {
+        let o = Vec3::new(rng.next_1d(), rng.next_1d(), rng.next_1d()) * 0.8 - 0.4;
+        let d = crate::emitters::uniform_sphere(rng.next_2d());
+        Ray::new(o, d)
+    };
+    for depth in [1u32, 2, 4, 9, u32::MAX] {
+        let want = if depth == u32::MAX {
+            le / (1.0 - rho)
+        } else {
+            le * (1.0 - rho.powi(depth as i32)) / (1.0 - rho)
+        };
+        for nee in [true, false] {
+            let st = estimate(&scene, &path(depth, nee), 20_000, 3, from_inside);
+            assert!(
+                st.agrees(want as f64, 4.0, 1e-4),
+                "depth {depth}, nee {nee}: {} ± {} vs {want}",
+                st.mean(),
+                st.std_error()
+            );
+        }
+    }
+}
+
+#[test]
+fn next_event_estimation_converges_to_bsdf_sampling() {
+    // A closed room (inward-facing cube) with a small ceiling light and a sphere, seen from
+    // inside; per-region means with and without NEE agree within 4 combined errors.
+    let mut b = SceneBuilder::new();
+    let room = Mesh::cube(&Mat4::IDENTITY, true).unwrap();
+    b.add_shape(
+        Geometry::Mesh(room),
+        Arc::new(Lambert(Vec3::splat(0.7))),
+        None,
+    );
+    let ball = Sphere::new(Vec3::new(0.3, -0.6, 0.2), 0.35, &Mat4::IDENTITY, false).unwrap();
+    b.add_shape(
+        Geometry::Sphere(ball),
+        Arc::new(Lambert(Vec3::splat(0.5))),
+        None,
+    );
+    let lamp = Mat4::from_translation(Vec3::new(0.0, 0.99, 0.0))
+        * Mat4::from_rotation_x(std::f32::consts::FRAC_PI_2)
+        * Mat4::from_scale(Vec3::splat(0.3));
+    let light = AreaLight {
+        radiance: Vec3::splat(5.0),
+        two_sided: false,
+    };
+    b.add_shape(
+        Geometry::Mesh(Mesh::rectangle(&lamp, false).unwrap()),
+        Arc::new(Lambert(Vec3::ZERO)),
+        Some(light),
+    );
+    let scene = b.build();
+    let o = Vec3::new(0.0, 0.0, -0.9);
+    for region in 0..4 {
+        let ray_in_region = |rng: &mut Pcg32| {
+            let (x, y) = ((region % 2) as f32, (region / 2) as f32);
+            let t = Vec3::new(x + rng.next_1d() - 1.0, y + rng.next_1d() - 1.0, 1.0);
+            Ray::new(o, (Vec3::new(t.x * 1.8, t.y * 1.8, 1.0) - o).normalize())
+        };
+        let on = estimate(&scene, &path(6, true), 20_000, 10 + region, ray_in_region);
+        let off = estimate(&scene, &path(6, false), 40_000, 20 + region, ray_in_region);
+        let se = (on.std_error().powi(2) + off.std_error().powi(2)).sqrt();
+        assert!(
+            (on.mean() - off.mean()).abs() < 4.0 * se,
+            "region {region}: NEE {} ± {}, BSDF only {} ± {}",
+            on.mean(),
+            on.std_error(),
+            off.mean(),
+            off.std_error()
+        );
+        // The lower regions do not see the lamp: there NEE must cut the per-sample spread.
+        if region < 2 {
+            let ratio = on.std_error() * 20_000f64.sqrt() / (off.std_error() * 40_000f64.sqrt());
+            assert!(ratio < 0.5, "region {region}: NEE spread ratio {ratio}");
+        }
+    }
+}
