@@ -15,6 +15,7 @@ pub mod geometry;
 pub mod image_io;
 pub mod integrators;
 pub mod interaction;
+pub mod materials;
 pub mod math;
 pub mod sampler;
 pub mod scene;

@@ -12,6 +12,8 @@ mod pgm;
 mod raw;
 mod vol;
 
+pub(crate) use npy::MAGIC as NPY_MAGIC;
+
 use crate::dtype::{decode, Cut, DecodeError, Dtype};
 use crate::Error;
 use skeltrace_skel::Volume;
@@ -119,7 +121,7 @@ pub fn read_volume(path: impl AsRef<Path>, options: &ReadOptions) -> Result<Volu
 }
 
 /// The lower-case extension of `path`.
-fn extension(path: &Path) -> Option<String> {
+pub(crate) fn extension(path: &Path) -> Option<String> {
     path.extension()
         .and_then(|e| e.to_str())
         .map(str::to_ascii_lowercase)
@@ -186,7 +188,9 @@ fn check_memory(path: &Path, shape: [u64; 3], limit: Option<u64>) -> Result<(), 
             None => return Ok(()),
         },
     };
-    let needed = peak_memory_estimate(shape);
+    // The pipeline's own estimate, plus the volume it works on (one byte per voxel).
+    let voxels = shape.iter().fold(1u64, |a, &n| a.saturating_mul(n));
+    let needed = peak_memory_estimate(shape).saturating_add(voxels);
     if needed > available {
         return Err(Error::TooLarge {
             path: path.to_path_buf(),
@@ -210,8 +214,9 @@ fn peak_memory_estimate(shape: [u64; 3]) -> u64 {
         .fold(64u64, |acc, &n| acc.saturating_mul(n.saturating_add(3)))
 }
 
-/// `MemAvailable` of `/proc/meminfo`, in bytes.
-fn mem_available() -> Option<u64> {
+/// `MemAvailable` of `/proc/meminfo`, in bytes: the memory limit [`read_volume`] applies
+/// by default; `None` where it cannot be read.
+pub fn mem_available() -> Option<u64> {
     let info = std::fs::read_to_string("/proc/meminfo").ok()?;
     let line = info.lines().find(|l| l.starts_with("MemAvailable:"))?;
     let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
