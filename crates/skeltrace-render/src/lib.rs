@@ -8,6 +8,7 @@
 
 pub mod accel;
 pub mod bsdfs;
+pub mod builtin;
 #[cfg(test)]
 pub(crate) mod chi2;
 pub mod emitters;

@@ -1,6 +1,10 @@
 //! The renderable scene: shapes with their BSDFs and emitters, the emitters, and the
 //! acceleration structure; and its assembly from a parsed Mitsuba scene tree.
 
+mod load;
+
+pub use load::{default_sensor, SceneOptions, SUPPORTED_EMITTERS, SUPPORTED_SHAPES};
+
 use crate::accel::{Accel, ObvhsAccel};
 use crate::bsdfs::Bsdf;
 use crate::emitters::{AreaEmitter, DirectionSample, Emitter};
@@ -215,3 +219,6 @@ impl Scene {
         emitter.pdf_direction(ref_p, ds) * self.emitter_pmf()
     }
 }
+
+#[cfg(test)]
+mod tests;

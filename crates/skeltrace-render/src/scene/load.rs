@@ -1,0 +1,442 @@
+//! Building a [`Scene`] from a parsed Mitsuba scene tree, or from a bare OBJ file.
+
+use super::{AreaLight, Scene, SceneBuilder};
+use crate::bsdfs::{Bsdf, Diffuse};
+use crate::emitters::{ConstantEmitter, EnvironmentMap, PointEmitter};
+use crate::geometry::{Disk, Geometry, Mesh, Sphere};
+use crate::image_io;
+use crate::materials::MaterialLoader;
+use crate::math::{Mat4, Spectrum, Vec3};
+use crate::textures::ConstantTexture;
+use skeltrace_scene::{
+    load_mesh, mtl, obj, resolve, FileSource, Loc, Object, ObjectKind, Properties, SceneError,
+    Value,
+};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+/// How strictly a scene is read.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct SceneOptions {
+    /// Replace unsupported plugins and ignore unknown properties with a warning instead of
+    /// failing.
+    pub lenient: bool,
+}
+
+/// Shape plugins the loader builds.
+pub const SUPPORTED_SHAPES: &[&str] = &["obj", "ply", "rectangle", "cube", "sphere", "disk"];
+/// Emitter plugins the loader builds (`area` only nested in a shape).
+pub const SUPPORTED_EMITTERS: &[&str] = &["area", "point", "constant", "envmap"];
+
+/// State of one scene assembly.
+struct Loader<'a> {
+    base_dir: &'a Path,
+    source: &'a dyn FileSource,
+    options: SceneOptions,
+    materials: MaterialLoader,
+    builder: SceneBuilder,
+    warnings: Vec<String>,
+}
+
+impl Scene {
+    /// Builds the scene described by `root` (a `<scene>` object): shapes with their BSDFs and
+    /// area lights, the other emitters and the acceleration structure; keeps the sensor and
+    /// integrator objects for the driver. Mesh files are read through `source`, relative to
+    /// `base_dir` (the scene file's folder); image files are read from disk.
+    pub fn from_object(
+        root: &Object,
+        base_dir: &Path,
+        source: &dyn FileSource,
+        options: SceneOptions,
+    ) -> Result<Scene, SceneError> {
+        if root.kind != ObjectKind::Scene {
+            return Err(root.error("expected a <scene> at the root"));
+        }
+        let mut loader = Loader {
+            base_dir,
+            source,
+            options,
+            materials: MaterialLoader::new(base_dir, options.lenient),
+            builder: SceneBuilder::new(),
+            warnings: Vec::new(),
+        };
+        let (mut sensor, mut integrator) = (None, None);
+        for child in &root.children {
+            match child.kind {
+                ObjectKind::Shape => loader.shape(child)?,
+                ObjectKind::Emitter => loader.emitter(child)?,
+                ObjectKind::Sensor if sensor.is_none() => sensor = Some(child.clone()),
+                ObjectKind::Integrator if integrator.is_none() => integrator = Some(child.clone()),
+                ObjectKind::Medium => {
+                    loader.unsupported(child, "participating media are not rendered")?
+                }
+                // BSDFs and textures at the top level are built when a shape refers to them.
+                _ => {}
+            }
+        }
+        Ok(loader.finish(sensor, integrator))
+    }
+
+    /// A scene from a bare OBJ file: each group's MTL material becomes a BSDF — `Kd` (or
+    /// `map_Kd`) a diffuse reflectance, `Ke` a two-sided area light (an OBJ face has no
+    /// emitting side); `Ks`/`Ns` are ignored with a warning (no glossy BSDF is available to
+    /// approximate them yet). Groups without a material get Mitsuba's default diffuse (0.5).
+    ///
+    /// The camera is [`default_sensor`]: 40° field of view, looking at the centre of the
+    /// bounding box along −z from outside it.
+    pub fn from_obj_file(
+        path: &Path,
+        source: &dyn FileSource,
+        options: SceneOptions,
+    ) -> Result<Scene, SceneError> {
+        let base_dir = skeltrace_scene::base_dir(path);
+        let file = obj::parse(&source.read(path)?, path)?;
+        let mut materials = Vec::new();
+        for lib in &file.mtllibs {
+            let lib_path = resolve(base_dir, lib);
+            let parsed = mtl::parse(&source.read(&lib_path)?, &lib_path)?;
+            materials.extend(parsed.into_iter().map(|m| (lib_path.clone(), m)));
+        }
+        let mut loader = Loader {
+            base_dir,
+            source,
+            options,
+            materials: MaterialLoader::new(base_dir, options.lenient),
+            builder: SceneBuilder::new(),
+            warnings: Vec::new(),
+        };
+        for group in file.groups {
+            let material = group
+                .material
+                .as_ref()
+                .and_then(|name| materials.iter().find(|(_, m)| &m.name == name));
+            let (bsdf, light) = match material {
+                Some((lib, m)) => loader.mtl_material(lib, m)?,
+                None => (default_bsdf(), None),
+            };
+            let mesh = Mesh::new(group.mesh, &Mat4::IDENTITY, false, false)
+                .map_err(|e| mesh_error(path, &group.name, e))?;
+            loader.builder.add_shape(Geometry::Mesh(mesh), bsdf, light);
+        }
+        let mut scene = loader.finish(None, None);
+        scene.sensor = Some(Arc::new(default_sensor(scene.bounds(), path)));
+        Ok(scene)
+    }
+}
+
+impl Loader<'_> {
+    fn finish(self, sensor: Option<Arc<Object>>, integrator: Option<Arc<Object>>) -> Scene {
+        let mut scene = self.builder.build();
+        scene.sensor = sensor;
+        scene.integrator = integrator;
+        scene.warnings = self.warnings;
+        scene.warnings.extend(self.materials.warnings);
+        scene
+    }
+
+    /// An unsupported plugin: an error, or a warning and nothing when lenient.
+    fn unsupported(&mut self, obj: &Object, message: &str) -> Result<(), SceneError> {
+        if !self.options.lenient {
+            return Err(obj.error(message.to_string()));
+        }
+        self.warnings
+            .push(format!("{}: {}: {message}; skipped", obj.loc, obj.plugin));
+        Ok(())
+    }
+
+    fn shape(&mut self, obj: &Arc<Object>) -> Result<(), SceneError> {
+        let to_world = obj.transform("to_world")?;
+        let flip = obj.bool_or("flip_normals", false)?;
+        let geometry = match obj.plugin.as_str() {
+            "obj" | "ply" => {
+                self.check(
+                    obj,
+                    &["filename", "to_world", "face_normals", "flip_normals"],
+                )?;
+                let filename = obj
+                    .string("filename")?
+                    .ok_or_else(|| obj.error("missing required property 'filename'"))?;
+                let path = resolve(self.base_dir, filename);
+                let data = load_mesh(&path, self.source).map_err(|e| obj.error(e.to_string()))?;
+                let face_normals = obj.bool_or("face_normals", false)?;
+                let mesh = Mesh::new(data, &to_world, face_normals, flip)
+                    .map_err(|e| obj.error(format!("{}: {e}", path.display())))?;
+                if mesh.dropped_degenerate > 0 {
+                    self.warnings.push(format!(
+                        "{}: {}: dropped {} zero-area triangles",
+                        obj.loc,
+                        path.display(),
+                        mesh.dropped_degenerate
+                    ));
+                }
+                Geometry::Mesh(mesh)
+            }
+            "rectangle" | "cube" => {
+                self.check(obj, &["to_world", "flip_normals"])?;
+                let mesh = if obj.plugin == "cube" {
+                    Mesh::cube(&to_world, flip)
+                } else {
+                    Mesh::rectangle(&to_world, flip)
+                };
+                Geometry::Mesh(mesh.map_err(|e| obj.error(e))?)
+            }
+            "sphere" => {
+                self.check(obj, &["to_world", "flip_normals", "center", "radius"])?;
+                let center = obj.vector("center")?.map_or(Vec3::ZERO, |c| {
+                    Vec3::new(c[0] as f32, c[1] as f32, c[2] as f32)
+                });
+                let radius = obj.float_or("radius", 1.0)?;
+                Geometry::Sphere(
+                    Sphere::new(center, radius, &to_world, flip).map_err(|e| obj.error(e))?,
+                )
+            }
+            "disk" => {
+                self.check(obj, &["to_world", "flip_normals"])?;
+                Geometry::Disk(Disk::new(&to_world, flip).map_err(|e| obj.error(e))?)
+            }
+            other => {
+                let message = format!(
+                    "unsupported shape plugin '{other}' (supported: {})",
+                    SUPPORTED_SHAPES.join(", ")
+                );
+                return self.unsupported(obj, &message);
+            }
+        };
+        let bsdf = self.shape_bsdf(obj)?;
+        let light = self.area_light(obj)?;
+        self.builder.add_shape(geometry, bsdf, light);
+        Ok(())
+    }
+
+    /// Unknown properties of a shape or emitter: Mitsuba's strictness, lenient-aware. Nested
+    /// objects (BSDFs, emitters given by name) are not properties.
+    fn check(&mut self, obj: &Object, known: &[&str]) -> Result<(), SceneError> {
+        let values = Object {
+            props: Properties {
+                entries: obj
+                    .props
+                    .entries
+                    .iter()
+                    .filter(|(_, v, _)| !matches!(v, Value::Object(_)))
+                    .cloned()
+                    .collect(),
+            },
+            children: Vec::new(),
+            ..obj.clone()
+        };
+        self.materials.check_properties(&values, known)
+    }
+
+    /// The shape's BSDF: a nested or referenced `<bsdf>`, else Mitsuba's default diffuse.
+    fn shape_bsdf(&mut self, obj: &Object) -> Result<Arc<dyn Bsdf>, SceneError> {
+        let named = obj.props.entries.iter().find_map(|(_, v, _)| match v {
+            Value::Object(o) if o.kind == ObjectKind::Bsdf => Some(o),
+            _ => None,
+        });
+        match obj.children_of(ObjectKind::Bsdf).next().or(named) {
+            Some(b) => self.materials.bsdf(b),
+            None => Ok(default_bsdf()),
+        }
+    }
+
+    /// The shape's nested `area` emitter, if any.
+    fn area_light(&mut self, obj: &Object) -> Result<Option<AreaLight>, SceneError> {
+        let Some(e) = obj.children_of(ObjectKind::Emitter).next() else {
+            return Ok(None);
+        };
+        if e.plugin != "area" {
+            let message = format!(
+                "a shape can only carry an 'area' emitter, not '{}'",
+                e.plugin
+            );
+            self.unsupported(e, &message)?;
+            return Ok(None);
+        }
+        self.check(e, &["radiance"])?;
+        let radiance = e
+            .rgb("radiance")?
+            .ok_or_else(|| e.error("missing required property 'radiance'"))?;
+        Ok(Some(AreaLight {
+            radiance: Vec3::from(radiance),
+            two_sided: false,
+        }))
+    }
+
+    fn emitter(&mut self, obj: &Arc<Object>) -> Result<(), SceneError> {
+        let emitter: Arc<dyn crate::emitters::Emitter> = match obj.plugin.as_str() {
+            "point" => {
+                self.check(obj, &["intensity", "position", "to_world"])?;
+                let intensity = obj.rgb("intensity")?.unwrap_or([1.0; 3]);
+                let position = match obj.vector("position")? {
+                    Some(p) => Vec3::new(p[0] as f32, p[1] as f32, p[2] as f32),
+                    None => obj.transform("to_world")?.transform_point3(Vec3::ZERO),
+                };
+                Arc::new(PointEmitter::new(position, Vec3::from(intensity)))
+            }
+            "constant" => {
+                self.check(obj, &["radiance"])?;
+                let radiance = obj.rgb("radiance")?.unwrap_or([1.0; 3]);
+                Arc::new(ConstantEmitter::new(Vec3::from(radiance)))
+            }
+            "envmap" => {
+                self.check(obj, &["filename", "scale", "to_world"])?;
+                Arc::new(self.envmap(obj)?)
+            }
+            "area" => return Err(obj.error("an 'area' emitter must be nested in a <shape>")),
+            other => {
+                let message = format!(
+                    "unsupported emitter plugin '{other}' (supported: {})",
+                    SUPPORTED_EMITTERS.join(", ")
+                );
+                return self.unsupported(obj, &message);
+            }
+        };
+        self.builder.add_emitter(emitter).map_err(|e| obj.error(e))
+    }
+
+    fn envmap(&mut self, obj: &Object) -> Result<EnvironmentMap, SceneError> {
+        let filename = obj
+            .string("filename")?
+            .ok_or_else(|| obj.error("missing required property 'filename'"))?;
+        let path = resolve(self.base_dir, filename);
+        let img = image_io::read_rgb(&path).map_err(|e| obj.error(e.to_string()))?;
+        let scale = obj.float_or("scale", 1.0)?;
+        EnvironmentMap::new(
+            img.width as usize,
+            img.height as usize,
+            &img.data,
+            scale,
+            &obj.transform("to_world")?,
+        )
+        .map_err(|e| obj.error(format!("{}: {e}", path.display())))
+    }
+
+    /// The BSDF and light of an MTL material, built as a synthetic `diffuse` object so that
+    /// textures go through the material loader (and its cache).
+    fn mtl_material(
+        &mut self,
+        lib: &Path,
+        m: &mtl::MtlMaterial,
+    ) -> Result<(Arc<dyn Bsdf>, Option<AreaLight>), SceneError> {
+        let loc = Loc {
+            file: Arc::new(lib.to_path_buf()),
+            line: 0,
+        };
+        let reflectance = match &m.map_kd {
+            Some(file) => {
+                let tex = synthetic(
+                    ObjectKind::Texture,
+                    "bitmap",
+                    &loc,
+                    vec![("filename", Value::String(file.clone()))],
+                );
+                Value::Object(Arc::new(tex))
+            }
+            None => Value::Rgb(m.kd.unwrap_or([0.5; 3])),
+        };
+        let diffuse = synthetic(
+            ObjectKind::Bsdf,
+            "diffuse",
+            &loc,
+            vec![("reflectance", reflectance)],
+        );
+        let bsdf = self.materials.bsdf(&Arc::new(diffuse))?;
+        if m.ks.is_some_and(|ks| ks.iter().any(|&k| k > 0.0)) {
+            self.warnings.push(format!(
+                "{}: material '{}': Ks/Ns ignored (rendered as diffuse)",
+                lib.display(),
+                m.name
+            ));
+        }
+        let light =
+            m.ke.filter(|ke| ke.iter().any(|&k| k > 0.0))
+                .map(|ke| AreaLight {
+                    radiance: Spectrum::from(ke),
+                    two_sided: true,
+                });
+        Ok((bsdf, light))
+    }
+}
+
+/// Mitsuba's default BSDF: `diffuse` with reflectance 0.5.
+fn default_bsdf() -> Arc<dyn Bsdf> {
+    Arc::new(Diffuse::new(Arc::new(ConstantTexture(Vec3::splat(0.5)))))
+}
+
+fn mesh_error(path: &Path, group: &str, message: String) -> SceneError {
+    SceneError::Mesh {
+        path: path.to_path_buf(),
+        line: None,
+        message: format!("group '{group}': {message}"),
+    }
+}
+
+/// An object made by the loader rather than read from a file.
+fn synthetic(kind: ObjectKind, plugin: &str, loc: &Loc, props: Vec<(&str, Value)>) -> Object {
+    Object {
+        kind,
+        plugin: plugin.to_string(),
+        id: None,
+        props: Properties {
+            entries: props
+                .into_iter()
+                .map(|(n, v)| (n.to_string(), v, loc.clone()))
+                .collect(),
+        },
+        children: Vec::new(),
+        loc: loc.clone(),
+    }
+}
+
+/// The camera of a bare OBJ scene: a `perspective` sensor with a 40° horizontal field of
+/// view, on the `+z` side of the bounding box, looking along `−z` at its centre from the
+/// distance at which the bounding sphere fills the view, with `+y` up; a 512×512 `hdrfilm`.
+pub fn default_sensor(bounds: (Vec3, Vec3), file: &Path) -> Object {
+    let loc = Loc {
+        file: Arc::new(PathBuf::from(file)),
+        line: 0,
+    };
+    let (lo, hi) = bounds;
+    let center = (lo + hi) * 0.5;
+    let radius = ((hi - lo) * 0.5).length().max(1e-3);
+    let fov = 40.0f32;
+    let dist = radius / (fov.to_radians() * 0.5).sin();
+    let origin = center + Vec3::Z * dist;
+    let film = synthetic(
+        ObjectKind::Film,
+        "hdrfilm",
+        &loc,
+        vec![
+            ("width", Value::Integer(512)),
+            ("height", Value::Integer(512)),
+        ],
+    );
+    let mut sensor = synthetic(
+        ObjectKind::Sensor,
+        "perspective",
+        &loc,
+        vec![
+            ("fov", Value::Float(fov as f64)),
+            (
+                "to_world",
+                Value::Transform(look_at(origin, center, Vec3::Y)),
+            ),
+        ],
+    );
+    sensor.children.push(Arc::new(film));
+    sensor
+}
+
+/// Mitsuba's `look_at`: the camera's local `+z` looks from `origin` at `target`, local `+x`
+/// is `up × dir` ("left" in Mitsuba's naming).
+fn look_at(origin: Vec3, target: Vec3, up: Vec3) -> Mat4 {
+    let dir = (target - origin).normalize();
+    let left = up.cross(dir).normalize();
+    let new_up = dir.cross(left);
+    Mat4::from_cols(
+        left.extend(0.0),
+        new_up.extend(0.0),
+        dir.extend(0.0),
+        origin.extend(1.0),
+    )
+}

@@ -1,0 +1,219 @@
+//! Scene assembly tests: the built-in scenes load and render plausibly, bad scenes give
+//! located errors.
+
+use super::*;
+use crate::builtin;
+use crate::chi2::Pcg32;
+use crate::integrators::{Integrator, PathIntegrator};
+use crate::sampler::Sampler;
+use crate::test_util::Stats;
+use skeltrace_scene::{load_str, MemorySource, SceneError};
+use std::path::Path;
+
+fn load(xml: &str, source: &MemorySource) -> Result<Scene, SceneError> {
+    let root = load_str(xml, Path::new(builtin::PATH), &[], source)?;
+    Scene::from_object(&root, Path::new(""), source, SceneOptions::default())
+}
+
+fn builtin_scene(name: &str) -> Scene {
+    let (xml, source) = builtin::scene(name).unwrap();
+    load(xml, &source).unwrap()
+}
+
+#[test]
+fn cornell_box_loads_with_its_light_and_camera() {
+    let scene = builtin_scene("cornell");
+    assert_eq!(scene.shapes().len(), 8);
+    assert_eq!(scene.emitters().len(), 1);
+    let (lo, hi) = scene.bounds();
+    assert!(
+        (lo - Vec3::new(-1.0, 0.0, -1.0)).abs().max_element() < 1e-3,
+        "{lo:?}"
+    );
+    assert!(
+        (hi - Vec3::new(1.0, 2.0, 1.0)).abs().max_element() < 1e-3,
+        "{hi:?}"
+    );
+    assert_eq!(scene.sensor.as_ref().unwrap().plugin, "perspective");
+    assert_eq!(
+        scene
+            .integrator
+            .as_ref()
+            .unwrap()
+            .int_or("max_depth", 0)
+            .unwrap(),
+        30
+    );
+    // The ceiling light faces down: seen from below it shows its radiance at depth 1 …
+    let direct = PathIntegrator {
+        max_depth: 1,
+        ..PathIntegrator::default()
+    };
+    let up = Ray::new(Vec3::new(0.0, 1.0, 0.0), Vec3::Y);
+    let mut rng = Pcg32::new(1);
+    assert_eq!(direct.li(&scene, up, &mut rng), Vec3::new(17.0, 12.0, 4.0));
+    // … and nothing from above (one-sided), where the ceiling hides it anyway.
+    let down = Ray::new(Vec3::new(0.0, 1.99, 0.0), -Vec3::Y);
+    assert_eq!(direct.li(&scene, down, &mut rng), Vec3::ZERO);
+}
+
+/// Mean green radiance of `n` paths from the Cornell camera through a window of the view.
+fn cornell_mean(scene: &Scene, integrator: &dyn Integrator, n: usize, seed: u64) -> Stats {
+    let mut rng = Pcg32::new(seed);
+    let mut st = Stats::default();
+    let o = Vec3::new(0.0, 1.0, 6.8);
+    for _ in 0..n {
+        let target = Vec3::new(rng.next_1d() * 1.6 - 0.8, rng.next_1d() * 1.6 + 0.2, 0.0);
+        let li = integrator.li(scene, Ray::new(o, (target - o).normalize()), &mut rng);
+        st.add(li.y as f64);
+    }
+    st
+}
+
+#[test]
+fn cornell_box_next_event_estimation_agrees_with_bsdf_sampling() {
+    let scene = builtin_scene("cornell");
+    let with = |nee| PathIntegrator {
+        max_depth: 5,
+        nee,
+        ..PathIntegrator::default()
+    };
+    let on = cornell_mean(&scene, &with(true), 20_000, 5);
+    let off = cornell_mean(&scene, &with(false), 60_000, 6);
+    let se = (on.std_error().powi(2) + off.std_error().powi(2)).sqrt();
+    assert!(
+        (on.mean() - off.mean()).abs() < 4.0 * se,
+        "NEE {} ± {}, BSDF {} ± {}",
+        on.mean(),
+        on.std_error(),
+        off.mean(),
+        off.std_error()
+    );
+}
+
+#[test]
+fn corridor_loads_its_mesh_from_memory() {
+    let scene = builtin_scene("corridor");
+    assert_eq!(scene.shapes().len(), 2);
+    let (lo, hi) = scene.bounds();
+    assert!(
+        (lo - Vec3::ZERO).abs().max_element() < 1e-4
+            && (hi - Vec3::new(10.0, 2.5, 10.0)).abs().max_element() < 1e-4
+    );
+}
+
+const SHAPE_XML: &str = r#"<scene version="3.0.0">
+    <shape type="obj">
+        <string name="filename" value="mesh.obj"/>
+    </shape>
+</scene>"#;
+
+fn error_of(xml: &str, source: &MemorySource) -> String {
+    load(xml, source).unwrap_err().to_string()
+}
+
+#[test]
+fn a_missing_mesh_is_named_with_the_shape_location() {
+    let err = error_of(SHAPE_XML, &MemorySource::new());
+    assert!(
+        err.contains("builtin.xml:2") && err.contains("mesh.obj"),
+        "{err}"
+    );
+}
+
+#[test]
+fn nan_and_degenerate_meshes_are_located_errors() {
+    let nan = MemorySource::new().with("mesh.obj", "v 0 0 0\nv 1 0 0\nv 0 nan 0\nf 1 2 3\n");
+    let err = error_of(SHAPE_XML, &nan);
+    assert!(
+        err.contains("builtin.xml:2") && err.contains("mesh.obj:3"),
+        "{err}"
+    );
+    let flat = MemorySource::new().with("mesh.obj", "v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n");
+    let err = error_of(SHAPE_XML, &flat);
+    assert!(
+        err.contains("builtin.xml:2") && err.contains("mesh.obj"),
+        "{err}"
+    );
+}
+
+#[test]
+fn unknown_plugins_list_what_is_supported() {
+    let xml = r#"<scene version="3.0.0">
+    <shape type="bezier"/>
+</scene>"#;
+    let err = error_of(xml, &MemorySource::new());
+    assert!(
+        err.contains("builtin.xml:2") && err.contains("bezier") && err.contains("rectangle, cube"),
+        "{err}"
+    );
+    let xml = r#"<scene version="3.0.0">
+    <emitter type="spot"/>
+</scene>"#;
+    let err = error_of(xml, &MemorySource::new());
+    assert!(
+        err.contains("builtin.xml:2") && err.contains("spot") && err.contains("envmap"),
+        "{err}"
+    );
+    // Lenient loading skips them with a warning.
+    let root = load_str(xml, Path::new(builtin::PATH), &[], &MemorySource::new()).unwrap();
+    let lenient = SceneOptions { lenient: true };
+    let scene = Scene::from_object(&root, Path::new(""), &MemorySource::new(), lenient).unwrap();
+    assert!(
+        scene.warnings.iter().any(|w| w.contains("spot")),
+        "{:?}",
+        scene.warnings
+    );
+}
+
+#[test]
+fn misspelt_properties_are_errors() {
+    let xml = r#"<scene version="3.0.0">
+    <shape type="sphere">
+        <float name="radios" value="2"/>
+    </shape>
+</scene>"#;
+    let err = error_of(xml, &MemorySource::new());
+    assert!(
+        err.contains("builtin.xml:3") && err.contains("radios"),
+        "{err}"
+    );
+}
+
+#[test]
+fn a_bare_obj_becomes_a_lit_scene_with_a_camera() {
+    let dir = Path::new("/work/shared/scenes/corridor-mtl");
+    let source = MemorySource::new()
+        .with(
+            "c/corridor.obj",
+            std::fs::read(dir.join("corridor.obj")).unwrap_or_default(),
+        )
+        .with(
+            "c/corridor.mtl",
+            std::fs::read(dir.join("corridor.mtl")).unwrap_or_default(),
+        );
+    if !dir.exists() {
+        return;
+    }
+    let scene = Scene::from_obj_file(
+        Path::new("c/corridor.obj"),
+        &source,
+        SceneOptions::default(),
+    )
+    .unwrap();
+    assert_eq!(scene.shapes().len(), 4);
+    assert_eq!(
+        scene.emitters().len(),
+        1,
+        "the Ke material is the only light"
+    );
+    let sensor = scene.sensor.as_ref().unwrap();
+    let m = sensor.transform("to_world").unwrap();
+    let (lo, hi) = scene.bounds();
+    let centre = (lo + hi) * 0.5;
+    // The camera looks (local +z) at the centre of the bounds from outside them.
+    let origin = m.transform_point3(Vec3::ZERO);
+    let dir = m.transform_vector3(Vec3::Z).normalize();
+    assert!((centre - origin).normalize().dot(dir) > 0.9999);
+    assert!(origin.cmplt(lo).any() || origin.cmpgt(hi).any());
+}
