@@ -1,10 +1,342 @@
-//! `skeltrace render`.
+//! `skeltrace render`: render a Mitsuba 3 scene (or a bare OBJ, or a built-in scene).
+
+use anyhow::{bail, Context};
+use indicatif::{ProgressBar, ProgressStyle};
+use skeltrace_render::image_io::{write_exr, write_png, RgbImage};
+use skeltrace_render::integrators::{self, Integrator, PathIntegrator};
+use skeltrace_render::render::{render, PassReport, RenderBudget, RenderSettings, Rendered};
+use skeltrace_render::scene::{default_sensor, Scene, SceneOptions};
+use skeltrace_render::sensors::Camera;
+use skeltrace_render::{builtin, Ray};
+use skeltrace_scene::{FileSource, FsSource, SceneError};
+use std::ops::ControlFlow;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::Duration;
 
 /// Arguments of `skeltrace render`.
 #[derive(clap::Args)]
-pub struct Args {}
+pub struct Args {
+    /// A Mitsuba 3 scene file (.xml), a bare .obj, or a built-in scene (cornell, corridor).
+    scene: String,
+    /// Output image; the format follows the extension (.exr linear, .png 8-bit sRGB).
+    /// Default: `<scene-stem>.exr` in the current directory.
+    #[arg(short, long)]
+    output: Option<PathBuf>,
+    /// Samples per pixel (default: the scene's `<sampler>` sample_count).
+    #[arg(long, conflicts_with = "time")]
+    spp: Option<u32>,
+    /// Render for this many seconds instead (whole passes of one sample per pixel).
+    #[arg(long)]
+    time: Option<f64>,
+    /// Set a scene `<default>`, as Mitsuba's `-D name=value`; an unused name is an error.
+    #[arg(short = 'D', value_name = "NAME=VALUE", value_parser = parse_define)]
+    define: Vec<(String, String)>,
+    /// Seed of the sample streams (default: the scene's sampler seed).
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Also write `OUT-<spp>.exr` every K samples per pixel (for convergence curves).
+    #[arg(long, value_name = "K")]
+    checkpoint_every: Option<u32>,
+    /// Exposure in stops applied to PNG output.
+    #[arg(long, default_value_t = 0.0)]
+    exposure: f32,
+    /// Accept unsupported materials by substituting a grey diffuse (with a warning).
+    #[arg(long)]
+    lenient: bool,
+}
+
+fn parse_define(s: &str) -> Result<(String, String), String> {
+    match s.split_once('=') {
+        Some((name, value)) if !name.is_empty() => Ok((name.to_string(), value.to_string())),
+        _ => Err(format!("expected NAME=VALUE, found '{s}'")),
+    }
+}
+
+/// The output formats, by extension.
+#[derive(Clone, Copy, PartialEq)]
+enum Format {
+    Exr,
+    Png,
+}
+
+fn output_format(path: &Path) -> anyhow::Result<Format> {
+    match path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase)
+    {
+        Some(e) if e == "exr" => Ok(Format::Exr),
+        Some(e) if e == "png" => Ok(Format::Png),
+        _ => bail!("{}: output must end in .exr or .png", path.display()),
+    }
+}
 
 /// Runs `skeltrace render`.
-pub fn run(_args: Args) -> anyhow::Result<()> {
-    anyhow::bail!("'render' is being built")
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let output = args
+        .output
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(format!("{}.exr", scene_stem(&args.scene))));
+    let format = output_format(&output)?;
+    if args.checkpoint_every == Some(0) {
+        bail!("--checkpoint-every must be at least 1");
+    }
+    let budget = match (args.time, args.spp) {
+        (Some(t), _) if !(t.is_finite() && t > 0.0) => {
+            bail!("--time must be a positive number of seconds")
+        }
+        (Some(t), _) => Some(RenderBudget::Time(Duration::from_secs_f64(t))),
+        (None, Some(0)) => bail!("--spp must be at least 1"),
+        (None, Some(n)) => Some(RenderBudget::Spp(n)),
+        (None, None) => None,
+    };
+    let loaded = load(&args.scene, &args.define, args.lenient)?;
+    for warning in &loaded.scene.warnings {
+        eprintln!("skeltrace: warning: {warning}");
+    }
+    let camera = loaded.camera;
+    let budget = budget.unwrap_or(RenderBudget::Spp(camera.sampler.sample_count));
+    let mut settings = RenderSettings::new(budget);
+    settings.seed = args.seed.unwrap_or(camera.sampler.seed);
+
+    let mut pool = rayon::ThreadPoolBuilder::new();
+    if let Some(n) = args.threads {
+        if n == 0 {
+            bail!("--threads must be at least 1");
+        }
+        pool = pool.num_threads(n);
+    }
+    let pool = pool.build().context("cannot start the worker threads")?;
+
+    let cancel = Arc::new(AtomicBool::new(false));
+    let flag = Arc::clone(&cancel);
+    ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed))
+        .context("cannot install the Ctrl-C handler")?;
+
+    let progress = progress_bar(budget);
+    let mut checkpoint_error = None;
+    let mut on_pass = |report: &PassReport| {
+        progress.set_position(match budget {
+            RenderBudget::Spp(_) => u64::from(report.spp),
+            RenderBudget::Time(_) => report.elapsed.as_millis() as u64,
+        });
+        progress.set_message(format!("{} spp", report.spp));
+        match args.checkpoint_every {
+            Some(k) if report.spp % k == 0 => {
+                let path = checkpoint_path(&output, report.spp);
+                match write_exr(&path, &report.film.develop()) {
+                    Ok(()) => ControlFlow::Continue(()),
+                    Err(e) => {
+                        checkpoint_error = Some(e);
+                        ControlFlow::Break(())
+                    }
+                }
+            }
+            _ => ControlFlow::Continue(()),
+        }
+    };
+    let (scene, integrator) = (&loaded.scene, &loaded.integrator);
+    let radiance = |ray: &Ray, sampler: &mut dyn skeltrace_render::sampler::Sampler| {
+        integrator.li(scene, *ray, sampler)
+    };
+    let rendered = pool.install(|| render(&camera, &radiance, &settings, &cancel, &mut on_pass));
+    progress.finish_and_clear();
+    if let Some(e) = checkpoint_error {
+        return Err(e).context("cannot write a checkpoint");
+    }
+    if rendered.spp == 0 {
+        bail!("interrupted before the first pass: no image written");
+    }
+    let image = rendered.film.develop();
+    write_image(&output, format, &image, args.exposure)?;
+    let sidecar = Sidecar {
+        args: &args,
+        loaded: &loaded,
+        rendered: &rendered,
+        seed: settings.seed,
+        threads: pool.current_num_threads(),
+    };
+    write_sidecar(&sidecar_path(&output), &sidecar.to_json())?;
+    let secs = rendered.elapsed.as_secs_f64();
+    eprintln!(
+        "{}: {}x{}, {} spp in {secs:.2} s{}",
+        output.display(),
+        image.width,
+        image.height,
+        rendered.spp,
+        if rendered.cancelled {
+            " (interrupted)"
+        } else {
+            ""
+        }
+    );
+    if rendered.cancelled {
+        std::process::exit(130);
+    }
+    Ok(())
+}
+
+/// The stem of the default output name: the file's stem, or the built-in scene's name.
+fn scene_stem(scene: &str) -> String {
+    let path = Path::new(scene);
+    let stem = path
+        .file_stem()
+        .and_then(|s| s.to_str())
+        .unwrap_or("render");
+    // `cornell-box/scene.xml` is better named after its folder.
+    if stem == "scene" {
+        if let Some(dir) = path
+            .parent()
+            .and_then(|p| p.file_name())
+            .and_then(|s| s.to_str())
+        {
+            return dir.to_string();
+        }
+    }
+    stem.to_string()
+}
+
+fn progress_bar(budget: RenderBudget) -> ProgressBar {
+    let (len, template) = match budget {
+        RenderBudget::Spp(n) => (
+            u64::from(n),
+            "{bar:40} {pos}/{len} spp, {elapsed} (eta {eta})",
+        ),
+        RenderBudget::Time(t) => (t.as_millis() as u64, "{bar:40} {msg}, {elapsed}"),
+    };
+    let bar = ProgressBar::new(len);
+    if let Ok(style) = ProgressStyle::with_template(template) {
+        bar.set_style(style);
+    }
+    bar
+}
+
+/// `out.exr` -> `out-<spp>.exr` beside it.
+fn checkpoint_path(output: &Path, spp: u32) -> PathBuf {
+    let stem = output
+        .file_stem()
+        .and_then(|s| s.to_str())
+        .unwrap_or("render");
+    output.with_file_name(format!("{stem}-{spp}.exr"))
+}
+
+/// `out.exr` -> `out.json` beside it.
+fn sidecar_path(output: &Path) -> PathBuf {
+    output.with_extension("json")
+}
+
+fn write_image(path: &Path, format: Format, image: &RgbImage, exposure: f32) -> anyhow::Result<()> {
+    match format {
+        Format::Exr => write_exr(path, image),
+        Format::Png => write_png(path, image, exposure),
+    }
+    .context("cannot write the image")
+}
+
+/// What the sidecar JSON records about a render.
+struct Sidecar<'a> {
+    args: &'a Args,
+    loaded: &'a Loaded,
+    rendered: &'a Rendered,
+    seed: u64,
+    threads: usize,
+}
+
+impl Sidecar<'_> {
+    fn to_json(&self) -> serde_json::Value {
+        let film = self.loaded.camera.film;
+        serde_json::json!({
+            "scene": self.args.scene,
+            "defines": self.args.define.iter().map(|(k, v)| format!("{k}={v}")).collect::<Vec<_>>(),
+            "spp": self.rendered.spp,
+            "time": self.rendered.elapsed.as_secs_f64(),
+            "interrupted": self.rendered.cancelled,
+            "seed": self.seed,
+            "resolution": [film.width, film.height],
+            "integrator": self.loaded.integrator_name,
+            "max_depth": self.loaded.max_depth,
+            "threads": self.threads,
+            "skeltrace": env!("CARGO_PKG_VERSION"),
+        })
+    }
+}
+
+/// Writes `json` to `path` through a temporary file in the same directory.
+fn write_sidecar(path: &Path, json: &serde_json::Value) -> anyhow::Result<()> {
+    let tmp = path.with_extension("json.tmp");
+    let text = serde_json::to_string_pretty(json)? + "\n";
+    std::fs::write(&tmp, text)
+        .and_then(|()| std::fs::rename(&tmp, path))
+        .with_context(|| format!("cannot write {}", path.display()))
+}
+
+/// A scene ready to render, with its camera and integrator.
+struct Loaded {
+    scene: Scene,
+    camera: Camera,
+    integrator: Box<dyn Integrator>,
+    /// The integrator's plugin name, for the sidecar.
+    integrator_name: String,
+    /// The integrator's `max_depth` (Mitsuba's meaning; −1 is unbounded), for the sidecar.
+    max_depth: i64,
+}
+
+/// Reads `scene`: a file ending in `.obj` is a bare mesh with a default camera, any other
+/// existing file a Mitsuba 3 XML scene, otherwise a built-in scene's name.
+fn load(scene: &str, defines: &[(String, String)], lenient: bool) -> anyhow::Result<Loaded> {
+    let options = SceneOptions { lenient };
+    let path = Path::new(scene);
+    let is_obj = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("obj"));
+    let built = if is_obj {
+        if let Some((name, _)) = defines.first() {
+            return Err(SceneError::UnusedDefine { name: name.clone() }.into());
+        }
+        Scene::from_obj_file(path, &FsSource, options)?
+    } else if let (false, Some((xml, source))) = (path.exists(), builtin::scene(scene)) {
+        let file = PathBuf::from(format!("{scene}.xml"));
+        let root = skeltrace_scene::load_str(xml, &file, defines, &source)?;
+        from_tree(&root, &file, &source, options)?
+    } else {
+        let root = skeltrace_scene::load_file(path, defines)?;
+        from_tree(&root, path, &FsSource, options)?
+    };
+    let camera = match &built.sensor {
+        Some(sensor) => Camera::from_object(sensor)?,
+        None => Camera::from_object(&default_sensor(built.bounds(), path))?,
+    };
+    let (integrator, integrator_name, max_depth) = match &built.integrator {
+        Some(obj) => (
+            integrators::from_object(obj)?,
+            obj.plugin.clone(),
+            obj.int_or("max_depth", -1)?,
+        ),
+        None => (
+            Box::new(PathIntegrator::default()) as Box<dyn Integrator>,
+            "path".to_string(),
+            -1,
+        ),
+    };
+    Ok(Loaded {
+        scene: built,
+        camera,
+        integrator,
+        integrator_name,
+        max_depth,
+    })
+}
+
+fn from_tree(
+    root: &skeltrace_scene::Object,
+    file: &Path,
+    source: &dyn FileSource,
+    options: SceneOptions,
+) -> Result<Scene, SceneError> {
+    Scene::from_object(root, skeltrace_scene::base_dir(file), source, options)
 }

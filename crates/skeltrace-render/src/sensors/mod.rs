@@ -38,16 +38,6 @@ impl Camera {
             sampler,
         })
     }
-
-    /// The camera of a parsed scene: its first `<sensor>`. A scene without one is an error
-    /// located at the `<scene>` element.
-    pub fn from_scene(root: &Object) -> Result<Self, SceneError> {
-        let sensor = root
-            .children_of(ObjectKind::Sensor)
-            .next()
-            .ok_or_else(|| root.error("the scene has no <sensor>"))?;
-        Self::from_object(sensor)
-    }
 }
 
 /// The first unnamed child of `kind`, or else the named property `name`.

@@ -1,0 +1,379 @@
+//! End-to-end tests of `skeltrace render` and `skeltrace compare`: bad scenes fail cleanly,
+//! outputs and sidecars are written as documented, and renders agree with Mitsuba 3.
+
+use skeltrace_render::image_io::{read_rgb, RgbImage};
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// A fresh, empty directory for one test.
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("skeltrace-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn skeltrace(args: &[&str], cwd: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_skeltrace"))
+        .args(args)
+        .current_dir(cwd)
+        .output()
+        .expect("cannot run skeltrace")
+}
+
+fn stderr(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+/// A minimal valid scene around `body` (a camera, a 4x4 film, one sample).
+fn scene_xml(body: &str) -> String {
+    format!(
+        r#"<scene version="3.0.0">
+    <sensor type="perspective">
+        <float name="fov" value="40"/>
+        <sampler type="independent"><integer name="sample_count" value="1"/></sampler>
+        <film type="hdrfilm"><integer name="width" value="4"/><integer name="height" value="4"/></film>
+    </sensor>
+{body}
+</scene>
+"#
+    )
+}
+
+/// Renders `files[0]` (the other files are written beside it) and checks that it fails with
+/// a message containing every one of `expected`, and leaves no image behind.
+fn assert_fails(name: &str, files: &[(&str, &[u8])], expected: &[&str]) {
+    let dir = scratch(name);
+    for (file, content) in files {
+        std::fs::write(dir.join(file), content).unwrap();
+    }
+    let out = skeltrace(&["render", files[0].0, "-o", "out.exr"], &dir);
+    let msg = stderr(&out);
+    assert!(!out.status.success(), "{name}: succeeded");
+    for e in expected {
+        assert!(msg.contains(e), "{name}: '{e}' not in: {msg}");
+    }
+    assert!(!msg.contains("panicked"), "{name}: {msg}");
+    assert!(!dir.join("out.exr").exists() && !dir.join("out.json").exists());
+}
+
+#[test]
+fn a_missing_scene_file_is_named() {
+    let dir = scratch("missing");
+    let out = skeltrace(&["render", "nowhere/scene.xml"], &dir);
+    assert!(!out.status.success());
+    assert!(
+        stderr(&out).contains("nowhere/scene.xml"),
+        "{}",
+        stderr(&out)
+    );
+    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
+}
+
+#[test]
+fn broken_xml_is_located() {
+    let xml = scene_xml("<bsdf type=\"diffuse\">\n<shape type=\"sphere\"/>");
+    assert_fails(
+        "broken-xml",
+        &[("scene.xml", xml.as_bytes())],
+        &["scene.xml:"],
+    );
+}
+
+#[test]
+fn an_unknown_id_is_named() {
+    let xml = scene_xml("<shape type=\"sphere\"><ref id=\"no-such-bsdf\"/></shape>");
+    assert_fails(
+        "unknown-id",
+        &[("scene.xml", xml.as_bytes())],
+        &["scene.xml:", "no-such-bsdf"],
+    );
+}
+
+#[test]
+fn a_bad_number_is_located() {
+    let xml = scene_xml("<shape type=\"sphere\"><float name=\"radius\" value=\"1.5x\"/></shape>");
+    assert_fails(
+        "bad-number",
+        &[("scene.xml", xml.as_bytes())],
+        &["scene.xml:", "1.5x"],
+    );
+}
+
+fn obj_scene(file: &str, kind: &str) -> String {
+    scene_xml(&format!(
+        "<shape type=\"{kind}\"><string name=\"filename\" value=\"{file}\"/></shape>"
+    ))
+}
+
+#[test]
+fn a_missing_mesh_is_named() {
+    let xml = obj_scene("absent.obj", "obj");
+    assert_fails(
+        "missing-mesh",
+        &[("scene.xml", xml.as_bytes())],
+        &["absent.obj"],
+    );
+}
+
+#[test]
+fn a_broken_obj_is_located() {
+    let xml = obj_scene("bad.obj", "obj");
+    let obj = b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 7\n";
+    assert_fails(
+        "broken-obj",
+        &[("scene.xml", xml.as_bytes()), ("bad.obj", obj)],
+        &["bad.obj:4"],
+    );
+}
+
+#[test]
+fn a_broken_ply_is_named() {
+    let xml = obj_scene("bad.ply", "ply");
+    let ply = b"ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nend_header\n0\n1\n";
+    assert_fails(
+        "broken-ply",
+        &[("scene.xml", xml.as_bytes()), ("bad.ply", ply)],
+        &["bad.ply"],
+    );
+}
+
+#[test]
+fn nan_vertices_are_rejected() {
+    let xml = obj_scene("nan.obj", "obj");
+    let obj = b"v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n";
+    assert_fails(
+        "nan-obj",
+        &[("scene.xml", xml.as_bytes()), ("nan.obj", obj)],
+        &["nan.obj"],
+    );
+}
+
+#[test]
+fn an_unused_define_is_an_error() {
+    let dir = scratch("unused-define");
+    let out = skeltrace(
+        &["render", "cornell", "-D", "nonsense=3", "-o", "o.exr"],
+        &dir,
+    );
+    assert!(!out.status.success());
+    assert!(stderr(&out).contains("nonsense"), "{}", stderr(&out));
+    assert!(!dir.join("o.exr").exists());
+}
+
+#[test]
+fn an_unknown_output_format_is_refused_before_rendering() {
+    let dir = scratch("bad-ext");
+    let out = skeltrace(&["render", "cornell", "-o", "out.tiff"], &dir);
+    assert!(!out.status.success());
+    assert!(stderr(&out).contains("out.tiff"), "{}", stderr(&out));
+    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
+}
+
+const TINY: &[&str] = &["-D", "resx=16", "-D", "resy=12", "-D", "max_depth=4"];
+
+fn render_tiny(dir: &Path, out: &str, extra: &[&str]) -> Output {
+    let mut args = vec!["render", "cornell", "-o", out];
+    args.extend_from_slice(TINY);
+    args.extend_from_slice(extra);
+    let o = skeltrace(&args, dir);
+    assert!(o.status.success(), "{}", stderr(&o));
+    o
+}
+
+#[test]
+fn renders_write_the_image_and_a_sidecar() {
+    let dir = scratch("sidecar");
+    render_tiny(
+        &dir,
+        "c.exr",
+        &["--spp", "3", "--seed", "9", "--threads", "2"],
+    );
+    let img = read_rgb(&dir.join("c.exr")).unwrap();
+    assert_eq!((img.width, img.height), (16, 12));
+    assert!(img.data.iter().flatten().any(|&v| v > 0.0));
+    let meta: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("c.json")).unwrap()).unwrap();
+    assert_eq!(meta["spp"], 3);
+    assert_eq!(meta["seed"], 9);
+    assert_eq!(meta["threads"], 2);
+    assert_eq!(meta["resolution"], serde_json::json!([16, 12]));
+    assert_eq!(meta["max_depth"], 4);
+    assert_eq!(meta["integrator"], "path");
+    assert_eq!(meta["skeltrace"], env!("CARGO_PKG_VERSION"));
+    assert!(meta["time"].as_f64().unwrap() > 0.0);
+    // PNG by extension.
+    render_tiny(&dir, "c.png", &["--spp", "1"]);
+    assert_eq!(read_rgb(&dir.join("c.png")).unwrap().width, 16);
+}
+
+#[test]
+fn the_image_does_not_depend_on_the_thread_count() {
+    let dir = scratch("threads");
+    render_tiny(&dir, "one.exr", &["--spp", "2", "--threads", "1"]);
+    render_tiny(&dir, "two.exr", &["--spp", "2", "--threads", "2"]);
+    render_tiny(&dir, "other.exr", &["--spp", "2", "--seed", "1"]);
+    let read = |f: &str| read_rgb(&dir.join(f)).unwrap();
+    assert_eq!(read("one.exr"), read("two.exr"));
+    assert_ne!(read("one.exr"), read("other.exr"));
+}
+
+#[test]
+fn checkpoints_are_written_every_k_spp() {
+    let dir = scratch("checkpoints");
+    render_tiny(&dir, "c.exr", &["--spp", "4", "--checkpoint-every", "2"]);
+    assert!(dir.join("c-2.exr").exists() && dir.join("c-4.exr").exists());
+    assert!(!dir.join("c-1.exr").exists() && !dir.join("c-3.exr").exists());
+    // The last checkpoint is the final image.
+    assert_eq!(
+        read_rgb(&dir.join("c-4.exr")).unwrap(),
+        read_rgb(&dir.join("c.exr")).unwrap()
+    );
+}
+
+#[test]
+fn compare_prints_the_three_metrics_and_refuses_size_mismatches() {
+    let dir = scratch("compare");
+    render_tiny(&dir, "a.exr", &["--spp", "1"]);
+    let out = skeltrace(&["compare", "a.exr", "a.exr"], &dir);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = String::from_utf8(out.stdout).unwrap();
+    let values: Vec<(&str, f64)> = text
+        .lines()
+        .map(|l| {
+            let (k, v) = l.split_once(' ').unwrap();
+            (k, v.parse().unwrap())
+        })
+        .collect();
+    assert_eq!(values, [("mse", 0.0), ("relmse", 0.0), ("srgb8_mse", 0.0)]);
+    let mut args = vec!["render", "cornell", "-o", "b.exr", "--spp", "1"];
+    args.extend_from_slice(&["-D", "resx=8", "-D", "resy=8"]);
+    assert!(skeltrace(&args, &dir).status.success());
+    let out = skeltrace(&["compare", "a.exr", "b.exr"], &dir);
+    assert!(!out.status.success());
+    assert!(
+        stderr(&out).contains("16x12") && stderr(&out).contains("8x8"),
+        "{}",
+        stderr(&out)
+    );
+}
+
+// ---------------------------------------------------------------------------------------
+// Agreement with Mitsuba 3
+// ---------------------------------------------------------------------------------------
+
+/// A reference written by scripts/mitsuba-reference.py.
+struct Reference {
+    width: u32,
+    height: u32,
+    tile: u32,
+    defines: Vec<String>,
+    mean: Vec<[f64; 3]>,
+    stderr: Vec<[f64; 3]>,
+}
+
+fn reference(name: &str) -> Reference {
+    let path =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../../tests/references/{name}.json"));
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    let triples = |key: &str| -> Vec<[f64; 3]> {
+        json[key]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|t| [0, 1, 2].map(|c| t[c].as_f64().unwrap()))
+            .collect()
+    };
+    let defines = json["defines"]
+        .as_object()
+        .unwrap()
+        .iter()
+        .filter(|(k, _)| k.as_str() != "spp" && k.as_str() != "integrator")
+        .map(|(k, v)| format!("{k}={}", v.as_str().unwrap()))
+        .collect();
+    Reference {
+        width: json["width"].as_u64().unwrap() as u32,
+        height: json["height"].as_u64().unwrap() as u32,
+        tile: json["tile"].as_u64().unwrap() as u32,
+        defines,
+        mean: triples("tile_mean"),
+        stderr: triples("tile_stderr"),
+    }
+}
+
+/// Per-tile, per-channel averages, tiles in row-major order (as the reference script).
+fn tile_means(img: &RgbImage, tile: u32) -> Vec<[f64; 3]> {
+    let mut out = Vec::new();
+    for y0 in (0..img.height).step_by(tile as usize) {
+        for x0 in (0..img.width).step_by(tile as usize) {
+            let mut sum = [0.0f64; 3];
+            let mut n = 0.0;
+            for y in y0..(y0 + tile).min(img.height) {
+                for x in x0..(x0 + tile).min(img.width) {
+                    let p = img.pixel(x, y);
+                    (0..3).for_each(|c| sum[c] += f64::from(p[c]));
+                    n += 1.0;
+                }
+            }
+            out.push(sum.map(|s| s / n));
+        }
+    }
+    out
+}
+
+/// Renders `scene` with `seeds` independent seeds of `spp` samples and checks it against
+/// Mitsuba's reference.
+///
+/// Criterion: for each tile and channel, the difference of the skeltrace and Mitsuba means
+/// is within 4 combined standard errors, `sqrt(se_skeltrace² + se_mitsuba²)`, where each
+/// standard error is the spread of that tile's mean over independent seeds; at least 99% of
+/// the tile-channels must pass (a few may fail by chance with fat-tailed path-tracing noise;
+/// a mirrored camera, a wrong filter, a wrong BSDF or a missing light path fails most).
+fn assert_agrees_with_mitsuba(name: &str, scene: &str, seeds: u32, spp: u32) {
+    let r = reference(name);
+    let dir = scratch(&format!("mitsuba-{name}"));
+    let mut per_seed = Vec::new();
+    for seed in 0..seeds {
+        let out = format!("{seed}.exr");
+        let (spp, seed) = (spp.to_string(), seed.to_string());
+        let mut args = vec!["render", scene, "-o", &out, "--spp", &spp, "--seed", &seed];
+        for d in &r.defines {
+            args.extend_from_slice(&["-D", d]);
+        }
+        let o = skeltrace(&args, &dir);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let img = read_rgb(&dir.join(&out)).unwrap();
+        assert_eq!((img.width, img.height), (r.width, r.height));
+        per_seed.push(tile_means(&img, r.tile));
+    }
+    let n = f64::from(seeds);
+    let (mut failures, mut total) = (Vec::new(), 0);
+    for (t, (m_ref, se_ref)) in r.mean.iter().zip(&r.stderr).enumerate() {
+        for c in 0..3 {
+            let values: Vec<f64> = per_seed.iter().map(|s| s[t][c]).collect();
+            let mean = values.iter().sum::<f64>() / n;
+            let var = values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0);
+            let se = (var / n + se_ref[c].powi(2)).sqrt();
+            total += 1;
+            if (mean - m_ref[c]).abs() > 4.0 * se {
+                failures.push(format!(
+                    "tile {t} ch {c}: {mean:.5} vs {:.5} ± {se:.5}",
+                    m_ref[c]
+                ));
+            }
+        }
+    }
+    let allowed = total / 100;
+    assert!(
+        failures.len() <= allowed,
+        "{name}: {} of {total} tile-channels disagree (allowed {allowed}):\n{}",
+        failures.len(),
+        failures.join("\n")
+    );
+}
+
+#[test]
+fn cornell_box_agrees_with_mitsuba() {
+    assert_agrees_with_mitsuba("cornell-box", "cornell", 8, 16);
+}
