@@ -127,7 +127,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         });
         progress.set_message(format!("{} spp", report.spp));
         match args.checkpoint_every {
-            Some(k) if report.spp % k == 0 => {
+            Some(k) if report.spp.is_multiple_of(k) => {
                 let path = checkpoint_path(&output, report.spp);
                 match write_exr(&path, &report.film.develop()) {
                     Ok(()) => ControlFlow::Continue(()),
