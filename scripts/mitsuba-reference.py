@@ -32,7 +32,7 @@ SCENES = pathlib.Path(os.environ.get("SKELTRACE_SCENES", "/work/shared/scenes"))
 # name -> (scene file, defines, spp per seed, integrator override, tile size)
 CONFIG = {
     "cornell-box": ("cornell-box/scene.xml", {"resx": "64", "resy": "64", "max_depth": "30"}, 1024, None, 8),
-    "corridor": ("corridor/scene.xml", {"res": "64", "max_depth": "16"}, 8192, "ptracer", 8),
+    "corridor": ("corridor/scene.xml", {"res": "64", "max_depth": "16"}, 2048, "ptracer", 8),
     "veach-ajar": ("veach-ajar/scene.xml", {"resx": "128", "resy": "72", "max_depth": "13"}, 512, None, 8),
 }
 

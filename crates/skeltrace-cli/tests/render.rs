@@ -302,42 +302,49 @@ fn reference(name: &str) -> Reference {
     }
 }
 
-/// Per-tile, per-channel averages, tiles in row-major order (as the reference script).
-fn tile_means(img: &RgbImage, tile: u32) -> Vec<[f64; 3]> {
+/// Per tile (row-major, as the reference script) and channel: the mean of the two renders'
+/// tile averages, and its squared standard error estimated from the pixel-wise differences
+/// `D = A − B`. Pixels are independent, so for a tile of `n` pixels
+/// `Var(tile mean of A) = Σ Var(pixel) / n²`, and `E[D²] = 2·Var(pixel)`: the estimate
+/// `Σ D² / (2n²)` has `n` degrees of freedom (64 for 8 × 8 tiles), and the mean of the two
+/// renders has half that variance.
+fn tile_stats(a: &RgbImage, b: &RgbImage, tile: u32) -> Vec<[(f64, f64); 3]> {
     let mut out = Vec::new();
-    for y0 in (0..img.height).step_by(tile as usize) {
-        for x0 in (0..img.width).step_by(tile as usize) {
-            let mut sum = [0.0f64; 3];
-            let mut n = 0.0;
-            for y in y0..(y0 + tile).min(img.height) {
-                for x in x0..(x0 + tile).min(img.width) {
-                    let p = img.pixel(x, y);
-                    (0..3).for_each(|c| sum[c] += f64::from(p[c]));
+    for y0 in (0..a.height).step_by(tile as usize) {
+        for x0 in (0..a.width).step_by(tile as usize) {
+            let (mut sum, mut d2, mut n) = ([0.0f64; 3], [0.0f64; 3], 0.0);
+            for y in y0..(y0 + tile).min(a.height) {
+                for x in x0..(x0 + tile).min(a.width) {
+                    let (pa, pb) = (a.pixel(x, y), b.pixel(x, y));
+                    for c in 0..3 {
+                        sum[c] += f64::from(pa[c]) + f64::from(pb[c]);
+                        d2[c] += f64::from(pa[c] - pb[c]).powi(2);
+                    }
                     n += 1.0;
                 }
             }
-            out.push(sum.map(|s| s / n));
+            out.push([0, 1, 2].map(|c| (sum[c] / (2.0 * n), d2[c] / (2.0 * n * n) / 2.0)));
         }
     }
     out
 }
 
-/// Renders `scene` with `seeds` independent seeds of `spp` samples and checks it against
-/// Mitsuba's reference.
+/// Renders `scene` twice (seeds 0 and 1, `spp` samples each) and checks it against Mitsuba's
+/// reference.
 ///
-/// Criterion: for each tile and channel, the difference of the skeltrace and Mitsuba means
-/// is within 4 combined standard errors, `sqrt(se_skeltrace² + se_mitsuba²)`, where each
-/// standard error is the spread of that tile's mean over independent seeds; at least 99% of
-/// the tile-channels must pass (a few may fail by chance with fat-tailed path-tracing noise;
-/// a mirrored camera, a wrong filter, a wrong BSDF or a missing light path fails most).
-fn assert_agrees_with_mitsuba(name: &str, scene: &str, seeds: u32, spp: u32) {
+/// Criterion: for each tile and channel, the skeltrace and Mitsuba means differ by at most 4
+/// combined standard errors, `sqrt(se_skeltrace² + se_mitsuba²)` (skeltrace's from the two
+/// renders' pixel differences, see [`tile_stats`]; Mitsuba's from its independent seeds), for
+/// at least 99% of the tile-channels. A few may fail by chance with fat-tailed path-tracing
+/// noise; a mirrored camera, a wrong filter, BSDF or light fails most of them.
+fn assert_agrees_with_mitsuba(name: &str, scene: &str, spp: u32) {
     let r = reference(name);
     let dir = scratch(&format!("mitsuba-{name}"));
-    let mut per_seed = Vec::new();
-    for seed in 0..seeds {
+    let mut images = Vec::new();
+    for seed in ["0", "1"] {
         let out = format!("{seed}.exr");
-        let (spp, seed) = (spp.to_string(), seed.to_string());
-        let mut args = vec!["render", scene, "-o", &out, "--spp", &spp, "--seed", &seed];
+        let spp = spp.to_string();
+        let mut args = vec!["render", scene, "-o", &out, "--spp", &spp, "--seed", seed];
         for d in &r.defines {
             args.extend_from_slice(&["-D", d]);
         }
@@ -345,16 +352,14 @@ fn assert_agrees_with_mitsuba(name: &str, scene: &str, seeds: u32, spp: u32) {
         assert!(o.status.success(), "{}", stderr(&o));
         let img = read_rgb(&dir.join(&out)).unwrap();
         assert_eq!((img.width, img.height), (r.width, r.height));
-        per_seed.push(tile_means(&img, r.tile));
+        images.push(img);
     }
-    let n = f64::from(seeds);
+    let stats = tile_stats(&images[0], &images[1], r.tile);
     let (mut failures, mut total) = (Vec::new(), 0);
-    for (t, (m_ref, se_ref)) in r.mean.iter().zip(&r.stderr).enumerate() {
+    for (t, ((m_ref, se_ref), ours)) in r.mean.iter().zip(&r.stderr).zip(&stats).enumerate() {
         for c in 0..3 {
-            let values: Vec<f64> = per_seed.iter().map(|s| s[t][c]).collect();
-            let mean = values.iter().sum::<f64>() / n;
-            let var = values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0);
-            let se = (var / n + se_ref[c].powi(2)).sqrt();
+            let (mean, var) = ours[c];
+            let se = (var + se_ref[c].powi(2)).sqrt();
             total += 1;
             if (mean - m_ref[c]).abs() > 4.0 * se {
                 failures.push(format!(
@@ -375,5 +380,33 @@ fn assert_agrees_with_mitsuba(name: &str, scene: &str, seeds: u32, spp: u32) {
 
 #[test]
 fn cornell_box_agrees_with_mitsuba() {
-    assert_agrees_with_mitsuba("cornell-box", "cornell", 8, 16);
+    assert_agrees_with_mitsuba("cornell-box", "cornell", 64);
+}
+
+/// Ctrl-C (SIGINT) stops a long render, which then writes what it has and exits with 130.
+#[cfg(unix)]
+#[test]
+fn an_interrupted_render_writes_what_is_done() {
+    let dir = scratch("interrupt");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_skeltrace"))
+        .args(["render", "cornell", "-o", "i.exr", "--time", "60"])
+        .args(["-D", "resx=32", "-D", "resy=32"])
+        .current_dir(&dir)
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    let kill = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    let status = child.wait().unwrap();
+    assert_eq!(status.code(), Some(130));
+    let meta: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("i.json")).unwrap()).unwrap();
+    assert_eq!(meta["interrupted"], true);
+    assert!(meta["spp"].as_u64().unwrap() >= 1);
+    assert!(meta["time"].as_f64().unwrap() < 30.0);
+    assert_eq!(read_rgb(&dir.join("i.exr")).unwrap().width, 32);
 }
