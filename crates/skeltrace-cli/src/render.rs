@@ -45,7 +45,8 @@ pub struct Args {
     /// Exposure in stops applied to PNG output.
     #[arg(long, default_value_t = 0.0)]
     exposure: f32,
-    /// Accept unsupported materials by substituting a grey diffuse (with a warning).
+    /// Replace unsupported plugins and ignore unknown properties, with a warning, instead of
+    /// failing.
     #[arg(long)]
     lenient: bool,
 }
