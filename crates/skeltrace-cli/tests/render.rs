@@ -410,3 +410,10 @@ fn an_interrupted_render_writes_what_is_done() {
     assert!(meta["time"].as_f64().unwrap() < 30.0);
     assert_eq!(read_rgb(&dir.join("i.exr")).unwrap().width, 32);
 }
+
+/// Mitsuba's reference is a particle tracer (see scripts/mitsuba-reference.py); skeltrace's
+/// path tracer must converge to the same image.
+#[test]
+fn corridor_agrees_with_mitsuba() {
+    assert_agrees_with_mitsuba("corridor", "corridor", 64);
+}
