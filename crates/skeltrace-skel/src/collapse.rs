@@ -56,7 +56,7 @@ pub struct CollapseStats {
     pub layers: u32,
     /// Number of free pairs removed.
     pub removed_pairs: u64,
-    /// Largest number of queued free faces at the start of a layer.
+    /// Largest number of queued free faces, at the start of a layer or after a sub-step.
     pub peak_queue: usize,
 }
 
@@ -204,6 +204,8 @@ impl<'a> Collapser<'a> {
             stats.layers += 1;
             for b in 0..SUB_STEPS {
                 stats.removed_pairs += self.sub_step(b, stats.layers) as u64;
+                let queued = self.queues.iter().map(Vec::len).sum();
+                stats.peak_queue = stats.peak_queue.max(queued);
             }
             self.clear_border_closure(&border);
             if let Some(progress) = self.options.progress {
@@ -290,32 +292,38 @@ impl<'a> Collapser<'a> {
     fn scan_free_faces(&mut self) {
         let plane = self.strides[2];
         let planes = self.x.grid_len() / plane;
-        let this = &*self;
-        let found: Vec<Vec<u64>> = (0..planes)
-            .into_par_iter()
-            .map(|z| {
-                let mut found = Vec::new();
-                for anchor in z * plane..(z + 1) * plane {
-                    let bits = this.x.bits(anchor);
-                    for mask in (0..8u8).filter(|m| bits & (1 << m) != 0) {
-                        let face = Face { anchor, mask };
-                        match this.cofaces(face) {
-                            Cofaces::None => {
-                                if let Some(dates) = this.options.dates {
-                                    dates.record_birth(face, 0);
-                                }
-                            }
-                            Cofaces::One(b) => found.push(((b as u64) << 32) | pack(face) as u64),
-                            Cofaces::Many => {}
+        // A few planes per task, and batches appended to the queues as they come, so that
+        // the scan holds no second copy of the queues.
+        const PLANES_PER_BATCH: usize = 64;
+        for first in (0..planes).step_by(PLANES_PER_BATCH) {
+            let this = &*self;
+            let found: Vec<Vec<Vec<u32>>> = (first..planes.min(first + PLANES_PER_BATCH))
+                .into_par_iter()
+                .map(|z| this.scan_plane(z * plane..(z + 1) * plane))
+                .collect();
+            self.append_exact(found);
+        }
+    }
+
+    /// The free faces anchored in `anchors`, by sub-step; records the birth (0) of facets.
+    fn scan_plane(&self, anchors: std::ops::Range<usize>) -> Vec<Vec<u32>> {
+        let mut found = vec![Vec::new(); SUB_STEPS];
+        for anchor in anchors {
+            let bits = self.x.bits(anchor);
+            for mask in (0..8u8).filter(|m| bits & (1 << m) != 0) {
+                let face = Face { anchor, mask };
+                match self.cofaces(face) {
+                    Cofaces::None => {
+                        if let Some(dates) = self.options.dates {
+                            dates.record_birth(face, 0);
                         }
                     }
+                    Cofaces::One(b) => found[b].push(pack(face)),
+                    Cofaces::Many => {}
                 }
-                found
-            })
-            .collect();
-        for entry in found.into_iter().flatten() {
-            self.queues[(entry >> 32) as usize].push(entry as u32);
+            }
         }
+        found
     }
 
     /// Drops the queued faces that are no longer free and marks the f of every remaining
@@ -361,28 +369,22 @@ impl<'a> Collapser<'a> {
         // faces queued by earlier sub-steps.
         queue.par_sort_unstable();
         let this = &*self;
-        let parts: Vec<(Vec<u32>, Vec<u32>)> = queue
-            .par_chunks(CHUNK)
-            .map(|chunk| {
-                let mut kept = Vec::new();
-                let mut removed = Vec::new();
-                for &e in chunk {
-                    match this.try_remove(unpack(e), step, layer) {
-                        Outcome::Gone => {}
-                        Outcome::Kept => kept.push(e),
-                        Outcome::Removed => removed.push(e),
-                    }
-                }
-                (kept, removed)
-            })
+        let outcomes: Vec<Outcome> = queue
+            .par_iter()
+            .with_min_len(CHUNK)
+            .map(|&e| this.try_remove(unpack(e), step, layer))
             .collect();
-        let mut kept = Vec::with_capacity(parts.iter().map(|p| p.0.len()).sum());
-        let mut removed = Vec::with_capacity(parts.iter().map(|p| p.1.len()).sum());
-        for (k, r) in parts {
-            kept.extend(k);
-            removed.extend(r);
-        }
-        self.queues[b] = kept;
+        let removed: Vec<u32> = queue
+            .iter()
+            .zip(&outcomes)
+            .filter(|(_, o)| **o == Outcome::Removed)
+            .map(|(&e, _)| e)
+            .collect();
+        let mut kept = outcomes.iter().map(|o| *o == Outcome::Kept);
+        queue.retain(|_| kept.next() == Some(true));
+        drop(outcomes);
+        queue.shrink_to_fit();
+        self.queues[b] = queue;
         self.after_removals(&removed, step, layer);
         removed.len()
     }
@@ -449,6 +451,15 @@ impl<'a> Collapser<'a> {
                 fresh
             })
             .collect();
+        self.append_exact(parts);
+    }
+
+    /// Appends per-task lists of free faces to the queues, growing them exactly: during a
+    /// layer they can hold about one face per voxel, and doubling would waste as much.
+    fn append_exact(&mut self, parts: Vec<Vec<Vec<u32>>>) {
+        for (b, queue) in self.queues.iter_mut().enumerate() {
+            queue.reserve_exact(parts.iter().map(|p| p[b].len()).sum());
+        }
         for part in parts {
             for (queue, fresh) in self.queues.iter_mut().zip(part) {
                 queue.extend(fresh);
@@ -494,6 +505,7 @@ impl<'a> Collapser<'a> {
     }
 }
 
+#[derive(Clone, Copy, PartialEq, Eq)]
 enum Outcome {
     /// f or g was already removed: g is no longer free.
     Gone,

@@ -17,20 +17,47 @@ const INFINITE: u16 = u16::MAX;
 /// The largest layer a date can hold; later layers are stored as this value.
 pub const MAX_LAYER: u16 = u16::MAX - 1;
 
-/// The face masks whose dates are recorded (bit `mask` set).
+/// Which dates are recorded: the face masks (bit `mask` set), and whether deaths are kept
+/// besides births.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct DateSelection(u8);
+pub struct DateSelection {
+    masks: u8,
+    deaths: bool,
+}
 
 impl DateSelection {
-    /// Every face: vertices, edges, squares and cubes.
-    pub const ALL: Self = Self(0xff);
-    /// Edges only (masks 1, 2, 4), what Alg. 2 needs.
-    pub const EDGES: Self = Self((1 << 1) | (1 << 2) | (1 << 4));
+    /// Births and deaths of every face: vertices, edges, squares and cubes.
+    pub const ALL: Self = Self {
+        masks: 0xff,
+        deaths: true,
+    };
+    /// Births and deaths of edges (masks 1, 2, 4), what Alg. 2 as printed needs.
+    pub const EDGES: Self = Self {
+        masks: (1 << 1) | (1 << 2) | (1 << 4),
+        deaths: true,
+    };
+    /// Births of edges only, what the one-pass variant needs (its deaths are the current
+    /// layer).
+    pub const EDGE_BIRTHS: Self = Self {
+        masks: Self::EDGES.masks,
+        deaths: false,
+    };
 
     /// Whether faces of `mask` are recorded.
     #[inline]
     pub fn contains(self, mask: u8) -> bool {
-        self.0 & (1 << mask) != 0
+        self.masks & (1 << mask) != 0
+    }
+
+    /// Whether deaths are recorded.
+    #[inline]
+    pub fn has_deaths(self) -> bool {
+        self.deaths
+    }
+
+    /// `u16` values kept per recorded face.
+    fn per_face(self) -> usize {
+        1 + self.deaths as usize
     }
 }
 
@@ -56,7 +83,7 @@ impl Dates {
                 per_point += 1;
             }
         }
-        let n = 2 * complex.grid_len() * per_point;
+        let n = selection.per_face() * complex.grid_len() * per_point;
         Self {
             selection,
             slot,
@@ -89,8 +116,9 @@ impl Dates {
     }
 
     /// Death_X(f) (Def. 7): the 1-based layer that removes `face`; `None` for +∞ (never
-    /// removed). Panics if the face's mask is not recorded (a programming error).
+    /// removed). Panics if the face's mask or deaths are not recorded (a programming error).
     pub fn death(&self, face: Face) -> Option<u16> {
+        assert!(self.selection.deaths, "deaths are not recorded");
         finite(self.dates[self.index(face) + 1].load(Relaxed))
     }
 
@@ -114,12 +142,12 @@ impl Dates {
     /// Records that `layer` removes `face`. Safe to call concurrently on distinct faces.
     #[inline]
     pub(crate) fn record_death(&self, face: Face, layer: u32) {
-        if self.selection.contains(face.mask) {
+        if self.selection.deaths && self.selection.contains(face.mask) {
             self.dates[self.index(face) + 1].store(clamp(layer), Relaxed);
         }
     }
 
-    /// Index of the birth of `face` in `dates`; its death follows.
+    /// Index of the birth of `face` in `dates`; its death, if recorded, follows.
     #[inline]
     fn index(&self, face: Face) -> usize {
         assert!(
@@ -127,7 +155,8 @@ impl Dates {
             "dates of mask {} are not recorded",
             face.mask
         );
-        2 * (face.anchor * self.per_point + self.slot[face.mask as usize] as usize)
+        self.selection.per_face()
+            * (face.anchor * self.per_point + self.slot[face.mask as usize] as usize)
     }
 }
 

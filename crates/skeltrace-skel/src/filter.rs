@@ -125,20 +125,24 @@ pub struct Maps<'a> {
     pub opening: &'a [u16],
 }
 
-/// Bytes per grid point of the complex that the pipeline holds at its peak: the complex,
-/// L, W and the edges' birth and death dates (2 × 3 × u16).
-const BYTES_PER_POINT: u64 = 3 + 12;
+/// Bytes per voxel of the collapse's queues and their transient copies, with L's marks: 4
+/// bytes per queued face, measured at 0.5 faces per voxel at the peak (first layer) on
+/// half-filled smooth noise, and 5.7 bytes per voxel in all.
+const COLLAPSE_BYTES_PER_VOXEL: u64 = 7;
 
-/// Bytes per voxel: D1, Ω1 and the scratch map of Ω1's computation (u16 each), and the
-/// collapse queues (measured below 2 per voxel on noise volumes; 4 allowed).
-const BYTES_PER_VOXEL: u64 = 6 + 4;
+/// Bytes per voxel of D1, Ω1 and the scratch of Ω1's computation (measured 7.4).
+const MAPS_BYTES_PER_VOXEL: u64 = 8;
 
-/// Estimated peak memory in bytes of [`curvilinear_skeleton`] on a volume of `shape`,
-/// not counting the volume itself.
+/// Estimated peak memory in bytes of [`curvilinear_skeleton`] on a volume of `shape`, for
+/// either variant, not counting the volume itself. Per grid point p of the complex and voxel
+/// n, the peaks of [`Variant::Paper`] are its free collapse (X, W and the edges' births and
+/// deaths: 14 p, plus the collapse's own memory) and the maps' computation beside the dates
+/// (12 p plus the maps); [`Variant::OnePass`] stays below (X, W, births: 8 p, plus the maps'
+/// results, 4 n, plus the collapse).
 pub fn peak_memory_estimate(shape: [usize; 3]) -> u64 {
-    let points: u64 = shape.iter().map(|&n| n as u64 + 3).product();
-    let voxels: u64 = shape.iter().map(|&n| n as u64).product();
-    points * BYTES_PER_POINT + voxels * BYTES_PER_VOXEL
+    let p: u64 = shape.iter().map(|&n| n as u64 + 3).product();
+    let n: u64 = shape.iter().map(|&n| n as u64).product();
+    (14 * p + COLLAPSE_BYTES_PER_VOXEL * n).max(12 * p + MAPS_BYTES_PER_VOXEL * n)
 }
 
 /// CurvilinearSkeleton(Ψ̂(S)) (Alg. 2) of a volume S: the public pipeline.
@@ -162,13 +166,7 @@ pub fn curvilinear_skeleton(volume: &Volume, options: &SkeletonOptions) -> Resul
     check_volume(volume, options)?;
     in_pool(options.threads, || {
         let mut stages = Stages::new(options.progress);
-        let distance = stages.run("distance map", |_| distance_map(volume));
-        let opening = stages.run("opening function", |_| opening_function(volume, &distance));
-        let maps = Maps {
-            distance: &distance,
-            opening: &opening,
-        };
-        run(volume, maps, options.variant, &mut stages)
+        run(volume, None, options.variant, &mut stages)
     })
 }
 
@@ -200,7 +198,7 @@ pub fn curvilinear_skeleton_with_maps(
     check_volume(volume, options)?;
     in_pool(options.threads, || {
         let mut stages = Stages::new(options.progress);
-        run(volume, maps, options.variant, &mut stages)
+        run(volume, Some(maps), options.variant, &mut stages)
     })
 }
 
@@ -214,7 +212,7 @@ fn check_volume(volume: &Volume, options: &SkeletonOptions) -> Result<(), Error>
         return Err(Error::TooLarge {
             shape,
             needed_bytes: needed,
-            limit_bytes: limit.min(MAX_GRID_POINTS as u64 * BYTES_PER_POINT),
+            limit_bytes: limit,
         });
     }
     if !volume.data().contains(&true) {
@@ -236,14 +234,19 @@ fn in_pool<T: Send>(threads: Option<usize>, job: impl FnOnce() -> T + Send) -> R
 }
 
 /// Alg. 2 and the result's statistics, on the current pool.
-fn run(volume: &Volume, maps: Maps, variant: Variant, stages: &mut Stages) -> Skeleton {
-    let fields = FaceMaps { volume, maps };
-    let complex = match variant {
-        Variant::Paper => paper(&fields, stages),
-        Variant::OnePass => one_pass(&fields, stages),
-    };
+fn run(volume: &Volume, given: Option<Maps>, variant: Variant, stages: &mut Stages) -> Skeleton {
+    // The free collapse of Alg. 2 needs no map: it runs before the maps are allocated.
+    let dates = (variant == Variant::Paper).then(|| free_collapse(volume, stages));
+    let (complex, mean_decenterness) = with_maps(volume, given, stages, |maps, stages| {
+        let fields = FaceMaps { volume, maps };
+        let complex = match dates {
+            Some(dates) => constrained_by_lifespans(&fields, dates, stages),
+            None => one_pass(&fields, stages),
+        };
+        let mean = stages.run("decenterness", |_| fields.mean_decenterness(&complex));
+        (complex, mean)
+    });
     let betti = stages.run("topology", |_| betti(&complex));
-    let mean_decenterness = stages.run("decenterness", |_| fields.mean_decenterness(&complex));
     Skeleton {
         complex,
         variant,
@@ -253,12 +256,32 @@ fn run(volume: &Volume, maps: Maps, variant: Variant, stages: &mut Stages) -> Sk
     }
 }
 
-/// Alg. 2 as printed: free collapse with dates, W from lifespans, constrained collapse.
-fn paper(fields: &FaceMaps, stages: &mut Stages) -> CubicalComplex {
-    let shape = fields.volume.shape();
-    let mut x = stages.run("complex", |_| CubicalComplex::from_volume(fields.volume));
+/// Calls `job` with the given maps, or with D1 and Ω1 computed now.
+fn with_maps<T>(
+    volume: &Volume,
+    given: Option<Maps>,
+    stages: &mut Stages,
+    job: impl FnOnce(Maps, &mut Stages) -> T,
+) -> T {
+    match given {
+        Some(maps) => job(maps, stages),
+        None => {
+            let distance = stages.run("distance map", |_| distance_map(volume));
+            let opening = stages.run("opening function", |_| opening_function(volume, &distance));
+            let maps = Maps {
+                distance: &distance,
+                opening: &opening,
+            };
+            job(maps, stages)
+        }
+    }
+}
+
+/// Alg. 2, first half: ParDirCollapse(X, ∅, +∞), recording the edges' births and deaths.
+fn free_collapse(volume: &Volume, stages: &mut Stages) -> Dates {
+    let mut x = stages.run("complex", |_| CubicalComplex::from_volume(volume));
     let dates = Dates::new(&x, DateSelection::EDGES);
-    let mut w = CubicalComplex::empty(shape);
+    let mut w = CubicalComplex::empty(volume.shape());
     stages.run("collapse", |progress| {
         let options = CollapseOptions {
             dates: Some(&dates),
@@ -267,8 +290,17 @@ fn paper(fields: &FaceMaps, stages: &mut Stages) -> CubicalComplex {
         };
         par_dir_collapse(&mut x, &mut w, &options)
     });
-    drop(x);
+    dates
+}
+
+/// Alg. 2, second half: W from the lifespans, then ParDirCollapse(X, W, +∞) from X again.
+fn constrained_by_lifespans(
+    fields: &FaceMaps,
+    dates: Dates,
+    stages: &mut Stages,
+) -> CubicalComplex {
     let mut x = stages.run("complex", |_| CubicalComplex::from_volume(fields.volume));
+    let mut w = CubicalComplex::empty(fields.volume.shape());
     stages.run("inhibitors", |_| fields.select_edges(&x, &dates, &w));
     drop(dates);
     stages.run("constrained collapse", |progress| {
@@ -283,10 +315,9 @@ fn paper(fields: &FaceMaps, stages: &mut Stages) -> CubicalComplex {
 
 /// The authors' single constrained collapse, W growing through [`OnePassGuard`].
 fn one_pass(fields: &FaceMaps, stages: &mut Stages) -> CubicalComplex {
-    let shape = fields.volume.shape();
     let mut x = stages.run("complex", |_| CubicalComplex::from_volume(fields.volume));
-    let dates = Dates::new(&x, DateSelection::EDGES);
-    let mut w = CubicalComplex::empty(shape);
+    let dates = Dates::new(&x, DateSelection::EDGE_BIRTHS);
+    let mut w = CubicalComplex::empty(fields.volume.shape());
     let guard = OnePassGuard { fields };
     stages.run("constrained collapse", |progress| {
         let options = CollapseOptions {

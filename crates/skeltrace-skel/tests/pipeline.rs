@@ -5,6 +5,7 @@ mod common;
 
 use common::*;
 use skeltrace_skel::graph::SkeletonGraph;
+use skeltrace_skel::shapes;
 use skeltrace_skel::{
     betti, curvilinear_skeleton, curvilinear_skeleton_with_maps, CubicalComplex, Error, Face, Maps,
     Progress, SkeletonOptions, Variant, Volume,
@@ -187,43 +188,6 @@ fn the_skeleton_has_the_topology_of_the_volume() {
     }
 }
 
-fn tube(length: usize) -> Volume {
-    Volume::from_fn([length, 7, 7], |_, y, z| {
-        let d = |a: usize| (a as f64 - 3.0).powi(2);
-        d(y) + d(z) <= 9.5
-    })
-    .unwrap()
-}
-
-fn solid_torus(size: usize) -> Volume {
-    let c = size as f64 / 2.0 - 0.5;
-    let (major, minor) = (size as f64 * 0.3, size as f64 * 0.12);
-    Volume::from_fn([size, size, size / 2], |x, y, z| {
-        let (dx, dy, dz) = (
-            x as f64 - c,
-            y as f64 - c,
-            z as f64 - size as f64 / 4.0 + 0.5,
-        );
-        let ring = (dx * dx + dy * dy).sqrt() - major;
-        ring * ring + dz * dz <= minor * minor
-    })
-    .unwrap()
-}
-
-/// A palm, four fingers, a thumb and a wrist: six ends.
-fn hand() -> Volume {
-    Volume::from_fn([40, 56, 8], |x, y, z| {
-        let z_in = (2..6).contains(&z);
-        let palm = (8..32).contains(&x) && (16..36).contains(&y);
-        let wrist = (14..26).contains(&x) && y < 16;
-        let finger =
-            (36..54).contains(&y) && [9, 15, 21, 27].iter().any(|&f| (f..f + 4).contains(&x));
-        let thumb = x < 8 && (20..24).contains(&y);
-        z_in && (palm || wrist || finger || thumb)
-    })
-    .unwrap()
-}
-
 #[test]
 fn shapes_give_the_expected_graphs() {
     for variant in Variant::ALL {
@@ -232,15 +196,15 @@ fn shapes_give_the_expected_graphs() {
             assert_eq!(s.complex.face_counts()[2], 0, "{variant}: squares left");
             s.graph()
         };
-        let t = graph(&tube(30));
+        let t = graph(&shapes::tube(32));
         assert_eq!(t.components().len(), 1, "{variant}: tube");
         assert_eq!(t.independent_cycles(), 0);
         assert_eq!(t.endpoints().len(), 2, "{variant}: tube endpoints");
         assert_eq!(t.junctions().len(), 0, "{variant}: tube is one path");
-        let torus = graph(&solid_torus(32));
+        let torus = graph(&shapes::solid_torus(32));
         assert_eq!(torus.independent_cycles(), 1, "{variant}: torus");
         assert_eq!(torus.endpoints().len(), 0, "{variant}: torus endpoints");
-        let h = graph(&hand());
+        let h = graph(&shapes::hand(48));
         let ends = h.endpoints().len();
         assert!(
             (5..=7).contains(&ends),
@@ -273,7 +237,7 @@ fn bad_inputs_are_errors() {
         curvilinear_skeleton(&empty, &SkeletonOptions::default()).unwrap_err(),
         Error::EmptyVolume
     );
-    let v = tube(10);
+    let v = shapes::tube(32);
     let needed = skeltrace_skel::peak_memory_estimate(v.shape());
     let limited = SkeletonOptions {
         memory_limit: Some(needed - 1),
