@@ -21,12 +21,20 @@ use std::sync::atomic::{AtomicU64, Ordering::Relaxed};
 use std::time::Instant;
 
 /// Which form of Alg. 2 to run.
+///
+/// The default is [`Variant::OnePass`], by measurement (example `compare_variants`: both
+/// variants on every generated shape of [`shapes`](crate::shapes) at sizes 48 and 96; and
+/// example `pipeline_timing` on 256³ noise):
+/// both keep the topology exactly and leave no square on the shapes (942 on 96³ noise, for
+/// both); one-pass leaves fewer endpoints where they differ (noise 48³: 41 against 61,
+/// noise 96³: 236 against 330, sphere with tunnels 48: 2 against 4; equal on the tube,
+/// corridor, torus, hand and room), an equal mean decenterness within 2% (noise 96³: 2.31
+/// against 2.28), and needs 40% less time and 10% less memory (one collapse, no deaths).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum Variant {
     /// Alg. 2 as printed: a full ParDirCollapse(X, ∅, +∞) records births and deaths; W is
     /// the set of edges with Lifespan > DC^cc + Birth − D^cc (edges that never die are in
     /// W); the result is ParDirCollapse(X, W, +∞) run again from the original X.
-    #[default]
     Paper,
     /// The authors' code (NOTES §5): a single ParDirCollapse(X, W, +∞) from W = ∅, where an
     /// edge about to be removed in layer δ is added to W instead when
@@ -35,12 +43,13 @@ pub enum Variant {
     /// collapse, not of the free one; the lifespan counts δ − 1 layers, not δ; and an edge
     /// kept early blocks its neighbours' removal, which changes their dates. It needs no
     /// second pass and no copy of X.
+    #[default]
     OnePass,
 }
 
 impl Variant {
     /// Both variants, the default first.
-    pub const ALL: [Variant; 2] = [Variant::Paper, Variant::OnePass];
+    pub const ALL: [Variant; 2] = [Variant::OnePass, Variant::Paper];
 
     /// The variant's name on the command line: `paper` or `one-pass`.
     pub fn name(self) -> &'static str {

@@ -268,7 +268,8 @@ fn variant_names_round_trip() {
     for variant in Variant::ALL {
         assert_eq!(variant.to_string().parse::<Variant>(), Ok(variant));
     }
-    assert_eq!(Variant::default(), Variant::Paper);
+    assert_eq!(Variant::default(), Variant::OnePass);
+    assert_eq!(Variant::ALL[0], Variant::default());
     let err = "onepass".parse::<Variant>().unwrap_err();
     assert!(err.to_string().contains("\"onepass\""));
 }
