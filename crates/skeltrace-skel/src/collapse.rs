@@ -400,14 +400,15 @@ impl<'a> Collapser<'a> {
             return Outcome::Kept;
         }
         if let Some(guard) = self.options.guard {
+            let dates = self.options.dates.expect("checked in par_dir_collapse");
+            // An edge g of a pair (square, g) has the coface f: it was never a facet, and
+            // is born now. An edge f of a pair (f, vertex) is a facet with a recorded birth.
             let edge = match step.d {
-                2 => Some(g),
-                1 => Some(f),
+                2 => Some((g, layer)),
+                1 => Some((f, dates.birth(f).map_or(layer, u32::from))),
                 _ => None,
             };
-            if let Some(edge) = edge {
-                let dates = self.options.dates.expect("checked in par_dir_collapse");
-                let birth = dates.birth(edge).map_or(layer, u32::from);
+            if let Some((edge, birth)) = edge {
                 if guard.keep(edge, self.x.corner(edge), birth, layer) {
                     // g is in the closure of the edge: the pair is blocked from now on.
                     self.w.insert_closure(edge);
