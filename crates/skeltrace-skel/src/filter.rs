@@ -159,8 +159,8 @@ pub fn peak_memory_estimate(shape: [usize; 3]) -> u64 {
 /// Computes D1 and Ω1 ([`distance`](crate::distance)), runs the chosen [`Variant`] of
 /// Alg. 2 and measures the result. Errors: [`Error::EmptyVolume`] when S is empty,
 /// [`Error::TooLarge`] when the estimated memory exceeds `options.memory_limit` (checked
-/// before allocating) or the grid exceeds the queues' 32-bit indices, and
-/// [`Error::ThreadPool`] when the requested pool cannot be built.
+/// before allocating), [`Error::InvalidShape`] when the grid exceeds the queues' 32-bit
+/// face indices, and [`Error::ThreadPool`] when the requested pool cannot be built.
 ///
 /// # Example
 /// ```
@@ -216,8 +216,13 @@ fn check_volume(volume: &Volume, options: &SkeletonOptions) -> Result<(), Error>
     let shape = volume.shape();
     let points: u64 = shape.iter().map(|&n| n as u64 + 3).product();
     let needed = peak_memory_estimate(shape);
-    let limit = options.memory_limit.unwrap_or(u64::MAX);
-    if points > MAX_GRID_POINTS as u64 || needed > limit {
+    if points > MAX_GRID_POINTS as u64 {
+        return Err(Error::InvalidShape {
+            shape,
+            reason: "more than 2^29 grid points (about 800³ voxels): face indices are 32-bit",
+        });
+    }
+    if let Some(limit) = options.memory_limit.filter(|&limit| needed > limit) {
         return Err(Error::TooLarge {
             shape,
             needed_bytes: needed,

@@ -6,9 +6,12 @@
 //!
 //! 1. a [`Volume`] S becomes the cubical complex Ψ̂(S) ([`CubicalComplex`], Sec. 2);
 //! 2. the directional parallel collapse ParDirCollapse (Alg. 1) thins it layer by layer,
-//!    recording the birth, death and lifespan of faces (Def. 7-9);
+//!    recording the birth, death and lifespan of faces (Def. 7-9) ([`par_dir_collapse`],
+//!    [`Dates`]);
 //! 3. the L1 distance map D1, the opening function Ω1 and the decenterness DC1 (Sec. 4.2)
-//!    decide which edges are kept (Alg. 2), with no user parameter;
+//!    decide which edges are kept (Alg. 2), with no user parameter
+//!    ([`curvilinear_skeleton`], two [`Variant`]s); [`betti`] checks, independently of the
+//!    thinning, that the result has the topology of S;
 //! 4. the result is read as a graph: vertices, edges, squares left, and branches (Sec. 6).
 //!
 //! The library knows nothing of files or rendering: it takes voxels and returns skeletons.
