@@ -29,16 +29,20 @@ fn main() {
     // Count the pipeline's peak from here (the volume stays resident).
     let _ = std::fs::write("/proc/self/clear_refs", "5");
     let start = Instant::now();
+    let cpu_start = cpu_seconds();
     let skeleton = curvilinear_skeleton(&volume, &options).expect("skeleton");
     let total = start.elapsed().as_secs_f64();
+    let cpu = cpu_seconds().zip(cpu_start).map(|(end, begin)| end - begin);
     for (stage, seconds) in &skeleton.timings {
         println!("  {stage:<22} {seconds:8.3} s");
     }
     let [v, e, s, c] = skeleton.complex.face_counts();
     println!(
-        "{variant}: total {total:.3} s; result {v} vertices, {e} edges, {s} squares, {c} cubes; \
+        "{variant}: total {total:.3} s (CPU {:.1} s); result {v} vertices, {e} edges, {s} squares, {c} cubes; \
          betti {:?}; mean decenterness {:.3}",
-        skeleton.betti, skeleton.mean_decenterness
+        cpu.unwrap_or(f64::NAN),
+        skeleton.betti,
+        skeleton.mean_decenterness
     );
     if let Some(kb) = peak_rss_kb() {
         println!(
@@ -48,6 +52,15 @@ fn main() {
             skeltrace_skel::peak_memory_estimate(volume.shape()) as f64 / volume.len() as f64
         );
     }
+}
+
+/// User + system CPU time of this process in seconds (Linux, 100 ticks per second).
+fn cpu_seconds() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // Fields after the parenthesised command name; utime and stime are the 12th and 13th.
+    let fields: Vec<&str> = stat.rsplit_once(')')?.1.split_whitespace().collect();
+    let ticks: f64 = fields.get(11)?.parse::<f64>().ok()? + fields.get(12)?.parse::<f64>().ok()?;
+    Some(ticks / 100.0)
 }
 
 /// Peak resident set size of this process in kB (Linux), if known.
