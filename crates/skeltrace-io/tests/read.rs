@@ -868,3 +868,50 @@ fn a_missing_file_is_a_read_error_naming_it() {
         "{msg}"
     );
 }
+
+#[test]
+fn the_memory_check_uses_the_pipeline_estimate_plus_the_volume() {
+    // A 3×4×5 volume needs the pipeline's estimate plus one byte per voxel: allowed at
+    // exactly that limit, refused one byte below, before the data is read.
+    let dir = scratch("limit");
+    let path = dir.join("a.npy");
+    let dict = "{'descr': '|u1', 'fortran_order': False, 'shape': (3, 4, 5), }";
+    std::fs::write(&path, npy_with(dict, &[1; 60])).unwrap();
+    let needed = skeltrace_skel::peak_memory_estimate([3, 4, 5]) + 60;
+    let at = |limit| {
+        read_volume(
+            &path,
+            &ReadOptions {
+                memory_limit: Some(limit),
+                ..Default::default()
+            },
+        )
+    };
+    assert_eq!(at(needed).unwrap().count(), 60);
+    match at(needed - 1) {
+        Err(Error::TooLarge {
+            needed_bytes,
+            available_bytes,
+            ..
+        }) => {
+            assert_eq!((needed_bytes, available_bytes), (needed, needed - 1))
+        }
+        other => panic!("expected TooLarge, got {other:?}"),
+    }
+    // Absurd header shapes are refused without overflow, and thin long grids are not.
+    let huge = "{'descr': '|u1', 'fortran_order': True, 'shape': (18446744073709551615, 2, 2), }";
+    std::fs::write(&path, npy_with(huge, &[])).unwrap();
+    assert!(matches!(
+        at(u64::MAX - 1),
+        Err(Error::TooLarge {
+            needed_bytes: u64::MAX,
+            ..
+        })
+    ));
+    let thin = "{'descr': '|u1', 'fortran_order': True, 'shape': (3000000, 1, 1), }";
+    std::fs::write(&path, npy_with(thin, &[])).unwrap();
+    assert!(matches!(
+        at(1 << 30),
+        Err(Error::Truncated { found: 0, .. })
+    ));
+}

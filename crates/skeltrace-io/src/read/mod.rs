@@ -203,15 +203,20 @@ fn check_memory(path: &Path, shape: [u64; 3], limit: Option<u64>) -> Result<(), 
     Ok(())
 }
 
-/// The pipeline's peak memory for a grid, saturating for absurd shapes.
-///
-/// Until `skeltrace_skel::peak_memory_estimate` exists: the padded complex (one byte per
-/// grid point) and the per-face maps of the two collapses (birth, death, distance, opening,
-/// about 64 bytes per grid point).
+/// [`skeltrace_skel::peak_memory_estimate`] for a header's shape; `u64::MAX` for grids so
+/// large that the estimate's arithmetic could overflow (they could never fit anyway).
 fn peak_memory_estimate(shape: [u64; 3]) -> u64 {
-    shape
+    // Below 2^57 grid points the estimate (a few tens of bytes per point) fits in a u64.
+    const MAX_POINTS: u64 = 1 << 57;
+    let points = shape
         .iter()
-        .fold(64u64, |acc, &n| acc.saturating_mul(n.saturating_add(3)))
+        .try_fold(1u64, |a, &n| a.checked_mul(n.checked_add(3)?));
+    match points {
+        Some(p) if p <= MAX_POINTS => {
+            skeltrace_skel::peak_memory_estimate(shape.map(|n| n as usize))
+        }
+        _ => u64::MAX,
+    }
 }
 
 /// `MemAvailable` of `/proc/meminfo`, in bytes: the memory limit [`read_volume`] applies
