@@ -161,6 +161,10 @@ fn the_summary_line_reports_the_written_counts() {
     let out = scratch("summary").join("s.json");
     let run = skeltrace(&["builtin:solid_torus:32", "-o", path_str(&out)]);
     assert!(run.status.success());
+    assert!(
+        run.stderr.is_empty(),
+        "no progress bar when stderr is not a terminal"
+    );
     let stdout = String::from_utf8(run.stdout).unwrap();
     assert_eq!(stdout.lines().count(), 1, "{stdout}");
     let j: Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
@@ -208,6 +212,28 @@ fn results_do_not_depend_on_the_thread_count_or_the_input_route() {
     let shape = format!("{x},{y},{z}");
     let j = skeleton_json(path_str(&raw), &["--shape", &shape, "--dtype", "u1"]);
     assert_eq!(without_timings(j), one);
+    // Raw 16-bit big-endian data stored z fastest, thresholded at 1 (values are 0 or 2).
+    let mut bytes = Vec::new();
+    for xi in 0..x {
+        for yi in 0..y {
+            for zi in 0..z {
+                let inside = volume.get(xi as isize, yi as isize, zi as isize);
+                bytes.extend((2 * u16::from(inside)).to_be_bytes());
+            }
+        }
+    }
+    std::fs::write(&raw, bytes).unwrap();
+    let args = [
+        "--shape",
+        &shape,
+        "--dtype",
+        ">u2",
+        "--order",
+        "z-fastest",
+        "--threshold",
+        "1",
+    ];
+    assert_eq!(without_timings(skeleton_json(path_str(&raw), &args)), one);
 }
 
 #[test]
@@ -278,6 +304,16 @@ fn every_bad_input_fails_with_a_message_naming_it_and_writes_nothing() {
             "unknown built-in shape",
         ),
         (vec!["builtin:tube:8", "-o", o], "builtin:tube:8", "outside"),
+        (
+            vec!["builtin:tube:x", "-o", o],
+            "builtin:tube:x",
+            "not an integer",
+        ),
+        (
+            vec!["builtin:tube:32", "-o", o, "--threshold", "1"],
+            "builtin:tube:32",
+            "files only",
+        ),
         (
             vec!["builtin:tube:32", "-o", o, "--memory-limit", "1000"],
             "builtin:tube:32",

@@ -9,11 +9,34 @@
 //! read), OBJ, PLY, VTK or a voxel `.npy`, always through a temporary file renamed into
 //! place.
 //!
-//! ```no_run
-//! use skeltrace_io::{read_volume, ReadOptions};
-//! let volume = read_volume("bunny-64.vol", &ReadOptions::default())?;
-//! println!("{:?}", volume.shape());
-//! # Ok::<(), skeltrace_io::Error>(())
+//! ```
+//! use skeltrace_io::{read_volume, write_skeleton, write_volume_npy, ReadOptions, SkeletonRecord};
+//! use skeltrace_skel::{graph::SkeletonGraph, CubicalComplex, Volume};
+//!
+//! // A volume round trip through `.npy`.
+//! let dir = std::env::temp_dir().join(format!("skeltrace-io-doc-{}", std::process::id()));
+//! std::fs::create_dir_all(&dir)?;
+//! let volume = Volume::from_fn([4, 3, 2], |x, y, _| x == y)?;
+//! write_volume_npy(dir.join("v.npy"), &volume)?;
+//! assert_eq!(read_volume(dir.join("v.npy"), &ReadOptions::default())?, volume);
+//!
+//! // A skeleton of one edge, as JSON.
+//! let complex = CubicalComplex::empty([4, 3, 2]);
+//! complex.insert_closure(complex.face_at([1, 1, 0], 1));
+//! let graph = SkeletonGraph::from_complex(&complex);
+//! let record = SkeletonRecord {
+//!     graph: &graph,
+//!     variant: "paper",
+//!     components: 1,
+//!     cycles: 0,
+//!     mean_decenterness: 0.0,
+//!     timings: &[("collapse", 0.01)],
+//! };
+//! write_skeleton(dir.join("s.json"), &record)?;
+//! let json = std::fs::read_to_string(dir.join("s.json"))?;
+//! assert!(json.contains(r#""vertices":[[1,1,0],[2,1,0]],"edges":[[0,1]]"#));
+//! std::fs::remove_dir_all(&dir)?;
+//! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 #![deny(missing_docs)]
 

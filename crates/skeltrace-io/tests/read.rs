@@ -320,8 +320,9 @@ fn sixteen_bit_pgm_values_are_big_endian() {
 
 // ---------------------------------------------------------------- the shared DGtal volumes
 
-/// Shape and non-zero count of a `.vol`, decoded here independently of the reader.
-fn vol_reference(path: &Path) -> ([usize; 3], usize) {
+/// Shape, non-zero count and object flags (x-fastest) of a `.vol`, decoded here
+/// independently of the reader.
+fn vol_reference(path: &Path) -> ([usize; 3], usize, Vec<bool>) {
     let bytes = std::fs::read(path).unwrap();
     let end = bytes.windows(3).position(|w| w == b"\n.\n").unwrap() + 3;
     let header = std::str::from_utf8(&bytes[..end]).unwrap();
@@ -344,7 +345,8 @@ fn vol_reference(path: &Path) -> ([usize; 3], usize) {
     }
     let shape = [get("X"), get("Y"), get("Z")];
     assert_eq!(data.len(), shape.iter().product::<usize>());
-    (shape, data.iter().filter(|&&b| b != 0).count())
+    let flags: Vec<bool> = data.iter().map(|&b| b != 0).collect();
+    (shape, flags.iter().filter(|&&b| b).count(), flags)
 }
 
 #[test]
@@ -356,9 +358,10 @@ fn every_shared_volume_reads_with_its_shape_and_voxel_count() {
         if path.extension().is_none_or(|e| e != "vol") {
             continue;
         }
-        let (shape, count) = vol_reference(&path);
+        let (shape, count, flags) = vol_reference(&path);
         let v = read_volume(&path, &ReadOptions::default()).unwrap();
         assert_eq!((v.shape(), v.count()), (shape, count), "{}", path.display());
+        assert!(v.data() == flags, "{}: same voxels", path.display());
         seen += 1;
     }
     assert_eq!(
