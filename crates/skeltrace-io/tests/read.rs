@@ -351,7 +351,7 @@ fn vol_reference(path: &Path) -> ([usize; 3], usize, Vec<bool>) {
 
 #[test]
 fn every_shared_volume_reads_with_its_shape_and_voxel_count() {
-    let dir = Path::new("/work/shared/volumes");
+    let dir = skeltrace_testdata::require_shared!("volumes");
     let mut seen = 0;
     for entry in std::fs::read_dir(dir).unwrap() {
         let path = entry.unwrap().path();
@@ -364,15 +364,12 @@ fn every_shared_volume_reads_with_its_shape_and_voxel_count() {
         assert!(v.data() == flags, "{}: same voxels", path.display());
         seen += 1;
     }
-    assert_eq!(
-        seen, 5,
-        "the five volumes of /work/shared/volumes/README.md"
-    );
+    assert_eq!(seen, 5, "the five volumes of the shared volumes/README.md");
 }
 
 #[test]
 fn the_lobster_needs_a_threshold() {
-    let path = Path::new("/work/shared/volumes/lobsterCroped.vol");
+    let path = &skeltrace_testdata::require_shared!("volumes/lobsterCroped.vol");
     let all = read_volume(path, &ReadOptions::default()).unwrap();
     let t = read_volume(
         path,

@@ -7,7 +7,8 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 fn shared(rel: &str) -> PathBuf {
-    Path::new("/work/shared/scenes").join(rel)
+    let shared = skeltrace_testdata::shared_dir().expect("guarded by require_shared!");
+    shared.join("scenes").join(rel)
 }
 
 fn read(rel: &str) -> (Vec<u8>, PathBuf) {
@@ -36,6 +37,7 @@ fn ply_counts(bytes: &[u8]) -> (usize, usize) {
 
 #[test]
 fn veach_ajar_teapots_parse() {
+    skeltrace_testdata::require_shared!("scenes");
     for name in [
         "veach-ajar/models/Mesh000.ply",
         "veach-ajar/models/Mesh009.ply",
@@ -58,6 +60,7 @@ fn veach_ajar_teapots_parse() {
 
 #[test]
 fn every_shared_obj_parses() {
+    skeltrace_testdata::require_shared!("scenes");
     let dir = shared("veach-ajar/models");
     let mut count = 0;
     for entry in std::fs::read_dir(&dir).unwrap() {
@@ -84,6 +87,7 @@ fn every_shared_obj_parses() {
 
 #[test]
 fn corridor_mtl_groups_and_materials() {
+    skeltrace_testdata::require_shared!("scenes");
     let (bytes, path) = read("corridor-mtl/corridor.obj");
     let file = obj::parse(&bytes, &path).unwrap();
     assert_eq!(file.mtllibs, ["corridor.mtl"]);

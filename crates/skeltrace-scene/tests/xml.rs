@@ -6,19 +6,9 @@ use skeltrace_scene::{load_file, load_str, MemorySource, Object, ObjectKind, Sce
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-fn scenes_dir() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../../shared/scenes")
-}
-
 fn shared_scene(name: &str) -> PathBuf {
-    let local = Path::new("/work/shared/scenes")
-        .join(name)
-        .join("scene.xml");
-    if local.exists() {
-        local
-    } else {
-        scenes_dir().join(name).join("scene.xml")
-    }
+    let scenes = skeltrace_testdata::shared_dir().expect("guarded by require_shared!");
+    scenes.join("scenes").join(name).join("scene.xml")
 }
 
 fn load(name: &str, defines: &[(&str, &str)]) -> Result<Object, SceneError> {
@@ -57,6 +47,7 @@ fn assert_mat_eq(m: Mat4, rows: [[f64; 4]; 4], tol: f32) {
 
 #[test]
 fn every_shared_scene_parses_with_the_expected_object_counts() {
+    skeltrace_testdata::require_shared!("scenes");
     for name in ["cornell-box", "corridor", "veach-ajar"] {
         let scene = load(name, &[]).unwrap_or_else(|e| panic!("{name}: {e}"));
         for (kind, tag) in [
@@ -81,6 +72,7 @@ fn every_shared_scene_parses_with_the_expected_object_counts() {
 
 #[test]
 fn referenced_objects_are_shared() {
+    skeltrace_testdata::require_shared!("scenes");
     let scene = load("veach-ajar", &[]).unwrap();
     let bsdf_of = |id: &str| {
         let shape = scene
@@ -107,6 +99,7 @@ fn referenced_objects_are_shared() {
 
 #[test]
 fn lookat_and_composed_transforms_match_hand_computed_matrices() {
+    skeltrace_testdata::require_shared!("scenes");
     let scene = load("corridor", &[]).unwrap();
     let sensor = scene.children_of(ObjectKind::Sensor).next().unwrap();
     // origin (0.3, 1.3, 1), target (10, 1.1, 1), up +y: dir = (9.7, -0.2, 0) / |.|,
@@ -162,6 +155,7 @@ fn rotate_matches_a_hand_computed_matrix() {
 
 #[test]
 fn defaults_and_command_line_overrides() {
+    skeltrace_testdata::require_shared!("scenes");
     let sample_count = |scene: &Object| {
         let sensor = scene.children_of(ObjectKind::Sensor).next().unwrap();
         let sampler = sensor.children_of(ObjectKind::Sampler).next().unwrap();
