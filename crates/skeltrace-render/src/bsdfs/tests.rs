@@ -718,3 +718,51 @@ fn inconsistent_parameters_are_rejected() {
     let e = loader_err("dielectric", vec![("int_ior", string("unobtainium"))]);
     assert!(e.contains("bk7"), "{e}");
 }
+
+/// A white plastic conserves energy: light the coating does not reflect reaches the base,
+/// and with `ρ = 1` all of it comes back out, since `1 − F_dr,ext = η² (1 − F_dr,int)`. The
+/// rough coating loses much more (Mitsuba's model darkens it), and its Monte-Carlo albedo
+/// agrees with the quadrature of `eval` and with Mitsuba's.
+#[test]
+fn white_plastics_conserve_energy() {
+    let white = |plugin: &str, extra: Vec<(&str, Value)>| {
+        let mut props = vec![("diffuse_reflectance", Value::Float(1.0))];
+        props.extend(extra);
+        build(plugin, props)
+    };
+    let smooth = [
+        white("plastic", vec![]),
+        white(
+            "plastic",
+            vec![
+                ("nonlinear", Value::Bool(true)),
+                ("int_ior", Value::Float(1.7)),
+            ],
+        ),
+    ];
+    for theta in [0.0, 45.0, 80.0] {
+        let wo = dir(theta, 0.0);
+        for bsdf in &smooth {
+            let a = albedo_mc(&**bsdf, wo, 50_000);
+            assert!((a - Vec3::ONE).abs().max_element() < 0.02, "θ {theta}: {a}");
+        }
+        let rough = white(
+            "roughplastic",
+            vec![
+                ("distribution", string("ggx")),
+                ("alpha", Value::Float(0.3)),
+            ],
+        );
+        let mc = albedo_mc(&*rough, wo, 50_000).x;
+        let quad = albedo_quadrature(&*rough, wo, 0.3).x;
+        assert!(
+            (mc - quad).abs() < 0.01,
+            "θ {theta}: MC {mc}, quadrature {quad}"
+        );
+        assert!(quad < 1.0, "θ {theta}: {quad}");
+        if theta == 0.0 {
+            // Mitsuba 3.9 (scalar_rgb), 20 000 samples of the same material: 0.695 ± 0.003.
+            assert!((quad - 0.695).abs() < 0.01, "{quad}");
+        }
+    }
+}
