@@ -199,9 +199,12 @@ fn write_atomic(
         path: path.to_path_buf(),
         message: "not a file name".into(),
     })?;
+    // Unique per process and per call, so concurrent writers never share a temporary file.
+    static COUNTER: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+    let n = COUNTER.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
     let mut tmp_name = std::ffi::OsString::from(".");
     tmp_name.push(name);
-    tmp_name.push(format!(".{}.tmp", std::process::id()));
+    tmp_name.push(format!(".{}-{n}.tmp", std::process::id()));
     let tmp = path.with_file_name(tmp_name);
     let result = write(&tmp)
         .map_err(|e| match e {
@@ -345,6 +348,21 @@ mod tests {
         let jpg = read_rgb(&jpg_path).unwrap();
         let want = srgb_to_linear(128.0 / 255.0);
         assert!(jpg.data.iter().flatten().all(|&v| (v - want).abs() < 0.01));
+
+        // 16-bit greyscale PNG: scaled by 1/65535, then sRGB-decoded (or not, when raw).
+        let grey16 = image::ImageBuffer::<image::Luma<u16>, _>::from_fn(3, 2, |x, y| {
+            image::Luma([(x * 20000 + y * 5000) as u16])
+        });
+        let png16 = dir.join("grey16.png");
+        grey16.save(&png16).unwrap();
+        let decoded = read_rgb(&png16).unwrap();
+        let raw = read_rgb_with(&png16, true).unwrap();
+        for (i, (d, r)) in decoded.data.iter().zip(&raw.data).enumerate() {
+            let (x, y) = (i as u32 % 3, i as u32 / 3);
+            let v = (x * 20000 + y * 5000) as f32 / 65535.0;
+            assert!((r[0] - v).abs() < 1e-6 && r[0] == r[2]);
+            assert!((d[1] - srgb_to_linear(v)).abs() < 1e-6);
+        }
     }
 
     #[test]
