@@ -3,10 +3,12 @@
 //! In the style of Mitsuba 3's `mitsuba.chi2.ChiSquareTest` and pbrt's BSDF tests: the sphere
 //! is binned in `(cos θ, φ)` — coordinates in which the solid-angle measure is uniform, so a
 //! bin's probability is the plain integral of the pdf over its rectangle — the pdf is
-//! integrated per bin with composite Simpson's rule, `samples` directions are drawn and
+//! integrated per bin with refined composite Simpson's rule, `samples` directions are drawn and
 //! histogrammed, bins of low expected count are pooled, and Pearson's statistic is compared
 //! with the chi-square distribution. Samples that the sampler rejects (`None`), or that it
-//! draws from a delta lobe, go into one extra bin whose expectation is the pdf's missing mass.
+//! draws from a delta lobe, go into one extra bin whose expectation is the pdf's missing mass
+//! (or, for pdfs normalised only approximately, the shape alone is tested and the mass is
+//! compared with the accepted fraction within a tolerance).
 //! The null hypothesis is rejected at a Šidák-corrected significance, so that a suite running
 //! `test_count` such tests keeps its overall false-failure rate at `significance`.
 
@@ -60,7 +62,8 @@ pub(crate) struct Chi2Test {
     pub phi_bins: usize,
     /// Number of samples drawn.
     pub samples: usize,
-    /// Simpson subintervals per bin and dimension (even).
+    /// Initial Simpson subintervals per bin and dimension; doubled (up to 64) until the
+    /// bin's integral changes by less than 1e-4 relative, so sharp lobes are resolved.
     pub ires: usize,
     /// Bins expecting fewer samples than this are pooled.
     pub min_expected: f64,

@@ -69,3 +69,36 @@ impl Texture for Checkerboard {
         0.5 * (self.color0.mean() + self.color1.mean())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::materials::tests::si_at;
+    use crate::math::Vec2;
+    use crate::textures::ConstantTexture;
+    use proptest::prelude::*;
+
+    proptest! {
+        /// Moving by one check flips the colour; moving by a whole square keeps it.
+        #[test]
+        fn checks_alternate(u in -3.0f32..3.0, v in -3.0f32..3.0) {
+            // Stay away from check edges, where rounding decides.
+            let near_edge = |x: f32| ((x * 2.0) - (x * 2.0).round()).abs() < 1e-3;
+            prop_assume!(!near_edge(u) && !near_edge(v));
+            let (c0, c1) = (Vec3::new(1.0, 0.0, 0.0), Vec3::new(0.0, 0.0, 1.0));
+            let tex = Checkerboard::new(
+                Arc::new(ConstantTexture(c0)),
+                Arc::new(ConstantTexture(c1)),
+                UvTransform::IDENTITY,
+            );
+            let at = |du: f32, dv: f32| tex.eval(&si_at(Vec2::new(u + du, v + dv)));
+            let here = at(0.0, 0.0);
+            prop_assert!(here == c0 || here == c1);
+            prop_assert_ne!(at(0.5, 0.0), here);
+            prop_assert_ne!(at(0.0, 0.5), here);
+            prop_assert_eq!(at(0.5, 0.5), here);
+            prop_assert_eq!(at(1.0, -2.0), here);
+            prop_assert_eq!(tex.mean(), 0.5 * (c0 + c1));
+        }
+    }
+}
