@@ -6,6 +6,8 @@
 //! errors that name the file and line, or, when the loader is lenient, warnings with a
 //! fallback (a grey diffuse BSDF, the property's default).
 
+use crate::bsdfs::microfacet::{MicrofacetDistribution, MicrofacetType};
+use crate::bsdfs::roughplastic::CoatingTables;
 use crate::bsdfs::{
     Bsdf, Conductor, Dielectric, Diffuse, Plastic, RoughConductor, RoughPlastic, TwoSided,
 };
@@ -40,6 +42,8 @@ pub struct MaterialLoader {
     bsdfs: HashMap<usize, (Arc<Object>, Arc<dyn Bsdf>)>,
     textures: HashMap<usize, (Arc<Object>, Arc<dyn Texture>)>,
     bitmaps: HashMap<(PathBuf, bool), Arc<RgbImage>>,
+    /// Rough coatings by (distribution, roughness bits, IOR bits).
+    coatings: HashMap<(MicrofacetType, u32, u32), Arc<CoatingTables>>,
     /// Problems that were tolerated because the loader is lenient, in the order met.
     pub warnings: Vec<String>,
 }
@@ -54,6 +58,7 @@ impl MaterialLoader {
             bsdfs: HashMap::new(),
             textures: HashMap::new(),
             bitmaps: HashMap::new(),
+            coatings: HashMap::new(),
             warnings: Vec::new(),
         }
     }
@@ -154,6 +159,20 @@ impl MaterialLoader {
         let img = Arc::new(img);
         self.bitmaps.insert((path, raw), img.clone());
         Ok(img)
+    }
+
+    /// The precomputed scattering of a rough dielectric coating, computed once per
+    /// distribution, roughness and IOR (it takes a noticeable fraction of a second).
+    pub(crate) fn coating_tables(
+        &mut self,
+        distr: &MicrofacetDistribution,
+        eta: f32,
+    ) -> Arc<CoatingTables> {
+        let key = (distr.kind, distr.alpha_u.to_bits(), eta.to_bits());
+        self.coatings
+            .entry(key)
+            .or_insert_with(|| Arc::new(CoatingTables::compute(distr, eta)))
+            .clone()
     }
 
     /// Checks that `obj` sets no property outside `known` (Mitsuba rejects unused ones, which
@@ -276,6 +295,31 @@ pub(crate) mod tests {
         let inner2 = loader.bsdf(&shared).unwrap();
         assert!(Arc::ptr_eq(&inner1, &inner2));
         assert_eq!(loader.bsdfs.len(), 2);
+    }
+
+    #[test]
+    fn rough_coatings_are_computed_once_per_parameters() {
+        let mut loader = MaterialLoader::new(".", false);
+        let plastic = |alpha: f64, rgb: [f32; 3]| {
+            Arc::new(object(
+                ObjectKind::Bsdf,
+                "roughplastic",
+                vec![
+                    ("distribution", Value::String("ggx".into())),
+                    ("alpha", Value::Float(alpha)),
+                    ("diffuse_reflectance", Value::Rgb(rgb)),
+                ],
+            ))
+        };
+        let (a, b) = (plastic(0.2, [0.1; 3]), plastic(0.2, [0.9; 3]));
+        let (fa, fb) = (loader.bsdf(&a).unwrap(), loader.bsdf(&b).unwrap());
+        assert_eq!(loader.coatings.len(), 1);
+        loader.bsdf(&plastic(0.3, [0.1; 3])).unwrap();
+        assert_eq!(loader.coatings.len(), 2);
+        // Shared tables, distinct materials.
+        let (wo, wi) = (Vec3::Z, Vec3::new(0.6, 0.0, 0.8));
+        let si = si_at(Vec2::ZERO);
+        assert!(fa.eval(&si, wo, wi).x < fb.eval(&si, wo, wi).x);
     }
 
     #[test]

@@ -14,7 +14,7 @@ use skeltrace_scene::{Object, SceneError};
 use std::f64::consts::PI;
 
 /// The shape of the microfacet normal distribution.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum MicrofacetType {
     /// Beckmann: Gaussian random surface slopes.
     Beckmann,

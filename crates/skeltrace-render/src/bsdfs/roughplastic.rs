@@ -35,20 +35,53 @@ use crate::materials::MaterialLoader;
 use crate::math::{Spectrum, Vec2, Vec3};
 use rayon::prelude::*;
 use skeltrace_scene::{Object, SceneError};
+use std::sync::Arc;
 
 /// Number of tabulated values of the coating's transmittance (Mitsuba's
 /// `MI_ROUGH_TRANSMITTANCE_RES`).
 const TRANSMITTANCE_RES: usize = 64;
+
+/// The rough coating's precomputed scattering: it depends only on the distribution's shape
+/// and roughness and on the IOR, so materials sharing those share one table.
+#[derive(Debug)]
+pub(crate) struct CoatingTables {
+    /// Rough transmittance of the coating from outside at `cos θ = i / (RES − 1)`.
+    external_transmittance: Vec<f32>,
+    /// Diffuse reflectance of the coating's inside.
+    internal_reflectance: f32,
+}
+
+impl CoatingTables {
+    /// Integrates the rough interface's transmittance from outside (64 angles) and its
+    /// cosine-weighted reflectance from inside, as Mitsuba does when building the material.
+    pub(crate) fn compute(distr: &MicrofacetDistribution, eta: f32) -> Self {
+        let directions: Vec<Vec3> = (0..TRANSMITTANCE_RES)
+            .map(|i| {
+                let mu = (i as f32 / (TRANSMITTANCE_RES - 1) as f32).max(1e-6);
+                Vec3::new((1.0 - mu * mu).sqrt(), 0.0, mu)
+            })
+            .collect();
+        let external_transmittance = directions
+            .par_iter()
+            .map(|&w| eval_transmittance(distr, w, eta))
+            .collect();
+        let internal_sum: f32 = directions
+            .par_iter()
+            .map(|&w| eval_reflectance(distr, w, 1.0 / eta) * w.z)
+            .sum();
+        Self {
+            external_transmittance,
+            internal_reflectance: 2.0 * internal_sum / TRANSMITTANCE_RES as f32,
+        }
+    }
+}
 
 /// A rough plastic.
 #[derive(Debug)]
 pub struct RoughPlastic {
     coating: Coating,
     distr: MicrofacetDistribution,
-    /// Rough transmittance of the coating from outside at `cos θ = i / (RES − 1)`.
-    external_transmittance: Vec<f32>,
-    /// Diffuse reflectance of the coating's inside.
-    internal_reflectance: f32,
+    tables: Arc<CoatingTables>,
 }
 
 impl RoughPlastic {
@@ -59,31 +92,12 @@ impl RoughPlastic {
         loader.check_properties(obj, &known)?;
         let coating = Coating::from_object(obj, loader)?;
         let distr = MicrofacetDistribution::from_object(obj, false)?;
-        Ok(Self::new(coating, distr))
-    }
-
-    fn new(coating: Coating, distr: MicrofacetDistribution) -> Self {
-        let eta = coating.eta;
-        let directions: Vec<Vec3> = (0..TRANSMITTANCE_RES)
-            .map(|i| {
-                let mu = (i as f32 / (TRANSMITTANCE_RES - 1) as f32).max(1e-6);
-                Vec3::new((1.0 - mu * mu).sqrt(), 0.0, mu)
-            })
-            .collect();
-        let external_transmittance = directions
-            .par_iter()
-            .map(|&w| eval_transmittance(&distr, w, eta))
-            .collect();
-        let internal_sum: f32 = directions
-            .par_iter()
-            .map(|&w| eval_reflectance(&distr, w, 1.0 / eta) * w.z)
-            .sum();
-        Self {
+        let tables = loader.coating_tables(&distr, coating.eta);
+        Ok(Self {
             coating,
             distr,
-            external_transmittance,
-            internal_reflectance: 2.0 * internal_sum / TRANSMITTANCE_RES as f32,
-        }
+            tables,
+        })
     }
 
     /// The tabulated transmittance at `cos_theta`, linearly interpolated.
@@ -91,8 +105,8 @@ impl RoughPlastic {
         let x = cos_theta * (TRANSMITTANCE_RES - 1) as f32;
         let i = (x.max(0.0) as usize).min(TRANSMITTANCE_RES - 2);
         let (v0, v1) = (
-            self.external_transmittance[i],
-            self.external_transmittance[i + 1],
+            self.tables.external_transmittance[i],
+            self.tables.external_transmittance[i + 1],
         );
         v0 + (v1 - v0) * (x - i as f32)
     }
@@ -126,7 +140,7 @@ impl Bsdf for RoughPlastic {
         let specular = f * self.distr.eval(h) * self.distr.g(wo, wi, h) / (4.0 * wo.z);
         let (t_o, t_i) = (self.transmittance(wo.z), self.transmittance(wi.z));
         let eta2 = self.coating.eta * self.coating.eta;
-        let diffuse = self.coating.diffuse(si, self.internal_reflectance)
+        let diffuse = self.coating.diffuse(si, self.tables.internal_reflectance)
             * (std::f32::consts::FRAC_1_PI * wi.z * t_o * t_i / eta2);
         self.coating.specular_reflectance.eval(si) * specular + diffuse
     }
