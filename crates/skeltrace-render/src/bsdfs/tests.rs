@@ -766,3 +766,51 @@ fn white_plastics_conserve_energy() {
         }
     }
 }
+
+/// No NaN, infinity or negative value from any BSDF of the reference set, including at
+/// grazing and normal incidence and for opposite directions (a degenerate half vector).
+#[test]
+fn every_bsdf_is_finite_and_non_negative() {
+    let si = si();
+    let reference = reference();
+    let descs = ["smooth", "delta"]
+        .iter()
+        .flat_map(|k| reference[*k].as_array().unwrap().iter().map(|c| &c["bsdf"]));
+    let mut rng = Pcg32::new(77);
+    for desc in descs {
+        let obj = object_from_json(ObjectKind::Bsdf, desc);
+        let bsdf = MaterialLoader::new(testdata(), false).bsdf(&obj).unwrap();
+        let mut dirs = vec![Vec3::Z, -Vec3::Z, Vec3::new(1.0, 0.0, 1e-7).normalize()];
+        dirs.extend((0..40).map(|_| {
+            let u = rng.next_2d();
+            let z = 1.0 - 2.0 * u.x;
+            let r = (1.0 - z * z).max(0.0).sqrt();
+            Vec3::new(r * (2.0 * PI * u.y).cos(), r * (2.0 * PI * u.y).sin(), z)
+        }));
+        for &wo in &dirs {
+            for &wi in dirs.iter().chain([-wo, reflect(wo)].iter()) {
+                let f = bsdf.eval(&si, wo, wi);
+                let pdf = bsdf.pdf(&si, wo, wi);
+                assert!(
+                    f.is_finite() && f.min_element() >= 0.0,
+                    "{desc}: {wo} {wi}: {f}"
+                );
+                assert!(
+                    pdf.is_finite() && pdf >= 0.0,
+                    "{desc}: {wo} {wi}: pdf {pdf}"
+                );
+            }
+            for _ in 0..20 {
+                let u1 = rng.next_1d();
+                if let Some(s) = bsdf.sample(&si, wo, u1, rng.next_2d()) {
+                    assert!(
+                        s.weight.is_finite() && s.weight.min_element() >= 0.0,
+                        "{desc}"
+                    );
+                    assert!(s.pdf.is_finite() && s.pdf > 0.0, "{desc}: pdf {}", s.pdf);
+                    assert!((s.wi.length() - 1.0).abs() < 1e-4, "{desc}: wi {}", s.wi);
+                }
+            }
+        }
+    }
+}
