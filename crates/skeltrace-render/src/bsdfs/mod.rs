@@ -4,6 +4,11 @@
 //! point away from the surface: `wo` toward the viewer (the path's previous vertex), `wi`
 //! toward the light. As in Mitsuba, the frame is not flipped to the side the ray came from:
 //! a one-sided BSDF returns zero when `wo.z <= 0` or `wi.z <= 0`.
+//!
+//! Plugins (one file each, named as in Mitsuba): [`diffuse`], [`twosided`], [`conductor`],
+//! [`roughconductor`], [`dielectric`], [`plastic`], [`roughplastic`]; shared models in
+//! [`fresnel`] and [`microfacet`]. [`crate::materials::MaterialLoader`] builds them from scene
+//! objects.
 
 use crate::interaction::SurfaceInteraction;
 use crate::math::{Spectrum, Vec2, Vec3};
