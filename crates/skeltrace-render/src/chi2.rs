@@ -3,10 +3,12 @@
 //! In the style of Mitsuba 3's `mitsuba.chi2.ChiSquareTest` and pbrt's BSDF tests: the sphere
 //! is binned in `(cos θ, φ)` — coordinates in which the solid-angle measure is uniform, so a
 //! bin's probability is the plain integral of the pdf over its rectangle — the pdf is
-//! integrated per bin with composite Simpson's rule, `samples` directions are drawn and
+//! integrated per bin with refined composite Simpson's rule, `samples` directions are drawn and
 //! histogrammed, bins of low expected count are pooled, and Pearson's statistic is compared
 //! with the chi-square distribution. Samples that the sampler rejects (`None`), or that it
-//! draws from a delta lobe, go into one extra bin whose expectation is the pdf's missing mass.
+//! draws from a delta lobe, go into one extra bin whose expectation is the pdf's missing mass
+//! (or, for pdfs normalised only approximately, the shape alone is tested and the mass is
+//! compared with the accepted fraction within a tolerance).
 //! The null hypothesis is rejected at a Šidák-corrected significance, so that a suite running
 //! `test_count` such tests keeps its overall false-failure rate at `significance`.
 
@@ -60,7 +62,8 @@ pub(crate) struct Chi2Test {
     pub phi_bins: usize,
     /// Number of samples drawn.
     pub samples: usize,
-    /// Simpson subintervals per bin and dimension (even).
+    /// Initial Simpson subintervals per bin and dimension; doubled (up to 64) until the
+    /// bin's integral changes by less than 1e-4 relative, so sharp lobes are resolved.
     pub ires: usize,
     /// Bins expecting fewer samples than this are pooled.
     pub min_expected: f64,
@@ -70,6 +73,11 @@ pub(crate) struct Chi2Test {
     pub test_count: usize,
     /// Random stream.
     pub seed: u64,
+    /// `None`: the pdf must be the sampler's exact density, its missing mass matching the
+    /// rejected samples. `Some(tol)`: test only the shape (expectations rescaled to the samples
+    /// binned) and require the pdf's mass to match the accepted fraction within `tol`, for
+    /// pdfs that are normalised only approximately (Beckmann's rational Smith function).
+    pub mass_tolerance: Option<f64>,
 }
 
 impl Default for Chi2Test {
@@ -83,6 +91,7 @@ impl Default for Chi2Test {
             significance: 0.01,
             test_count: 1,
             seed: 7,
+            mass_tolerance: None,
         }
     }
 }
@@ -155,10 +164,21 @@ impl Chi2Test {
         if !mass.is_finite() || mass > 1.0 + 1e-2 {
             return fail(format!("the pdf integrates to {mass} over the sphere"));
         }
-        // The extra bin: samples not returned as directions, against the pdf's missing mass.
         let binned: f64 = observed.iter().sum();
-        observed.push(self.samples as f64 - binned);
-        expected.push((1.0 - mass).max(0.0) * self.samples as f64);
+        if let Some(tol) = self.mass_tolerance {
+            let accepted = binned / self.samples as f64;
+            if (mass - accepted).abs() > tol {
+                return fail(format!(
+                    "the pdf integrates to {mass} but {accepted} of the samples were accepted"
+                ));
+            }
+            let scale = binned / (mass * self.samples as f64);
+            expected.iter_mut().for_each(|e| *e *= scale);
+        } else {
+            // The extra bin: samples not returned as directions, against the missing mass.
+            observed.push(self.samples as f64 - binned);
+            expected.push((1.0 - mass).max(0.0) * self.samples as f64);
+        }
         match pooled_statistic(&observed, &expected, self.min_expected) {
             Ok((statistic, dof)) => Chi2Outcome {
                 statistic,
@@ -208,7 +228,18 @@ impl Chi2Test {
                     let w = Vec3::new((s * phi.cos()) as f32, (s * phi.sin()) as f32, c as f32);
                     pdf(w.normalize())
                 };
-                let integral = simpson_2d(density, [c0, c0 + dc], [p0, p0 + dp], self.ires);
+                // Refine until doubling the resolution changes little: sharp lobes need it.
+                let (xs, ys) = ([c0, c0 + dc], [p0, p0 + dp]);
+                let mut n = self.ires.max(2);
+                let mut integral = simpson_2d(density, xs, ys, n);
+                while n < 64 {
+                    let finer = simpson_2d(density, xs, ys, 2 * n);
+                    let converged = (finer - integral).abs() <= 1e-4 * finer.abs() + 1e-8;
+                    (integral, n) = (finer, 2 * n);
+                    if converged {
+                        break;
+                    }
+                }
                 out.push(integral * self.samples as f64);
             }
         }
@@ -483,6 +514,24 @@ mod tests {
         // A pdf with too much mass.
         let outcome = test.run(sample, |w| 1.5 * cosine_pdf(w));
         assert!(!outcome.passed(), "{outcome}");
+    }
+
+    #[test]
+    fn approximately_normalised_pdfs_are_tested_for_shape() {
+        let sample = |rng: &mut Pcg32| Some(square_to_cosine_hemisphere(rng.next_2d()));
+        let scaled = |w: Vec3| 0.997 * cosine_pdf(w);
+        // Strictly, 0.3 % of missing mass among 100k samples is detected...
+        assert!(!small_test().run(sample, scaled).passed());
+        // ...but it is within a 0.5 % tolerance, and the shape is right.
+        let tolerant = Chi2Test {
+            mass_tolerance: Some(0.005),
+            ..small_test()
+        };
+        assert_chi2("scaled cosine", &tolerant, sample, scaled);
+        // Beyond the tolerance, or with the wrong shape, it fails.
+        assert!(!tolerant.run(sample, |w| 0.99 * cosine_pdf(w)).passed());
+        let uniform = |w: Vec3| if w.z > 0.0 { 0.5 / PI } else { 0.0 };
+        assert!(!tolerant.run(sample, uniform).passed());
     }
 
     #[test]

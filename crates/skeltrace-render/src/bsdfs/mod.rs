@@ -4,16 +4,33 @@
 //! point away from the surface: `wo` toward the viewer (the path's previous vertex), `wi`
 //! toward the light. As in Mitsuba, the frame is not flipped to the side the ray came from:
 //! a one-sided BSDF returns zero when `wo.z <= 0` or `wi.z <= 0`.
+//!
+//! Plugins (one file each, named as in Mitsuba): [`diffuse`], [`twosided`], [`conductor`],
+//! [`roughconductor`], [`dielectric`], [`plastic`], [`roughplastic`]; shared models in
+//! [`fresnel`] and [`microfacet`]. [`crate::materials::MaterialLoader`] builds them from scene
+//! objects.
 
 use crate::interaction::SurfaceInteraction;
 use crate::math::{Spectrum, Vec2, Vec3};
 
+pub mod conductor;
+pub mod dielectric;
 pub mod diffuse;
+pub mod fresnel;
+pub mod microfacet;
+pub mod plastic;
+pub mod roughconductor;
+pub mod roughplastic;
 #[cfg(test)]
 mod tests;
 pub mod twosided;
 
+pub use conductor::Conductor;
+pub use dielectric::Dielectric;
 pub use diffuse::Diffuse;
+pub use plastic::Plastic;
+pub use roughconductor::RoughConductor;
+pub use roughplastic::RoughPlastic;
 pub use twosided::TwoSided;
 
 /// A sampled incident direction.
