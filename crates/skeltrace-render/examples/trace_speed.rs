@@ -1,0 +1,97 @@
+//! Rays per second of closest-hit and occlusion queries on a scene's geometry (by default
+//! Veach, Ajar), on one thread and on all threads.
+//!
+//! Primary rays come from the scene's camera; secondary rays leave their hit points in
+//! uniformly random directions (incoherent, like diffuse bounces); shadow rays join hit
+//! points to uniformly sampled points of the emitters.
+//!
+//! ```text
+//! cargo run --release -p skeltrace-render --example trace_speed [SCENE.xml] [RAYS]
+//! ```
+
+use rayon::prelude::*;
+use skeltrace_render::math::{Ray, Vec2, Vec3};
+use skeltrace_render::scene::{Scene, SceneOptions};
+use skeltrace_render::sensors::Camera;
+use skeltrace_scene::{base_dir, load_file, FsSource};
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// SplitMix64 hashing of an index into a uniform number in [0, 1).
+fn hash01(i: u64, salt: u64) -> f32 {
+    let mut z = i.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ salt.wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    ((z ^ (z >> 31)) >> 40) as f32 / (1u64 << 24) as f32
+}
+
+fn uniform_sphere(u: Vec2) -> Vec3 {
+    let z = 1.0 - 2.0 * u.x;
+    let r = (1.0 - z * z).max(0.0).sqrt();
+    let (s, c) = (std::f32::consts::TAU * u.y).sin_cos();
+    Vec3::new(r * c, r * s, z)
+}
+
+/// Millions of rays per second of `query` over `rays`, single-threaded and parallel.
+fn measure(rays: &[Ray], query: impl Fn(&Ray) -> bool + Sync) -> (f64, f64, usize) {
+    let t = Instant::now();
+    let hits = rays.iter().filter(|r| query(r)).count();
+    let single = rays.len() as f64 / t.elapsed().as_secs_f64() / 1e6;
+    let t = Instant::now();
+    let par_hits = rays.par_iter().filter(|r| query(r)).count();
+    let parallel = rays.len() as f64 / t.elapsed().as_secs_f64() / 1e6;
+    assert_eq!(hits, par_hits);
+    (single, parallel, hits)
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let mut args = std::env::args().skip(1);
+    let path = PathBuf::from(
+        args.next()
+            .unwrap_or_else(|| "/work/shared/scenes/veach-ajar/scene.xml".into()),
+    );
+    let n: usize = args.next().map_or(Ok(1 << 20), |s| s.parse())?;
+    let root = load_file(&path, &[])?;
+    let t = Instant::now();
+    let options = SceneOptions { lenient: true };
+    let scene = Scene::from_object(&root, base_dir(&path), &FsSource, options)?;
+    println!("scene: {} ({:.2} s to load and build)", path.display(), t.elapsed().as_secs_f64());
+    let camera = Camera::from_object(scene.sensor.as_ref().ok_or("the scene has no sensor")?)?;
+    let primary: Vec<Ray> = (0..n as u64)
+        .map(|i| camera.sensor.sample_ray(Vec2::new(hash01(i, 1), hash01(i, 2))))
+        .collect();
+    let hits: Vec<_> = primary.iter().filter_map(|r| scene.intersect(r)).collect();
+    let secondary: Vec<Ray> = hits
+        .iter()
+        .enumerate()
+        .map(|(i, si)| si.spawn_ray(uniform_sphere(Vec2::new(hash01(i as u64, 3), hash01(i as u64, 4)))))
+        .collect();
+    let emitter = scene.emitters().first().ok_or("the scene has no emitter")?;
+    let shadow: Vec<Ray> = hits
+        .iter()
+        .enumerate()
+        .filter_map(|(i, si)| {
+            let u = Vec2::new(hash01(i as u64, 5), hash01(i as u64, 6));
+            let (ds, _) = emitter.sample_direction(si.p, u)?;
+            Some(si.spawn_ray_to(ds.p))
+        })
+        .collect();
+    println!("threads: {}", rayon::current_num_threads());
+    for (what, rays, occlusion) in [
+        ("closest hit, primary", &primary, false),
+        ("closest hit, secondary", &secondary, false),
+        ("occlusion, shadow", &shadow, true),
+    ] {
+        let (single, parallel, hit) = if occlusion {
+            measure(rays, |r| scene.occluded(r))
+        } else {
+            measure(rays, |r| scene.intersect(r).is_some())
+        };
+        println!(
+            "{what:24} {:>8} rays: {single:6.2} Mrays/s (1 thread), {parallel:6.2} Mrays/s (all), {:.1}% hit",
+            rays.len(),
+            100.0 * hit as f64 / rays.len() as f64
+        );
+    }
+    Ok(())
+}
