@@ -55,16 +55,29 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let t = Instant::now();
     let options = SceneOptions { lenient: true };
     let scene = Scene::from_object(&root, base_dir(&path), &FsSource, options)?;
-    println!("scene: {} ({:.2} s to load and build)", path.display(), t.elapsed().as_secs_f64());
+    println!(
+        "scene: {} ({:.2} s to load and build)",
+        path.display(),
+        t.elapsed().as_secs_f64()
+    );
     let camera = Camera::from_object(scene.sensor.as_ref().ok_or("the scene has no sensor")?)?;
     let primary: Vec<Ray> = (0..n as u64)
-        .map(|i| camera.sensor.sample_ray(Vec2::new(hash01(i, 1), hash01(i, 2))))
+        .map(|i| {
+            camera
+                .sensor
+                .sample_ray(Vec2::new(hash01(i, 1), hash01(i, 2)))
+        })
         .collect();
     let hits: Vec<_> = primary.iter().filter_map(|r| scene.intersect(r)).collect();
     let secondary: Vec<Ray> = hits
         .iter()
         .enumerate()
-        .map(|(i, si)| si.spawn_ray(uniform_sphere(Vec2::new(hash01(i as u64, 3), hash01(i as u64, 4)))))
+        .map(|(i, si)| {
+            si.spawn_ray(uniform_sphere(Vec2::new(
+                hash01(i as u64, 3),
+                hash01(i as u64, 4),
+            )))
+        })
         .collect();
     let emitter = scene.emitters().first().ok_or("the scene has no emitter")?;
     let shadow: Vec<Ray> = hits

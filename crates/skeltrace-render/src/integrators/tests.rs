@@ -175,3 +175,54 @@ fn next_event_estimation_converges_to_bsdf_sampling() {
         }
     }
 }
+
+#[test]
+fn rough_conductor_furnace_matches_the_bsdf_albedo() {
+    // A rough-conductor sphere in a uniform environment: paths leave the convex sphere
+    // after one bounce, so L(wo) = L_env · albedo(wo), with the albedo estimated separately
+    // from the BSDF's own samples.
+    let xml = r#"<scene version="3.0.0">
+        <shape type="sphere">
+            <bsdf type="roughconductor">
+                <string name="distribution" value="ggx"/>
+                <float name="alpha" value="0.3"/>
+                <string name="material" value="Au"/>
+            </bsdf>
+        </shape>
+        <emitter type="constant"><rgb name="radiance" value="0.5"/></emitter>
+    </scene>"#;
+    let source = skeltrace_scene::MemorySource::new();
+    let root =
+        skeltrace_scene::load_str(xml, std::path::Path::new("furnace.xml"), &[], &source).unwrap();
+    let scene =
+        Scene::from_object(&root, std::path::Path::new(""), &source, Default::default()).unwrap();
+    let bsdf = scene.shapes()[0].bsdf.clone();
+    for x in [0.0f32, 0.5, 0.85] {
+        let ray = Ray::new(Vec3::new(x, 0.0, -3.0), Vec3::Z);
+        let si = scene.intersect(&ray).unwrap();
+        let mut rng = Pcg32::new(40);
+        let mut albedo = Stats::default();
+        for _ in 0..40_000 {
+            let (u1, u2) = (rng.next_1d(), rng.next_2d());
+            let w = bsdf.sample(&si, si.wi, u1, u2).map_or(0.0, |s| s.weight.y);
+            albedo.add((0.5 * w) as f64);
+        }
+        for (depth, nee) in [(2, true), (u32::MAX, true), (u32::MAX, false)] {
+            let st = estimate(&scene, &path(depth, nee), 40_000, 41, |_| ray);
+            let se = (st.std_error().powi(2) + albedo.std_error().powi(2)).sqrt();
+            assert!(
+                (st.mean() - albedo.mean()).abs() < 4.0 * se + 1e-5,
+                "x {x}, depth {depth}, nee {nee}: {} ± {} vs albedo {} ± {}",
+                st.mean(),
+                st.std_error(),
+                albedo.mean(),
+                albedo.std_error()
+            );
+        }
+        assert!(
+            albedo.mean() > 0.2 && albedo.mean() < 0.5,
+            "gold reflects most: {}",
+            albedo.mean()
+        );
+    }
+}
