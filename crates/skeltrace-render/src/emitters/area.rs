@@ -5,7 +5,8 @@ use crate::geometry::Geometry;
 use crate::math::{Spectrum, Vec2, Vec3};
 use std::sync::Arc;
 
-/// Uniform radiance on a shape, sampled uniformly by area (as Mitsuba does for meshes).
+/// Uniform radiance on a shape, sampled uniformly by area (as Mitsuba does for meshes), or
+/// by the cone a sphere subtends (see [`Geometry::sample_direction`]).
 ///
 /// One-sided as in Mitsuba (light leaves the side the normal points to) unless `two_sided`,
 /// which skeltrace uses for OBJ materials with `Ke`, whose file gives no orientation.
@@ -35,33 +36,29 @@ impl AreaEmitter {
 
 impl Emitter for AreaEmitter {
     fn sample_direction(&self, ref_p: Vec3, u: Vec2) -> Option<(DirectionSample, Spectrum)> {
-        let ps = self.shape.sample_position(u);
+        let ps = self.shape.sample_direction(ref_p, u)?;
         let to = ps.p - ref_p;
-        let dist2 = to.length_squared();
-        let dist = dist2.sqrt();
+        let dist = to.length();
         let d = to / dist;
-        let cos = ps.n.dot(d).abs();
-        if !(cos > 0.0 && dist > 0.0 && self.emits_toward(ps.n, -d)) {
+        if !self.emits_toward(ps.n, -d) {
             return None;
         }
-        let pdf = ps.pdf * dist2 / cos;
         let ds = DirectionSample {
             p: ps.p,
             n: ps.n,
             d,
             dist,
-            pdf,
+            pdf: ps.pdf,
             delta: false,
         };
-        Some((ds, self.radiance / pdf))
+        Some((ds, self.radiance / ps.pdf))
     }
 
-    fn pdf_direction(&self, _ref_p: Vec3, ds: &DirectionSample) -> f32 {
-        let cos = ds.n.dot(ds.d);
-        if cos == 0.0 || !self.emits_toward(ds.n, -ds.d) {
+    fn pdf_direction(&self, ref_p: Vec3, ds: &DirectionSample) -> f32 {
+        if !self.emits_toward(ds.n, -ds.d) {
             return 0.0;
         }
-        ds.dist * ds.dist / (self.shape.surface_area() * cos.abs())
+        self.shape.pdf_direction(ref_p, ds.p, ds.n)
     }
 
     fn eval(&self, n: Vec3, wo: Vec3) -> Spectrum {

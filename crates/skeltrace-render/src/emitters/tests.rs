@@ -3,7 +3,7 @@
 
 use super::*;
 use crate::chi2::{assert_chi2, Chi2Test, Pcg32};
-use crate::geometry::{Disk, Geometry, Mesh};
+use crate::geometry::{Disk, Geometry, Mesh, Sphere};
 use crate::math::Mat4;
 use crate::sampler::Sampler;
 use crate::scene::{AreaLight, Scene, SceneBuilder};
@@ -85,6 +85,28 @@ fn area_emitter_on_a_rectangle_samples_its_density() {
     let m = Mat4::from_rotation_x(0.4) * Mat4::from_scale(Vec3::new(3.0, 2.0, 1.0));
     let rect = Geometry::Mesh(Mesh::rectangle(&m, false).unwrap());
     check_area("rectangle", rect, false, Vec3::new(0.3, -0.2, 0.6));
+}
+
+#[test]
+fn area_emitter_on_a_sphere_samples_its_cone() {
+    let s = Sphere::new(Vec3::new(0.0, 0.0, 1.3), 1.0, &Mat4::IDENTITY, false).unwrap();
+    check_area(
+        "sphere",
+        Geometry::Sphere(s),
+        false,
+        Vec3::new(0.2, 0.1, 0.0),
+    );
+}
+
+#[test]
+fn area_emitter_inside_a_sphere_samples_by_area() {
+    let s = Sphere::new(Vec3::new(0.0, 0.0, 0.3), 1.0, &Mat4::IDENTITY, true).unwrap();
+    check_area(
+        "inside sphere",
+        Geometry::Sphere(s),
+        false,
+        Vec3::new(0.2, 0.1, 0.0),
+    );
 }
 
 #[test]

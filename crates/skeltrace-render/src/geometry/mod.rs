@@ -72,6 +72,32 @@ impl Geometry {
         }
     }
 
+    /// A point seen from `ref_p`, sampled by solid angle: spheres sample the cone they
+    /// subtend from outside (as Mitsuba), other shapes sample by area. The sample's `pdf` is
+    /// per solid angle at `ref_p`; `None` if the sample cannot be seen (grazing, or `ref_p`
+    /// on the surface).
+    pub fn sample_direction(&self, ref_p: Vec3, u: Vec2) -> Option<PositionSample> {
+        if let Geometry::Sphere(s) = self {
+            if let Some(ps) = s.sample_cone(ref_p, u) {
+                return Some(ps);
+            }
+        }
+        let mut ps = self.sample_position(u);
+        ps.pdf = area_to_solid_angle(ps.pdf, ref_p, ps.p, ps.n)?;
+        Some(ps)
+    }
+
+    /// The solid-angle density with which [`Geometry::sample_direction`] from `ref_p`
+    /// returns the point `p` with normal `n`.
+    pub fn pdf_direction(&self, ref_p: Vec3, p: Vec3, n: Vec3) -> f32 {
+        if let Geometry::Sphere(s) = self {
+            if let Some(pdf) = s.cone_pdf(ref_p) {
+                return pdf;
+            }
+        }
+        area_to_solid_angle(1.0 / self.surface_area(), ref_p, p, n).unwrap_or(0.0)
+    }
+
     /// The surface interaction of a hit found by the acceleration structure; `shape` is the
     /// shape's index in the scene, stored in the interaction.
     pub fn interaction(&self, ray: &Ray, hit: &PrimitiveHit, shape: u32) -> SurfaceInteraction {
@@ -112,6 +138,15 @@ pub(crate) struct LocalGeometry {
     /// Shading normal.
     pub sh_n: Vec3,
     pub uv: Vec2,
+}
+
+/// An area density at `p` (normal `n`) as a solid-angle density at `ref_p`.
+#[inline]
+fn area_to_solid_angle(pdf_area: f32, ref_p: Vec3, p: Vec3, n: Vec3) -> Option<f32> {
+    let to = p - ref_p;
+    let dist2 = to.length_squared();
+    let cos = n.dot(to).abs() / dist2.sqrt();
+    (cos > 0.0 && dist2 > 0.0).then(|| pdf_area * dist2 / cos)
 }
 
 /// Orients the geometric normal `n` to the side of the shading normal `sh_n`, as the shared

@@ -103,6 +103,45 @@ impl Sphere {
         }
     }
 
+    /// A point of the cap visible from `ref_p`, by uniform sampling of the cone of
+    /// directions the sphere subtends; `None` when `ref_p` is inside (or on) the sphere.
+    pub(crate) fn sample_cone(&self, ref_p: Vec3, u: Vec2) -> Option<PositionSample> {
+        let pdf = self.cone_pdf(ref_p)?;
+        let to_center = self.center - ref_p;
+        let dist = to_center.length();
+        let cos_max = self.cos_max(dist)?;
+        let cos_theta = (1.0 - u.x) + u.x * cos_max;
+        let sin_theta = (1.0 - cos_theta * cos_theta).max(0.0).sqrt();
+        let (s, c) = (TAU * u.y).sin_cos();
+        let frame = crate::math::Frame::from_normal(to_center / dist);
+        let d = frame.to_world(Vec3::new(sin_theta * c, sin_theta * s, cos_theta));
+        // Nearest intersection of the sampled direction with the sphere.
+        let r = self.radius;
+        let half_chord = (r * r - dist * dist * sin_theta * sin_theta)
+            .max(0.0)
+            .sqrt();
+        let g = self.local_geometry(ref_p + d * (dist * cos_theta - half_chord));
+        Some(PositionSample {
+            p: g.p,
+            n: g.n,
+            uv: g.uv,
+            pdf,
+        })
+    }
+
+    /// The uniform solid-angle density of [`Sphere::sample_cone`] from `ref_p`, if outside.
+    pub(crate) fn cone_pdf(&self, ref_p: Vec3) -> Option<f32> {
+        let cos_max = self.cos_max((self.center - ref_p).length())?;
+        Some(1.0 / (TAU * (1.0 - cos_max)))
+    }
+
+    /// Cosine of the cone's half-angle from distance `dist` to the centre, if outside (with
+    /// a margin, so that points on the surface fall back to area sampling).
+    fn cos_max(&self, dist: f32) -> Option<f32> {
+        let sin_max = self.radius / dist;
+        (sin_max < 1.0 - 1e-4).then(|| (1.0 - sin_max * sin_max).sqrt())
+    }
+
     /// Geometry at a point on (or numerically near) the sphere; Mitsuba's uv
     /// `(φ / 2π, θ / π)` in object space.
     pub(crate) fn local_geometry(&self, p: Vec3) -> LocalGeometry {

@@ -110,8 +110,10 @@ fn emitting_enclosure_sums_the_geometric_series() {
         };
         for nee in [true, false] {
             let st = estimate(&scene, &path(depth, nee), 20_000, 3, from_inside);
+            // The estimator is nearly deterministic here, so the tolerance also allows the
+            // ~1e-4 relative bias of ray-origin offsets (shadow rays between nearby points).
             assert!(
-                st.agrees(want as f64, 4.0, 1e-4),
+                st.agrees(want as f64, 4.0, 5e-4),
                 "depth {depth}, nee {nee}: {} ± {} vs {want}",
                 st.mean(),
                 st.std_error()
