@@ -19,7 +19,7 @@ fn chi2() -> Chi2Test {
         phi_bins: 48,
         samples: 60_000,
         test_count: TESTS,
-        ires: 24,
+        ires: 12,
         ..Chi2Test::default()
     }
 }

@@ -77,10 +77,13 @@ impl Scene {
         Ok(loader.finish(sensor, integrator))
     }
 
-    /// A scene from a bare OBJ file: each group's MTL material becomes a BSDF — `Kd` (or
-    /// `map_Kd`) a diffuse reflectance, `Ke` a two-sided area light (an OBJ face has no
-    /// emitting side); `Ks`/`Ns` are ignored with a warning (no glossy BSDF is available to
-    /// approximate them yet). Groups without a material get Mitsuba's default diffuse (0.5).
+    /// A scene from a bare OBJ file: each group's MTL material becomes a two-sided BSDF (OBJ
+    /// files follow no orientation convention): `Kd` (or `map_Kd`) a `diffuse` reflectance;
+    /// a material with `Ks > 0` and no diffuse part a GGX `roughconductor` with
+    /// `specular_reflectance = Ks`, no Fresnel darkening (`material = none`) and
+    /// `alpha = sqrt(2 / (Ns + 2))` (the Phong–Beckmann correspondence; `Ns` 100 when
+    /// absent); `Ks` on a material with a diffuse part is ignored with a warning. `Ke` is a
+    /// two-sided area light. Groups without a material get Mitsuba's default diffuse (0.5).
     ///
     /// The camera is [`default_sensor`]: 40° field of view, looking at the centre of the
     /// bounding box along −z from outside it.
@@ -311,8 +314,8 @@ impl Loader<'_> {
         .map_err(|e| obj.error(format!("{}: {e}", path.display())))
     }
 
-    /// The BSDF and light of an MTL material, built as a synthetic `diffuse` object so that
-    /// textures go through the material loader (and its cache).
+    /// The BSDF and light of an MTL material (mapping: see [`Scene::from_obj_file`]), built
+    /// as synthetic scene objects so that textures go through the material loader.
     fn mtl_material(
         &mut self,
         lib: &Path,
@@ -322,32 +325,48 @@ impl Loader<'_> {
             file: Arc::new(lib.to_path_buf()),
             line: 0,
         };
-        let reflectance = match &m.map_kd {
-            Some(file) => {
-                let tex = synthetic(
+        let positive = |c: Option<[f32; 3]>| c.is_some_and(|c| c.iter().any(|&x| x > 0.0));
+        let has_diffuse = m.map_kd.is_some() || positive(m.kd) || !positive(m.ks);
+        let inner = if has_diffuse {
+            if positive(m.ks) {
+                self.warnings.push(format!(
+                    "{}: material '{}': Ks ignored on a diffuse material",
+                    lib.display(),
+                    m.name
+                ));
+            }
+            let reflectance = match &m.map_kd {
+                Some(file) => Value::Object(Arc::new(synthetic(
                     ObjectKind::Texture,
                     "bitmap",
                     &loc,
                     vec![("filename", Value::String(file.clone()))],
-                );
-                Value::Object(Arc::new(tex))
-            }
-            None => Value::Rgb(m.kd.unwrap_or([0.5; 3])),
+                ))),
+                None => Value::Rgb(m.kd.unwrap_or([0.5; 3])),
+            };
+            synthetic(
+                ObjectKind::Bsdf,
+                "diffuse",
+                &loc,
+                vec![("reflectance", reflectance)],
+            )
+        } else {
+            let alpha = (2.0 / (m.ns.unwrap_or(100.0).max(0.0) + 2.0)).sqrt();
+            synthetic(
+                ObjectKind::Bsdf,
+                "roughconductor",
+                &loc,
+                vec![
+                    ("distribution", Value::String("ggx".into())),
+                    ("alpha", Value::Float(alpha as f64)),
+                    ("material", Value::String("none".into())),
+                    ("specular_reflectance", Value::Rgb(m.ks.unwrap_or([0.0; 3]))),
+                ],
+            )
         };
-        let diffuse = synthetic(
-            ObjectKind::Bsdf,
-            "diffuse",
-            &loc,
-            vec![("reflectance", reflectance)],
-        );
-        let bsdf = self.materials.bsdf(&Arc::new(diffuse))?;
-        if m.ks.is_some_and(|ks| ks.iter().any(|&k| k > 0.0)) {
-            self.warnings.push(format!(
-                "{}: material '{}': Ks/Ns ignored (rendered as diffuse)",
-                lib.display(),
-                m.name
-            ));
-        }
+        let mut two_sided = synthetic(ObjectKind::Bsdf, "twosided", &loc, Vec::new());
+        two_sided.children.push(Arc::new(inner));
+        let bsdf = self.materials.bsdf(&Arc::new(two_sided))?;
         let light =
             m.ke.filter(|ke| ke.iter().any(|&k| k > 0.0))
                 .map(|ke| AreaLight {

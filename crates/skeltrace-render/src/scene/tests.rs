@@ -217,3 +217,22 @@ fn a_bare_obj_becomes_a_lit_scene_with_a_camera() {
     assert!((centre - origin).normalize().dot(dir) > 0.9999);
     assert!(origin.cmplt(lo).any() || origin.cmpgt(hi).any());
 }
+
+#[test]
+fn mtl_specular_materials_become_two_sided_rough_conductors() {
+    let obj = "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl metal\nf 1 2 3\n";
+    let mtl = "newmtl metal\nKs 0.9 0.8 0.7\nNs 30\n";
+    let source = MemorySource::new().with("m.obj", obj).with("m.mtl", mtl);
+    let scene = Scene::from_obj_file(Path::new("m.obj"), &source, SceneOptions::default()).unwrap();
+    let bsdf = scene.shapes()[0].bsdf.clone();
+    assert!(!bsdf.flags().delta && bsdf.flags().smooth);
+    // Seen from either side, the mirror direction reflects more than a diffuse would.
+    for side in [1.0f32, -1.0] {
+        let o = Vec3::new(0.2, 0.2, side);
+        let ray = Ray::new(o, (Vec3::new(0.3, 0.3, 0.0) - o).normalize());
+        let si = scene.intersect(&ray).unwrap();
+        let mirror = Vec3::new(-si.wi.x, -si.wi.y, si.wi.z);
+        let f = bsdf.eval(&si, si.wi, mirror);
+        assert!(f.x > 0.5 && f.x > f.z, "side {side}: {f:?}");
+    }
+}
