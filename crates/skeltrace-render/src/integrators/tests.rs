@@ -59,6 +59,11 @@ fn white_furnace_returns_the_environment() {
         (u32::MAX, false),
     ] {
         let st = estimate(&scene, &path(depth, nee), 20_000, 1, toward_sphere);
+        eprintln!(
+            "white furnace, depth {depth}, nee {nee}: {} ± {}",
+            st.mean(),
+            st.std_error()
+        );
         assert!(
             st.agrees(l_env as f64, 4.0, 1e-4),
             "depth {depth}, nee {nee}: {} ± {}",
@@ -110,6 +115,11 @@ fn emitting_enclosure_sums_the_geometric_series() {
         };
         for nee in [true, false] {
             let st = estimate(&scene, &path(depth, nee), 20_000, 3, from_inside);
+            eprintln!(
+                "enclosure, depth {depth}, nee {nee}: {} ± {} vs {want}",
+                st.mean(),
+                st.std_error()
+            );
             // The estimator is nearly deterministic here, so the tolerance also allows the
             // ~1e-4 relative bias of ray-origin offsets (shadow rays between nearby points).
             assert!(
@@ -212,6 +222,13 @@ fn rough_conductor_furnace_matches_the_bsdf_albedo() {
         for (depth, nee) in [(2, true), (u32::MAX, true), (u32::MAX, false)] {
             let st = estimate(&scene, &path(depth, nee), 40_000, 41, |_| ray);
             let se = (st.std_error().powi(2) + albedo.std_error().powi(2)).sqrt();
+            eprintln!(
+                "rough conductor furnace x {x}, depth {depth}, nee {nee}: {} ± {} (albedo {} ± {})",
+                st.mean(),
+                st.std_error(),
+                albedo.mean(),
+                albedo.std_error()
+            );
             assert!(
                 (st.mean() - albedo.mean()).abs() < 4.0 * se + 1e-5,
                 "x {x}, depth {depth}, nee {nee}: {} ± {} vs albedo {} ± {}",
