@@ -31,5 +31,14 @@ pub fn from_object(obj: &Object) -> Result<Box<dyn Integrator>, SceneError> {
     }
 }
 
+/// The integrator of a loaded scene: its `<integrator>` element, or Mitsuba's default (a
+/// `path` integrator with default parameters) when the file has none.
+pub fn from_scene(scene: &Scene) -> Result<Box<dyn Integrator>, SceneError> {
+    match &scene.integrator {
+        Some(obj) => from_object(obj),
+        None => Ok(Box::new(PathIntegrator::default())),
+    }
+}
+
 #[cfg(test)]
 mod tests;

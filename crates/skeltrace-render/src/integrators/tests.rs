@@ -245,3 +245,71 @@ fn rough_conductor_furnace_matches_the_bsdf_albedo() {
         );
     }
 }
+
+#[test]
+fn integrator_objects_are_read_with_mitsuba_defaults_and_checked() {
+    let parse = |xml: &str| {
+        let source = skeltrace_scene::MemorySource::new();
+        let path = std::path::Path::new("i.xml");
+        let root = skeltrace_scene::load_str(xml, path, &[], &source).unwrap();
+        root.children[0].clone()
+    };
+    let obj = parse(r#"<scene version="3.0.0"><integrator type="path"/></scene>"#);
+    let p = PathIntegrator::from_object(&obj).unwrap();
+    assert_eq!(
+        (p.max_depth, p.rr_depth, p.hide_emitters, p.nee),
+        (u32::MAX, 5, false, true)
+    );
+    let obj = parse(
+        r#"<scene version="3.0.0"><integrator type="path">
+        <integer name="max_depth" value="7"/><integer name="rr_depth" value="3"/>
+        <boolean name="hide_emitters" value="true"/></integrator></scene>"#,
+    );
+    let p = PathIntegrator::from_object(&obj).unwrap();
+    assert_eq!((p.max_depth, p.rr_depth, p.hide_emitters), (7, 3, true));
+    let bad = parse(
+        r#"<scene version="3.0.0"><integrator type="path"><integer name="max_depth" value="-2"/></integrator></scene>"#,
+    );
+    assert!(PathIntegrator::from_object(&bad)
+        .unwrap_err()
+        .to_string()
+        .contains("i.xml:1"));
+    let other = parse(r#"<scene version="3.0.0"><integrator type="bdpt"/></scene>"#);
+    let err = from_object(&other).err().unwrap().to_string();
+    assert!(
+        err.contains("bdpt") && err.contains("supported: path"),
+        "{err}"
+    );
+}
+
+#[test]
+fn hidden_emitters_are_black_to_the_camera_but_still_light_the_scene() {
+    let mut b = SceneBuilder::new();
+    let s = Sphere::new(Vec3::ZERO, 1.0, &Mat4::IDENTITY, false).unwrap();
+    b.add_shape(
+        Geometry::Sphere(s),
+        Arc::new(Lambert(Vec3::splat(0.5))),
+        None,
+    );
+    b.add_emitter(Arc::new(ConstantEmitter::new(Vec3::ONE)))
+        .unwrap();
+    let scene = b.build();
+    let hidden = PathIntegrator {
+        hide_emitters: true,
+        ..PathIntegrator::default()
+    };
+    let o = Vec3::new(0.0, 0.0, -3.0);
+    let mut rng = Pcg32::new(8);
+    assert_eq!(
+        hidden.li(&scene, Ray::new(o, Vec3::Y), &mut rng),
+        Vec3::ZERO
+    );
+    // The sphere still reflects the environment: L = albedo · L_env for a convex shape.
+    let st = estimate(&scene, &hidden, 5_000, 9, |_| Ray::new(o, Vec3::Z));
+    assert!(
+        st.agrees(0.5, 4.0, 1e-4),
+        "{} ± {}",
+        st.mean(),
+        st.std_error()
+    );
+}

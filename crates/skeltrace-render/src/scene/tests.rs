@@ -44,6 +44,7 @@ fn cornell_box_loads_with_its_light_and_camera() {
             .unwrap(),
         30
     );
+    assert!(crate::integrators::from_scene(&scene).is_ok());
     // The ceiling light faces down: seen from below it shows its radiance at depth 1 …
     let direct = PathIntegrator {
         max_depth: 1,
@@ -208,6 +209,8 @@ fn a_bare_obj_becomes_a_lit_scene_with_a_camera() {
         "the Ke material is the only light"
     );
     let sensor = scene.sensor.as_ref().unwrap();
+    let camera = crate::sensors::Camera::from_object(sensor).unwrap();
+    assert_eq!((camera.film.width, camera.film.height), (512, 512));
     let m = sensor.transform("to_world").unwrap();
     let (lo, hi) = scene.bounds();
     let centre = (lo + hi) * 0.5;
