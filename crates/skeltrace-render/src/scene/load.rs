@@ -152,15 +152,23 @@ impl Loader<'_> {
         let flip = obj.bool_or("flip_normals", false)?;
         let geometry = match obj.plugin.as_str() {
             "obj" | "ply" => {
-                self.check(
-                    obj,
-                    &["filename", "to_world", "face_normals", "flip_normals"],
-                )?;
+                let mut known = vec!["filename", "to_world", "face_normals", "flip_normals"];
+                if obj.plugin == "obj" {
+                    known.push("flip_tex_coords");
+                }
+                self.check(obj, &known)?;
                 let filename = obj
                     .string("filename")?
                     .ok_or_else(|| obj.error("missing required property 'filename'"))?;
                 let path = resolve(self.base_dir, filename);
-                let data = load_mesh(&path, self.source).map_err(|e| obj.error(e.to_string()))?;
+                let mut data =
+                    load_mesh(&path, self.source).map_err(|e| obj.error(e.to_string()))?;
+                // The OBJ reader stores (u, 1 − v), Mitsuba's default `flip_tex_coords`.
+                if !obj.bool_or("flip_tex_coords", true)? {
+                    for uv in data.uvs.iter_mut().flatten() {
+                        uv.y = 1.0 - uv.y;
+                    }
+                }
                 let face_normals = obj.bool_or("face_normals", false)?;
                 let mesh = Mesh::new(data, &to_world, face_normals, flip)
                     .map_err(|e| obj.error(format!("{}: {e}", path.display())))?;

@@ -239,3 +239,23 @@ fn mtl_specular_materials_become_two_sided_rough_conductors() {
         assert!(f.x > 0.5 && f.x > f.z, "side {side}: {f:?}");
     }
 }
+
+#[test]
+fn obj_texture_coordinates_follow_flip_tex_coords() {
+    let obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0.25\nvt 1 0.25\nvt 0 1\nf 1/1 2/2 3/3\n";
+    let source = MemorySource::new().with("mesh.obj", obj);
+    let uv_at_first_vertex = |flip: &str| {
+        let xml = format!(
+            r#"<scene version="3.0.0"><shape type="obj"><string name="filename" value="mesh.obj"/>{flip}</shape></scene>"#
+        );
+        let scene = load(&xml, &source).unwrap();
+        let ray = Ray::new(Vec3::new(1e-3, 1e-3, 1.0), -Vec3::Z);
+        scene.intersect(&ray).unwrap().uv
+    };
+    assert!(
+        (uv_at_first_vertex("").y - 0.75).abs() < 1e-2,
+        "Mitsuba flips v by default"
+    );
+    let kept = uv_at_first_vertex(r#"<boolean name="flip_tex_coords" value="false"/>"#);
+    assert!((kept.y - 0.25).abs() < 1e-2, "{kept:?}");
+}
