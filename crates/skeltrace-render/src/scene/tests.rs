@@ -5,6 +5,7 @@ use super::*;
 use crate::builtin;
 use crate::chi2::Pcg32;
 use crate::integrators::{Integrator, PathIntegrator};
+use crate::math::Mat4;
 use crate::sampler::Sampler;
 use crate::test_util::Stats;
 use skeltrace_scene::{load_str, MemorySource, SceneError};
@@ -258,4 +259,47 @@ fn obj_texture_coordinates_follow_flip_tex_coords() {
     );
     let kept = uv_at_first_vertex(r#"<boolean name="flip_tex_coords" value="false"/>"#);
     assert!((kept.y - 0.25).abs() < 1e-2, "{kept:?}");
+}
+
+#[test]
+fn envmaps_load_from_image_files_with_scale_and_rotation() {
+    let dir = std::env::temp_dir().join(format!("skeltrace-envmap-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut img = crate::image_io::RgbImage::new(8, 4);
+    img.data[8 + 2] = [4.0, 2.0, 1.0];
+    crate::image_io::write_exr(&dir.join("sky.exr"), &img).unwrap();
+    let xml = r#"<scene version="3.0.0">
+        <emitter type="envmap">
+            <string name="filename" value="sky.exr"/>
+            <float name="scale" value="0.5"/>
+            <transform name="to_world"><rotate y="1" angle="90"/></transform>
+        </emitter>
+    </scene>"#;
+    let source = skeltrace_scene::FsSource;
+    let root = load_str(xml, &dir.join("scene.xml"), &[], &source).unwrap();
+    let scene = Scene::from_object(&root, &dir, &source, SceneOptions::default()).unwrap();
+    let env = scene.environment().unwrap();
+    // Texel (2, 1): u = 2.5/8, v = 1.5/4; Mitsuba's local direction, then the rotation.
+    let (theta, phi) = (
+        1.5 / 4.0 * std::f32::consts::PI,
+        2.5 / 8.0 * std::f32::consts::TAU,
+    );
+    let local = Vec3::new(
+        theta.sin() * phi.sin(),
+        theta.cos(),
+        -theta.sin() * phi.cos(),
+    );
+    let d = Mat4::from_rotation_y(std::f32::consts::FRAC_PI_2).transform_vector3(local);
+    assert!((env.eval(Vec3::ZERO, -d) - Vec3::new(2.0, 1.0, 0.5)).length() < 1e-3);
+    std::fs::remove_dir_all(&dir).unwrap();
+    let missing = r#"<scene version="3.0.0"><emitter type="envmap"><string name="filename" value="none.exr"/></emitter></scene>"#;
+    let root = load_str(missing, Path::new("s.xml"), &[], &MemorySource::new()).unwrap();
+    let err = Scene::from_object(
+        &root,
+        Path::new(""),
+        &MemorySource::new(),
+        SceneOptions::default(),
+    );
+    let err = err.unwrap_err().to_string();
+    assert!(err.contains("s.xml:1") && err.contains("none.exr"), "{err}");
 }
