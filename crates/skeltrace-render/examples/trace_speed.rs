@@ -1,5 +1,5 @@
 //! Rays per second of closest-hit and occlusion queries on a scene's geometry (by default
-//! Veach, Ajar), on one thread and on all threads.
+//! Veach, Ajar from the shared data), on one thread and on all threads.
 //!
 //! Primary rays come from the scene's camera; secondary rays leave their hit points in
 //! uniformly random directions (incoherent, like diffuse bounces); shadow rays join hit
@@ -46,10 +46,11 @@ fn measure(rays: &[Ray], query: impl Fn(&Ray) -> bool + Sync) -> (f64, f64, usiz
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut args = std::env::args().skip(1);
-    let path = PathBuf::from(
-        args.next()
-            .unwrap_or_else(|| "/work/shared/scenes/veach-ajar/scene.xml".into()),
-    );
+    let path = match args.next() {
+        Some(p) => PathBuf::from(p),
+        None => skeltrace_testdata::shared_path("scenes/veach-ajar/scene.xml")
+            .ok_or("no scene given and the shared data is absent (set SKELTRACE_SHARED)")?,
+    };
     let n: usize = args.next().map_or(Ok(1 << 20), |s| s.parse())?;
     let root = load_file(&path, &[])?;
     let t = Instant::now();

@@ -1,6 +1,6 @@
 //! Built-in scenes, embedded in the binary: `cornell` (Bitterli's Cornell box) and
-//! `corridor` (the L-shaped corridor lit around the bend), byte-identical to
-//! `/work/shared/scenes/{cornell-box,corridor}`.
+//! `corridor` (the L-shaped corridor lit around the bend), byte-identical to the shared
+//! `scenes/{cornell-box,corridor}`.
 //!
 //! Meshes are in the returned [`MemorySource`] under their names relative to the scene, so
 //! pass the XML to `skeltrace_scene::load_str` with a path that has no directory part (for
@@ -34,15 +34,11 @@ pub fn scene(name: &str) -> Option<(&'static str, MemorySource)> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use std::path::Path;
 
-    /// The embedded copies equal the shared scenes (skipped where /work/shared is absent).
+    /// The embedded copies equal the shared scenes (skipped where the shared data is absent).
     #[test]
     fn embedded_scenes_equal_the_shared_ones() {
-        let shared = Path::new("/work/shared/scenes");
-        if !shared.exists() {
-            return;
-        }
+        let shared = skeltrace_testdata::require_shared!("scenes");
         for (embedded, file) in [
             (CORNELL_XML, "cornell-box/scene.xml"),
             (CORRIDOR_XML, "corridor/scene.xml"),

@@ -184,19 +184,11 @@ fn misspelt_properties_are_errors() {
 
 #[test]
 fn a_bare_obj_becomes_a_lit_scene_with_a_camera() {
-    let dir = Path::new("/work/shared/scenes/corridor-mtl");
+    let dir = skeltrace_testdata::require_shared!("scenes/corridor-mtl");
+    let read = |f: &str| std::fs::read(dir.join(f)).unwrap();
     let source = MemorySource::new()
-        .with(
-            "c/corridor.obj",
-            std::fs::read(dir.join("corridor.obj")).unwrap_or_default(),
-        )
-        .with(
-            "c/corridor.mtl",
-            std::fs::read(dir.join("corridor.mtl")).unwrap_or_default(),
-        );
-    if !dir.exists() {
-        return;
-    }
+        .with("c/corridor.obj", read("corridor.obj"))
+        .with("c/corridor.mtl", read("corridor.mtl"));
     let scene = Scene::from_obj_file(
         Path::new("c/corridor.obj"),
         &source,
