@@ -59,6 +59,11 @@ fn white_furnace_returns_the_environment() {
         (u32::MAX, false),
     ] {
         let st = estimate(&scene, &path(depth, nee), 20_000, 1, toward_sphere);
+        eprintln!(
+            "white furnace, depth {depth}, nee {nee}: {} ± {}",
+            st.mean(),
+            st.std_error()
+        );
         assert!(
             st.agrees(l_env as f64, 4.0, 1e-4),
             "depth {depth}, nee {nee}: {} ± {}",
@@ -110,8 +115,15 @@ fn emitting_enclosure_sums_the_geometric_series() {
         };
         for nee in [true, false] {
             let st = estimate(&scene, &path(depth, nee), 20_000, 3, from_inside);
+            eprintln!(
+                "enclosure, depth {depth}, nee {nee}: {} ± {} vs {want}",
+                st.mean(),
+                st.std_error()
+            );
+            // The estimator is nearly deterministic here, so the tolerance also allows the
+            // ~1e-4 relative bias of ray-origin offsets (shadow rays between nearby points).
             assert!(
-                st.agrees(want as f64, 4.0, 1e-4),
+                st.agrees(want as f64, 4.0, 5e-4),
                 "depth {depth}, nee {nee}: {} ± {} vs {want}",
                 st.mean(),
                 st.std_error()
@@ -174,4 +186,130 @@ fn next_event_estimation_converges_to_bsdf_sampling() {
             assert!(ratio < 0.5, "region {region}: NEE spread ratio {ratio}");
         }
     }
+}
+
+#[test]
+fn rough_conductor_furnace_matches_the_bsdf_albedo() {
+    // A rough-conductor sphere in a uniform environment: paths leave the convex sphere
+    // after one bounce, so L(wo) = L_env · albedo(wo), with the albedo estimated separately
+    // from the BSDF's own samples.
+    let xml = r#"<scene version="3.0.0">
+        <shape type="sphere">
+            <bsdf type="roughconductor">
+                <string name="distribution" value="ggx"/>
+                <float name="alpha" value="0.3"/>
+                <string name="material" value="Au"/>
+            </bsdf>
+        </shape>
+        <emitter type="constant"><rgb name="radiance" value="0.5"/></emitter>
+    </scene>"#;
+    let source = skeltrace_scene::MemorySource::new();
+    let root =
+        skeltrace_scene::load_str(xml, std::path::Path::new("furnace.xml"), &[], &source).unwrap();
+    let scene =
+        Scene::from_object(&root, std::path::Path::new(""), &source, Default::default()).unwrap();
+    let bsdf = scene.shapes()[0].bsdf.clone();
+    for x in [0.0f32, 0.5, 0.85] {
+        let ray = Ray::new(Vec3::new(x, 0.0, -3.0), Vec3::Z);
+        let si = scene.intersect(&ray).unwrap();
+        let mut rng = Pcg32::new(40);
+        let mut albedo = Stats::default();
+        for _ in 0..40_000 {
+            let (u1, u2) = (rng.next_1d(), rng.next_2d());
+            let w = bsdf.sample(&si, si.wi, u1, u2).map_or(0.0, |s| s.weight.y);
+            albedo.add((0.5 * w) as f64);
+        }
+        for (depth, nee) in [(2, true), (u32::MAX, true), (u32::MAX, false)] {
+            let st = estimate(&scene, &path(depth, nee), 40_000, 41, |_| ray);
+            let se = (st.std_error().powi(2) + albedo.std_error().powi(2)).sqrt();
+            eprintln!(
+                "rough conductor furnace x {x}, depth {depth}, nee {nee}: {} ± {} (albedo {} ± {})",
+                st.mean(),
+                st.std_error(),
+                albedo.mean(),
+                albedo.std_error()
+            );
+            assert!(
+                (st.mean() - albedo.mean()).abs() < 4.0 * se + 1e-5,
+                "x {x}, depth {depth}, nee {nee}: {} ± {} vs albedo {} ± {}",
+                st.mean(),
+                st.std_error(),
+                albedo.mean(),
+                albedo.std_error()
+            );
+        }
+        assert!(
+            albedo.mean() > 0.2 && albedo.mean() < 0.5,
+            "gold reflects most: {}",
+            albedo.mean()
+        );
+    }
+}
+
+#[test]
+fn integrator_objects_are_read_with_mitsuba_defaults_and_checked() {
+    let parse = |xml: &str| {
+        let source = skeltrace_scene::MemorySource::new();
+        let path = std::path::Path::new("i.xml");
+        let root = skeltrace_scene::load_str(xml, path, &[], &source).unwrap();
+        root.children[0].clone()
+    };
+    let obj = parse(r#"<scene version="3.0.0"><integrator type="path"/></scene>"#);
+    let p = PathIntegrator::from_object(&obj).unwrap();
+    assert_eq!(
+        (p.max_depth, p.rr_depth, p.hide_emitters, p.nee),
+        (u32::MAX, 5, false, true)
+    );
+    let obj = parse(
+        r#"<scene version="3.0.0"><integrator type="path">
+        <integer name="max_depth" value="7"/><integer name="rr_depth" value="3"/>
+        <boolean name="hide_emitters" value="true"/></integrator></scene>"#,
+    );
+    let p = PathIntegrator::from_object(&obj).unwrap();
+    assert_eq!((p.max_depth, p.rr_depth, p.hide_emitters), (7, 3, true));
+    let bad = parse(
+        r#"<scene version="3.0.0"><integrator type="path"><integer name="max_depth" value="-2"/></integrator></scene>"#,
+    );
+    assert!(PathIntegrator::from_object(&bad)
+        .unwrap_err()
+        .to_string()
+        .contains("i.xml:1"));
+    let other = parse(r#"<scene version="3.0.0"><integrator type="bdpt"/></scene>"#);
+    let err = from_object(&other).err().unwrap().to_string();
+    assert!(
+        err.contains("bdpt") && err.contains("supported: path"),
+        "{err}"
+    );
+}
+
+#[test]
+fn hidden_emitters_are_black_to_the_camera_but_still_light_the_scene() {
+    let mut b = SceneBuilder::new();
+    let s = Sphere::new(Vec3::ZERO, 1.0, &Mat4::IDENTITY, false).unwrap();
+    b.add_shape(
+        Geometry::Sphere(s),
+        Arc::new(Lambert(Vec3::splat(0.5))),
+        None,
+    );
+    b.add_emitter(Arc::new(ConstantEmitter::new(Vec3::ONE)))
+        .unwrap();
+    let scene = b.build();
+    let hidden = PathIntegrator {
+        hide_emitters: true,
+        ..PathIntegrator::default()
+    };
+    let o = Vec3::new(0.0, 0.0, -3.0);
+    let mut rng = Pcg32::new(8);
+    assert_eq!(
+        hidden.li(&scene, Ray::new(o, Vec3::Y), &mut rng),
+        Vec3::ZERO
+    );
+    // The sphere still reflects the environment: L = albedo · L_env for a convex shape.
+    let st = estimate(&scene, &hidden, 5_000, 9, |_| Ray::new(o, Vec3::Z));
+    assert!(
+        st.agrees(0.5, 4.0, 1e-4),
+        "{} ± {}",
+        st.mean(),
+        st.std_error()
+    );
 }
