@@ -718,3 +718,99 @@ fn inconsistent_parameters_are_rejected() {
     let e = loader_err("dielectric", vec![("int_ior", string("unobtainium"))]);
     assert!(e.contains("bk7"), "{e}");
 }
+
+/// A white plastic conserves energy: light the coating does not reflect reaches the base,
+/// and with `ρ = 1` all of it comes back out, since `1 − F_dr,ext = η² (1 − F_dr,int)`. The
+/// rough coating loses much more (Mitsuba's model darkens it), and its Monte-Carlo albedo
+/// agrees with the quadrature of `eval` and with Mitsuba's.
+#[test]
+fn white_plastics_conserve_energy() {
+    let white = |plugin: &str, extra: Vec<(&str, Value)>| {
+        let mut props = vec![("diffuse_reflectance", Value::Float(1.0))];
+        props.extend(extra);
+        build(plugin, props)
+    };
+    let smooth = [
+        white("plastic", vec![]),
+        white(
+            "plastic",
+            vec![
+                ("nonlinear", Value::Bool(true)),
+                ("int_ior", Value::Float(1.7)),
+            ],
+        ),
+    ];
+    for theta in [0.0, 45.0, 80.0] {
+        let wo = dir(theta, 0.0);
+        for bsdf in &smooth {
+            let a = albedo_mc(&**bsdf, wo, 50_000);
+            assert!((a - Vec3::ONE).abs().max_element() < 0.02, "θ {theta}: {a}");
+        }
+        let rough = white(
+            "roughplastic",
+            vec![
+                ("distribution", string("ggx")),
+                ("alpha", Value::Float(0.3)),
+            ],
+        );
+        let mc = albedo_mc(&*rough, wo, 50_000).x;
+        let quad = albedo_quadrature(&*rough, wo, 0.3).x;
+        assert!(
+            (mc - quad).abs() < 0.01,
+            "θ {theta}: MC {mc}, quadrature {quad}"
+        );
+        assert!(quad < 1.0, "θ {theta}: {quad}");
+        if theta == 0.0 {
+            // Mitsuba 3.9 (scalar_rgb), 20 000 samples of the same material: 0.695 ± 0.003.
+            assert!((quad - 0.695).abs() < 0.01, "{quad}");
+        }
+    }
+}
+
+/// No NaN, infinity or negative value from any BSDF of the reference set, including at
+/// grazing and normal incidence and for opposite directions (a degenerate half vector).
+#[test]
+fn every_bsdf_is_finite_and_non_negative() {
+    let si = si();
+    let reference = reference();
+    let descs = ["smooth", "delta"]
+        .iter()
+        .flat_map(|k| reference[*k].as_array().unwrap().iter().map(|c| &c["bsdf"]));
+    let mut rng = Pcg32::new(77);
+    for desc in descs {
+        let obj = object_from_json(ObjectKind::Bsdf, desc);
+        let bsdf = MaterialLoader::new(testdata(), false).bsdf(&obj).unwrap();
+        let mut dirs = vec![Vec3::Z, -Vec3::Z, Vec3::new(1.0, 0.0, 1e-7).normalize()];
+        dirs.extend((0..40).map(|_| {
+            let u = rng.next_2d();
+            let z = 1.0 - 2.0 * u.x;
+            let r = (1.0 - z * z).max(0.0).sqrt();
+            Vec3::new(r * (2.0 * PI * u.y).cos(), r * (2.0 * PI * u.y).sin(), z)
+        }));
+        for &wo in &dirs {
+            for &wi in dirs.iter().chain([-wo, reflect(wo)].iter()) {
+                let f = bsdf.eval(&si, wo, wi);
+                let pdf = bsdf.pdf(&si, wo, wi);
+                assert!(
+                    f.is_finite() && f.min_element() >= 0.0,
+                    "{desc}: {wo} {wi}: {f}"
+                );
+                assert!(
+                    pdf.is_finite() && pdf >= 0.0,
+                    "{desc}: {wo} {wi}: pdf {pdf}"
+                );
+            }
+            for _ in 0..20 {
+                let u1 = rng.next_1d();
+                if let Some(s) = bsdf.sample(&si, wo, u1, rng.next_2d()) {
+                    assert!(
+                        s.weight.is_finite() && s.weight.min_element() >= 0.0,
+                        "{desc}"
+                    );
+                    assert!(s.pdf.is_finite() && s.pdf > 0.0, "{desc}: pdf {}", s.pdf);
+                    assert!((s.wi.length() - 1.0).abs() < 1e-4, "{desc}: wi {}", s.wi);
+                }
+            }
+        }
+    }
+}

@@ -5,6 +5,7 @@ use super::*;
 use crate::builtin;
 use crate::chi2::Pcg32;
 use crate::integrators::{Integrator, PathIntegrator};
+use crate::math::Mat4;
 use crate::sampler::Sampler;
 use crate::test_util::Stats;
 use skeltrace_scene::{load_str, MemorySource, SceneError};
@@ -44,6 +45,7 @@ fn cornell_box_loads_with_its_light_and_camera() {
             .unwrap(),
         30
     );
+    assert!(crate::integrators::from_scene(&scene).is_ok());
     // The ceiling light faces down: seen from below it shows its radiance at depth 1 …
     let direct = PathIntegrator {
         max_depth: 1,
@@ -182,19 +184,11 @@ fn misspelt_properties_are_errors() {
 
 #[test]
 fn a_bare_obj_becomes_a_lit_scene_with_a_camera() {
-    let dir = Path::new("/work/shared/scenes/corridor-mtl");
+    let dir = skeltrace_testdata::require_shared!("scenes/corridor-mtl");
+    let read = |f: &str| std::fs::read(dir.join(f)).unwrap();
     let source = MemorySource::new()
-        .with(
-            "c/corridor.obj",
-            std::fs::read(dir.join("corridor.obj")).unwrap_or_default(),
-        )
-        .with(
-            "c/corridor.mtl",
-            std::fs::read(dir.join("corridor.mtl")).unwrap_or_default(),
-        );
-    if !dir.exists() {
-        return;
-    }
+        .with("c/corridor.obj", read("corridor.obj"))
+        .with("c/corridor.mtl", read("corridor.mtl"));
     let scene = Scene::from_obj_file(
         Path::new("c/corridor.obj"),
         &source,
@@ -208,6 +202,8 @@ fn a_bare_obj_becomes_a_lit_scene_with_a_camera() {
         "the Ke material is the only light"
     );
     let sensor = scene.sensor.as_ref().unwrap();
+    let camera = crate::sensors::Camera::from_object(sensor).unwrap();
+    assert_eq!((camera.film.width, camera.film.height), (512, 512));
     let m = sensor.transform("to_world").unwrap();
     let (lo, hi) = scene.bounds();
     let centre = (lo + hi) * 0.5;
@@ -216,4 +212,86 @@ fn a_bare_obj_becomes_a_lit_scene_with_a_camera() {
     let dir = m.transform_vector3(Vec3::Z).normalize();
     assert!((centre - origin).normalize().dot(dir) > 0.9999);
     assert!(origin.cmplt(lo).any() || origin.cmpgt(hi).any());
+}
+
+#[test]
+fn mtl_specular_materials_become_two_sided_rough_conductors() {
+    let obj = "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl metal\nf 1 2 3\n";
+    let mtl = "newmtl metal\nKs 0.9 0.8 0.7\nNs 30\n";
+    let source = MemorySource::new().with("m.obj", obj).with("m.mtl", mtl);
+    let scene = Scene::from_obj_file(Path::new("m.obj"), &source, SceneOptions::default()).unwrap();
+    let bsdf = scene.shapes()[0].bsdf.clone();
+    assert!(!bsdf.flags().delta && bsdf.flags().smooth);
+    // Seen from either side, the mirror direction reflects more than a diffuse would.
+    for side in [1.0f32, -1.0] {
+        let o = Vec3::new(0.2, 0.2, side);
+        let ray = Ray::new(o, (Vec3::new(0.3, 0.3, 0.0) - o).normalize());
+        let si = scene.intersect(&ray).unwrap();
+        let mirror = Vec3::new(-si.wi.x, -si.wi.y, si.wi.z);
+        let f = bsdf.eval(&si, si.wi, mirror);
+        assert!(f.x > 0.5 && f.x > f.z, "side {side}: {f:?}");
+    }
+}
+
+#[test]
+fn obj_texture_coordinates_follow_flip_tex_coords() {
+    let obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0.25\nvt 1 0.25\nvt 0 1\nf 1/1 2/2 3/3\n";
+    let source = MemorySource::new().with("mesh.obj", obj);
+    let uv_at_first_vertex = |flip: &str| {
+        let xml = format!(
+            r#"<scene version="3.0.0"><shape type="obj"><string name="filename" value="mesh.obj"/>{flip}</shape></scene>"#
+        );
+        let scene = load(&xml, &source).unwrap();
+        let ray = Ray::new(Vec3::new(1e-3, 1e-3, 1.0), -Vec3::Z);
+        scene.intersect(&ray).unwrap().uv
+    };
+    assert!(
+        (uv_at_first_vertex("").y - 0.75).abs() < 1e-2,
+        "Mitsuba flips v by default"
+    );
+    let kept = uv_at_first_vertex(r#"<boolean name="flip_tex_coords" value="false"/>"#);
+    assert!((kept.y - 0.25).abs() < 1e-2, "{kept:?}");
+}
+
+#[test]
+fn envmaps_load_from_image_files_with_scale_and_rotation() {
+    let dir = std::env::temp_dir().join(format!("skeltrace-envmap-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut img = crate::image_io::RgbImage::new(8, 4);
+    img.data[8 + 2] = [4.0, 2.0, 1.0];
+    crate::image_io::write_exr(&dir.join("sky.exr"), &img).unwrap();
+    let xml = r#"<scene version="3.0.0">
+        <emitter type="envmap">
+            <string name="filename" value="sky.exr"/>
+            <float name="scale" value="0.5"/>
+            <transform name="to_world"><rotate y="1" angle="90"/></transform>
+        </emitter>
+    </scene>"#;
+    let source = skeltrace_scene::FsSource;
+    let root = load_str(xml, &dir.join("scene.xml"), &[], &source).unwrap();
+    let scene = Scene::from_object(&root, &dir, &source, SceneOptions::default()).unwrap();
+    let env = scene.environment().unwrap();
+    // Texel (2, 1): u = 2.5/8, v = 1.5/4; Mitsuba's local direction, then the rotation.
+    let (theta, phi) = (
+        1.5 / 4.0 * std::f32::consts::PI,
+        2.5 / 8.0 * std::f32::consts::TAU,
+    );
+    let local = Vec3::new(
+        theta.sin() * phi.sin(),
+        theta.cos(),
+        -theta.sin() * phi.cos(),
+    );
+    let d = Mat4::from_rotation_y(std::f32::consts::FRAC_PI_2).transform_vector3(local);
+    assert!((env.eval(Vec3::ZERO, -d) - Vec3::new(2.0, 1.0, 0.5)).length() < 1e-3);
+    std::fs::remove_dir_all(&dir).unwrap();
+    let missing = r#"<scene version="3.0.0"><emitter type="envmap"><string name="filename" value="none.exr"/></emitter></scene>"#;
+    let root = load_str(missing, Path::new("s.xml"), &[], &MemorySource::new()).unwrap();
+    let err = Scene::from_object(
+        &root,
+        Path::new(""),
+        &MemorySource::new(),
+        SceneOptions::default(),
+    );
+    let err = err.unwrap_err().to_string();
+    assert!(err.contains("s.xml:1") && err.contains("none.exr"), "{err}");
 }
