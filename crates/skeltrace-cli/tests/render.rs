@@ -336,8 +336,9 @@ fn tile_stats(a: &RgbImage, b: &RgbImage, tile: u32) -> Vec<[(f64, f64); 3]> {
 /// combined standard errors, `sqrt(se_skeltrace² + se_mitsuba²)` (skeltrace's from the two
 /// renders' pixel differences, see [`tile_stats`]; Mitsuba's from its independent seeds), for
 /// at least 99% of the tile-channels. A few may fail by chance with fat-tailed path-tracing
-/// noise; a mirrored camera, a wrong filter, BSDF or light fails most of them.
-fn assert_agrees_with_mitsuba(name: &str, scene: &str, spp: u32) {
+/// noise; a mirrored camera, a wrong filter, BSDF or light fails most of them. The test also
+/// checks its own power: the same renders scaled by `detectable` must fail.
+fn assert_agrees_with_mitsuba(name: &str, scene: &str, spp: u32, detectable: f64) {
     let r = reference(name);
     let dir = scratch(&format!("mitsuba-{name}"));
     let mut images = Vec::new();
@@ -355,12 +356,46 @@ fn assert_agrees_with_mitsuba(name: &str, scene: &str, spp: u32) {
         images.push(img);
     }
     let stats = tile_stats(&images[0], &images[1], r.tile);
-    let (mut failures, mut total) = (Vec::new(), 0);
-    for (t, ((m_ref, se_ref), ours)) in r.mean.iter().zip(&r.stderr).zip(&stats).enumerate() {
+    let failures = disagreements(&r, &stats, 1.0);
+    let total = 3 * r.mean.len();
+    let allowed = total / 100;
+    assert!(
+        failures.len() <= allowed,
+        "{name}: {} of {total} tile-channels disagree (allowed {allowed}):\n{}",
+        failures.len(),
+        failures.join("\n")
+    );
+    // The image means (averages of the tile means; tiles are independent) are far more
+    // precise than any one tile: a small global error in brightness shows up here.
+    let k = r.mean.len() as f64;
+    for c in 0..3 {
+        let mean = stats.iter().map(|t| t[c].0).sum::<f64>() / k;
+        let m_ref = r.mean.iter().map(|t| t[c]).sum::<f64>() / k;
+        let var: f64 = stats.iter().map(|t| t[c].1).sum::<f64>()
+            + r.stderr.iter().map(|t| t[c].powi(2)).sum::<f64>();
+        let se = var.sqrt() / k;
+        assert!(
+            (mean - m_ref).abs() <= 4.0 * se,
+            "{name}: channel {c}: image mean {mean:.5} vs Mitsuba's {m_ref:.5} ± {se:.5}"
+        );
+    }
+    // Power: an image `detectable` times too bright must fail the tile criterion.
+    let scaled = disagreements(&r, &stats, detectable);
+    assert!(
+        scaled.len() > allowed,
+        "{name}: the test cannot see a {detectable}x error ({} failures)",
+        scaled.len()
+    );
+}
+
+/// The tile-channels whose skeltrace mean, times `scale`, is more than 4 combined standard
+/// errors from Mitsuba's.
+fn disagreements(r: &Reference, stats: &[[(f64, f64); 3]], scale: f64) -> Vec<String> {
+    let mut failures = Vec::new();
+    for (t, ((m_ref, se_ref), ours)) in r.mean.iter().zip(&r.stderr).zip(stats).enumerate() {
         for c in 0..3 {
-            let (mean, var) = ours[c];
+            let (mean, var) = (ours[c].0 * scale, ours[c].1 * scale * scale);
             let se = (var + se_ref[c].powi(2)).sqrt();
-            total += 1;
             if (mean - m_ref[c]).abs() > 4.0 * se {
                 failures.push(format!(
                     "tile {t} ch {c}: {mean:.5} vs {:.5} ± {se:.5}",
@@ -369,18 +404,12 @@ fn assert_agrees_with_mitsuba(name: &str, scene: &str, spp: u32) {
             }
         }
     }
-    let allowed = total / 100;
-    assert!(
-        failures.len() <= allowed,
-        "{name}: {} of {total} tile-channels disagree (allowed {allowed}):\n{}",
-        failures.len(),
-        failures.join("\n")
-    );
+    failures
 }
 
 #[test]
 fn cornell_box_agrees_with_mitsuba() {
-    assert_agrees_with_mitsuba("cornell-box", "cornell", 64);
+    assert_agrees_with_mitsuba("cornell-box", "cornell", 64, 1.05);
 }
 
 /// Ctrl-C (SIGINT) stops a long render, which then writes what it has and exits with 130.
@@ -415,5 +444,5 @@ fn an_interrupted_render_writes_what_is_done() {
 /// path tracer must converge to the same image.
 #[test]
 fn corridor_agrees_with_mitsuba() {
-    assert_agrees_with_mitsuba("corridor", "corridor", 64);
+    assert_agrees_with_mitsuba("corridor", "corridor", 128, 1.5);
 }
