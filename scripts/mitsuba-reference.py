@@ -27,7 +27,7 @@ import mitsuba as mi  # noqa: E402
 import numpy as np  # noqa: E402
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
-SCENES = pathlib.Path(os.environ.get("SKELTRACE_SCENES", "/work/shared/scenes"))
+SCENES = pathlib.Path(os.environ.get("SKELTRACE_SHARED", ROOT.parent / "shared")) / "scenes"
 
 # name -> (scene file, defines, spp per seed, integrator override, tile size)
 CONFIG = {

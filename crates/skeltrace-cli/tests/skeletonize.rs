@@ -239,7 +239,8 @@ fn results_do_not_depend_on_the_thread_count_or_the_input_route() {
 #[test]
 fn a_shared_volume_and_every_output_format() {
     let dir = scratch("formats");
-    let input = "/work/shared/volumes/cat10.vol";
+    let input = &skeltrace_testdata::require_shared!("volumes/cat10.vol");
+    let input = path_str(input);
     check_consistent(&skeleton_json(input, &[]));
     for name in ["s.obj", "s.ply", "s.vtk", "s.npy"] {
         let out = dir.join(name);

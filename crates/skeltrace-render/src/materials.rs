@@ -446,7 +446,7 @@ pub(crate) mod tests {
 
     #[test]
     fn veach_ajar_materials_load() {
-        let path = std::path::Path::new("/work/shared/scenes/veach-ajar/scene.xml");
+        let path = &skeltrace_testdata::require_shared!("scenes/veach-ajar/scene.xml");
         let scene = Arc::new(skeltrace_scene::load_file(path, &[]).unwrap());
         let mut objects = Vec::new();
         bsdf_objects(&scene, &mut objects);
