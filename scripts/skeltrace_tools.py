@@ -20,7 +20,10 @@ THRESHOLDS = {"lobsterCroped.vol": 40}
 
 
 def build_cli():
-    """Builds ``skeltrace`` in release and returns the path of the binary."""
+    """Builds ``skeltrace`` in release and returns the path of the binary; the environment
+    variable ``SKELTRACE`` names another binary to use instead (no build then)."""
+    if os.environ.get("SKELTRACE"):
+        return Path(os.environ["SKELTRACE"])
     subprocess.run(
         ["cargo", "build", "--release", "--quiet", "-p", "skeltrace-cli"],
         cwd=ROOT,
