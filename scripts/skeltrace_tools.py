@@ -6,6 +6,7 @@ processes while measuring their wall time and peak resident memory (``os.wait4``
 
 import json
 import os
+import signal
 import subprocess
 import sys
 import tempfile
@@ -70,31 +71,30 @@ def read_vol(path):
 def run_measured(argv, timeout=None):
     """Runs ``argv``; returns (exit status, wall seconds, peak RSS in MiB, stdout text).
 
-    Peak memory is the child's own ``ru_maxrss`` from ``os.wait4``. A child still running
-    after ``timeout`` seconds is killed and reported with status ``None``.
+    Peak memory is read by GNU time (``/usr/bin/time -f %M``), whose own child starts small:
+    the rusage of a child forked straight from this (large) Python process would count the
+    pages it shared with us before ``exec``. A child still running after ``timeout`` seconds
+    is killed and reported with status ``None``.
     """
-    with tempfile.TemporaryFile() as out, tempfile.TemporaryFile() as err:
+    with tempfile.TemporaryDirectory() as tmp:
+        peak_file = Path(tmp) / "peak"
+        out_file, err_file = Path(tmp) / "out", Path(tmp) / "err"
+        timed = ["/usr/bin/time", "-f", "%M", "-o", str(peak_file), *map(str, argv)]
         start = time.perf_counter()
-        child = subprocess.Popen(argv, stdout=out, stderr=err)
-        deadline = None if timeout is None else start + timeout
-        while True:
-            pid, status, usage = os.wait4(child.pid, os.WNOHANG)
-            if pid:
-                break
-            if deadline is not None and time.perf_counter() > deadline:
-                child.kill()
-                os.wait4(child.pid, 0)
-                child.returncode = -9
+        with open(out_file, "wb") as out, open(err_file, "wb") as err:
+            # Own process group, so that a timeout kills the measured program too.
+            child = subprocess.Popen(timed, stdout=out, stderr=err, start_new_session=True)
+            try:
+                code = child.wait(timeout)
+            except subprocess.TimeoutExpired:
+                os.killpg(child.pid, signal.SIGKILL)
+                child.wait()
                 return None, time.perf_counter() - start, float("nan"), ""
-            time.sleep(0.02)
         wall = time.perf_counter() - start
-        code = os.waitstatus_to_exitcode(status)
-        child.returncode = code  # reaped by wait4: tell Popen
         if code != 0:
-            err.seek(0)
-            sys.stderr.write(err.read().decode(errors="replace"))
-        out.seek(0)
-        return code, wall, usage.ru_maxrss / 1024.0, out.read().decode()
+            sys.stderr.write(err_file.read_text(errors="replace"))
+        peak_kib = int(peak_file.read_text().split()[-1])
+        return code, wall, peak_kib / 1024.0, out_file.read_text()
 
 
 def skeletonize(binary, source, variant, extra=(), timeout=None):
