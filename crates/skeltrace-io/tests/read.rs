@@ -320,8 +320,9 @@ fn sixteen_bit_pgm_values_are_big_endian() {
 
 // ---------------------------------------------------------------- the shared DGtal volumes
 
-/// Shape and non-zero count of a `.vol`, decoded here independently of the reader.
-fn vol_reference(path: &Path) -> ([usize; 3], usize) {
+/// Shape, non-zero count and object flags (x-fastest) of a `.vol`, decoded here
+/// independently of the reader.
+fn vol_reference(path: &Path) -> ([usize; 3], usize, Vec<bool>) {
     let bytes = std::fs::read(path).unwrap();
     let end = bytes.windows(3).position(|w| w == b"\n.\n").unwrap() + 3;
     let header = std::str::from_utf8(&bytes[..end]).unwrap();
@@ -344,32 +345,31 @@ fn vol_reference(path: &Path) -> ([usize; 3], usize) {
     }
     let shape = [get("X"), get("Y"), get("Z")];
     assert_eq!(data.len(), shape.iter().product::<usize>());
-    (shape, data.iter().filter(|&&b| b != 0).count())
+    let flags: Vec<bool> = data.iter().map(|&b| b != 0).collect();
+    (shape, flags.iter().filter(|&&b| b).count(), flags)
 }
 
 #[test]
 fn every_shared_volume_reads_with_its_shape_and_voxel_count() {
-    let dir = Path::new("/work/shared/volumes");
+    let dir = skeltrace_testdata::require_shared!("volumes");
     let mut seen = 0;
     for entry in std::fs::read_dir(dir).unwrap() {
         let path = entry.unwrap().path();
         if path.extension().is_none_or(|e| e != "vol") {
             continue;
         }
-        let (shape, count) = vol_reference(&path);
+        let (shape, count, flags) = vol_reference(&path);
         let v = read_volume(&path, &ReadOptions::default()).unwrap();
         assert_eq!((v.shape(), v.count()), (shape, count), "{}", path.display());
+        assert!(v.data() == flags, "{}: same voxels", path.display());
         seen += 1;
     }
-    assert_eq!(
-        seen, 5,
-        "the five volumes of /work/shared/volumes/README.md"
-    );
+    assert_eq!(seen, 5, "the five volumes of the shared volumes/README.md");
 }
 
 #[test]
 fn the_lobster_needs_a_threshold() {
-    let path = Path::new("/work/shared/volumes/lobsterCroped.vol");
+    let path = &skeltrace_testdata::require_shared!("volumes/lobsterCroped.vol");
     let all = read_volume(path, &ReadOptions::default()).unwrap();
     let t = read_volume(
         path,
@@ -867,4 +867,51 @@ fn a_missing_file_is_a_read_error_naming_it() {
         msg.starts_with(&path.display().to_string()) && msg.contains("cannot read"),
         "{msg}"
     );
+}
+
+#[test]
+fn the_memory_check_uses_the_pipeline_estimate_plus_the_volume() {
+    // A 3×4×5 volume needs the pipeline's estimate plus one byte per voxel: allowed at
+    // exactly that limit, refused one byte below, before the data is read.
+    let dir = scratch("limit");
+    let path = dir.join("a.npy");
+    let dict = "{'descr': '|u1', 'fortran_order': False, 'shape': (3, 4, 5), }";
+    std::fs::write(&path, npy_with(dict, &[1; 60])).unwrap();
+    let needed = skeltrace_skel::peak_memory_estimate([3, 4, 5]) + 60;
+    let at = |limit| {
+        read_volume(
+            &path,
+            &ReadOptions {
+                memory_limit: Some(limit),
+                ..Default::default()
+            },
+        )
+    };
+    assert_eq!(at(needed).unwrap().count(), 60);
+    match at(needed - 1) {
+        Err(Error::TooLarge {
+            needed_bytes,
+            available_bytes,
+            ..
+        }) => {
+            assert_eq!((needed_bytes, available_bytes), (needed, needed - 1))
+        }
+        other => panic!("expected TooLarge, got {other:?}"),
+    }
+    // Absurd header shapes are refused without overflow, and thin long grids are not.
+    let huge = "{'descr': '|u1', 'fortran_order': True, 'shape': (18446744073709551615, 2, 2), }";
+    std::fs::write(&path, npy_with(huge, &[])).unwrap();
+    assert!(matches!(
+        at(u64::MAX - 1),
+        Err(Error::TooLarge {
+            needed_bytes: u64::MAX,
+            ..
+        })
+    ));
+    let thin = "{'descr': '|u1', 'fortran_order': True, 'shape': (3000000, 1, 1), }";
+    std::fs::write(&path, npy_with(thin, &[])).unwrap();
+    assert!(matches!(
+        at(1 << 30),
+        Err(Error::Truncated { found: 0, .. })
+    ));
 }

@@ -6,17 +6,29 @@
 //! errors that name the file and line, or, when the loader is lenient, warnings with a
 //! fallback (a grey diffuse BSDF, the property's default).
 
-use crate::bsdfs::{Bsdf, Diffuse, TwoSided};
+use crate::bsdfs::microfacet::{MicrofacetDistribution, MicrofacetType};
+use crate::bsdfs::roughplastic::CoatingTables;
+use crate::bsdfs::{
+    Bsdf, Conductor, Dielectric, Diffuse, Plastic, RoughConductor, RoughPlastic, TwoSided,
+};
 use crate::image_io::{self, RgbImage};
 use crate::math::{Spectrum, Vec3};
 use crate::textures::{BitmapTexture, Checkerboard, ConstantTexture, Texture};
-use skeltrace_scene::{Object, ObjectKind, SceneError, Value};
+use skeltrace_scene::{resolve, Object, ObjectKind, SceneError, Value};
 use std::collections::HashMap;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::Arc;
 
 /// The BSDF plugins the loader can build.
-pub const SUPPORTED_BSDFS: &[&str] = &["diffuse", "twosided"];
+pub const SUPPORTED_BSDFS: &[&str] = &[
+    "diffuse",
+    "twosided",
+    "conductor",
+    "roughconductor",
+    "dielectric",
+    "plastic",
+    "roughplastic",
+];
 
 /// The texture plugins the loader can build.
 pub const SUPPORTED_TEXTURES: &[&str] = &["bitmap", "checkerboard"];
@@ -30,6 +42,8 @@ pub struct MaterialLoader {
     bsdfs: HashMap<usize, (Arc<Object>, Arc<dyn Bsdf>)>,
     textures: HashMap<usize, (Arc<Object>, Arc<dyn Texture>)>,
     bitmaps: HashMap<(PathBuf, bool), Arc<RgbImage>>,
+    /// Rough coatings by (distribution, roughness bits, IOR bits).
+    coatings: HashMap<(MicrofacetType, u32, u32), Arc<CoatingTables>>,
     /// Problems that were tolerated because the loader is lenient, in the order met.
     pub warnings: Vec<String>,
 }
@@ -44,6 +58,7 @@ impl MaterialLoader {
             bsdfs: HashMap::new(),
             textures: HashMap::new(),
             bitmaps: HashMap::new(),
+            coatings: HashMap::new(),
             warnings: Vec::new(),
         }
     }
@@ -60,6 +75,11 @@ impl MaterialLoader {
         let bsdf: Arc<dyn Bsdf> = match obj.plugin.as_str() {
             "diffuse" => Arc::new(Diffuse::from_object(obj, self)?),
             "twosided" => Arc::new(TwoSided::from_object(obj, self)?),
+            "conductor" => Arc::new(Conductor::from_object(obj, self)?),
+            "roughconductor" => Arc::new(RoughConductor::from_object(obj, self)?),
+            "dielectric" => Arc::new(Dielectric::from_object(obj, self)?),
+            "plastic" => Arc::new(Plastic::from_object(obj, self)?),
+            "roughplastic" => Arc::new(RoughPlastic::from_object(obj, self)?),
             other => {
                 let message = format!(
                     "unsupported BSDF plugin '{other}' (supported: {})",
@@ -141,6 +161,20 @@ impl MaterialLoader {
         Ok(img)
     }
 
+    /// The precomputed scattering of a rough dielectric coating, computed once per
+    /// distribution, roughness and IOR (it takes a noticeable fraction of a second).
+    pub(crate) fn coating_tables(
+        &mut self,
+        distr: &MicrofacetDistribution,
+        eta: f32,
+    ) -> Arc<CoatingTables> {
+        let key = (distr.kind, distr.alpha_u.to_bits(), eta.to_bits());
+        self.coatings
+            .entry(key)
+            .or_insert_with(|| Arc::new(CoatingTables::compute(distr, eta)))
+            .clone()
+    }
+
     /// Checks that `obj` sets no property outside `known` (Mitsuba rejects unused ones, which
     /// are usually misspellings); with a lenient loader, a warning instead.
     pub fn check_properties(&mut self, obj: &Object, known: &[&str]) -> Result<(), SceneError> {
@@ -170,16 +204,6 @@ impl MaterialLoader {
     fn warn(&mut self, obj: &Object, message: String) {
         self.warnings
             .push(format!("{}: {}: {message}", obj.loc, obj.plugin));
-    }
-}
-
-/// `name` relative to `base`, unless it is absolute.
-fn resolve(base: &Path, name: &str) -> PathBuf {
-    let p = Path::new(name);
-    if p.is_absolute() {
-        p.to_path_buf()
-    } else {
-        base.join(p)
     }
 }
 
@@ -271,6 +295,31 @@ pub(crate) mod tests {
         let inner2 = loader.bsdf(&shared).unwrap();
         assert!(Arc::ptr_eq(&inner1, &inner2));
         assert_eq!(loader.bsdfs.len(), 2);
+    }
+
+    #[test]
+    fn rough_coatings_are_computed_once_per_parameters() {
+        let mut loader = MaterialLoader::new(".", false);
+        let plastic = |alpha: f64, rgb: [f32; 3]| {
+            Arc::new(object(
+                ObjectKind::Bsdf,
+                "roughplastic",
+                vec![
+                    ("distribution", Value::String("ggx".into())),
+                    ("alpha", Value::Float(alpha)),
+                    ("diffuse_reflectance", Value::Rgb(rgb)),
+                ],
+            ))
+        };
+        let (a, b) = (plastic(0.2, [0.1; 3]), plastic(0.2, [0.9; 3]));
+        let (fa, fb) = (loader.bsdf(&a).unwrap(), loader.bsdf(&b).unwrap());
+        assert_eq!(loader.coatings.len(), 1);
+        loader.bsdf(&plastic(0.3, [0.1; 3])).unwrap();
+        assert_eq!(loader.coatings.len(), 2);
+        // Shared tables, distinct materials.
+        let (wo, wi) = (Vec3::Z, Vec3::new(0.6, 0.0, 0.8));
+        let si = si_at(Vec2::ZERO);
+        assert!(fa.eval(&si, wo, wi).x < fb.eval(&si, wo, wi).x);
     }
 
     #[test]
@@ -379,5 +428,91 @@ pub(crate) mod tests {
             .unwrap_err()
             .to_string();
         assert!(err.contains("/scenes/nope/missing.png"), "{err}");
+    }
+
+    /// Every BSDF object of a scene tree: top-level, nested in shapes or in other BSDFs.
+    fn bsdf_objects(obj: &Arc<Object>, out: &mut Vec<Arc<Object>>) {
+        if obj.kind == ObjectKind::Bsdf {
+            out.push(obj.clone());
+        }
+        let named = obj.props.entries.iter().filter_map(|(_, v, _)| match v {
+            Value::Object(o) => Some(o),
+            _ => None,
+        });
+        for child in obj.children.iter().chain(named) {
+            bsdf_objects(child, out);
+        }
+    }
+
+    #[test]
+    fn veach_ajar_materials_load() {
+        let path = std::path::Path::new("/work/shared/scenes/veach-ajar/scene.xml");
+        let scene = Arc::new(skeltrace_scene::load_file(path, &[]).unwrap());
+        let mut objects = Vec::new();
+        bsdf_objects(&scene, &mut objects);
+        let mut loader = MaterialLoader::new(skeltrace_scene::base_dir(path), false);
+        let mut plugins = std::collections::BTreeSet::new();
+        for obj in &objects {
+            loader.bsdf(obj).unwrap_or_else(|e| panic!("{e}"));
+            plugins.insert(obj.plugin.as_str());
+        }
+        assert!(loader.warnings.is_empty(), "{:?}", loader.warnings);
+        let want = ["dielectric", "diffuse", "roughconductor", "twosided"];
+        assert_eq!(plugins.into_iter().collect::<Vec<_>>(), want);
+        // Three distinct JPEG textures, each read once, sRGB-decoded into [0, 1].
+        assert_eq!(loader.bitmaps.len(), 3);
+        for img in loader.bitmaps.values() {
+            let flat = img.data.iter().flatten();
+            assert!(flat.clone().all(|v| (0.0..=1.0).contains(v)));
+            assert!(flat.clone().any(|&v| v > 0.05) && flat.clone().any(|&v| v < 0.95));
+        }
+    }
+
+    /// The XML snippets in the plugins' documentation are valid scenes that the loader builds
+    /// (the bitmap example's image does not exist, so it must fail by naming that file).
+    #[test]
+    fn documentation_snippets_load() {
+        let sources = [
+            include_str!("bsdfs/diffuse.rs"),
+            include_str!("bsdfs/twosided.rs"),
+            include_str!("bsdfs/conductor.rs"),
+            include_str!("bsdfs/roughconductor.rs"),
+            include_str!("bsdfs/dielectric.rs"),
+            include_str!("bsdfs/plastic.rs"),
+            include_str!("bsdfs/roughplastic.rs"),
+            include_str!("textures/checkerboard.rs"),
+            include_str!("textures/bitmap.rs"),
+        ];
+        for src in sources {
+            let doc: String = src
+                .lines()
+                .take_while(|l| l.starts_with("//!"))
+                .map(|l| l.trim_start_matches("//!").trim_start())
+                .collect::<Vec<_>>()
+                .join("\n");
+            let start = doc.find("```xml").expect("an XML example") + "```xml".len();
+            let snippet = &doc[start..start + doc[start..].find("```").unwrap()];
+            let snippet = if snippet.contains("<texture") {
+                format!("<bsdf type=\"diffuse\">{snippet}</bsdf>")
+            } else {
+                snippet.to_string()
+            };
+            let xml = format!("<scene version=\"3.0.0\">{snippet}</scene>");
+            let path = std::path::Path::new("/nowhere/doc.xml");
+            let scene = skeltrace_scene::load_str(&xml, path, &[], &skeltrace_scene::FsSource)
+                .unwrap_or_else(|e| panic!("{e}\n{xml}"));
+            let bsdf = scene.children_of(ObjectKind::Bsdf).next().unwrap().clone();
+            let mut loader = MaterialLoader::new("/nowhere", false);
+            match loader.bsdf(&bsdf) {
+                Ok(_) => assert!(!xml.contains("bitmap"), "{xml}"),
+                Err(e) => {
+                    let e = e.to_string();
+                    assert!(
+                        xml.contains("bitmap") && e.contains("wood.jpg"),
+                        "{e}\n{xml}"
+                    );
+                }
+            }
+        }
     }
 }

@@ -19,8 +19,9 @@
 //! # Determinism
 //! The set of pairs removed by a sub-step is a function of X, W and L alone (Cor. 6: the
 //! removals of one sub-step do not change which of its pairs are free), queues are split
-//! into chunks whose results are concatenated in order, and newly free faces are sorted, so
-//! the result and the dates do not depend on the number of threads.
+//! into chunks whose results are concatenated in order, and a queued pair is removed by
+//! whichever of its copies clears g first, so the result and the dates do not depend on the
+//! number of threads.
 
 use crate::complex::{CubicalComplex, Face};
 use crate::dates::Dates;
@@ -55,7 +56,7 @@ pub struct CollapseStats {
     pub layers: u32,
     /// Number of free pairs removed.
     pub removed_pairs: u64,
-    /// Largest number of queued free faces at the start of a layer.
+    /// Largest number of queued free faces, at the start of a layer or after a sub-step.
     pub peak_queue: usize,
 }
 
@@ -152,6 +153,8 @@ struct Collapser<'a> {
     /// [`Collapser::in_border_closure`]) instead of writing whole closures.
     tops: CubicalComplex,
     strides: [usize; 3],
+    /// Sum of the strides of each set of axes (bit t for axis t).
+    offsets: [usize; 8],
     options: &'a CollapseOptions<'a>,
     queues: [Vec<u32>; SUB_STEPS],
     faces_at_start: u64,
@@ -164,12 +167,19 @@ impl<'a> Collapser<'a> {
         options: &'a CollapseOptions<'a>,
     ) -> Self {
         let strides = [0, 1, 2].map(|t| x.stride(t));
+        let offsets: [usize; 8] = std::array::from_fn(|axes| {
+            (0..3)
+                .filter(|t| axes & (1 << t) != 0)
+                .map(|t| strides[t])
+                .sum()
+        });
         let faces_at_start = x.face_counts().iter().sum::<usize>() as u64;
         Self {
             tops: CubicalComplex::empty(x.shape()),
             x,
             w,
             strides,
+            offsets,
             options,
             queues: Default::default(),
             faces_at_start,
@@ -194,6 +204,8 @@ impl<'a> Collapser<'a> {
             stats.layers += 1;
             for b in 0..SUB_STEPS {
                 stats.removed_pairs += self.sub_step(b, stats.layers) as u64;
+                let queued = self.queues.iter().map(Vec::len).sum();
+                stats.peak_queue = stats.peak_queue.max(queued);
             }
             self.clear_border_closure(&border);
             if let Some(progress) = self.options.progress {
@@ -220,23 +232,20 @@ impl<'a> Collapser<'a> {
 
     /// Whether `f` ∈ L: some face containing `f` (itself included) is the f of a free pair
     /// at the layer's start. Those faces add a set A of axes to f's mask and are anchored
-    /// lower along a subset of A.
+    /// lower along a subset of A; f itself, the usual answer, is tried first.
     #[inline]
     fn in_border_closure(&self, f: Face) -> bool {
         let free = 7 & !f.mask;
-        let mut added = free;
+        let mut added = 0u8;
         loop {
             let mask = f.mask | added;
             let mut lower = added;
             loop {
-                let shift: usize = (0..3)
-                    .filter(|t| lower & (1 << t) != 0)
-                    .map(|t| self.strides[t])
-                    .sum();
-                if self.tops.contains(Face {
-                    anchor: f.anchor - shift,
+                let top = Face {
+                    anchor: f.anchor - self.offsets[lower as usize],
                     mask,
-                }) {
+                };
+                if self.tops.contains(top) {
                     return true;
                 }
                 if lower == 0 {
@@ -244,10 +253,11 @@ impl<'a> Collapser<'a> {
                 }
                 lower = (lower - 1) & added;
             }
-            if added == 0 {
+            if added == free {
                 return false;
             }
-            added = (added - 1) & free;
+            // Next subset of `free` in increasing order.
+            added = (added.wrapping_sub(free)) & free;
         }
     }
 
@@ -282,32 +292,38 @@ impl<'a> Collapser<'a> {
     fn scan_free_faces(&mut self) {
         let plane = self.strides[2];
         let planes = self.x.grid_len() / plane;
-        let this = &*self;
-        let found: Vec<Vec<u64>> = (0..planes)
-            .into_par_iter()
-            .map(|z| {
-                let mut found = Vec::new();
-                for anchor in z * plane..(z + 1) * plane {
-                    let bits = this.x.bits(anchor);
-                    for mask in (0..8u8).filter(|m| bits & (1 << m) != 0) {
-                        let face = Face { anchor, mask };
-                        match this.cofaces(face) {
-                            Cofaces::None => {
-                                if let Some(dates) = this.options.dates {
-                                    dates.record_birth(face, 0);
-                                }
-                            }
-                            Cofaces::One(b) => found.push(((b as u64) << 32) | pack(face) as u64),
-                            Cofaces::Many => {}
+        // A few planes per task, and batches appended to the queues as they come, so that
+        // the scan holds no second copy of the queues.
+        const PLANES_PER_BATCH: usize = 64;
+        for first in (0..planes).step_by(PLANES_PER_BATCH) {
+            let this = &*self;
+            let found: Vec<Vec<Vec<u32>>> = (first..planes.min(first + PLANES_PER_BATCH))
+                .into_par_iter()
+                .map(|z| this.scan_plane(z * plane..(z + 1) * plane))
+                .collect();
+            self.append_exact(found);
+        }
+    }
+
+    /// The free faces anchored in `anchors`, by sub-step; records the birth (0) of facets.
+    fn scan_plane(&self, anchors: std::ops::Range<usize>) -> Vec<Vec<u32>> {
+        let mut found = vec![Vec::new(); SUB_STEPS];
+        for anchor in anchors {
+            let bits = self.x.bits(anchor);
+            for mask in (0..8u8).filter(|m| bits & (1 << m) != 0) {
+                let face = Face { anchor, mask };
+                match self.cofaces(face) {
+                    Cofaces::None => {
+                        if let Some(dates) = self.options.dates {
+                            dates.record_birth(face, 0);
                         }
                     }
+                    Cofaces::One(b) => found[b].push(pack(face)),
+                    Cofaces::Many => {}
                 }
-                found
-            })
-            .collect();
-        for entry in found.into_iter().flatten() {
-            self.queues[(entry >> 32) as usize].push(entry as u32);
+            }
         }
+        found
     }
 
     /// Drops the queued faces that are no longer free and marks the f of every remaining
@@ -348,30 +364,27 @@ impl<'a> Collapser<'a> {
     /// blocked by W, then queues the faces they made free and records births.
     fn sub_step(&mut self, b: usize, layer: u32) -> usize {
         let step = SubStep::from_index(b);
-        let queue = std::mem::take(&mut self.queues[b]);
+        let mut queue = std::mem::take(&mut self.queues[b]);
+        // In anchor order, the sub-step sweeps the grid once instead of once per run of
+        // faces queued by earlier sub-steps.
+        queue.par_sort_unstable();
         let this = &*self;
-        let parts: Vec<(Vec<u32>, Vec<u32>)> = queue
-            .par_chunks(CHUNK)
-            .map(|chunk| {
-                let mut kept = Vec::new();
-                let mut removed = Vec::new();
-                for &e in chunk {
-                    match this.try_remove(unpack(e), step, layer) {
-                        Outcome::Gone => {}
-                        Outcome::Kept => kept.push(e),
-                        Outcome::Removed => removed.push(e),
-                    }
-                }
-                (kept, removed)
-            })
+        let outcomes: Vec<Outcome> = queue
+            .par_iter()
+            .with_min_len(CHUNK)
+            .map(|&e| this.try_remove(unpack(e), step, layer))
             .collect();
-        let mut kept = Vec::with_capacity(parts.iter().map(|p| p.0.len()).sum());
-        let mut removed = Vec::with_capacity(parts.iter().map(|p| p.1.len()).sum());
-        for (k, r) in parts {
-            kept.extend(k);
-            removed.extend(r);
-        }
-        self.queues[b] = kept;
+        let removed: Vec<u32> = queue
+            .iter()
+            .zip(&outcomes)
+            .filter(|(_, o)| **o == Outcome::Removed)
+            .map(|(&e, _)| e)
+            .collect();
+        let mut kept = outcomes.iter().map(|o| *o == Outcome::Kept);
+        queue.retain(|_| kept.next() == Some(true));
+        drop(outcomes);
+        queue.shrink_to_fit();
+        self.queues[b] = queue;
         self.after_removals(&removed, step, layer);
         removed.len()
     }
@@ -387,14 +400,15 @@ impl<'a> Collapser<'a> {
             return Outcome::Kept;
         }
         if let Some(guard) = self.options.guard {
+            let dates = self.options.dates.expect("checked in par_dir_collapse");
+            // An edge g of a pair (square, g) has the coface f: it was never a facet, and
+            // is born now. An edge f of a pair (f, vertex) is a facet with a recorded birth.
             let edge = match step.d {
-                2 => Some(g),
-                1 => Some(f),
+                2 => Some((g, layer)),
+                1 => Some((f, dates.birth(f).map_or(layer, u32::from))),
                 _ => None,
             };
-            if let Some(edge) = edge {
-                let dates = self.options.dates.expect("checked in par_dir_collapse");
-                let birth = dates.birth(edge).map_or(layer, u32::from);
+            if let Some((edge, birth)) = edge {
                 if guard.keep(edge, self.x.corner(edge), birth, layer) {
                     // g is in the closure of the edge: the pair is blocked from now on.
                     self.w.insert_closure(edge);
@@ -402,8 +416,11 @@ impl<'a> Collapser<'a> {
                 }
             }
         }
+        // Of two queued copies of g, the one that clears g's bit removes the pair.
+        if !self.x.take(g) {
+            return Outcome::Gone;
+        }
         self.x.remove(f);
-        self.x.remove(g);
         if let Some(dates) = self.options.dates {
             dates.record_death(f, layer);
             dates.record_death(g, layer);
@@ -418,45 +435,78 @@ impl<'a> Collapser<'a> {
     /// those left with one are free and join the queue of their pair's sub-step.
     fn after_removals(&mut self, removed: &[u32], step: SubStep, layer: u32) {
         let this = &*self;
-        let mut fresh: Vec<u64> = removed
+        let parts: Vec<Vec<Vec<u32>>> = removed
             .par_chunks(CHUNK)
-            .flat_map_iter(|chunk| {
-                let mut fresh = Vec::new();
+            .map(|chunk| {
+                let mut fresh = vec![Vec::new(); SUB_STEPS];
                 for &e in chunk {
                     let g = unpack(e);
                     let f = this.coface(g, step);
-                    let lowered = this
-                        .x
-                        .facets_of(f)
-                        .filter(|h| h.0 != g)
-                        .chain(this.x.facets_of(g));
-                    for (h, _, _) in lowered {
-                        if !this.x.contains(h) {
-                            continue;
+                    this.for_each_facet(f, |h| {
+                        if h != g {
+                            this.examine(h, layer, &mut fresh);
                         }
-                        match this.cofaces(h) {
-                            Cofaces::None => {
-                                if let Some(dates) = this.options.dates {
-                                    dates.record_birth(h, layer);
-                                }
-                            }
-                            Cofaces::One(b) => fresh.push(((b as u64) << 32) | pack(h) as u64),
-                            Cofaces::Many => {}
-                        }
-                    }
+                    });
+                    this.for_each_facet(g, |h| this.examine(h, layer, &mut fresh));
                 }
                 fresh
             })
             .collect();
-        // A face reached from two removed pairs is queued once.
-        fresh.par_sort_unstable();
-        fresh.dedup();
-        for entry in fresh {
-            self.queues[(entry >> 32) as usize].push(entry as u32);
+        self.append_exact(parts);
+    }
+
+    /// Appends per-task lists of free faces to the queues, growing them exactly: during a
+    /// layer they can hold about one face per voxel, and doubling would waste as much.
+    fn append_exact(&mut self, parts: Vec<Vec<Vec<u32>>>) {
+        for (b, queue) in self.queues.iter_mut().enumerate() {
+            queue.reserve_exact(parts.iter().map(|p| p[b].len()).sum());
+        }
+        for part in parts {
+            for (queue, fresh) in self.queues.iter_mut().zip(part) {
+                queue.extend(fresh);
+            }
+        }
+    }
+
+    /// Calls `op` on the faces of dimension dim(face) − 1 of `face`.
+    #[inline]
+    fn for_each_facet(&self, face: Face, mut op: impl FnMut(Face)) {
+        for t in 0..3 {
+            if face.mask & (1 << t) != 0 {
+                let mask = face.mask & !(1 << t);
+                op(Face {
+                    anchor: face.anchor,
+                    mask,
+                });
+                op(Face {
+                    anchor: face.anchor + self.strides[t],
+                    mask,
+                });
+            }
+        }
+    }
+
+    /// Records the birth of `h` if it became a facet, or queues it if it became free. A face
+    /// reached from two removed pairs is queued twice: the copies are harmless, as only one
+    /// can remove g (see [`Collapser::try_remove`]), and the others are then dropped.
+    #[inline]
+    fn examine(&self, h: Face, layer: u32, fresh: &mut [Vec<u32>]) {
+        if !self.x.contains(h) {
+            return;
+        }
+        match self.cofaces(h) {
+            Cofaces::None => {
+                if let Some(dates) = self.options.dates {
+                    dates.record_birth(h, layer);
+                }
+            }
+            Cofaces::One(b) => fresh[b].push(pack(h)),
+            Cofaces::Many => {}
         }
     }
 }
 
+#[derive(Clone, Copy, PartialEq, Eq)]
 enum Outcome {
     /// f or g was already removed: g is no longer free.
     Gone,

@@ -17,20 +17,47 @@ const INFINITE: u16 = u16::MAX;
 /// The largest layer a date can hold; later layers are stored as this value.
 pub const MAX_LAYER: u16 = u16::MAX - 1;
 
-/// The face masks whose dates are recorded (bit `mask` set).
+/// Which dates are recorded: the face masks (bit `mask` set), and whether deaths are kept
+/// besides births.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct DateSelection(u8);
+pub struct DateSelection {
+    masks: u8,
+    deaths: bool,
+}
 
 impl DateSelection {
-    /// Every face: vertices, edges, squares and cubes.
-    pub const ALL: Self = Self(0xff);
-    /// Edges only (masks 1, 2, 4), what Alg. 2 needs.
-    pub const EDGES: Self = Self((1 << 1) | (1 << 2) | (1 << 4));
+    /// Births and deaths of every face: vertices, edges, squares and cubes.
+    pub const ALL: Self = Self {
+        masks: 0xff,
+        deaths: true,
+    };
+    /// Births and deaths of edges (masks 1, 2, 4), what Alg. 2 as printed needs.
+    pub const EDGES: Self = Self {
+        masks: (1 << 1) | (1 << 2) | (1 << 4),
+        deaths: true,
+    };
+    /// Births of edges only, what the one-pass variant needs (its deaths are the current
+    /// layer).
+    pub const EDGE_BIRTHS: Self = Self {
+        masks: Self::EDGES.masks,
+        deaths: false,
+    };
 
     /// Whether faces of `mask` are recorded.
     #[inline]
     pub fn contains(self, mask: u8) -> bool {
-        self.0 & (1 << mask) != 0
+        self.masks & (1 << mask) != 0
+    }
+
+    /// Whether deaths are recorded.
+    #[inline]
+    pub fn has_deaths(self) -> bool {
+        self.deaths
+    }
+
+    /// `u16` values kept per recorded face.
+    fn per_face(self) -> usize {
+        1 + self.deaths as usize
     }
 }
 
@@ -41,8 +68,8 @@ pub struct Dates {
     slot: [u8; 8],
     per_point: usize,
     points: usize,
-    birth: Vec<AtomicU16>,
-    death: Vec<AtomicU16>,
+    /// Birth then death of each recorded face, side by side: one cache line for both.
+    dates: Vec<AtomicU16>,
 }
 
 impl Dates {
@@ -56,15 +83,13 @@ impl Dates {
                 per_point += 1;
             }
         }
-        let n = complex.grid_len() * per_point;
-        let infinite = || (0..n).map(|_| AtomicU16::new(INFINITE)).collect();
+        let n = selection.per_face() * complex.grid_len() * per_point;
         Self {
             selection,
             slot,
             per_point,
             points: complex.grid_len(),
-            birth: infinite(),
-            death: infinite(),
+            dates: (0..n).map(|_| AtomicU16::new(INFINITE)).collect(),
         }
     }
 
@@ -80,20 +105,21 @@ impl Dates {
 
     /// Bytes held by the two date arrays.
     pub fn heap_bytes(&self) -> usize {
-        (self.birth.len() + self.death.len()) * std::mem::size_of::<u16>()
+        self.dates.len() * std::mem::size_of::<u16>()
     }
 
     /// Birth_X(f) (Def. 8): the number of layers after which `face` is a facet or gone;
     /// `None` for +∞ (it stays in X without ever being a facet). Faces that are facets of X
     /// have birth 0. Panics if the face's mask is not recorded (a programming error).
     pub fn birth(&self, face: Face) -> Option<u16> {
-        finite(self.birth[self.index(face)].load(Relaxed))
+        finite(self.dates[self.index(face)].load(Relaxed))
     }
 
     /// Death_X(f) (Def. 7): the 1-based layer that removes `face`; `None` for +∞ (never
-    /// removed). Panics if the face's mask is not recorded (a programming error).
+    /// removed). Panics if the face's mask or deaths are not recorded (a programming error).
     pub fn death(&self, face: Face) -> Option<u16> {
-        finite(self.death[self.index(face)].load(Relaxed))
+        assert!(self.selection.deaths, "deaths are not recorded");
+        finite(self.dates[self.index(face) + 1].load(Relaxed))
     }
 
     /// Lifespan_X(f) (Def. 9): Death − Birth, `None` for +∞ (Death is +∞).
@@ -108,7 +134,7 @@ impl Dates {
     #[inline]
     pub(crate) fn record_birth(&self, face: Face, layer: u32) {
         if self.selection.contains(face.mask) {
-            let date = &self.birth[self.index(face)];
+            let date = &self.dates[self.index(face)];
             let _ = date.compare_exchange(INFINITE, clamp(layer), Relaxed, Relaxed);
         }
     }
@@ -116,11 +142,12 @@ impl Dates {
     /// Records that `layer` removes `face`. Safe to call concurrently on distinct faces.
     #[inline]
     pub(crate) fn record_death(&self, face: Face, layer: u32) {
-        if self.selection.contains(face.mask) {
-            self.death[self.index(face)].store(clamp(layer), Relaxed);
+        if self.selection.deaths && self.selection.contains(face.mask) {
+            self.dates[self.index(face) + 1].store(clamp(layer), Relaxed);
         }
     }
 
+    /// Index of the birth of `face` in `dates`; its death, if recorded, follows.
     #[inline]
     fn index(&self, face: Face) -> usize {
         assert!(
@@ -128,7 +155,8 @@ impl Dates {
             "dates of mask {} are not recorded",
             face.mask
         );
-        face.anchor * self.per_point + self.slot[face.mask as usize] as usize
+        self.selection.per_face()
+            * (face.anchor * self.per_point + self.slot[face.mask as usize] as usize)
     }
 }
 

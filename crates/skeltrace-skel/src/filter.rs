@@ -21,12 +21,20 @@ use std::sync::atomic::{AtomicU64, Ordering::Relaxed};
 use std::time::Instant;
 
 /// Which form of Alg. 2 to run.
+///
+/// The default is [`Variant::OnePass`], by measurement (example `compare_variants`: both
+/// variants on every generated shape of [`shapes`](crate::shapes) at sizes 48 and 96; and
+/// example `pipeline_timing` on 256³ noise):
+/// both keep the topology exactly and leave no square on the shapes (942 on 96³ noise, for
+/// both); one-pass leaves fewer endpoints where they differ (noise 48³: 41 against 61,
+/// noise 96³: 236 against 330, sphere with tunnels 48: 2 against 4; equal on the tube,
+/// corridor, torus, hand and room), an equal mean decenterness within 2% (noise 96³: 2.31
+/// against 2.28), and needs 40% less time and 10% less memory (one collapse, no deaths).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum Variant {
     /// Alg. 2 as printed: a full ParDirCollapse(X, ∅, +∞) records births and deaths; W is
     /// the set of edges with Lifespan > DC^cc + Birth − D^cc (edges that never die are in
     /// W); the result is ParDirCollapse(X, W, +∞) run again from the original X.
-    #[default]
     Paper,
     /// The authors' code (NOTES §5): a single ParDirCollapse(X, W, +∞) from W = ∅, where an
     /// edge about to be removed in layer δ is added to W instead when
@@ -35,12 +43,13 @@ pub enum Variant {
     /// collapse, not of the free one; the lifespan counts δ − 1 layers, not δ; and an edge
     /// kept early blocks its neighbours' removal, which changes their dates. It needs no
     /// second pass and no copy of X.
+    #[default]
     OnePass,
 }
 
 impl Variant {
     /// Both variants, the default first.
-    pub const ALL: [Variant; 2] = [Variant::Paper, Variant::OnePass];
+    pub const ALL: [Variant; 2] = [Variant::OnePass, Variant::Paper];
 
     /// The variant's name on the command line: `paper` or `one-pass`.
     pub fn name(self) -> &'static str {
@@ -125,20 +134,24 @@ pub struct Maps<'a> {
     pub opening: &'a [u16],
 }
 
-/// Bytes per grid point of the complex that the pipeline holds at its peak: the complex,
-/// L, W and the edges' birth and death dates (2 × 3 × u16).
-const BYTES_PER_POINT: u64 = 3 + 12;
+/// Bytes per voxel of the collapse's queues and their transient copies, with L's marks: 4
+/// bytes per queued face, measured at 0.5 faces per voxel at the peak (first layer) on
+/// half-filled smooth noise, and 5.7 bytes per voxel in all.
+const COLLAPSE_BYTES_PER_VOXEL: u64 = 7;
 
-/// Bytes per voxel: D1, Ω1 and the scratch map of Ω1's computation (u16 each), and the
-/// collapse queues (measured below 2 per voxel on noise volumes; 4 allowed).
-const BYTES_PER_VOXEL: u64 = 6 + 4;
+/// Bytes per voxel of D1, Ω1 and the scratch of Ω1's computation (measured 7.4).
+const MAPS_BYTES_PER_VOXEL: u64 = 8;
 
-/// Estimated peak memory in bytes of [`curvilinear_skeleton`] on a volume of `shape`,
-/// not counting the volume itself.
+/// Estimated peak memory in bytes of [`curvilinear_skeleton`] on a volume of `shape`, for
+/// either variant, not counting the volume itself. Per grid point p of the complex and voxel
+/// n, the peaks of [`Variant::Paper`] are its free collapse (X, W and the edges' births and
+/// deaths: 14 p, plus the collapse's own memory) and the maps' computation beside the dates
+/// (12 p plus the maps); [`Variant::OnePass`] stays below (X, W, births: 8 p, plus the maps'
+/// results, 4 n, plus the collapse).
 pub fn peak_memory_estimate(shape: [usize; 3]) -> u64 {
-    let points: u64 = shape.iter().map(|&n| n as u64 + 3).product();
-    let voxels: u64 = shape.iter().map(|&n| n as u64).product();
-    points * BYTES_PER_POINT + voxels * BYTES_PER_VOXEL
+    let p: u64 = shape.iter().map(|&n| n as u64 + 3).product();
+    let n: u64 = shape.iter().map(|&n| n as u64).product();
+    (14 * p + COLLAPSE_BYTES_PER_VOXEL * n).max(12 * p + MAPS_BYTES_PER_VOXEL * n)
 }
 
 /// CurvilinearSkeleton(Ψ̂(S)) (Alg. 2) of a volume S: the public pipeline.
@@ -146,8 +159,8 @@ pub fn peak_memory_estimate(shape: [usize; 3]) -> u64 {
 /// Computes D1 and Ω1 ([`distance`](crate::distance)), runs the chosen [`Variant`] of
 /// Alg. 2 and measures the result. Errors: [`Error::EmptyVolume`] when S is empty,
 /// [`Error::TooLarge`] when the estimated memory exceeds `options.memory_limit` (checked
-/// before allocating) or the grid exceeds the queues' 32-bit indices, and
-/// [`Error::ThreadPool`] when the requested pool cannot be built.
+/// before allocating), [`Error::InvalidShape`] when the grid exceeds the queues' 32-bit
+/// face indices, and [`Error::ThreadPool`] when the requested pool cannot be built.
 ///
 /// # Example
 /// ```
@@ -162,13 +175,7 @@ pub fn curvilinear_skeleton(volume: &Volume, options: &SkeletonOptions) -> Resul
     check_volume(volume, options)?;
     in_pool(options.threads, || {
         let mut stages = Stages::new(options.progress);
-        let distance = stages.run("distance map", |_| distance_map(volume));
-        let opening = stages.run("opening function", |_| opening_function(volume, &distance));
-        let maps = Maps {
-            distance: &distance,
-            opening: &opening,
-        };
-        run(volume, maps, options.variant, &mut stages)
+        run(volume, None, options.variant, &mut stages)
     })
 }
 
@@ -200,7 +207,7 @@ pub fn curvilinear_skeleton_with_maps(
     check_volume(volume, options)?;
     in_pool(options.threads, || {
         let mut stages = Stages::new(options.progress);
-        run(volume, maps, options.variant, &mut stages)
+        run(volume, Some(maps), options.variant, &mut stages)
     })
 }
 
@@ -209,12 +216,17 @@ fn check_volume(volume: &Volume, options: &SkeletonOptions) -> Result<(), Error>
     let shape = volume.shape();
     let points: u64 = shape.iter().map(|&n| n as u64 + 3).product();
     let needed = peak_memory_estimate(shape);
-    let limit = options.memory_limit.unwrap_or(u64::MAX);
-    if points > MAX_GRID_POINTS as u64 || needed > limit {
+    if points > MAX_GRID_POINTS as u64 {
+        return Err(Error::InvalidShape {
+            shape,
+            reason: "more than 2^29 grid points (about 800³ voxels): face indices are 32-bit",
+        });
+    }
+    if let Some(limit) = options.memory_limit.filter(|&limit| needed > limit) {
         return Err(Error::TooLarge {
             shape,
             needed_bytes: needed,
-            limit_bytes: limit.min(MAX_GRID_POINTS as u64 * BYTES_PER_POINT),
+            limit_bytes: limit,
         });
     }
     if !volume.data().contains(&true) {
@@ -236,14 +248,19 @@ fn in_pool<T: Send>(threads: Option<usize>, job: impl FnOnce() -> T + Send) -> R
 }
 
 /// Alg. 2 and the result's statistics, on the current pool.
-fn run(volume: &Volume, maps: Maps, variant: Variant, stages: &mut Stages) -> Skeleton {
-    let fields = FaceMaps { volume, maps };
-    let complex = match variant {
-        Variant::Paper => paper(&fields, stages),
-        Variant::OnePass => one_pass(&fields, stages),
-    };
+fn run(volume: &Volume, given: Option<Maps>, variant: Variant, stages: &mut Stages) -> Skeleton {
+    // The free collapse of Alg. 2 needs no map: it runs before the maps are allocated.
+    let dates = (variant == Variant::Paper).then(|| free_collapse(volume, stages));
+    let (complex, mean_decenterness) = with_maps(volume, given, stages, |maps, stages| {
+        let fields = FaceMaps { volume, maps };
+        let complex = match dates {
+            Some(dates) => constrained_by_lifespans(&fields, dates, stages),
+            None => one_pass(&fields, stages),
+        };
+        let mean = stages.run("decenterness", |_| fields.mean_decenterness(&complex));
+        (complex, mean)
+    });
     let betti = stages.run("topology", |_| betti(&complex));
-    let mean_decenterness = stages.run("decenterness", |_| fields.mean_decenterness(&complex));
     Skeleton {
         complex,
         variant,
@@ -253,12 +270,32 @@ fn run(volume: &Volume, maps: Maps, variant: Variant, stages: &mut Stages) -> Sk
     }
 }
 
-/// Alg. 2 as printed: free collapse with dates, W from lifespans, constrained collapse.
-fn paper(fields: &FaceMaps, stages: &mut Stages) -> CubicalComplex {
-    let shape = fields.volume.shape();
-    let mut x = stages.run("complex", |_| CubicalComplex::from_volume(fields.volume));
+/// Calls `job` with the given maps, or with D1 and Ω1 computed now.
+fn with_maps<T>(
+    volume: &Volume,
+    given: Option<Maps>,
+    stages: &mut Stages,
+    job: impl FnOnce(Maps, &mut Stages) -> T,
+) -> T {
+    match given {
+        Some(maps) => job(maps, stages),
+        None => {
+            let distance = stages.run("distance map", |_| distance_map(volume));
+            let opening = stages.run("opening function", |_| opening_function(volume, &distance));
+            let maps = Maps {
+                distance: &distance,
+                opening: &opening,
+            };
+            job(maps, stages)
+        }
+    }
+}
+
+/// Alg. 2, first half: ParDirCollapse(X, ∅, +∞), recording the edges' births and deaths.
+fn free_collapse(volume: &Volume, stages: &mut Stages) -> Dates {
+    let mut x = stages.run("complex", |_| CubicalComplex::from_volume(volume));
     let dates = Dates::new(&x, DateSelection::EDGES);
-    let mut w = CubicalComplex::empty(shape);
+    let mut w = CubicalComplex::empty(volume.shape());
     stages.run("collapse", |progress| {
         let options = CollapseOptions {
             dates: Some(&dates),
@@ -267,8 +304,17 @@ fn paper(fields: &FaceMaps, stages: &mut Stages) -> CubicalComplex {
         };
         par_dir_collapse(&mut x, &mut w, &options)
     });
-    drop(x);
+    dates
+}
+
+/// Alg. 2, second half: W from the lifespans, then ParDirCollapse(X, W, +∞) from X again.
+fn constrained_by_lifespans(
+    fields: &FaceMaps,
+    dates: Dates,
+    stages: &mut Stages,
+) -> CubicalComplex {
     let mut x = stages.run("complex", |_| CubicalComplex::from_volume(fields.volume));
+    let mut w = CubicalComplex::empty(fields.volume.shape());
     stages.run("inhibitors", |_| fields.select_edges(&x, &dates, &w));
     drop(dates);
     stages.run("constrained collapse", |progress| {
@@ -283,10 +329,9 @@ fn paper(fields: &FaceMaps, stages: &mut Stages) -> CubicalComplex {
 
 /// The authors' single constrained collapse, W growing through [`OnePassGuard`].
 fn one_pass(fields: &FaceMaps, stages: &mut Stages) -> CubicalComplex {
-    let shape = fields.volume.shape();
     let mut x = stages.run("complex", |_| CubicalComplex::from_volume(fields.volume));
-    let dates = Dates::new(&x, DateSelection::EDGES);
-    let mut w = CubicalComplex::empty(shape);
+    let dates = Dates::new(&x, DateSelection::EDGE_BIRTHS);
+    let mut w = CubicalComplex::empty(fields.volume.shape());
     let guard = OnePassGuard { fields };
     stages.run("constrained collapse", |progress| {
         let options = CollapseOptions {

@@ -87,9 +87,9 @@ pub fn read_volume(path: impl AsRef<Path>, options: &ReadOptions) -> Result<Volu
             message: "NaN is not a threshold".into(),
         });
     }
-    let file = File::open(path).map_err(|source| Error::Read {
+    let file = File::open(path).map_err(|error| Error::Read {
         path: path.to_path_buf(),
-        source,
+        error,
     })?;
     let input = BufReader::new(file);
     let opened = match (options.raw, extension(path).as_deref()) {
@@ -147,8 +147,8 @@ fn load(path: &Path, opened: Opened, options: &ReadOptions) -> Result<Volume, Er
                 path,
                 voxel: storage_coords(index, shape, layout.order),
             },
-            DecodeError::Io(source) if layout.compressed => Error::Decompress { path, source },
-            DecodeError::Io(source) => Error::Read { path, source },
+            DecodeError::Io(error) if layout.compressed => Error::Decompress { path, error },
+            DecodeError::Io(error) => Error::Read { path, error },
         }
     })?;
     let volume = match layout.order {
@@ -158,9 +158,9 @@ fn load(path: &Path, opened: Opened, options: &ReadOptions) -> Result<Volume, Er
             Volume::from_fn(shape, |x, y, z| stored[z + sz * (y + sy * x)])
         }
     }
-    .map_err(|source| Error::Volume {
+    .map_err(|error| Error::Volume {
         path: path.to_path_buf(),
-        source,
+        error,
     })?;
     if volume.count() == 0 {
         return Err(Error::EmptyVolume {
@@ -203,15 +203,20 @@ fn check_memory(path: &Path, shape: [u64; 3], limit: Option<u64>) -> Result<(), 
     Ok(())
 }
 
-/// The pipeline's peak memory for a grid, saturating for absurd shapes.
-///
-/// Until `skeltrace_skel::peak_memory_estimate` exists: the padded complex (one byte per
-/// grid point) and the per-face maps of the two collapses (birth, death, distance, opening,
-/// about 64 bytes per grid point).
+/// [`skeltrace_skel::peak_memory_estimate`] for a header's shape; `u64::MAX` for grids so
+/// large that the estimate's arithmetic could overflow (they could never fit anyway).
 fn peak_memory_estimate(shape: [u64; 3]) -> u64 {
-    shape
+    // Below 2^57 grid points the estimate (a few tens of bytes per point) fits in a u64.
+    const MAX_POINTS: u64 = 1 << 57;
+    let points = shape
         .iter()
-        .fold(64u64, |acc, &n| acc.saturating_mul(n.saturating_add(3)))
+        .try_fold(1u64, |a, &n| a.checked_mul(n.checked_add(3)?));
+    match points {
+        Some(p) if p <= MAX_POINTS => {
+            skeltrace_skel::peak_memory_estimate(shape.map(|n| n as usize))
+        }
+        _ => u64::MAX,
+    }
 }
 
 /// `MemAvailable` of `/proc/meminfo`, in bytes: the memory limit [`read_volume`] applies
