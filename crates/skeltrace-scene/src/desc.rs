@@ -119,6 +119,34 @@ impl Object {
         }
     }
 
+    /// An error about property `name`, located at the property (or at the object when the
+    /// property is unset).
+    pub fn property_error(&self, name: &str, message: impl Into<String>) -> SceneError {
+        let loc = self.located(name).map_or(&self.loc, |(_, l)| l);
+        SceneError::Property {
+            loc: loc.clone(),
+            plugin: self.plugin.clone(),
+            name: name.to_string(),
+            message: message.into(),
+        }
+    }
+
+    /// An object that no file spelled out (made by a loader, or by a test), located at `loc`.
+    pub fn synthetic(kind: ObjectKind, plugin: &str, loc: &Loc, props: Vec<(&str, Value)>) -> Self {
+        let entries = props
+            .into_iter()
+            .map(|(n, v)| (n.to_string(), v, loc.clone()))
+            .collect();
+        Object {
+            kind,
+            plugin: plugin.to_string(),
+            id: None,
+            props: Properties { entries },
+            children: Vec::new(),
+            loc: loc.clone(),
+        }
+    }
+
     /// Property `name` as a float (an `<integer>` is accepted too).
     pub fn float(&self, name: &str) -> Result<Option<f32>, SceneError> {
         match self.located(name) {
