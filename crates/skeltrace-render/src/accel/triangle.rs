@@ -2,14 +2,48 @@
 //! conservative bound on `t`): no ray slips through a shared edge or vertex.
 
 use crate::math::{Ray, Vec2, Vec3};
+use glam::Vec3Swizzles;
 
 /// A ray prepared for watertight triangle tests: the permutation that makes `z` its dominant
 /// axis and the shear that aligns it with `+z`, computed once per ray.
 #[derive(Clone, Copy, Debug)]
 pub struct WatertightRay {
+    /// The origin, already permuted.
     o: Vec3,
-    k: [usize; 3],
+    /// The dominant axis of the direction, which becomes `z`.
+    kz: Axis,
     shear: Vec3,
+}
+
+/// Which axis is permuted to `z`, the next one (cyclically) becoming `x`.
+#[derive(Clone, Copy, Debug)]
+enum Axis {
+    X,
+    Y,
+    Z,
+}
+
+impl Axis {
+    /// `v` with axis `self` moved to `z`, keeping the cyclic order: a fixed swizzle per
+    /// ray instead of three indexed loads per vertex.
+    #[inline(always)]
+    fn permute(self, v: Vec3) -> Vec3 {
+        match self {
+            Axis::X => v.yzx(),
+            Axis::Y => v.zxy(),
+            Axis::Z => v,
+        }
+    }
+
+    /// [`Axis::permute`] of the three vertices of a triangle, with one branch.
+    #[inline(always)]
+    fn permute3(self, v: &[Vec3; 3]) -> [Vec3; 3] {
+        match self {
+            Axis::X => v.map(|p| p.yzx()),
+            Axis::Y => v.map(|p| p.zxy()),
+            Axis::Z => *v,
+        }
+    }
 }
 
 /// `γ(n) = n ε / (1 − n ε)`, Higham's bound on `n` rounding errors.
@@ -24,26 +58,25 @@ impl WatertightRay {
     pub fn new(ray: &Ray) -> Self {
         let a = ray.d.abs();
         let kz = if a.x > a.y && a.x > a.z {
-            0
+            Axis::X
         } else if a.y > a.z {
-            1
+            Axis::Y
         } else {
-            2
+            Axis::Z
         };
-        let kx = (kz + 1) % 3;
-        let ky = (kx + 1) % 3;
-        let d = Vec3::new(ray.d[kx], ray.d[ky], ray.d[kz]);
+        let d = kz.permute(ray.d);
         Self {
-            o: ray.o,
-            k: [kx, ky, kz],
+            o: kz.permute(ray.o),
+            kz,
             shear: Vec3::new(-d.x / d.z, -d.y / d.z, 1.0 / d.z),
         }
     }
 
-    #[inline]
+    /// `p` (already permuted) relative to the origin, sheared so that the ray is `+z`.
+    #[inline(always)]
     fn transform(&self, p: Vec3) -> Vec3 {
+        // Permuting before subtracting gives the same bits as after: both are per component.
         let q = p - self.o;
-        let q = Vec3::new(q[self.k[0]], q[self.k[1]], q[self.k[2]]);
         Vec3::new(q.x + self.shear.x * q.z, q.y + self.shear.y * q.z, q.z)
     }
 
@@ -51,7 +84,7 @@ impl WatertightRay {
     /// `(0, t_max)`.
     #[inline]
     pub fn intersect(&self, v: &[Vec3; 3], t_max: f32) -> Option<(f32, Vec2)> {
-        let [mut p0, mut p1, mut p2] = v.map(|p| self.transform(p));
+        let [mut p0, mut p1, mut p2] = self.kz.permute3(v).map(|p| self.transform(p));
         let mut e0 = p1.x * p2.y - p1.y * p2.x;
         let mut e1 = p2.x * p0.y - p2.y * p0.x;
         let mut e2 = p0.x * p1.y - p0.y * p1.x;
