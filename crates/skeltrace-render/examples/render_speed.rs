@@ -1,7 +1,8 @@
 //! Samples per second of a full render: loads a scene at 256×256 with the given samples per
 //! pixel, renders it with the scene's integrator through the library's render loop
 //! ([`skeltrace_render::render::render`]) and prints the throughput, to compare with Mitsuba 3
-//! (`scripts/mitsuba_speed.py`, which renders the same scene the same way).
+//! (`scripts/mitsuba_speed.py`, which renders the same scene the same way). The image's mean
+//! and a hash of its bits tell whether an optimisation changed the result.
 //!
 //! ```text
 //! cargo run --release -p skeltrace-render --example render_speed -- SCENE.xml SPP [RES]
@@ -53,9 +54,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .map(|p| f64::from(p[0] + p[1] + p[2]) / 3.0)
         .sum::<f64>()
         / image.data.len() as f64;
+    // FNV-1a over the pixels' bits: equal hashes mean the same image, bit for bit.
+    let hash = image
+        .data
+        .iter()
+        .flatten()
+        .fold(0xcbf2_9ce4_8422_2325u64, |h, v| {
+            (h ^ u64::from(v.to_bits())).wrapping_mul(0x0100_0000_01b3)
+        });
     println!(
         "{}: {}x{} at {} spp, {} threads, load {load:.2} s, render {secs:.3} s, \
-         {:.3} Msamples/s, mean {mean:.5}",
+         {:.3} Msamples/s, mean {mean:.5}, hash {hash:016x}",
         path.display(),
         camera.film.width,
         camera.film.height,
