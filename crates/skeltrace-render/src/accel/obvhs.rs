@@ -73,7 +73,12 @@ impl ObvhsAccel {
     }
 
     /// Intersection with the unindexed primitives: analytic shapes and a lone triangle.
+    #[inline]
     fn list_hit(&self, ray: &Ray) -> Option<Hit> {
+        // Mesh-only scenes (the common case) have nothing outside the BVH.
+        if self.bvh.is_some() && self.analytic.is_empty() {
+            return None;
+        }
         let mut best = None;
         let mut ray = *ray;
         if self.bvh.is_none() {
