@@ -308,16 +308,22 @@ impl CubicalComplex {
 
     /// Number of faces of each dimension `[vertices, edges, squares, cubes]`.
     pub fn face_counts(&self) -> [usize; 4] {
-        let mut n = [0usize; 4];
-        for bits in &self.cells {
-            let bits = bits.load(Relaxed);
-            for m in 0..8u8 {
-                if bits & (1 << m) != 0 {
-                    n[m.count_ones() as usize] += 1;
+        use rayon::prelude::*;
+        // The bits of each dimension's masks: vertex 0; edges 1, 2, 4; squares 3, 5, 6; cube 7.
+        const BY_DIM: [u8; 4] = [0x01, 0x16, 0x68, 0x80];
+        self.cells
+            .par_chunks(1 << 16)
+            .map(|chunk| {
+                let mut n = [0usize; 4];
+                for bits in chunk {
+                    let bits = bits.load(Relaxed);
+                    for (count, mask) in n.iter_mut().zip(BY_DIM) {
+                        *count += (bits & mask).count_ones() as usize;
+                    }
                 }
-            }
-        }
-        n
+                n
+            })
+            .reduce(|| [0; 4], |a, b| std::array::from_fn(|d| a[d] + b[d]))
     }
 
     /// Euler characteristic V − E + F − C.

@@ -64,53 +64,111 @@ pub fn components(complex: &CubicalComplex) -> usize {
     sets.count()
 }
 
+/// A run `[start, end)` of absent cubes along x in one row of the cube grid.
+type Run = (u32, u32);
+
 /// Number of connected components of the complement of the complex, unbounded one included.
+///
+/// The complement is the graph of absent cubes joined through absent squares. Its maximal
+/// runs along x (absent cubes not separated by a present square) are connected, so they are
+/// contracted first, one z plane per task; the union-find then runs on the runs, joining
+/// two runs of neighbouring rows when some cube of their overlap sees the other through an
+/// absent square. That is a few elements per row instead of one per cube.
 fn complement_components(complex: &CubicalComplex) -> usize {
+    use rayon::prelude::*;
+    let strides = [0, 1, 2].map(|t| complex.stride(t));
     // Cubes anchored at padded coordinates 0..dims-1; those on the rim are padding.
-    let dims = [0, 1, 2].map(|t| {
-        let next = if t < 2 {
-            complex.stride(t + 1)
-        } else {
-            complex.grid_len()
-        };
-        next / complex.stride(t)
-    });
-    let n = complex.grid_len();
-    let absent = |anchor: usize| complex.bits(anchor) & (1 << 7) == 0;
-    let mut sets = DisjointSets::new(n);
-    for anchor in 0..n {
-        if !absent(anchor) {
-            continue;
-        }
-        let coords = [
-            anchor % dims[0],
-            (anchor / dims[0]) % dims[1],
-            anchor / (dims[0] * dims[1]),
-        ];
-        for t in 0..3 {
-            if coords[t] + 2 >= dims[t] {
-                continue;
+    let dims = [
+        strides[1],
+        strides[2] / strides[1],
+        complex.grid_len() / strides[2],
+    ];
+    let cubes = dims.map(|d| d - 1);
+    let row_anchor = |y: usize, z: usize| y * strides[1] + z * strides[2];
+    // Runs [start, end) of each row (y, z), rows in z-major order, and where each row begins.
+    let planes: Vec<(Vec<Run>, Vec<u32>)> = (0..cubes[2])
+        .into_par_iter()
+        .map(|z| {
+            let mut runs = Vec::new();
+            let mut ends = Vec::with_capacity(cubes[1]);
+            for y in 0..cubes[1] {
+                absent_runs(complex, row_anchor(y, z), cubes[0], &mut runs);
+                ends.push(runs.len() as u32);
             }
-            let next = anchor + complex.stride(t);
-            let shared = Face {
-                anchor: next,
-                mask: square_mask(t),
-            };
-            if absent(next) && !complex.contains(shared) {
-                sets.union(anchor, next);
+            (runs, ends)
+        })
+        .collect();
+    let mut runs = Vec::new();
+    let mut row_start = vec![0u32];
+    for (plane_runs, ends) in planes {
+        let base = runs.len() as u32;
+        row_start.extend(ends.iter().map(|&e| base + e));
+        runs.extend(plane_runs);
+    }
+    let mut sets = DisjointSets::new(runs.len());
+    let row_runs = |row: usize| row_start[row] as usize..row_start[row + 1] as usize;
+    for z in 0..cubes[2] {
+        for y in 0..cubes[1] {
+            let row = z * cubes[1] + y;
+            // The next row along y (t = 1) and along z (t = 2), if inside the cube grid.
+            let next = [
+                (1, y + 1 < cubes[1], row + 1),
+                (2, z + 1 < cubes[2], row + cubes[1]),
+            ];
+            for (t, inside, other) in next {
+                if !inside {
+                    continue;
+                }
+                let anchor = row_anchor(y, z) + strides[t];
+                let (mut i, mut j) = (row_runs(row), row_runs(other));
+                let (mut a, mut b) = (i.next(), j.next());
+                while let (Some(ra), Some(rb)) = (a, b) {
+                    let ((sa, ea), (sb, eb)) = (runs[ra], runs[rb]);
+                    let (lo, hi) = (sa.max(sb), ea.min(eb));
+                    let open = (lo..hi).any(|x| {
+                        !complex.contains(Face {
+                            anchor: anchor + x as usize,
+                            mask: square_mask(t),
+                        })
+                    });
+                    if open {
+                        sets.union(ra, rb);
+                    }
+                    if ea <= eb {
+                        a = i.next();
+                    }
+                    if eb <= ea {
+                        b = j.next();
+                    }
+                }
             }
         }
     }
-    // Only absent cubes of the cube grid count as elements.
-    (0..n)
-        .filter(|&a| {
-            let inside = (0..3).all(|t| {
-                let c = (a / complex.stride(t)) % dims[t];
-                c + 1 < dims[t]
-            });
-            inside && absent(a) && sets.find(a) == a
-        })
-        .count()
+    sets.count()
+}
+
+/// Appends to `runs` the maximal runs `[start, end)` of absent cubes of the row of `len`
+/// cubes starting at `anchor`, split where a cube is present or a square normal to x
+/// separates two absent cubes.
+fn absent_runs(complex: &CubicalComplex, anchor: usize, len: usize, runs: &mut Vec<Run>) {
+    let mut start = None;
+    for x in 0..len {
+        let bits = complex.bits(anchor + x);
+        let cube_absent = bits & (1 << 7) == 0;
+        let wall = bits & (1 << square_mask(0)) != 0;
+        if let Some(s) = start {
+            if !cube_absent || wall {
+                runs.push((s, x as u32));
+                start = None;
+            }
+        }
+        if cube_absent && start.is_none() {
+            start = Some(x as u32);
+        }
+    }
+    if let Some(s) = start {
+        runs.push((s, len as u32));
+    }
 }
 
 /// Union-find with path halving; the smaller index becomes the root (deterministic).
