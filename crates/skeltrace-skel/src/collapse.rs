@@ -365,9 +365,7 @@ impl<'a> Collapser<'a> {
     fn sub_step(&mut self, b: usize, layer: u32) -> usize {
         let step = SubStep::from_index(b);
         let mut queue = std::mem::take(&mut self.queues[b]);
-        // In anchor order, the sub-step sweeps the grid once instead of once per run of
-        // faces queued by earlier sub-steps.
-        queue.par_sort_unstable();
+        sort_and_dedup(&mut queue);
         let this = &*self;
         let outcomes: Vec<Outcome> = queue
             .par_iter()
@@ -504,6 +502,23 @@ impl<'a> Collapser<'a> {
             Cofaces::Many => {}
         }
     }
+}
+
+/// Sorts a queue by anchor and drops duplicate entries.
+///
+/// In anchor order, the sub-step sweeps the grid once instead of once per run of faces
+/// queued by earlier sub-steps, and a face queued twice is tried once. The entries kept
+/// from the last run of the sub-step are still sorted: only those queued since are sorted,
+/// in parallel, then the two runs are merged by the standard stable sort, which finds them
+/// (in linear time, with a bounded scratch buffer).
+fn sort_and_dedup(queue: &mut Vec<u32>) {
+    let sorted = queue
+        .windows(2)
+        .position(|w| w[0] > w[1])
+        .map_or(queue.len(), |i| i + 1);
+    queue[sorted..].par_sort_unstable();
+    queue.sort();
+    queue.dedup();
 }
 
 #[derive(Clone, Copy, PartialEq, Eq)]
