@@ -129,13 +129,23 @@ impl Dates {
         Some(death - self.birth(face).unwrap_or(death))
     }
 
-    /// Records that `face` is a facet (or gone) after `layer` layers, unless an earlier
-    /// layer was already recorded. Safe to call concurrently.
+    /// Records that `face` is a facet (or gone) after `layer` layers. Safe to call
+    /// concurrently with the same layer.
+    ///
+    /// The collapse calls it when a face is a facet at the start or loses its last coface,
+    /// which happens in one sub-step only (cofaces are never added back), so a birth is
+    /// never overwritten by another layer (checked in debug builds). That allows a plain
+    /// store: the date is usually far in memory, and a store does not wait for its cache
+    /// line as a locked compare-exchange would.
     #[inline]
     pub(crate) fn record_birth(&self, face: Face, layer: u32) {
         if self.selection.contains(face.mask) {
             let date = &self.dates[self.index(face)];
-            let _ = date.compare_exchange(INFINITE, clamp(layer), Relaxed, Relaxed);
+            debug_assert!(
+                [INFINITE, clamp(layer)].contains(&date.load(Relaxed)),
+                "birth of {face:?} recorded in two layers"
+            );
+            date.store(clamp(layer), Relaxed);
         }
     }
 
