@@ -419,12 +419,6 @@ impl<'a> Collapser<'a> {
             return Outcome::Gone;
         }
         self.x.remove(f);
-        if let Some(dates) = self.options.dates {
-            dates.record_death(f, layer);
-            dates.record_death(g, layer);
-            // g had the coface f until now: it was not a facet before this layer.
-            dates.record_birth(g, layer);
-        }
         Outcome::Removed
     }
 
@@ -440,6 +434,7 @@ impl<'a> Collapser<'a> {
                 for &e in chunk {
                     let g = unpack(e);
                     let f = this.coface(g, step);
+                    this.record_removal(f, g, layer);
                     this.for_each_facet(f, |h| {
                         if h != g {
                             this.examine(h, layer, &mut fresh);
@@ -451,6 +446,21 @@ impl<'a> Collapser<'a> {
             })
             .collect();
         self.append_exact(parts);
+    }
+
+    /// Records the dates of a removed pair (f, g). Done here rather than in
+    /// [`Collapser::try_remove`]: the dates are usually far in memory, and their stores
+    /// would be waited for by the next pair's locked removals, not by the loads done here.
+    /// No removal of the sub-step reads them: it reads the births of its faces f only,
+    /// which are never the g of a pair of the same dimension.
+    #[inline]
+    fn record_removal(&self, f: Face, g: Face, layer: u32) {
+        if let Some(dates) = self.options.dates {
+            dates.record_death(f, layer);
+            dates.record_death(g, layer);
+            // g had the coface f until now: it was not a facet before this layer.
+            dates.record_birth(g, layer);
+        }
     }
 
     /// Appends per-task lists of free faces to the queues, growing them exactly: during a
