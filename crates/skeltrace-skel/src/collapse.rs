@@ -518,17 +518,69 @@ impl<'a> Collapser<'a> {
 ///
 /// In anchor order, the sub-step sweeps the grid once instead of once per run of faces
 /// queued by earlier sub-steps, and a face queued twice is tried once. The entries kept
-/// from the last run of the sub-step are still sorted: only those queued since are sorted,
-/// in parallel, then the two runs are merged by the standard stable sort, which finds them
-/// (in linear time, with a bounded scratch buffer).
+/// from the last run of the sub-step are still sorted: only those queued since are sorted
+/// (by radix), then merged with the rest, the scratch holding only the new entries.
 fn sort_and_dedup(queue: &mut Vec<u32>) {
     let sorted = queue
         .windows(2)
         .position(|w| w[0] > w[1])
         .map_or(queue.len(), |i| i + 1);
-    queue[sorted..].par_sort_unstable();
-    queue.sort();
+    let tail = radix_sorted(&mut queue[sorted..]);
+    merge_into(queue, sorted, &tail);
     queue.dedup();
+}
+
+/// Bits of the key sorted by each pass of [`radix_sorted`].
+const RADIX_BITS: u32 = 11;
+
+/// `keys` sorted by least-significant-digit radix sort, as many passes as the largest key
+/// needs: linear time, where a comparison sort costs a log factor. `keys` is the other
+/// buffer of the passes, and is left in no particular order.
+fn radix_sorted(keys: &mut [u32]) -> Vec<u32> {
+    let max = keys.iter().copied().max().unwrap_or(0);
+    let passes = (u32::BITS - max.leading_zeros()).div_ceil(RADIX_BITS);
+    let mut scratch = vec![0u32; keys.len()];
+    let (mut from, mut to) = (&mut *keys, &mut scratch[..]);
+    for pass in 0..passes {
+        let digit = |k: u32| ((k >> (pass * RADIX_BITS)) & ((1 << RADIX_BITS) - 1)) as usize;
+        let mut next = vec![0usize; 1 << RADIX_BITS];
+        for &k in from.iter() {
+            next[digit(k)] += 1;
+        }
+        let mut start = 0;
+        for slot in next.iter_mut() {
+            (*slot, start) = (start, start + *slot);
+        }
+        for &k in from.iter() {
+            let slot = &mut next[digit(k)];
+            to[*slot] = k;
+            *slot += 1;
+        }
+        std::mem::swap(&mut from, &mut to);
+    }
+    if passes % 2 == 0 {
+        scratch.copy_from_slice(keys);
+    }
+    scratch
+}
+
+/// Overwrites `queue` with the merge of its sorted prefix `queue[..sorted]` and the sorted
+/// `tail` (as long as the rest), from the back so that nothing is overwritten before it is
+/// read.
+fn merge_into(queue: &mut [u32], sorted: usize, tail: &[u32]) {
+    let (mut i, mut j) = (sorted, tail.len());
+    for k in (0..queue.len()).rev() {
+        if j == 0 {
+            break;
+        }
+        if i > 0 && queue[i - 1] > tail[j - 1] {
+            queue[k] = queue[i - 1];
+            i -= 1;
+        } else {
+            queue[k] = tail[j - 1];
+            j -= 1;
+        }
+    }
 }
 
 #[derive(Clone, Copy, PartialEq, Eq)]
@@ -539,4 +591,30 @@ enum Outcome {
     Kept,
     /// Removed now.
     Removed,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        /// A queue made of a sorted run and arbitrary entries appended after it (the shape
+        /// of a sub-step's queue), with duplicates and keys of every width.
+        #[test]
+        fn sort_and_dedup_equals_a_comparison_sort(
+            mut prefix in proptest::collection::vec(any::<u32>(), 0..300),
+            tail in proptest::collection::vec(any::<u32>(), 0..300),
+            width in 1u32..=32,
+        ) {
+            let narrow = |k: u32| k >> (32 - width);
+            prefix.sort_unstable();
+            let mut queue: Vec<u32> = prefix.iter().chain(&tail).map(|&k| narrow(k)).collect();
+            let mut expected = queue.clone();
+            expected.sort_unstable();
+            expected.dedup();
+            sort_and_dedup(&mut queue);
+            prop_assert_eq!(queue, expected);
+        }
+    }
 }
