@@ -108,7 +108,7 @@ def main():
         return
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sizes", default="128,256,512", help="noise volume sizes (N for N³)")
-    parser.add_argument("--variant", default="paper", choices=["paper", "one-pass"])
+    parser.add_argument("--variant", default="one-pass", choices=["paper", "one-pass"])
     parser.add_argument("--timeout", type=float, default=1800, help="seconds per run")
     parser.add_argument("--skip-skimage", action="store_true", help="time skeltrace only")
     bench(parser.parse_args())
