@@ -178,7 +178,7 @@ impl MaterialLoader {
     /// Checks that `obj` sets no property outside `known` (Mitsuba rejects unused ones, which
     /// are usually misspellings); with a lenient loader, a warning instead.
     pub fn check_properties(&mut self, obj: &Object, known: &[&str]) -> Result<(), SceneError> {
-        for (name, _, loc) in &obj.props.entries {
+        for (name, _, _) in &obj.props.entries {
             if known.contains(&name.as_str()) {
                 continue;
             }
@@ -187,12 +187,8 @@ impl MaterialLoader {
             } else {
                 format!("unknown property (expected one of: {})", known.join(", "))
             };
-            let err = SceneError::Property {
-                loc: loc.clone(),
-                plugin: obj.plugin.clone(),
-                name: name.clone(),
-                message,
-            };
+            // Property names are unique, so the error is located at this entry.
+            let err = obj.property_error(name, message);
             if !self.lenient {
                 return Err(err);
             }
@@ -224,18 +220,10 @@ pub fn choice<T: Copy>(
         .map(|(_, t)| *t)
         .ok_or_else(|| {
             let names: Vec<_> = options.iter().map(|(n, _)| *n).collect();
-            SceneError::Property {
-                loc: obj
-                    .props
-                    .entries
-                    .iter()
-                    .find(|(n, _, _)| n == name)
-                    .map(|(_, _, l)| l.clone())
-                    .unwrap_or_else(|| obj.loc.clone()),
-                plugin: obj.plugin.clone(),
-                name: name.to_string(),
-                message: format!("'{value}' is not one of: {}", names.join(", ")),
-            }
+            obj.property_error(
+                name,
+                format!("'{value}' is not one of: {}", names.join(", ")),
+            )
         })
 }
 

@@ -140,20 +140,7 @@ pub fn lookup_ior(name: &str) -> Option<f32> {
 /// Property `name` of `obj` as an IOR: a positive number or a name from [`IOR_TABLE`];
 /// `default` (a name from the table) when unset.
 pub(crate) fn ior_property(obj: &Object, name: &str, default: &str) -> Result<f32, SceneError> {
-    let bad = |message: String| {
-        let loc = obj
-            .props
-            .entries
-            .iter()
-            .find(|(n, _, _)| n == name)
-            .map_or_else(|| obj.loc.clone(), |(_, _, l)| l.clone());
-        SceneError::Property {
-            loc,
-            plugin: obj.plugin.clone(),
-            name: name.to_string(),
-            message,
-        }
-    };
+    let bad = |message: String| obj.property_error(name, message);
     let value = match obj.value(name) {
         None => lookup_ior(default).ok_or_else(|| bad(format!("no IOR named '{default}'")))?,
         Some(Value::String(s)) => lookup_ior(s).ok_or_else(|| {

@@ -43,11 +43,7 @@ impl Filter {
             if v.is_finite() && v > 0.0 {
                 Ok(v)
             } else {
-                Err(crate::samplers::property_error(
-                    obj,
-                    name,
-                    "a positive number",
-                ))
+                Err(obj.property_error(name, "expected a positive number"))
             }
         };
         match obj.plugin.as_str() {

@@ -54,10 +54,9 @@ impl FilmDesc {
             "crop_height",
         ] {
             if obj.value(crop).is_some() {
-                return Err(crate::samplers::property_error(
-                    obj,
+                return Err(obj.property_error(
                     crop,
-                    "no crop window (crop windows are not supported)",
+                    "expected no crop window (crop windows are not supported)",
                 ));
             }
         }
@@ -66,9 +65,7 @@ impl FilmDesc {
             u32::try_from(obj.int_or(name, default.into())?)
                 .ok()
                 .filter(|&n| (1..=1 << 16).contains(&n))
-                .ok_or_else(|| {
-                    crate::samplers::property_error(obj, name, "an integer in 1..=65536")
-                })
+                .ok_or_else(|| obj.property_error(name, "expected an integer in 1..=65536"))
         };
         let rfilter = obj.children_of(ObjectKind::ReconstructionFilter).next();
         let filter = match rfilter.or_else(|| obj.object("rfilter")) {

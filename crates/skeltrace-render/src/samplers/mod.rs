@@ -44,26 +44,10 @@ impl SamplerDesc {
         let sample_count = u32::try_from(sample_count)
             .ok()
             .filter(|&n| n > 0)
-            .ok_or_else(|| property_error(obj, "sample_count", "a positive integer"))?;
+            .ok_or_else(|| obj.property_error("sample_count", "expected a positive integer"))?;
         let seed = obj.int_or("seed", 0)?;
         let seed = u64::try_from(seed)
-            .map_err(|_| property_error(obj, "seed", "a non-negative integer"))?;
+            .map_err(|_| obj.property_error("seed", "expected a non-negative integer"))?;
         Ok(Self { sample_count, seed })
-    }
-}
-
-/// A located error for a property whose value is out of range.
-pub(crate) fn property_error(obj: &Object, name: &str, expected: &str) -> SceneError {
-    let loc = obj
-        .props
-        .entries
-        .iter()
-        .find(|(n, _, _)| n == name)
-        .map_or_else(|| obj.loc.clone(), |(_, _, l)| l.clone());
-    SceneError::Property {
-        loc,
-        plugin: obj.plugin.clone(),
-        name: name.to_string(),
-        message: format!("expected {expected}"),
     }
 }

@@ -6,7 +6,6 @@
 
 use crate::film::FilmDesc;
 use crate::math::{Mat4, Ray, Vec2, Vec3};
-use crate::samplers::property_error;
 use skeltrace_scene::{Object, SceneError};
 
 /// Which film axis the `fov` property spans (Mitsuba's `fov_axis`).
@@ -99,17 +98,21 @@ impl PerspectiveSensor {
             }
             (Some(fov), None) => {
                 if !(fov > 0.0 && fov < 180.0) {
-                    return Err(property_error(obj, "fov", "degrees in (0, 180)"));
+                    return Err(obj.property_error("fov", "expected degrees in (0, 180)"));
                 }
                 let axis = obj.string("fov_axis")?.unwrap_or("x");
                 let axis = FovAxis::parse(axis).ok_or_else(|| {
-                    property_error(obj, "fov_axis", "one of x, y, diagonal, smaller, larger")
+                    obj.property_error(
+                        "fov_axis",
+                        "expected one of x, y, diagonal, smaller, larger",
+                    )
                 })?;
                 axis.to_fov_x(fov.to_radians(), aspect)
             }
             (None, focal) => {
-                let mm = parse_millimetres(focal.unwrap_or("50mm"))
-                    .ok_or_else(|| property_error(obj, "focal_length", "a length like '50mm'"))?;
+                let mm = parse_millimetres(focal.unwrap_or("50mm")).ok_or_else(|| {
+                    obj.property_error("focal_length", "expected a length like '50mm'")
+                })?;
                 let diagonal_mm = (36.0f32 * 36.0 + 24.0 * 24.0).sqrt();
                 FovAxis::Diagonal.to_fov_x(2.0 * (0.5 * diagonal_mm / mm).atan(), aspect)
             }
@@ -117,20 +120,17 @@ impl PerspectiveSensor {
         let near_clip = obj.float_or("near_clip", 1e-2)?;
         let far_clip = obj.float_or("far_clip", 1e4)?;
         if !(near_clip > 0.0 && near_clip.is_finite()) {
-            return Err(property_error(obj, "near_clip", "a positive number"));
+            return Err(obj.property_error("near_clip", "expected a positive number"));
         }
         if far_clip.partial_cmp(&near_clip) != Some(std::cmp::Ordering::Greater) {
-            return Err(property_error(obj, "far_clip", "a number above near_clip"));
+            return Err(obj.property_error("far_clip", "expected a number above near_clip"));
         }
         let to_world = obj.transform("to_world")?;
         let has_scale = [to_world.x_axis, to_world.y_axis, to_world.z_axis]
             .iter()
             .any(|c| (c.truncate().length() - 1.0).abs() > SCALE_TOLERANCE);
         if has_scale || !to_world.is_finite() {
-            return Err(property_error(
-                obj,
-                "to_world",
-                "a rigid transform (scale factors in the camera-to-world transformation are not allowed)",
+            return Err(obj.property_error("to_world", "expected a rigid transform (scale factors in the camera-to-world transformation are not allowed)",
             ));
         }
         Ok(Self::new(to_world, fov_x, aspect, near_clip, far_clip))
