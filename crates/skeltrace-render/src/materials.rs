@@ -232,7 +232,7 @@ pub(crate) mod tests {
     use super::*;
     use crate::interaction::SurfaceInteraction;
     use crate::math::{Frame, Vec2};
-    use skeltrace_scene::{Loc, Properties};
+    use skeltrace_scene::Loc;
 
     /// A scene object built in code, as the XML parser would produce it.
     pub(crate) fn object(kind: ObjectKind, plugin: &str, props: Vec<(&str, Value)>) -> Object {
@@ -240,19 +240,7 @@ pub(crate) mod tests {
             file: Arc::new(PathBuf::from("test.xml")),
             line: 7,
         };
-        Object {
-            kind,
-            plugin: plugin.to_string(),
-            id: None,
-            props: Properties {
-                entries: props
-                    .into_iter()
-                    .map(|(n, v)| (n.to_string(), v, loc.clone()))
-                    .collect(),
-            },
-            children: Vec::new(),
-            loc,
-        }
+        Object::synthetic(kind, plugin, &loc, props)
     }
 
     /// A surface interaction at texture coordinates `uv`.

@@ -344,7 +344,7 @@ impl Loader<'_> {
                 ));
             }
             let reflectance = match &m.map_kd {
-                Some(file) => Value::Object(Arc::new(synthetic(
+                Some(file) => Value::Object(Arc::new(Object::synthetic(
                     ObjectKind::Texture,
                     "bitmap",
                     &loc,
@@ -352,7 +352,7 @@ impl Loader<'_> {
                 ))),
                 None => Value::Rgb(m.kd.unwrap_or([0.5; 3])),
             };
-            synthetic(
+            Object::synthetic(
                 ObjectKind::Bsdf,
                 "diffuse",
                 &loc,
@@ -360,7 +360,7 @@ impl Loader<'_> {
             )
         } else {
             let alpha = (2.0 / (m.ns.unwrap_or(100.0).max(0.0) + 2.0)).sqrt();
-            synthetic(
+            Object::synthetic(
                 ObjectKind::Bsdf,
                 "roughconductor",
                 &loc,
@@ -372,7 +372,7 @@ impl Loader<'_> {
                 ],
             )
         };
-        let mut two_sided = synthetic(ObjectKind::Bsdf, "twosided", &loc, Vec::new());
+        let mut two_sided = Object::synthetic(ObjectKind::Bsdf, "twosided", &loc, Vec::new());
         two_sided.children.push(Arc::new(inner));
         let bsdf = self.materials.bsdf(&Arc::new(two_sided))?;
         let light =
@@ -398,23 +398,6 @@ fn mesh_error(path: &Path, group: &str, message: String) -> SceneError {
     }
 }
 
-/// An object made by the loader rather than read from a file.
-fn synthetic(kind: ObjectKind, plugin: &str, loc: &Loc, props: Vec<(&str, Value)>) -> Object {
-    Object {
-        kind,
-        plugin: plugin.to_string(),
-        id: None,
-        props: Properties {
-            entries: props
-                .into_iter()
-                .map(|(n, v)| (n.to_string(), v, loc.clone()))
-                .collect(),
-        },
-        children: Vec::new(),
-        loc: loc.clone(),
-    }
-}
-
 /// The camera of a bare OBJ scene: a `perspective` sensor with a 40° horizontal field of
 /// view, on the `+z` side of the bounding box, looking along `−z` at its centre from the
 /// distance at which the bounding sphere fills the view, with `+y` up; a 512×512 `hdrfilm`.
@@ -429,7 +412,7 @@ pub fn default_sensor(bounds: (Vec3, Vec3), file: &Path) -> Object {
     let fov = 40.0f32;
     let dist = radius / (fov.to_radians() * 0.5).sin();
     let origin = center + Vec3::Z * dist;
-    let film = synthetic(
+    let film = Object::synthetic(
         ObjectKind::Film,
         "hdrfilm",
         &loc,
@@ -438,7 +421,7 @@ pub fn default_sensor(bounds: (Vec3, Vec3), file: &Path) -> Object {
             ("height", Value::Integer(512)),
         ],
     );
-    let mut sensor = synthetic(
+    let mut sensor = Object::synthetic(
         ObjectKind::Sensor,
         "perspective",
         &loc,
