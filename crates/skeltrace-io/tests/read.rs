@@ -8,18 +8,10 @@ use proptest::prelude::*;
 use skeltrace_io::{read_volume, Dtype, Endian, Error, Order, RawSpec, ReadOptions, Scalar};
 use skeltrace_skel::Volume;
 use std::io::{Read, Write};
-use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::path::Path;
 
-/// A fresh empty directory under Cargo's temporary directory for integration tests.
-fn scratch(name: &str) -> PathBuf {
-    static N: AtomicUsize = AtomicUsize::new(0);
-    let n = N.fetch_add(1, Ordering::Relaxed);
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("read-{name}-{n}"));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
+mod common;
+use common::{files_in, header_number, scratch};
 
 /// A small random volume of values, kept as `f64` so the test can threshold them itself.
 #[derive(Clone, Debug)]
@@ -326,15 +318,7 @@ fn vol_reference(path: &Path) -> ([usize; 3], usize, Vec<bool>) {
     let bytes = std::fs::read(path).unwrap();
     let end = bytes.windows(3).position(|w| w == b"\n.\n").unwrap() + 3;
     let header = std::str::from_utf8(&bytes[..end]).unwrap();
-    let get = |key: &str| -> usize {
-        let prefix = format!("{key}: ");
-        header
-            .lines()
-            .find_map(|l| l.strip_prefix(&prefix))
-            .unwrap()
-            .parse()
-            .unwrap()
-    };
+    let get = |key: &str| header_number(header, &format!("{key}: "));
     let mut data = Vec::new();
     if get("Version") == 3 {
         flate2::read::ZlibDecoder::new(&bytes[end..])
@@ -845,15 +829,7 @@ fn every_bad_input_gives_its_error_naming_the_file_and_writes_nothing() {
             assert!(msg.contains(w), "case {k}: {msg:?} should mention {w:?}");
         }
         assert!(!msg.contains('\n'), "case {k}: one line");
-        let left: Vec<_> = std::fs::read_dir(&dir)
-            .unwrap()
-            .map(|e| e.unwrap().file_name())
-            .collect();
-        assert_eq!(
-            left,
-            [std::ffi::OsString::from(case.name)],
-            "case {k}: nothing written"
-        );
+        assert_eq!(files_in(&dir), [case.name], "case {k}: nothing written");
     }
 }
 

@@ -9,26 +9,9 @@ use skeltrace_io::{
 use skeltrace_skel::graph::SkeletonGraph;
 use skeltrace_skel::{CubicalComplex, Volume};
 use std::collections::BTreeSet;
-use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicUsize, Ordering};
 
-fn scratch(name: &str) -> PathBuf {
-    static N: AtomicUsize = AtomicUsize::new(0);
-    let n = N.fetch_add(1, Ordering::Relaxed);
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("write-{name}-{n}"));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn files_in(dir: &Path) -> Vec<String> {
-    let mut names: Vec<_> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    names.sort();
-    names
-}
+mod common;
+use common::{files_in, header_number, scratch};
 
 /// A random complex: the closures of a few random faces (mostly edges and vertices, some
 /// squares, rarely a cube) on a small grid.
@@ -158,15 +141,7 @@ fn parse_obj(text: &str) -> Parsed {
 fn parse_ply(text: &str) -> Parsed {
     let (header, body) = text.split_once("end_header\n").unwrap();
     assert!(header.starts_with("ply\nformat ascii 1.0\n"));
-    let count = |element: &str| -> usize {
-        let prefix = format!("element {element} ");
-        header
-            .lines()
-            .find_map(|l| l.strip_prefix(&prefix))
-            .unwrap()
-            .parse()
-            .unwrap()
-    };
+    let count = |element: &str| header_number(header, &format!("element {element} "));
     let elements: Vec<&str> = header
         .lines()
         .filter_map(|l| l.strip_prefix("element "))
