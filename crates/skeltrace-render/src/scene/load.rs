@@ -38,6 +38,20 @@ struct Loader<'a> {
     warnings: Vec<String>,
 }
 
+impl<'a> Loader<'a> {
+    /// A loader with nothing built yet.
+    fn new(base_dir: &'a Path, source: &'a dyn FileSource, options: SceneOptions) -> Self {
+        Loader {
+            base_dir,
+            source,
+            options,
+            materials: MaterialLoader::new(base_dir, options.lenient),
+            builder: SceneBuilder::new(),
+            warnings: Vec::new(),
+        }
+    }
+}
+
 impl Scene {
     /// Builds the scene described by `root` (a `<scene>` object): shapes with their BSDFs and
     /// area lights, the other emitters and the acceleration structure; keeps the sensor and
@@ -52,14 +66,7 @@ impl Scene {
         if root.kind != ObjectKind::Scene {
             return Err(root.error("expected a <scene> at the root"));
         }
-        let mut loader = Loader {
-            base_dir,
-            source,
-            options,
-            materials: MaterialLoader::new(base_dir, options.lenient),
-            builder: SceneBuilder::new(),
-            warnings: Vec::new(),
-        };
+        let mut loader = Loader::new(base_dir, source, options);
         let (mut sensor, mut integrator) = (None, None);
         for child in &root.children {
             match child.kind {
@@ -100,14 +107,7 @@ impl Scene {
             let parsed = mtl::parse(&source.read(&lib_path)?, &lib_path)?;
             materials.extend(parsed.into_iter().map(|m| (lib_path.clone(), m)));
         }
-        let mut loader = Loader {
-            base_dir,
-            source,
-            options,
-            materials: MaterialLoader::new(base_dir, options.lenient),
-            builder: SceneBuilder::new(),
-            warnings: Vec::new(),
-        };
+        let mut loader = Loader::new(base_dir, source, options);
         for group in file.groups {
             let material = group
                 .material
