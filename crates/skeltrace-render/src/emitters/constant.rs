@@ -21,14 +21,7 @@ impl Emitter for ConstantEmitter {
     fn sample_direction(&self, ref_p: Vec3, u: Vec2) -> Option<(DirectionSample, Spectrum)> {
         let d = uniform_sphere(u);
         let pdf = 1.0 / (4.0 * PI);
-        let ds = DirectionSample {
-            p: ref_p + d,
-            n: -d,
-            d,
-            dist: f32::INFINITY,
-            pdf,
-            delta: false,
-        };
+        let ds = DirectionSample::at_infinity(ref_p, d, pdf);
         Some((ds, self.radiance / pdf))
     }
 

@@ -109,14 +109,7 @@ impl Emitter for EnvironmentMap {
         if pdf <= 0.0 {
             return None;
         }
-        let ds = DirectionSample {
-            p: ref_p + d,
-            n: -d,
-            d,
-            dist: f32::INFINITY,
-            pdf,
-            delta: false,
-        };
+        let ds = DirectionSample::at_infinity(ref_p, d, pdf);
         Some((ds, self.lookup(uv) / pdf))
     }
 

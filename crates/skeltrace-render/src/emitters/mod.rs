@@ -33,6 +33,21 @@ pub struct DirectionSample {
     pub delta: bool,
 }
 
+impl DirectionSample {
+    /// The direction `d` (unit) from `ref_p` toward an infinitely distant emitter, with
+    /// solid-angle density `pdf`; `p` is one unit along `d` and `n` faces back along it.
+    pub fn at_infinity(ref_p: Vec3, d: Vec3, pdf: f32) -> Self {
+        Self {
+            p: ref_p + d,
+            n: -d,
+            d,
+            dist: f32::INFINITY,
+            pdf,
+            delta: false,
+        }
+    }
+}
+
 /// What kind of emitter this is, for integrators that treat them differently.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct EmitterFlags {

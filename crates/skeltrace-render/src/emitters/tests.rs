@@ -53,14 +53,7 @@ fn pdf_by_ray(scene: &Scene, ref_p: Vec3, d: Vec3) -> f64 {
             emitter.pdf_direction(ref_p, &ds) as f64
         }
         None if emitter.flags().infinite => {
-            let ds = DirectionSample {
-                p: ref_p + d,
-                n: -d,
-                d,
-                dist: f32::INFINITY,
-                pdf: 0.0,
-                delta: false,
-            };
+            let ds = DirectionSample::at_infinity(ref_p, d, 0.0);
             emitter.pdf_direction(ref_p, &ds) as f64
         }
         None => 0.0,

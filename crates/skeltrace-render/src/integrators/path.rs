@@ -179,14 +179,7 @@ impl<S: DirectionStrategy> Integrator for PathIntegrator<S> {
             // ---------------------- Direct emission ----------------------
             let Some(si) = scene.intersect(&ray) else {
                 if let (Some(env), true) = (scene.environment(), show_emission) {
-                    let ds = DirectionSample {
-                        p: ray.o + ray.d,
-                        n: -ray.d,
-                        d: ray.d,
-                        dist: f32::INFINITY,
-                        pdf: 0.0,
-                        delta: false,
-                    };
+                    let ds = DirectionSample::at_infinity(ray.o, ray.d, 0.0);
                     let w = self.emission_weight(scene, &prev, &ds, env);
                     result += beta * env.eval(Vec3::ZERO, -ray.d) * w;
                 }
