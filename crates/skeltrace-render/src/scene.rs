@@ -1,7 +1,7 @@
 //! The renderable scene: shapes with their BSDFs and emitters, the emitters, and the
 //! acceleration structure; and its assembly from a parsed Mitsuba scene tree.
 
-mod load;
+pub(crate) mod load;
 
 pub use load::{default_sensor, SceneOptions, SUPPORTED_EMITTERS, SUPPORTED_SHAPES};
 

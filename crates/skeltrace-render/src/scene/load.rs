@@ -439,7 +439,7 @@ pub fn default_sensor(bounds: (Vec3, Vec3), file: &Path) -> Object {
 
 /// Mitsuba's `look_at`: the camera's local `+z` looks from `origin` at `target`, local `+x`
 /// is `up × dir` ("left" in Mitsuba's naming).
-fn look_at(origin: Vec3, target: Vec3, up: Vec3) -> Mat4 {
+pub(crate) fn look_at(origin: Vec3, target: Vec3, up: Vec3) -> Mat4 {
     let dir = (target - origin).normalize();
     let left = up.cross(dir).normalize();
     let new_up = dir.cross(left);

@@ -170,19 +170,7 @@ fn parse_millimetres(s: &str) -> Option<f32> {
 mod tests {
     use super::*;
     use crate::samplers::Pcg32;
-
-    /// Mitsuba's `lookat(origin, target, up)`: columns left, up, dir, origin.
-    fn look_at(origin: Vec3, target: Vec3, up: Vec3) -> Mat4 {
-        let dir = (target - origin).normalize();
-        let left = up.normalize().cross(dir).normalize();
-        let new_up = dir.cross(left);
-        Mat4::from_cols(
-            left.extend(0.0),
-            new_up.extend(0.0),
-            dir.extend(0.0),
-            origin.extend(1.0),
-        )
-    }
+    use crate::scene::load::look_at;
 
     /// Projects a world point to normalised film coordinates: the inverse of `sample_ray`,
     /// written independently from the pinhole model (film right = camera −x, down = −y).
