@@ -19,8 +19,8 @@
 //! # Determinism
 //! The set of pairs removed by a sub-step is a function of X, W and L alone (Cor. 6: the
 //! removals of one sub-step do not change which of its pairs are free), queues are split
-//! into chunks whose results are concatenated in order, and a queued pair is removed by
-//! whichever of its copies clears g first, so the result and the dates do not depend on the
+//! into chunks or slabs whose results are concatenated in order, and a queue is
+//! deduplicated before its sub-step runs, so the result and the dates do not depend on the
 //! number of threads.
 
 use crate::complex::{CubicalComplex, Face};
@@ -94,6 +94,10 @@ pub fn par_dir_collapse(
     );
     Collapser::new(x, w, options).run()
 }
+
+/// Z planes per slab of [`Collapser::try_remove_all`]: at least one, so that a slab spans
+/// every stride; two give enough slabs per phase to balance the threads.
+const SLAB_PLANES: usize = 2;
 
 /// Queue entries per parallel task.
 const CHUNK: usize = 4096;
@@ -366,12 +370,7 @@ impl<'a> Collapser<'a> {
         let step = SubStep::from_index(b);
         let mut queue = std::mem::take(&mut self.queues[b]);
         sort_and_dedup(&mut queue);
-        let this = &*self;
-        let outcomes: Vec<Outcome> = queue
-            .par_iter()
-            .with_min_len(CHUNK)
-            .map(|&e| this.try_remove(unpack(e), step, layer))
-            .collect();
+        let outcomes = self.try_remove_all(&queue, step, layer);
         let removed: Vec<u32> = queue
             .iter()
             .zip(&outcomes)
@@ -387,7 +386,43 @@ impl<'a> Collapser<'a> {
         removed.len()
     }
 
-    /// Removes the free pair (f, g) of `step` if it is still there, in L and allowed.
+    /// [`Collapser::try_remove`] on each entry of the sorted, deduplicated `queue`, in
+    /// slabs of [`SLAB_PLANES`] z planes: the even slabs in parallel, then the odd ones.
+    ///
+    /// Disjointness, which lets the removals clear bits with plain load-store pairs rather
+    /// than locked read-modify-writes: a pair anchored (g) in slab k writes only the bytes
+    /// of g and f, anchored at g or one stride lower, so within [(k − 1)·S, (k + 1)·S) for
+    /// a slab of S ≥ every stride grid points. Two slabs of the same parity are at least
+    /// 2·S apart, so while one phase runs each byte of X is written by one task only.
+    fn try_remove_all(&self, queue: &[u32], step: SubStep, layer: u32) -> Vec<Outcome> {
+        let slab = SLAB_PLANES * self.strides[2];
+        let slab_of = |e: u32| unpack(e).anchor / slab;
+        let mut outcomes = vec![Outcome::Gone; queue.len()];
+        let mut parities: [Vec<(&[u32], &mut [Outcome])>; 2] = Default::default();
+        let (mut entries, mut rest) = (queue, &mut outcomes[..]);
+        while let Some(&first) = entries.first() {
+            let k = slab_of(first);
+            let len = entries.partition_point(|&e| slab_of(e) == k);
+            let (slab_entries, later) = entries.split_at(len);
+            let (slab_outcomes, others) = rest.split_at_mut(len);
+            parities[k % 2].push((slab_entries, slab_outcomes));
+            (entries, rest) = (later, others);
+        }
+        for slabs in parities {
+            slabs.into_par_iter().for_each(|(entries, outcomes)| {
+                for (&e, outcome) in entries.iter().zip(outcomes) {
+                    *outcome = self.try_remove(unpack(e), step, layer);
+                }
+            });
+        }
+        outcomes
+    }
+
+    /// Removes the free pair (f, g) of `step` if it is still there, in L and allowed. Must
+    /// run while no other task writes the bytes of f and g (see
+    /// [`Collapser::try_remove_all`]), and g is not queued twice (the queue is deduplicated).
+    /// No other pair of the sub-step removes f or g (Cor. 6), so both stay present until
+    /// cleared here.
     #[inline]
     fn try_remove(&self, g: Face, step: SubStep, layer: u32) -> Outcome {
         let f = self.coface(g, step);
@@ -414,11 +449,7 @@ impl<'a> Collapser<'a> {
                 }
             }
         }
-        // Of two queued copies of g, the one that clears g's bit removes the pair.
-        if !self.x.take(g) {
-            return Outcome::Gone;
-        }
-        self.x.remove(f);
+        self.x.remove_unshared(g, f);
         Outcome::Removed
     }
 
@@ -495,8 +526,8 @@ impl<'a> Collapser<'a> {
     }
 
     /// Records the birth of `h` if it became a facet, or queues it if it became free. A face
-    /// reached from two removed pairs is queued twice: the copies are harmless, as only one
-    /// can remove g (see [`Collapser::try_remove`]), and the others are then dropped.
+    /// reached from two removed pairs is queued twice: the copies are harmless, as the
+    /// queue is deduplicated before its sub-step runs (see [`sort_and_dedup`]).
     #[inline]
     fn examine(&self, h: Face, layer: u32, fresh: &mut [Vec<u32>]) {
         if !self.x.contains(h) {

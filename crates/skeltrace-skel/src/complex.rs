@@ -14,7 +14,9 @@
 //!
 //! Presence bits are atomic so that the parallel sub-steps of Alg. 1 can remove faces from
 //! one shared complex; a sub-step's removals touch distinct faces (Cor. 6), and bytes are
-//! updated with `fetch_and`, so concurrent removals in one byte are safe.
+//! updated with `fetch_and`, so concurrent removals in one byte are safe, or, where the
+//! caller proves that no two threads write one byte, with a plain load and store
+//! ([`CubicalComplex::remove_unshared`]).
 
 use crate::Volume;
 use std::sync::atomic::{AtomicU8, Ordering::Relaxed};
@@ -181,6 +183,25 @@ impl CubicalComplex {
     #[inline]
     pub fn remove(&self, face: Face) {
         self.cells[face.anchor].fetch_and(!(1 << face.mask), Relaxed);
+    }
+
+    /// Removes the present faces `a` and `b` with plain loads and stores, cheaper than the
+    /// locked read-modify-write of [`CubicalComplex::remove`]: the caller guarantees that
+    /// no other thread writes the bytes of `a` and `b` meanwhile, or an update is lost.
+    #[inline]
+    pub fn remove_unshared(&self, a: Face, b: Face) {
+        if a.anchor == b.anchor {
+            let cell = &self.cells[a.anchor];
+            cell.store(
+                cell.load(Relaxed) & !(1 << a.mask) & !(1 << b.mask),
+                Relaxed,
+            );
+        } else {
+            for face in [a, b] {
+                let cell = &self.cells[face.anchor];
+                cell.store(cell.load(Relaxed) & !(1 << face.mask), Relaxed);
+            }
+        }
     }
 
     /// Adds a face and all its faces (its closure f̂).
