@@ -171,14 +171,6 @@ impl CubicalComplex {
         self.cells[face.anchor].fetch_or(1 << face.mask, Relaxed);
     }
 
-    /// Removes one face; returns whether it was present. Of concurrent calls on one face,
-    /// exactly one returns `true`.
-    #[inline]
-    pub fn take(&self, face: Face) -> bool {
-        let bit = 1 << face.mask;
-        self.cells[face.anchor].fetch_and(!bit, Relaxed) & bit != 0
-    }
-
     /// Removes one face; safe to call concurrently on distinct faces.
     #[inline]
     pub fn remove(&self, face: Face) {
