@@ -446,3 +446,13 @@ fn an_interrupted_render_writes_what_is_done() {
 fn corridor_agrees_with_mitsuba() {
     assert_agrees_with_mitsuba("corridor", "corridor", 128, 1.5);
 }
+
+/// Veach Ajar: meshes with vertex normals, textures, light mostly through a door ajar, and
+/// heavy-tailed noise. At 2 × 32 spp the two-render standard error underestimates that
+/// noise (18 of 432 tile-channels fail, all dark, with or without Mitsuba 0.6's strict
+/// normals); 2 × 256 spp passes.
+#[test]
+fn veach_ajar_agrees_with_mitsuba() {
+    let scene = skeltrace_testdata::require_shared!("scenes/veach-ajar/scene.xml");
+    assert_agrees_with_mitsuba("veach-ajar", scene.to_str().unwrap(), 256, 1.1);
+}

@@ -14,9 +14,9 @@
 //! ```
 //!
 //! Beyond Mitsuba: the next direction is chosen by a [`DirectionStrategy`] (BSDF sampling by
-//! default), and paths whose directions lie on different sides of the geometric and the
-//! shading normal are ended (the safeguard of Veach's thesis §5.3, as in Mitsuba 0.6's
-//! strict normals), so that shading normals cannot leak light through surfaces.
+//! default). Like Mitsuba 3 (and unlike Mitsuba 0.6's strict normals), directions are judged
+//! against the shading frame only: a direction on different sides of the geometric and the
+//! shading normal is not rejected.
 
 use super::strategy::{BsdfSampling, DirectionStrategy};
 use super::Integrator;
@@ -119,9 +119,6 @@ impl<S: DirectionStrategy> PathIntegrator<S> {
             return Spectrum::ZERO;
         };
         let wi = si.to_local(ds.d);
-        if !consistent_side(si, ds.d, wi) {
-            return Spectrum::ZERO;
-        }
         let f = bsdf.eval(si, si.wi, wi);
         let mis = if ds.delta {
             1.0
@@ -150,13 +147,6 @@ fn power_heuristic(a: f32, b: f32) -> f32 {
     } else {
         0.0
     }
-}
-
-/// Whether world direction `w` and its local form `w_local` are on the same side of the
-/// geometric and of the shading normal.
-#[inline]
-fn consistent_side(si: &SurfaceInteraction, w: Vec3, w_local: Vec3) -> bool {
-    w.dot(si.n) * w_local.z > 0.0
 }
 
 impl<S: DirectionStrategy> Integrator for PathIntegrator<S> {
@@ -206,7 +196,7 @@ impl<S: DirectionStrategy> Integrator for PathIntegrator<S> {
                 let w = self.emission_weight(scene, &prev, &ds, emitter);
                 result += beta * emitter.eval(si.sh_frame.n, -ray.d) * w;
             }
-            if depth + 1 >= self.max_depth || !consistent_side(&si, -ray.d, si.wi) {
+            if depth + 1 >= self.max_depth {
                 break;
             }
             let bsdf = shape.bsdf.as_ref();
@@ -219,9 +209,6 @@ impl<S: DirectionStrategy> Integrator for PathIntegrator<S> {
                 break;
             };
             let wi = si.to_world(bs.wi);
-            if !consistent_side(&si, wi, bs.wi) {
-                break;
-            }
             beta *= bs.weight;
             eta *= bs.eta;
             prev = Vertex {
