@@ -15,6 +15,19 @@
 //! 4. the result is read as a graph: vertices, edges, squares left, and branches (Sec. 6).
 //!
 //! The library knows nothing of files or rendering: it takes voxels and returns skeletons.
+//!
+//! # Example
+//!
+//! ```
+//! use skeltrace_skel::{curvilinear_skeleton, shapes, SkeletonOptions};
+//!
+//! // A solid torus thins to one closed curve: one cycle, no endpoint, no square left.
+//! let torus = shapes::solid_torus(40);
+//! let skeleton = curvilinear_skeleton(&torus, &SkeletonOptions::default()).unwrap();
+//! assert_eq!((skeleton.betti.components, skeleton.betti.cycles), (1, 1));
+//! let graph = skeleton.graph();
+//! assert!(graph.endpoints().is_empty() && graph.squares.is_empty());
+//! ```
 #![deny(missing_docs)]
 
 pub mod collapse;
