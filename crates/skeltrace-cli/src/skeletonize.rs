@@ -24,7 +24,7 @@ pub struct Args {
     /// Input volume: .npy, .vol (DGtal), .pgm (PINK 3D), .nrrd, raw data with --shape and
     /// --dtype, or builtin:NAME[:SIZE] for a generated shape.
     input: String,
-    /// Output skeleton: .json, .obj, .ply, .vtk or .npy (voxels).
+    /// Output skeleton: .json, .obj, .ply, .vtk, .npy (voxels) or .png (a picture).
     #[arg(short, long)]
     output: PathBuf,
     /// Form of Alg. 2: paper (as printed) or one-pass (the authors' code).

@@ -25,7 +25,7 @@ pub enum Error {
         path: PathBuf,
     },
     /// The output file's extension names no supported skeleton format.
-    #[error("{}: unknown skeleton format (expected .json, .obj, .ply, .vtk or .npy)", path.display())]
+    #[error("{}: unknown skeleton format (expected .json, .obj, .ply, .vtk, .npy or .png)", path.display())]
     UnknownSkeletonFormat {
         /// The file.
         path: PathBuf,

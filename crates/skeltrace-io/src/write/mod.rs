@@ -1,5 +1,5 @@
-//! Skeleton writers, chosen by the output file's extension: `.json`, `.obj`, `.ply`, `.vtk`
-//! and `.npy`; and [`write_volume_npy`] for test volumes.
+//! Skeleton writers, chosen by the output file's extension: `.json`, `.obj`, `.ply`, `.vtk`,
+//! `.npy` and `.png` (a picture); and [`write_volume_npy`] for test volumes.
 //!
 //! Every writer writes to a temporary file in the destination's directory and renames it
 //! into place, so that an error never leaves a partial file behind.
@@ -7,6 +7,7 @@
 mod json;
 mod mesh;
 mod npy;
+mod preview;
 
 pub use npy::write_volume_npy;
 
@@ -42,7 +43,8 @@ pub struct SkeletonRecord<'a> {
 /// - `.ply`: ASCII, `vertex`, `edge` and `face` elements;
 /// - `.vtk`: legacy ASCII `POLYDATA` with `POINTS`, `LINES` and `POLYGONS`;
 /// - `.npy`: a `uint8` volume of the input's shape (C order of axes x, y, z), 1 in every
-///   voxel whose closed cube contains a face of the skeleton, 0 elsewhere.
+///   voxel whose closed cube contains a face of the skeleton, 0 elsewhere;
+/// - `.png`: a picture, three orthographic views of the edges and squares.
 ///
 /// The JSON object has the keys `format` (`"skeltrace-skeleton"`), `version` (1), `shape`,
 /// `vertices` (`[x, y, z]` corner coordinates), `edges` (`[i, j]` vertex indices), `squares`
@@ -59,6 +61,7 @@ pub fn write_skeleton(path: impl AsRef<Path>, record: &SkeletonRecord) -> Result
             SkeletonFormat::Ply => mesh::write_ply,
             SkeletonFormat::Vtk => mesh::write_vtk,
             SkeletonFormat::Npy => npy::write_skeleton_voxels,
+            SkeletonFormat::Png => preview::write_png,
         };
     write_atomically(path, |out| writer(out, record))
 }
@@ -76,6 +79,8 @@ pub enum SkeletonFormat {
     Vtk,
     /// `.npy`, a voxel volume.
     Npy,
+    /// `.png`, a picture: three orthographic views.
+    Png,
 }
 
 impl SkeletonFormat {
@@ -88,6 +93,7 @@ impl SkeletonFormat {
             Some("ply") => Self::Ply,
             Some("vtk") => Self::Vtk,
             Some("npy") => Self::Npy,
+            Some("png") => Self::Png,
             _ => {
                 return Err(Error::UnknownSkeletonFormat {
                     path: path.to_path_buf(),
