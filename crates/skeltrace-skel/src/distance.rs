@@ -323,32 +323,11 @@ mod tests {
     use super::*;
     use proptest::prelude::*;
 
-    /// D1 by its definition: the smallest L1 distance to a background voxel of the grid padded
-    /// by one background layer (any farther outside voxel is farther than the layer).
+    /// D1 by its definition: the smallest L1 distance to a background voxel (the outside of
+    /// the grid is reached through the nearest border).
     fn brute_distance(v: &Volume) -> Vec<u16> {
-        let [sx, sy, sz] = v.shape().map(|n| n as i64);
-        let mut out = vec![0u16; v.len()];
-        for z in 0..sz {
-            for y in 0..sy {
-                for x in 0..sx {
-                    if !v.get(x as isize, y as isize, z as isize) {
-                        continue;
-                    }
-                    let mut best = i64::MAX;
-                    for c in -1..=sz {
-                        for b in -1..=sy {
-                            for a in -1..=sx {
-                                if !v.get(a as isize, b as isize, c as isize) {
-                                    best = best.min((a - x).abs() + (b - y).abs() + (c - z).abs());
-                                }
-                            }
-                        }
-                    }
-                    out[v.index(x as usize, y as usize, z as usize)] = best as u16;
-                }
-            }
-        }
-        out
+        let reach = v.shape().into_iter().max().unwrap() as i64;
+        brute_distance_within(v, reach)
     }
 
     /// Ω1 by its definition: the max of D1(y) over all y with d1(x, y) < D1(y). Only the y
@@ -426,15 +405,15 @@ mod tests {
         for name in ["sphere_with_tunnels", "furnished_room_void", "hand"] {
             let v = crate::shapes::by_name(name, crate::shapes::MIN_SIZE).unwrap();
             let d = distance_map(&v);
-            assert_eq!(d, brute_distance_near(&v), "{name}");
+            assert_eq!(d, brute_distance_within(&v, 24), "{name}");
             assert_eq!(opening_function(&v, &d), brute_opening(&v, &d), "{name}");
         }
     }
 
-    /// D1 by its definition, trying only the background voxels within `R` of x on every axis
-    /// (and the outside of the grid); `R` = 24 is more than any D1 of the shapes tested.
-    fn brute_distance_near(v: &Volume) -> Vec<u16> {
-        const R: i64 = 24;
+    /// D1 by its definition, trying only the background voxels within `r` of x on every axis
+    /// (and the outside of the grid, through the nearest border); exact when `r` exceeds every
+    /// D1 of the shape, which the function asserts.
+    fn brute_distance_within(v: &Volume, r: i64) -> Vec<u16> {
         let [sx, sy, sz] = v.shape().map(|n| n as i64);
         let mut out = vec![0u16; v.len()];
         for z in 0..sz {
@@ -447,16 +426,16 @@ mod tests {
                         .into_iter()
                         .min()
                         .unwrap();
-                    for c in (z - R).max(0)..(z + R + 1).min(sz) {
-                        for b in (y - R).max(0)..(y + R + 1).min(sy) {
-                            for a in (x - R).max(0)..(x + R + 1).min(sx) {
+                    for c in (z - r).max(0)..(z + r + 1).min(sz) {
+                        for b in (y - r).max(0)..(y + r + 1).min(sy) {
+                            for a in (x - r).max(0)..(x + r + 1).min(sx) {
                                 if !v.get(a as isize, b as isize, c as isize) {
                                     best = best.min((a - x).abs() + (b - y).abs() + (c - z).abs());
                                 }
                             }
                         }
                     }
-                    assert!(best <= R, "R too small for this shape");
+                    assert!(best <= r, "r too small for this shape");
                     out[v.index(x as usize, y as usize, z as usize)] = best as u16;
                 }
             }
