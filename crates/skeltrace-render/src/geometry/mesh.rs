@@ -15,6 +15,13 @@ pub struct Mesh {
     uvs: Option<Vec<Vec2>>,
     indices: Vec<[u32; 3]>,
     flip_normals: bool,
+    /// Unit geometric normal of each triangle, `flip_normals` applied: computed once here
+    /// rather than at every hit and every emitter sample.
+    face_normals: Vec<Vec3>,
+    /// Whether the three vertex normals of each triangle are the same unit vector (faces of
+    /// `rectangle`, `cube`, flat-shaded files): the shading normal is then that vector,
+    /// without interpolating and normalising at every hit.
+    flat_shading: Vec<bool>,
     /// Triangles by area, for uniform sampling.
     area_pmf: Distribution1D,
     area: f32,
@@ -73,6 +80,24 @@ impl Mesh {
             .map(|t| triangle_area(&positions, t))
             .collect();
         let area_pmf = Distribution1D::new(&areas);
+        let sign = if flip_normals { -1.0 } else { 1.0 };
+        let face_normals = indices
+            .iter()
+            .map(|t| {
+                let [p0, p1, p2] = t.map(|i| positions[i as usize]);
+                sign * (p1 - p0).cross(p2 - p0).normalize()
+            })
+            .collect();
+        let flat_shading = match &normals {
+            Some(ns) => indices
+                .iter()
+                .map(|t| {
+                    let [a, b, c] = t.map(|i| ns[i as usize]);
+                    a == b && a == c && a != Vec3::ZERO
+                })
+                .collect(),
+            None => vec![false; indices.len()],
+        };
         Ok(Self {
             dropped_degenerate: degenerate_dropped + total - indices.len(),
             positions,
@@ -80,6 +105,8 @@ impl Mesh {
             uvs,
             indices,
             flip_normals,
+            face_normals,
+            flat_shading,
             area: area_pmf.total() as f32,
             area_pmf,
         })
@@ -218,14 +245,17 @@ impl Mesh {
     }
 
     /// Position, normals and uv at barycentric coordinates `b = (b1, b2)` of triangle `prim`.
+    /// Inlined, so that callers that drop the uv (emitter sampling) do not compute it.
+    #[inline]
     pub(crate) fn local_geometry(&self, prim: u32, b: Vec2) -> LocalGeometry {
         let idx = self.indices[prim as usize].map(|i| i as usize);
         let b0 = 1.0 - b.x - b.y;
         let [p0, p1, p2] = idx.map(|i| self.positions[i]);
         let p = p0 * b0 + p1 * b.x + p2 * b.y;
         let sign = if self.flip_normals { -1.0 } else { 1.0 };
-        let n = sign * (p1 - p0).cross(p2 - p0).normalize();
+        let n = self.face_normals[prim as usize];
         let sh_n = match &self.normals {
+            Some(ns) if self.flat_shading[prim as usize] => ns[idx[0]] * sign,
             Some(ns) => {
                 let s = ns[idx[0]] * b0 + ns[idx[1]] * b.x + ns[idx[2]] * b.y;
                 // A degenerate interpolated normal falls back to the face normal.
