@@ -81,8 +81,9 @@ impl WatertightRay {
     }
 
     /// Distance and barycentrics `(b1, b2)` of the hit with triangle `v`, if `t` is in
-    /// `(0, t_max)`.
-    #[inline]
+    /// `(0, t_max)`. Always inlined: it is the body of the BVH's leaf loops, where a call
+    /// and an `Option` returned through memory cost more than the test's early exits.
+    #[inline(always)]
     pub fn intersect(&self, v: &[Vec3; 3], t_max: f32) -> Option<(f32, Vec2)> {
         let [mut p0, mut p1, mut p2] = self.kz.permute3(v).map(|p| self.transform(p));
         let mut e0 = p1.x * p2.y - p1.y * p2.x;
