@@ -245,8 +245,8 @@ impl Mesh {
     }
 
     /// Position, normals and uv at barycentric coordinates `b = (b1, b2)` of triangle `prim`.
-    /// Inlined, so that callers that drop the uv (emitter sampling) do not compute it.
-    #[inline]
+    /// Always inlined, so that callers that drop the uv (emitter sampling) do not compute it.
+    #[inline(always)]
     pub(crate) fn local_geometry(&self, prim: u32, b: Vec2) -> LocalGeometry {
         let idx = self.indices[prim as usize].map(|i| i as usize);
         let b0 = 1.0 - b.x - b.y;
