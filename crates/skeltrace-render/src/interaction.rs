@@ -1,6 +1,7 @@
 //! What a ray hit: the surface point and its local geometry.
 
-use crate::math::{Frame, Vec2, Vec3};
+use crate::emitters::DirectionSample;
+use crate::math::{Frame, Ray, Vec2, Vec3};
 
 /// A ray's closest hit with the scene's surfaces.
 #[derive(Clone, Copy, Debug)]
@@ -34,5 +35,17 @@ impl SurfaceInteraction {
     #[inline]
     pub fn to_world(&self, v: Vec3) -> Vec3 {
         self.sh_frame.to_world(v)
+    }
+
+    /// The shadow ray that tests the visibility of emitter sample `ds`: toward its point, or
+    /// along its direction for an emitter at infinity (what
+    /// `Scene::sample_emitter_direction` traces when asked to test visibility).
+    #[inline]
+    pub fn shadow_ray(&self, ds: &DirectionSample) -> Ray {
+        if ds.dist.is_infinite() {
+            self.spawn_ray(ds.d)
+        } else {
+            self.spawn_ray_to(ds.p)
+        }
     }
 }

@@ -115,11 +115,17 @@ impl<S: DirectionStrategy> PathIntegrator<S> {
         sampler: &mut dyn Sampler,
     ) -> Spectrum {
         let u = sampler.next_2d();
-        let Some((ds, weight)) = scene.sample_emitter_direction(si, u, true) else {
+        let Some((ds, weight)) = scene.sample_emitter_direction(si, u, false) else {
             return Spectrum::ZERO;
         };
         let wi = si.to_local(ds.d);
         let f = bsdf.eval(si, si.wi, wi);
+        // Visibility last: a sample the BSDF does not reflect (light behind the surface)
+        // adds nothing whether it is seen or not, so its shadow ray is not traced. Tracing
+        // draws no random numbers, so the image is the same, bit for bit.
+        if f == Spectrum::ZERO || scene.occluded(&si.shadow_ray(&ds)) {
+            return Spectrum::ZERO;
+        }
         let mis = if ds.delta {
             1.0
         } else {
