@@ -438,6 +438,54 @@ mod tests {
         assert_eq!(m.dropped_degenerate, 1);
     }
 
+    proptest::proptest! {
+        /// The shortcut for triangles with equal vertex normals gives the normalised
+        /// interpolation of the vertex normals that other triangles get.
+        #[test]
+        fn flat_shading_normals_equal_the_interpolated_ones(
+            m in proptest::array::uniform16(-2.0f32..2.0),
+            b1 in 0.0f32..1.0,
+            b2 in 0.0f32..1.0,
+            flip in proptest::bool::ANY,
+        ) {
+            let to_world = Mat4::from_cols_array(&m);
+            proptest::prop_assume!(to_world.determinant().abs() > 1e-2);
+            let Ok(cube) = Mesh::cube(&to_world, flip) else {
+                return Ok(());
+            };
+            let b = Vec2::new(b1, b2) * 0.5;
+            for prim in 0..cube.triangle_count() {
+                let ns = cube.normals.as_ref().unwrap();
+                let idx = cube.indices[prim].map(|i| i as usize);
+                proptest::prop_assert!(cube.flat_shading[prim]);
+                let sign = if flip { -1.0 } else { 1.0 };
+                let b0 = 1.0 - b.x - b.y;
+                let interpolated = (ns[idx[0]] * b0 + ns[idx[1]] * b.x + ns[idx[2]] * b.y)
+                    .normalize() * sign;
+                let g = cube.local_geometry(prim as u32, b);
+                proptest::prop_assert!((g.sh_n - interpolated).length() < 1e-6);
+            }
+        }
+    }
+
+    #[test]
+    fn only_triangles_with_equal_vertex_normals_are_flat() {
+        let curved = Mesh::new(
+            TriangleMesh {
+                normals: Some(vec![Vec3::Z, Vec3::X, Vec3::Z, Vec3::Z]),
+                ..unit_square()
+            },
+            &Mat4::IDENTITY,
+            false,
+            false,
+        )
+        .unwrap();
+        assert_eq!(curved.flat_shading, [false, true]);
+        let g = curved.local_geometry(0, Vec2::new(0.5, 0.25));
+        let expected = (Vec3::Z * 0.25 + Vec3::X * 0.5 + Vec3::Z * 0.25).normalize();
+        assert!((g.sh_n - expected).length() < 1e-6);
+    }
+
     #[test]
     fn recomputed_normals_of_a_flat_mesh_are_the_face_normal() {
         let m = Mesh::new(unit_square(), &Mat4::IDENTITY, false, false).unwrap();
