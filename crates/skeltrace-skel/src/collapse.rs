@@ -26,6 +26,8 @@
 use crate::complex::{CubicalComplex, Face};
 use crate::dates::Dates;
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicUsize, Ordering::Relaxed};
+use std::sync::{Mutex, MutexGuard};
 
 /// Decides, when an edge is about to be removed, whether to add it to W instead (the
 /// one-pass variant of Alg. 2, [`Variant::OnePass`](crate::Variant::OnePass)).
@@ -95,12 +97,15 @@ pub fn par_dir_collapse(
     Collapser::new(x, w, options).run()
 }
 
-/// Z planes per slab of [`Collapser::try_remove_all`]: at least one, so that a slab spans
-/// every stride; two give enough slabs per phase to balance the threads.
+/// Z planes per slab: the unit of the queues' buckets and of the parallel tasks. At least
+/// two, so that everything a pair anchored in slab k reads or writes lies in slabs k − 1 to
+/// k + 1 (see [`Collapser::sub_step`] and [`Collapser::after_removals`]).
 const SLAB_PLANES: usize = 2;
 
-/// Queue entries per parallel task.
-const CHUNK: usize = 4096;
+/// How many queue entries ahead the loops over a bucket prefetch: the grid points of an
+/// entry are usually far from the previous entry's, and waiting for each in turn would
+/// bound the collapse by memory latency.
+const PREFETCH_AHEAD: usize = 16;
 
 /// Number of sub-steps of a layer: 3 directions × 2 orientations × 3 dimensions.
 const SUB_STEPS: usize = 18;
@@ -149,6 +154,37 @@ enum Cofaces {
     Many,
 }
 
+/// The free faces waiting for one sub-step, in buckets of [`SLAB_PLANES`] z planes by
+/// anchor. A sub-step sorts and runs each bucket on its own, and the faces that its pairs
+/// free land in the buckets of the neighbouring slabs, so no step of a layer sorts or
+/// sweeps a whole queue, and every step is parallel.
+struct Queue {
+    buckets: Vec<Mutex<Vec<u32>>>,
+}
+
+impl Queue {
+    fn new(slabs: usize) -> Self {
+        Self {
+            buckets: (0..slabs).map(|_| Mutex::new(Vec::new())).collect(),
+        }
+    }
+
+    /// The bucket of slab `k`. Only one task touches a bucket at a time, or several that
+    /// all append; the lock is never contended for long.
+    #[inline]
+    fn bucket(&self, k: usize) -> MutexGuard<'_, Vec<u32>> {
+        self.buckets[k]
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
+    }
+}
+
+/// Free faces found by one task, by sub-step and by slab relative to the task's own:
+/// `lists[b][o]` goes to bucket `k + o − 1` of queue `b`, for a task on slab `k`.
+struct Fresh {
+    lists: Vec<[Vec<u32>; 3]>,
+}
+
 struct Collapser<'a> {
     x: &'a CubicalComplex,
     w: &'a CubicalComplex,
@@ -159,8 +195,12 @@ struct Collapser<'a> {
     strides: [usize; 3],
     /// Sum of the strides of each set of axes (bit t for axis t).
     offsets: [usize; 8],
+    /// Grid points per slab.
+    slab: usize,
     options: &'a CollapseOptions<'a>,
-    queues: [Vec<u32>; SUB_STEPS],
+    queues: Vec<Queue>,
+    /// Entries in all queues, duplicates included.
+    queued: AtomicUsize,
     faces_at_start: u64,
 }
 
@@ -177,6 +217,8 @@ impl<'a> Collapser<'a> {
                 .map(|t| strides[t])
                 .sum()
         });
+        let slab = SLAB_PLANES * strides[2];
+        let slabs = x.grid_len().div_ceil(slab);
         let faces_at_start = x.face_counts().iter().sum::<usize>() as u64;
         Self {
             tops: CubicalComplex::empty(x.shape()),
@@ -184,10 +226,21 @@ impl<'a> Collapser<'a> {
             w,
             strides,
             offsets,
+            slab,
             options,
-            queues: Default::default(),
+            queues: (0..SUB_STEPS).map(|_| Queue::new(slabs)).collect(),
+            queued: AtomicUsize::new(0),
             faces_at_start,
         }
+    }
+
+    fn slabs(&self) -> usize {
+        self.queues[0].buckets.len()
+    }
+
+    /// The grid points of slab `k`.
+    fn slab_range(&self, k: usize) -> std::ops::Range<usize> {
+        k * self.slab..((k + 1) * self.slab).min(self.x.grid_len())
     }
 
     fn run(mut self) -> CollapseStats {
@@ -199,19 +252,19 @@ impl<'a> Collapser<'a> {
         };
         let limit = self.options.layers.unwrap_or(u32::MAX);
         while stats.layers < limit {
-            let (border, removable) = self.build_border_closure();
-            stats.peak_queue = stats.peak_queue.max(border.len());
+            let removable = self.build_border_closure();
+            stats.peak_queue = stats.peak_queue.max(self.queued.load(Relaxed));
             if removable == 0 {
-                self.clear_border_closure(&border);
                 break;
             }
             stats.layers += 1;
             for b in 0..SUB_STEPS {
                 stats.removed_pairs += self.sub_step(b, stats.layers) as u64;
-                let queued = self.queues.iter().map(Vec::len).sum();
-                stats.peak_queue = stats.peak_queue.max(queued);
+                stats.peak_queue = stats.peak_queue.max(self.queued.load(Relaxed));
             }
-            self.clear_border_closure(&border);
+            // Clearing the whole grid of marks costs a memset of one byte per grid point,
+            // less than keeping the list of marked faces (four bytes each) to clear them.
+            self.tops.clear();
             if let Some(progress) = self.options.progress {
                 let removed = 2 * stats.removed_pairs;
                 progress(removed as f64 / self.faces_at_start.max(1) as f64);
@@ -292,137 +345,136 @@ impl<'a> Collapser<'a> {
         }
     }
 
-    /// Queues every free face of the initial X and records the birth (0) of its facets.
+    /// Queues every free face of the initial X and records the birth (0) of its facets,
+    /// one slab per task: the faces found in a slab fill its own buckets, in order.
     fn scan_free_faces(&mut self) {
-        let plane = self.strides[2];
-        let planes = self.x.grid_len() / plane;
-        // A few planes per task, and batches appended to the queues as they come, so that
-        // the scan holds no second copy of the queues.
-        const PLANES_PER_BATCH: usize = 64;
-        for first in (0..planes).step_by(PLANES_PER_BATCH) {
-            let this = &*self;
-            let found: Vec<Vec<Vec<u32>>> = (first..planes.min(first + PLANES_PER_BATCH))
-                .into_par_iter()
-                .map(|z| this.scan_plane(z * plane..(z + 1) * plane))
-                .collect();
-            self.append_exact(found);
-        }
-    }
-
-    /// The free faces anchored in `anchors`, by sub-step; records the birth (0) of facets.
-    fn scan_plane(&self, anchors: std::ops::Range<usize>) -> Vec<Vec<u32>> {
-        let mut found = vec![Vec::new(); SUB_STEPS];
-        for anchor in anchors {
-            let bits = self.x.bits(anchor);
-            for mask in (0..8u8).filter(|m| bits & (1 << m) != 0) {
-                let face = Face { anchor, mask };
-                match self.cofaces(face) {
-                    Cofaces::None => {
-                        if let Some(dates) = self.options.dates {
-                            dates.record_birth(face, 0);
+        let this = &*self;
+        (0..self.slabs()).into_par_iter().for_each(|k| {
+            let mut found = vec![Vec::new(); SUB_STEPS];
+            for anchor in this.slab_range(k) {
+                let bits = this.x.bits(anchor);
+                for mask in (0..8u8).filter(|m| bits & (1 << m) != 0) {
+                    let face = Face { anchor, mask };
+                    match this.cofaces(face) {
+                        Cofaces::None => {
+                            if let Some(dates) = this.options.dates {
+                                dates.record_birth(face, 0);
+                            }
                         }
+                        Cofaces::One(b) => found[b].push(pack(face)),
+                        Cofaces::Many => {}
                     }
-                    Cofaces::One(b) => found[b].push(pack(face)),
-                    Cofaces::Many => {}
                 }
             }
-        }
-        found
+            for (queue, mut faces) in this.queues.iter().zip(found) {
+                faces.shrink_to_fit();
+                this.queued.fetch_add(faces.len(), Relaxed);
+                *queue.bucket(k) = faces;
+            }
+        });
     }
 
     /// Drops the queued faces that are no longer free and marks the f of every remaining
-    /// free pair, which defines L. Returns the packed faces f (to clear the marks
-    /// afterwards) and the number of free faces outside W.
-    fn build_border_closure(&mut self) -> (Vec<u32>, usize) {
-        let mut border = Vec::new();
-        let mut removable = 0;
-        for b in 0..SUB_STEPS {
-            let step = SubStep::from_index(b);
-            let mut queue = std::mem::take(&mut self.queues[b]);
-            queue.retain(|&e| {
-                let g = unpack(e);
-                self.x.contains(g) && self.x.contains(self.coface(g, step))
-            });
-            border.extend(queue.iter().map(|&e| pack(self.coface(unpack(e), step))));
-            removable += queue
-                .iter()
-                .filter(|&&e| !self.w.contains(unpack(e)))
-                .count();
-            self.queues[b] = queue;
-        }
-        let tops = &self.tops;
-        border.par_iter().with_min_len(CHUNK).for_each(|&f| {
-            tops.insert(unpack(f));
-        });
-        (border, removable)
-    }
-
-    fn clear_border_closure(&self, border: &[u32]) {
-        let tops = &self.tops;
-        border.par_iter().with_min_len(CHUNK).for_each(|&f| {
-            tops.remove(unpack(f));
-        });
+    /// free pair, which defines L. Returns the number of free faces outside W.
+    fn build_border_closure(&self) -> usize {
+        (0..SUB_STEPS * self.slabs())
+            .into_par_iter()
+            .map(|i| {
+                let (b, k) = (i / self.slabs(), i % self.slabs());
+                let step = SubStep::from_index(b);
+                let mut bucket = self.queues[b].bucket(k);
+                let before = bucket.len();
+                bucket.retain(|&e| {
+                    let g = unpack(e);
+                    self.x.contains(g) && self.x.contains(self.coface(g, step))
+                });
+                self.queued.fetch_sub(before - bucket.len(), Relaxed);
+                for &e in bucket.iter() {
+                    self.tops.insert(self.coface(unpack(e), step));
+                }
+                bucket
+                    .iter()
+                    .filter(|&&e| !self.w.contains(unpack(e)))
+                    .count()
+            })
+            .sum()
     }
 
     /// One sub-step of `layer`: removes the free pairs of queue `b` that are in L and not
-    /// blocked by W, then queues the faces they made free and records births.
-    fn sub_step(&mut self, b: usize, layer: u32) -> usize {
+    /// blocked by W, then queues the faces they made free and records births. Returns the
+    /// number of pairs removed.
+    ///
+    /// The buckets run in two phases, the even slabs in parallel, then the odd ones.
+    /// Disjointness, which lets the removals clear bits with plain load-store pairs rather
+    /// than locked read-modify-writes: a pair anchored (g) in slab k writes the bytes of g
+    /// and f, anchored at g or one stride lower, so within slabs k − 1 and k; two slabs of
+    /// the same parity are two apart, so while one phase runs each byte of X is written by
+    /// one task only.
+    fn sub_step(&self, b: usize, layer: u32) -> usize {
         let step = SubStep::from_index(b);
-        let mut queue = std::mem::take(&mut self.queues[b]);
-        sort_and_dedup(&mut queue);
-        let outcomes = self.try_remove_all(&queue, step, layer);
-        let removed: Vec<u32> = queue
-            .iter()
-            .zip(&outcomes)
-            .filter(|(_, o)| **o == Outcome::Removed)
-            .map(|(&e, _)| e)
-            .collect();
-        let mut kept = outcomes.iter().map(|o| *o == Outcome::Kept);
-        queue.retain(|_| kept.next() == Some(true));
-        drop(outcomes);
-        queue.shrink_to_fit();
-        self.queues[b] = queue;
-        self.after_removals(&removed, step, layer);
-        removed.len()
+        let mut removed = Vec::with_capacity(self.slabs());
+        for parity in 0..2 {
+            let phase: Vec<(usize, Vec<u32>)> = (parity..self.slabs())
+                .into_par_iter()
+                .step_by(2)
+                .map(|k| (k, self.try_remove_bucket(b, k, step, layer)))
+                .filter(|(_, pairs)| !pairs.is_empty())
+                .collect();
+            removed.extend(phase);
+        }
+        let count = removed.iter().map(|(_, pairs)| pairs.len()).sum();
+        removed
+            .par_iter()
+            .for_each(|(k, pairs)| self.after_removals(*k, pairs, step, layer));
+        count
     }
 
-    /// [`Collapser::try_remove`] on each entry of the sorted, deduplicated `queue`, in
-    /// slabs of [`SLAB_PLANES`] z planes: the even slabs in parallel, then the odd ones.
-    ///
-    /// Disjointness, which lets the removals clear bits with plain load-store pairs rather
-    /// than locked read-modify-writes: a pair anchored (g) in slab k writes only the bytes
-    /// of g and f, anchored at g or one stride lower, so within [(k − 1)·S, (k + 1)·S) for
-    /// a slab of S ≥ every stride grid points. Two slabs of the same parity are at least
-    /// 2·S apart, so while one phase runs each byte of X is written by one task only.
-    fn try_remove_all(&self, queue: &[u32], step: SubStep, layer: u32) -> Vec<Outcome> {
-        let slab = SLAB_PLANES * self.strides[2];
-        let slab_of = |e: u32| unpack(e).anchor / slab;
-        let mut outcomes = vec![Outcome::Gone; queue.len()];
-        let mut parities: [Vec<(&[u32], &mut [Outcome])>; 2] = Default::default();
-        let (mut entries, mut rest) = (queue, &mut outcomes[..]);
-        while let Some(&first) = entries.first() {
-            let k = slab_of(first);
-            let len = entries.partition_point(|&e| slab_of(e) == k);
-            let (slab_entries, later) = entries.split_at(len);
-            let (slab_outcomes, others) = rest.split_at_mut(len);
-            parities[k % 2].push((slab_entries, slab_outcomes));
-            (entries, rest) = (later, others);
-        }
-        for slabs in parities {
-            slabs.into_par_iter().for_each(|(entries, outcomes)| {
-                for (&e, outcome) in entries.iter().zip(outcomes) {
-                    *outcome = self.try_remove(unpack(e), step, layer);
+    /// Sorts and deduplicates bucket `k` of queue `b` (a face reached from two removed
+    /// pairs is queued twice), then [`Collapser::try_remove`]s each entry in anchor order,
+    /// keeping the faces that stay free. Returns the removed pairs' packed faces g, sorted.
+    fn try_remove_bucket(&self, b: usize, k: usize, step: SubStep, layer: u32) -> Vec<u32> {
+        let mut bucket = self.queues[b].bucket(k);
+        let before = bucket.len();
+        bucket.sort_unstable();
+        bucket.dedup();
+        let mut removed = Vec::new();
+        let mut kept = 0;
+        for i in 0..bucket.len() {
+            if let Some(&ahead) = bucket.get(i + PREFETCH_AHEAD) {
+                self.prefetch_pair(unpack(ahead), step);
+            }
+            let e = bucket[i];
+            match self.try_remove(unpack(e), step, layer) {
+                Outcome::Removed => removed.push(e),
+                Outcome::Kept => {
+                    bucket[kept] = e;
+                    kept += 1;
                 }
-            });
+                Outcome::Gone => {}
+            }
         }
-        outcomes
+        bucket.truncate(kept);
+        // Buckets grow by doubling as faces arrive; bound what they keep of it.
+        bucket.shrink_to(2 * kept);
+        self.queued.fetch_sub(before - kept, Relaxed);
+        removed
+    }
+
+    /// Prefetches what [`Collapser::try_remove`] first reads of the pair of `g`: the bytes
+    /// of g and f in X, of g in W, of f in L's marks.
+    #[inline]
+    fn prefetch_pair(&self, g: Face, step: SubStep) {
+        let f = self.coface(g, step);
+        self.x.prefetch(g.anchor);
+        self.x.prefetch(f.anchor);
+        self.w.prefetch(g.anchor);
+        self.tops.prefetch(f.anchor);
     }
 
     /// Removes the free pair (f, g) of `step` if it is still there, in L and allowed. Must
-    /// run while no other task writes the bytes of f and g (see
-    /// [`Collapser::try_remove_all`]), and g is not queued twice (the queue is deduplicated).
-    /// No other pair of the sub-step removes f or g (Cor. 6), so both stay present until
-    /// cleared here.
+    /// run while no other task writes the bytes of f and g (see [`Collapser::sub_step`]),
+    /// and g is tried once (its bucket is deduplicated). No other pair of the sub-step
+    /// removes f or g (Cor. 6), so both stay present until cleared here.
     #[inline]
     fn try_remove(&self, g: Face, step: SubStep, layer: u32) -> Outcome {
         let f = self.coface(g, step);
@@ -453,37 +505,65 @@ impl<'a> Collapser<'a> {
         Outcome::Removed
     }
 
-    /// Examines the faces whose coface count the removed pairs lowered: the other facets
-    /// of each f, and the facets of each g. Those left with no coface are born (Def. 8),
-    /// those left with one are free and join the queue of their pair's sub-step.
-    fn after_removals(&mut self, removed: &[u32], step: SubStep, layer: u32) {
-        let this = &*self;
-        let parts: Vec<Vec<Vec<u32>>> = removed
-            .par_chunks(CHUNK)
-            .map(|chunk| {
-                let mut fresh = vec![Vec::new(); SUB_STEPS];
-                for &e in chunk {
-                    let g = unpack(e);
-                    let f = this.coface(g, step);
-                    this.record_removal(f, g, layer);
-                    this.for_each_facet(f, |h| {
-                        if h != g {
-                            this.examine(h, layer, &mut fresh);
-                        }
-                    });
-                    this.for_each_facet(g, |h| this.examine(h, layer, &mut fresh));
+    /// Examines the faces whose coface count the removed pairs of slab `k` lowered: the
+    /// other facets of each f, and the facets of each g. Those left with no coface are born
+    /// (Def. 8), those left with one are free and join the queue of their pair's sub-step.
+    /// Runs after every removal of the sub-step, and only reads X, so all slabs run at
+    /// once. The faces examined are anchored at most one stride from g or f, so in slabs
+    /// k − 1 to k + 1.
+    fn after_removals(&self, k: usize, removed: &[u32], step: SubStep, layer: u32) {
+        let mut fresh = Fresh {
+            lists: vec![Default::default(); SUB_STEPS],
+        };
+        let first_anchor = (k * self.slab).saturating_sub(self.slab);
+        for (i, &e) in removed.iter().enumerate() {
+            if let Some(&ahead) = removed.get(i + PREFETCH_AHEAD) {
+                self.prefetch_neighbourhood(unpack(ahead).anchor);
+            }
+            let g = unpack(e);
+            let f = self.coface(g, step);
+            self.record_removal(f, g, layer);
+            let mut examine = |h: Face| {
+                if let Some(b) = self.examine(h, layer) {
+                    let o = (h.anchor - first_anchor) / self.slab;
+                    fresh.lists[b][o].push(pack(h));
                 }
-                fresh
-            })
-            .collect();
-        self.append_exact(parts);
+            };
+            self.for_each_facet(f, |h| {
+                if h != g {
+                    examine(h);
+                }
+            });
+            self.for_each_facet(g, &mut examine);
+        }
+        let first_slab = k.saturating_sub(1);
+        for (queue, lists) in self.queues.iter().zip(fresh.lists) {
+            for (o, list) in lists.into_iter().enumerate() {
+                if !list.is_empty() {
+                    self.queued.fetch_add(list.len(), Relaxed);
+                    queue.bucket(first_slab + o).extend(list);
+                }
+            }
+        }
     }
 
-    /// Records the dates of a removed pair (f, g). Done here rather than in
-    /// [`Collapser::try_remove`]: the dates are usually far in memory, and their stores
-    /// would be waited for by the next pair's locked removals, not by the loads done here.
-    /// No removal of the sub-step reads them: it reads the births of its faces f only,
-    /// which are never the g of a pair of the same dimension.
+    /// Prefetches the grid points of X one row or plane away from `anchor`, where
+    /// [`Collapser::after_removals`] reads the faces and cofaces around a removed pair.
+    #[inline]
+    fn prefetch_neighbourhood(&self, anchor: usize) {
+        let [_, sy, sz] = self.strides;
+        for dz in [0, sz, sz.wrapping_neg()] {
+            for dy in [0, sy, sy.wrapping_neg()] {
+                self.x.prefetch(anchor.wrapping_add(dz).wrapping_add(dy));
+            }
+        }
+    }
+
+    /// Records the dates of a removed pair (f, g). Done after the sub-step's removals
+    /// rather than in [`Collapser::try_remove`]: the dates are usually far in memory, and
+    /// their stores would be waited for by the next pair's removals. No removal of the
+    /// sub-step reads them: it reads the births of its faces f only, which are never the g
+    /// of a pair of the same dimension.
     #[inline]
     fn record_removal(&self, f: Face, g: Face, layer: u32) {
         if let Some(dates) = self.options.dates {
@@ -491,19 +571,6 @@ impl<'a> Collapser<'a> {
             dates.record_death(g, layer);
             // g had the coface f until now: it was not a facet before this layer.
             dates.record_birth(g, layer);
-        }
-    }
-
-    /// Appends per-task lists of free faces to the queues, growing them exactly: during a
-    /// layer they can hold about one face per voxel, and doubling would waste as much.
-    fn append_exact(&mut self, parts: Vec<Vec<Vec<u32>>>) {
-        for (b, queue) in self.queues.iter_mut().enumerate() {
-            queue.reserve_exact(parts.iter().map(|p| p[b].len()).sum());
-        }
-        for part in parts {
-            for (queue, fresh) in self.queues.iter_mut().zip(part) {
-                queue.extend(fresh);
-            }
         }
     }
 
@@ -525,91 +592,23 @@ impl<'a> Collapser<'a> {
         }
     }
 
-    /// Records the birth of `h` if it became a facet, or queues it if it became free. A face
-    /// reached from two removed pairs is queued twice: the copies are harmless, as the
-    /// queue is deduplicated before its sub-step runs (see [`sort_and_dedup`]).
+    /// Records the birth of `h` if it became a facet; returns the sub-step of its free pair
+    /// if it became free. A face reached from two removed pairs is queued twice: the copies
+    /// are harmless, as a bucket is deduplicated before its sub-step runs.
     #[inline]
-    fn examine(&self, h: Face, layer: u32, fresh: &mut [Vec<u32>]) {
+    fn examine(&self, h: Face, layer: u32) -> Option<usize> {
         if !self.x.contains(h) {
-            return;
+            return None;
         }
         match self.cofaces(h) {
             Cofaces::None => {
                 if let Some(dates) = self.options.dates {
                     dates.record_birth(h, layer);
                 }
+                None
             }
-            Cofaces::One(b) => fresh[b].push(pack(h)),
-            Cofaces::Many => {}
-        }
-    }
-}
-
-/// Sorts a queue by anchor and drops duplicate entries.
-///
-/// In anchor order, the sub-step sweeps the grid once instead of once per run of faces
-/// queued by earlier sub-steps, and a face queued twice is tried once. The entries kept
-/// from the last run of the sub-step are still sorted: only those queued since are sorted
-/// (by radix), then merged with the rest, the scratch holding only the new entries.
-fn sort_and_dedup(queue: &mut Vec<u32>) {
-    let sorted = queue
-        .windows(2)
-        .position(|w| w[0] > w[1])
-        .map_or(queue.len(), |i| i + 1);
-    let tail = radix_sorted(&mut queue[sorted..]);
-    merge_into(queue, sorted, &tail);
-    queue.dedup();
-}
-
-/// Bits of the key sorted by each pass of [`radix_sorted`].
-const RADIX_BITS: u32 = 11;
-
-/// `keys` sorted by least-significant-digit radix sort, as many passes as the largest key
-/// needs: linear time, where a comparison sort costs a log factor. `keys` is the other
-/// buffer of the passes, and is left in no particular order.
-fn radix_sorted(keys: &mut [u32]) -> Vec<u32> {
-    let max = keys.iter().copied().max().unwrap_or(0);
-    let passes = (u32::BITS - max.leading_zeros()).div_ceil(RADIX_BITS);
-    let mut scratch = vec![0u32; keys.len()];
-    let (mut from, mut to) = (&mut *keys, &mut scratch[..]);
-    for pass in 0..passes {
-        let digit = |k: u32| ((k >> (pass * RADIX_BITS)) & ((1 << RADIX_BITS) - 1)) as usize;
-        let mut next = vec![0usize; 1 << RADIX_BITS];
-        for &k in from.iter() {
-            next[digit(k)] += 1;
-        }
-        let mut start = 0;
-        for slot in next.iter_mut() {
-            (*slot, start) = (start, start + *slot);
-        }
-        for &k in from.iter() {
-            let slot = &mut next[digit(k)];
-            to[*slot] = k;
-            *slot += 1;
-        }
-        std::mem::swap(&mut from, &mut to);
-    }
-    if passes % 2 == 0 {
-        scratch.copy_from_slice(keys);
-    }
-    scratch
-}
-
-/// Overwrites `queue` with the merge of its sorted prefix `queue[..sorted]` and the sorted
-/// `tail` (as long as the rest), from the back so that nothing is overwritten before it is
-/// read.
-fn merge_into(queue: &mut [u32], sorted: usize, tail: &[u32]) {
-    let (mut i, mut j) = (sorted, tail.len());
-    for k in (0..queue.len()).rev() {
-        if j == 0 {
-            break;
-        }
-        if i > 0 && queue[i - 1] > tail[j - 1] {
-            queue[k] = queue[i - 1];
-            i -= 1;
-        } else {
-            queue[k] = tail[j - 1];
-            j -= 1;
+            Cofaces::One(b) => Some(b),
+            Cofaces::Many => None,
         }
     }
 }
@@ -622,30 +621,4 @@ enum Outcome {
     Kept,
     /// Removed now.
     Removed,
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use proptest::prelude::*;
-
-    proptest! {
-        /// A queue made of a sorted run and arbitrary entries appended after it (the shape
-        /// of a sub-step's queue), with duplicates and keys of every width.
-        #[test]
-        fn sort_and_dedup_equals_a_comparison_sort(
-            mut prefix in proptest::collection::vec(any::<u32>(), 0..300),
-            tail in proptest::collection::vec(any::<u32>(), 0..300),
-            width in 1u32..=32,
-        ) {
-            let narrow = |k: u32| k >> (32 - width);
-            prefix.sort_unstable();
-            let mut queue: Vec<u32> = prefix.iter().chain(&tail).map(|&k| narrow(k)).collect();
-            let mut expected = queue.clone();
-            expected.sort_unstable();
-            expected.dedup();
-            sort_and_dedup(&mut queue);
-            prop_assert_eq!(queue, expected);
-        }
-    }
 }

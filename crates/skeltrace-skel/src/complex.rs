@@ -69,7 +69,7 @@ impl CubicalComplex {
         let dims = [shape[0] + 3, shape[1] + 3, shape[2] + 3];
         let strides = [1, dims[0], dims[0] * dims[1]];
         let n = dims[0] * dims[1] * dims[2];
-        let cells = (0..n).map(|_| AtomicU8::new(0)).collect();
+        let cells = crate::memory::zeroed_vec(n);
         Self {
             shape,
             dims,
@@ -163,6 +163,21 @@ impl CubicalComplex {
     #[inline]
     pub fn bits(&self, anchor: usize) -> u8 {
         self.cells[anchor].load(Relaxed)
+    }
+
+    /// Removes every face, in parallel.
+    pub fn clear(&mut self) {
+        use rayon::prelude::*;
+        self.cells
+            .par_chunks_mut(1 << 16)
+            .for_each(|chunk| chunk.iter_mut().for_each(|c| *c.get_mut() = 0));
+    }
+
+    /// Starts loading the cache line of the faces anchored at `anchor` (a hint: no effect
+    /// on the result, and an anchor outside the grid is harmless).
+    #[inline]
+    pub(crate) fn prefetch(&self, anchor: usize) {
+        crate::memory::prefetch(self.cells.as_ptr().wrapping_add(anchor));
     }
 
     /// Adds one face (without its closure).
@@ -363,11 +378,10 @@ fn closure_table() -> [u8; 256] {
 
 impl Clone for CubicalComplex {
     fn clone(&self) -> Self {
-        let cells = self
-            .cells
-            .iter()
-            .map(|b| AtomicU8::new(b.load(Relaxed)))
-            .collect();
+        let cells: Vec<AtomicU8> = crate::memory::zeroed_vec(self.cells.len());
+        for (to, from) in cells.iter().zip(&self.cells) {
+            to.store(from.load(Relaxed), Relaxed);
+        }
         Self {
             shape: self.shape,
             dims: self.dims,

@@ -9,6 +9,7 @@
 //! the pipeline can keep edges' dates (12 bytes per grid point) and tests can keep all.
 
 use crate::complex::{CubicalComplex, Face};
+use rayon::prelude::*;
 use std::sync::atomic::{AtomicU16, Ordering::Relaxed};
 
 /// The stored value of a date that is +∞ (the face is never removed, or never a facet).
@@ -84,12 +85,17 @@ impl Dates {
             }
         }
         let n = selection.per_face() * complex.grid_len() * per_point;
+        let dates: Vec<AtomicU16> = crate::memory::zeroed_vec(n);
+        dates
+            .par_iter()
+            .with_min_len(1 << 16)
+            .for_each(|d| d.store(INFINITE, Relaxed));
         Self {
             selection,
             slot,
             per_point,
             points: complex.grid_len(),
-            dates: (0..n).map(|_| AtomicU16::new(INFINITE)).collect(),
+            dates,
         }
     }
 

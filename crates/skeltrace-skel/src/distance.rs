@@ -33,11 +33,10 @@ const BLOCK: usize = 4;
 pub fn distance_map(volume: &Volume) -> Vec<u16> {
     let [sx, sy, _] = volume.shape();
     // Object voxels start at "infinity", background at 0.
-    let mut d: Vec<u16> = volume
-        .data()
-        .iter()
-        .map(|&b| if b { u16::MAX } else { 0 })
-        .collect();
+    let mut d: Vec<u16> = crate::memory::zeroed_vec(volume.len());
+    d.par_iter_mut()
+        .zip(volume.data().par_iter())
+        .for_each(|(d, &b)| *d = if b { u16::MAX } else { 0 });
     // Along x: the distance to the nearest background voxel of the row (outside the row
     // counts as background).
     d.par_chunks_mut(sx).for_each(|row| sweep_line(row, 1));
@@ -139,9 +138,9 @@ pub fn opening_function(volume: &Volume, d1: &[u16]) -> Vec<u16> {
         u32::try_from(volume.len()).is_ok(),
         "opening_function supports grids of at most 2^32 voxels"
     );
-    let omega: Vec<AtomicU16> = (0..d1.len()).map(|_| AtomicU16::new(0)).collect();
+    let omega: Vec<AtomicU16> = crate::memory::zeroed_vec(d1.len());
     // best[z] = 1 + the largest budget propagated through z; 0 = not reached yet.
-    let best: Vec<AtomicU16> = (0..d1.len()).map(|_| AtomicU16::new(0)).collect();
+    let best: Vec<AtomicU16> = crate::memory::zeroed_vec(d1.len());
     let mut blocks = CentreBlocks::new(volume.shape(), d1);
     let [sx, sy, _] = volume.shape();
     let steps = [1, sx, sx * sy];

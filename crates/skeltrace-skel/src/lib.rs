@@ -37,6 +37,7 @@ pub mod distance;
 mod error;
 mod filter;
 pub mod graph;
+mod memory;
 pub mod shapes;
 pub mod topology;
 mod volume;
