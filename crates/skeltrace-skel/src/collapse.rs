@@ -26,16 +26,18 @@
 use crate::complex::{CubicalComplex, Face};
 use crate::dates::Dates;
 use rayon::prelude::*;
+    T[i].fetch_add(t.elapsed().as_nanos() as u64, Relaxed);
+}
+
 use std::sync::atomic::{AtomicUsize, Ordering::Relaxed};
 use std::sync::{Mutex, MutexGuard};
 
 /// Decides, when an edge is about to be removed, whether to add it to W instead (the
 /// one-pass variant of Alg. 2, [`Variant::OnePass`](crate::Variant::OnePass)).
 pub trait EdgeGuard: Sync {
-    /// Whether `edge`, anchored at `corner` (unpadded) and born at `birth` (Def. 8, as
-    /// recorded so far; the current layer if it was never a facet), must be kept rather
-    /// than removed in `layer` (1-based).
-    fn keep(&self, edge: Face, corner: [i64; 3], birth: u32, layer: u32) -> bool;
+    /// Whether `edge`, born at `birth` (Def. 8, as recorded so far; the current layer if it
+    /// was never a facet), must be kept rather than removed in `layer` (1-based).
+    fn keep(&self, edge: Face, birth: u32, layer: u32) -> bool;
 }
 
 /// Parameters of [`par_dir_collapse`] besides X and W.
@@ -270,6 +272,15 @@ impl<'a> Collapser<'a> {
                 progress(removed as f64 / self.faces_at_start.max(1) as f64);
             }
         }
+        eprintln!(
+            "layers {} removed {} border {:.3} clear {:.3} try {:.3} after {:.3}",
+            stats.layers,
+            stats.removed_pairs,
+            T[0].load(Relaxed) as f64 * 1e-9,
+            T[1].load(Relaxed) as f64 * 1e-9,
+            T[2].load(Relaxed) as f64 * 1e-9,
+            T[3].load(Relaxed) as f64 * 1e-9
+        );
         stats
     }
 
@@ -494,7 +505,7 @@ impl<'a> Collapser<'a> {
                 _ => None,
             };
             if let Some((edge, birth)) = edge {
-                if guard.keep(edge, self.x.corner(edge), birth, layer) {
+                if guard.keep(edge, birth, layer) {
                     // g is in the closure of the edge: the pair is blocked from now on.
                     self.w.insert_closure(edge);
                     return Outcome::Kept;

@@ -251,15 +251,13 @@ fn in_pool<T: Send>(threads: Option<usize>, job: impl FnOnce() -> T + Send) -> R
 fn run(volume: &Volume, given: Option<Maps>, variant: Variant, stages: &mut Stages) -> Skeleton {
     // The free collapse of Alg. 2 needs no map: it runs before the maps are allocated.
     let dates = (variant == Variant::Paper).then(|| free_collapse(volume, stages));
-    let (complex, mean_decenterness) = with_maps(volume, given, stages, |maps, stages| {
-        let fields = FaceMaps { volume, maps };
-        let complex = match dates {
-            Some(dates) => constrained_by_lifespans(&fields, dates, stages),
-            None => one_pass(&fields, stages),
-        };
-        let mean = stages.run("decenterness", |_| fields.mean_decenterness(&complex));
-        (complex, mean)
-    });
+    let fields = face_maps(volume, given, stages);
+    let complex = match dates {
+        Some(dates) => constrained_by_lifespans(&fields, dates, stages),
+        None => one_pass(&fields, stages),
+    };
+    let mean_decenterness = stages.run("decenterness", |_| fields.mean_decenterness(&complex));
+    drop(fields);
     let betti = stages.run("topology", |_| betti(&complex));
     Skeleton {
         complex,
@@ -270,15 +268,11 @@ fn run(volume: &Volume, given: Option<Maps>, variant: Variant, stages: &mut Stag
     }
 }
 
-/// Calls `job` with the given maps, or with D1 and Ω1 computed now.
-fn with_maps<T>(
-    volume: &Volume,
-    given: Option<Maps>,
-    stages: &mut Stages,
-    job: impl FnOnce(Maps, &mut Stages) -> T,
-) -> T {
+/// The face maps from the given D1 and Ω1, or from maps computed now and dropped once
+/// packed.
+fn face_maps<'a>(volume: &'a Volume, given: Option<Maps>, stages: &mut Stages) -> FaceMaps<'a> {
     match given {
-        Some(maps) => job(maps, stages),
+        Some(maps) => FaceMaps::new(volume, maps),
         None => {
             let distance = stages.run("distance map", |_| distance_map(volume));
             let opening = stages.run("opening function", |_| opening_function(volume, &distance));
@@ -286,7 +280,7 @@ fn with_maps<T>(
                 distance: &distance,
                 opening: &opening,
             };
-            job(maps, stages)
+            FaceMaps::new(volume, maps)
         }
     }
 }
@@ -346,34 +340,75 @@ fn one_pass(fields: &FaceMaps, stages: &mut Stages) -> CubicalComplex {
 }
 
 /// D1 and DC1 of a volume, read on the faces of its complex (D^cc, DC^cc of Sec. 4.2).
+///
+/// Stored on the complex's grid rather than the volume's: the grid point where a voxel's
+/// cube is anchored holds `D1 << 16 | DC1` of that voxel (0 outside S and in the padding).
+/// The voxels whose cube contains a face are then the grid points below its anchor along
+/// subsets of its free axes, one array is read instead of three, and no coordinate is
+/// computed: the one-pass guard reads these values for every edge it is asked about.
 struct FaceMaps<'a> {
     volume: &'a Volume,
-    maps: Maps<'a>,
+    packed: Vec<u32>,
+    /// Sum of the grid's strides over each set of axes (bit t for axis t).
+    offsets: [usize; 8],
 }
 
-impl FaceMaps<'_> {
-    /// (D^cc(f), DC^cc(f)) of the face at `corner` with `mask`: the largest D1 and DC1 over
-    /// the voxels of S whose cube contains it, the voxels `corner − δ`, δ ⊆ axes ∉ mask.
-    fn face_values(&self, corner: [i64; 3], mask: u8) -> (i64, i64) {
-        let free = 7 & !mask;
-        let mut best = (0, 0);
+impl<'a> FaceMaps<'a> {
+    /// Packs `maps` onto the grid of the complex of `volume`. DC1 is clamped at 0, which
+    /// only maps of another volume (Ω1 < D1) need.
+    fn new(volume: &'a Volume, maps: Maps) -> Self {
+        let grid = CubicalComplex::empty(volume.shape());
+        let strides = [0, 1, 2].map(|t| grid.stride(t));
+        let offsets = std::array::from_fn(|axes| {
+            (0..3)
+                .filter(|t| axes & (1 << t) != 0)
+                .map(|t| strides[t])
+                .sum()
+        });
+        drop(grid);
+        let [sx, sy, sz] = volume.shape();
+        let mut packed: Vec<u32> = crate::memory::zeroed_vec(strides[2] * (sz + 3));
+        packed
+            .par_chunks_mut(strides[2])
+            .enumerate()
+            .filter(|(pz, _)| (1..=sz).contains(pz))
+            .for_each(|(pz, plane)| {
+                for y in 0..sy {
+                    for x in 0..sx {
+                        let v = volume.index(x, y, pz - 1);
+                        if volume.data()[v] {
+                            let d = maps.distance[v];
+                            let dc = maps.opening[v].saturating_sub(d);
+                            plane[x + 1 + (y + 1) * strides[1]] =
+                                u32::from(d) << 16 | u32::from(dc);
+                        }
+                    }
+                }
+            });
+        Self {
+            volume,
+            packed,
+            offsets,
+        }
+    }
+
+    /// (D^cc(f), DC^cc(f)) of `face`: the largest D1 and DC1 over the voxels of S whose
+    /// cube contains it, the voxels `corner − δ`, δ ⊆ axes ∉ mask.
+    #[inline]
+    fn face_values(&self, face: Face) -> (i64, i64) {
+        let free = 7 & !face.mask;
+        let (mut d, mut dc) = (0, 0);
         let mut delta = free;
         loop {
-            let v = [0, 1, 2].map(|t| corner[t] - ((delta >> t) & 1) as i64);
-            if self.volume.get(v[0] as isize, v[1] as isize, v[2] as isize) {
-                let i = self
-                    .volume
-                    .index(v[0] as usize, v[1] as usize, v[2] as usize);
-                let d = self.maps.distance[i] as i64;
-                let dc = self.maps.opening[i] as i64 - d;
-                best = (best.0.max(d), best.1.max(dc));
-            }
+            let v = self.packed[face.anchor - self.offsets[delta as usize]];
+            d = d.max(v >> 16);
+            dc = dc.max(v & 0xffff);
             if delta == 0 {
                 break;
             }
             delta = (delta - 1) & free;
         }
-        best
+        (i64::from(d), i64::from(dc))
     }
 
     /// Alg. 2, line 1: puts into `w` (closed) every edge of `x` = Ψ̂(S) with
@@ -389,7 +424,7 @@ impl FaceMaps<'_> {
                         None => true,
                         Some(death) => {
                             let birth = dates.birth(edge).unwrap_or(death) as i64;
-                            let (d, dc) = self.face_values(x.corner(edge), mask);
+                            let (d, dc) = self.face_values(edge);
                             death as i64 - birth > dc + birth - d
                         }
                     };
@@ -406,10 +441,7 @@ impl FaceMaps<'_> {
         let (sum, count) = (0..skeleton.grid_len())
             .into_par_iter()
             .filter(|&a| skeleton.bits(a) & 1 != 0)
-            .map(|anchor| {
-                let corner = skeleton.corner(Face { anchor, mask: 0 });
-                (self.face_values(corner, 0).1 as f64, 1usize)
-            })
+            .map(|anchor| (self.face_values(Face { anchor, mask: 0 }).1 as f64, 1usize))
             .reduce(|| (0.0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
         if count == 0 {
             0.0
@@ -426,8 +458,8 @@ struct OnePassGuard<'a> {
 }
 
 impl EdgeGuard for OnePassGuard<'_> {
-    fn keep(&self, edge: Face, corner: [i64; 3], birth: u32, layer: u32) -> bool {
-        let (d, dc) = self.fields.face_values(corner, edge.mask);
+    fn keep(&self, edge: Face, birth: u32, layer: u32) -> bool {
+        let (d, dc) = self.fields.face_values(edge);
         let birth = birth as i64;
         (layer as i64 - 1) - birth > dc + birth - d
     }

@@ -17,6 +17,7 @@ pub(crate) unsafe trait Zeroable {}
 
 // SAFETY: integers and atomic integers are valid when all bits are zero.
 unsafe impl Zeroable for u16 {}
+unsafe impl Zeroable for u32 {}
 unsafe impl Zeroable for AtomicU8 {}
 unsafe impl Zeroable for AtomicU16 {}
 
