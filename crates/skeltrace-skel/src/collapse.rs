@@ -26,9 +26,6 @@
 use crate::complex::{CubicalComplex, Face};
 use crate::dates::Dates;
 use rayon::prelude::*;
-    T[i].fetch_add(t.elapsed().as_nanos() as u64, Relaxed);
-}
-
 use std::sync::atomic::{AtomicUsize, Ordering::Relaxed};
 use std::sync::{Mutex, MutexGuard};
 
@@ -272,15 +269,6 @@ impl<'a> Collapser<'a> {
                 progress(removed as f64 / self.faces_at_start.max(1) as f64);
             }
         }
-        eprintln!(
-            "layers {} removed {} border {:.3} clear {:.3} try {:.3} after {:.3}",
-            stats.layers,
-            stats.removed_pairs,
-            T[0].load(Relaxed) as f64 * 1e-9,
-            T[1].load(Relaxed) as f64 * 1e-9,
-            T[2].load(Relaxed) as f64 * 1e-9,
-            T[3].load(Relaxed) as f64 * 1e-9
-        );
         stats
     }
 
