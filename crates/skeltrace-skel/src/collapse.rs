@@ -179,9 +179,18 @@ impl Queue {
 }
 
 /// Free faces found by one task, by sub-step and by slab relative to the task's own:
-/// `lists[b][o]` goes to bucket `k + o − 1` of queue `b`, for a task on slab `k`.
+/// `lists[b][o]` goes to bucket `k + o − 1` of queue `b`, for a task on slab `k`. Reused
+/// from task to task, empty between them, to save allocations.
 struct Fresh {
     lists: Vec<[Vec<u32>; 3]>,
+}
+
+impl Fresh {
+    fn new() -> Self {
+        Self {
+            lists: vec![Default::default(); SUB_STEPS],
+        }
+    }
 }
 
 struct Collapser<'a> {
@@ -318,7 +327,7 @@ impl<'a> Collapser<'a> {
     }
 
     /// Counts the present faces of dimension dim(g) + 1 containing the present face `g`.
-    #[inline]
+    #[inline(always)]
     fn cofaces(&self, g: Face) -> Cofaces {
         let mut count = 0;
         let mut last = 0;
@@ -424,7 +433,9 @@ impl<'a> Collapser<'a> {
         let count = removed.iter().map(|(_, pairs)| pairs.len()).sum();
         removed
             .par_iter()
-            .for_each(|(k, pairs)| self.after_removals(*k, pairs, step, layer));
+            .for_each_init(Fresh::new, |fresh, (k, pairs)| {
+                self.after_removals(*k, pairs, step, layer, fresh)
+            });
         count
     }
 
@@ -434,7 +445,7 @@ impl<'a> Collapser<'a> {
     fn try_remove_bucket(&self, b: usize, k: usize, step: SubStep, layer: u32) -> Vec<u32> {
         let mut bucket = self.queues[b].bucket(k);
         let before = bucket.len();
-        bucket.sort_unstable();
+        bucket.sort();
         bucket.dedup();
         let mut removed = Vec::new();
         let mut kept = 0;
@@ -510,11 +521,17 @@ impl<'a> Collapser<'a> {
     /// Runs after every removal of the sub-step, and only reads X, so all slabs run at
     /// once. The faces examined are anchored at most one stride from g or f, so in slabs
     /// k − 1 to k + 1.
-    fn after_removals(&self, k: usize, removed: &[u32], step: SubStep, layer: u32) {
-        let mut fresh = Fresh {
-            lists: vec![Default::default(); SUB_STEPS],
-        };
-        let first_anchor = (k * self.slab).saturating_sub(self.slab);
+    fn after_removals(
+        &self,
+        k: usize,
+        removed: &[u32],
+        step: SubStep,
+        layer: u32,
+        fresh: &mut Fresh,
+    ) {
+        // Bucket of h relative to slab k − 1 (wrapping below slab 0, whose tasks reach no
+        // lower): two comparisons rather than a division.
+        let (lower, upper) = (k * self.slab, (k + 1) * self.slab);
         for (i, &e) in removed.iter().enumerate() {
             if let Some(&ahead) = removed.get(i + PREFETCH_AHEAD) {
                 self.prefetch_neighbourhood(unpack(ahead).anchor);
@@ -524,7 +541,7 @@ impl<'a> Collapser<'a> {
             self.record_removal(f, g, layer);
             let mut examine = |h: Face| {
                 if let Some(b) = self.examine(h, layer) {
-                    let o = (h.anchor - first_anchor) / self.slab;
+                    let o = usize::from(h.anchor >= lower) + usize::from(h.anchor >= upper);
                     fresh.lists[b][o].push(pack(h));
                 }
             };
@@ -535,12 +552,13 @@ impl<'a> Collapser<'a> {
             });
             self.for_each_facet(g, &mut examine);
         }
-        let first_slab = k.saturating_sub(1);
-        for (queue, lists) in self.queues.iter().zip(fresh.lists) {
-            for (o, list) in lists.into_iter().enumerate() {
+        let below = k.wrapping_sub(1);
+        for (queue, lists) in self.queues.iter().zip(&mut fresh.lists) {
+            for (o, list) in lists.iter_mut().enumerate() {
                 if !list.is_empty() {
                     self.queued.fetch_add(list.len(), Relaxed);
-                    queue.bucket(first_slab + o).extend(list);
+                    queue.bucket(below.wrapping_add(o)).extend_from_slice(list);
+                    list.clear();
                 }
             }
         }
@@ -574,7 +592,7 @@ impl<'a> Collapser<'a> {
     }
 
     /// Calls `op` on the faces of dimension dim(face) − 1 of `face`.
-    #[inline]
+    #[inline(always)]
     fn for_each_facet(&self, face: Face, mut op: impl FnMut(Face)) {
         for t in 0..3 {
             if face.mask & (1 << t) != 0 {
@@ -594,7 +612,7 @@ impl<'a> Collapser<'a> {
     /// Records the birth of `h` if it became a facet; returns the sub-step of its free pair
     /// if it became free. A face reached from two removed pairs is queued twice: the copies
     /// are harmless, as a bucket is deduplicated before its sub-step runs.
-    #[inline]
+    #[inline(always)]
     fn examine(&self, h: Face, layer: u32) -> Option<usize> {
         if !self.x.contains(h) {
             return None;
