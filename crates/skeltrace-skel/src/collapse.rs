@@ -29,6 +29,44 @@ use rayon::prelude::*;
 use std::sync::atomic::{AtomicUsize, Ordering::Relaxed};
 use std::sync::{Mutex, MutexGuard};
 
+/// `$body` with `$T` a constant equal to the direction `$t` (0, 1 or 2): code generic
+/// over it unrolls its loops over axes.
+macro_rules! with_const_axis {
+    ($t:expr, $T:ident => $body:expr) => {
+        match $t {
+            0 => {
+                const $T: usize = 0;
+                $body
+            }
+            1 => {
+                const $T: usize = 1;
+                $body
+            }
+            _ => {
+                const $T: usize = 2;
+                $body
+            }
+        }
+    };
+}
+
+/// `$body` with `$M` a constant equal to the face mask `$mask` (0..8): with a face's mask
+/// known, the loops over its facets and cofaces unroll to straight code.
+macro_rules! with_const_mask {
+    ($mask:expr, $M:ident => $body:expr) => {
+        with_const_mask!(@arms $mask, $M, $body, 0 1 2 3 4 5 6 7)
+    };
+    (@arms $mask:expr, $M:ident, $body:expr, $($m:literal)*) => {
+        match $mask {
+            $($m => {
+                const $M: u8 = $m;
+                $body
+            })*
+            _ => unreachable!("a mask has three bits"),
+        }
+    };
+}
+
 /// Decides, when an edge is about to be removed, whether to add it to W instead (the
 /// one-pass variant of Alg. 2, [`Variant::OnePass`](crate::Variant::OnePass)).
 pub trait EdgeGuard: Sync {
@@ -298,7 +336,7 @@ impl<'a> Collapser<'a> {
     /// Whether `f` ∈ L: some face containing `f` (itself included) is the f of a free pair
     /// at the layer's start. Those faces add a set A of axes to f's mask and are anchored
     /// lower along a subset of A; f itself, the usual answer, is tried first.
-    #[inline]
+    #[inline(always)]
     fn in_border_closure(&self, f: Face) -> bool {
         let free = 7 & !f.mask;
         let mut added = 0u8;
@@ -447,6 +485,25 @@ impl<'a> Collapser<'a> {
         let before = bucket.len();
         bucket.sort();
         bucket.dedup();
+        let (removed, kept) =
+            with_const_axis!(step.t, T => self.try_remove_along::<T>(&mut bucket, step, layer));
+        bucket.truncate(kept);
+        // Buckets grow by doubling as faces arrive; bound what they keep of it.
+        bucket.shrink_to(2 * kept);
+        self.queued.fetch_sub(before - kept, Relaxed);
+        removed
+    }
+
+    /// The loop of [`Collapser::try_remove_bucket`] for a sub-step in direction `T`:
+    /// returns the removed entries and moves the kept ones to the front, returning their
+    /// count.
+    fn try_remove_along<const T: usize>(
+        &self,
+        bucket: &mut [u32],
+        step: SubStep,
+        layer: u32,
+    ) -> (Vec<u32>, usize) {
+        let step = SubStep { t: T, ..step };
         let mut removed = Vec::new();
         let mut kept = 0;
         for i in 0..bucket.len() {
@@ -454,7 +511,9 @@ impl<'a> Collapser<'a> {
                 self.prefetch_pair(unpack(ahead), step);
             }
             let e = bucket[i];
-            match self.try_remove(unpack(e), step, layer) {
+            let g = unpack(e);
+            let outcome = with_const_mask!(g.mask, G => self.try_remove(Face { anchor: g.anchor, mask: G }, step, layer));
+            match outcome {
                 Outcome::Removed => removed.push(e),
                 Outcome::Kept => {
                     bucket[kept] = e;
@@ -463,11 +522,7 @@ impl<'a> Collapser<'a> {
                 Outcome::Gone => {}
             }
         }
-        bucket.truncate(kept);
-        // Buckets grow by doubling as faces arrive; bound what they keep of it.
-        bucket.shrink_to(2 * kept);
-        self.queued.fetch_sub(before - kept, Relaxed);
-        removed
+        (removed, kept)
     }
 
     /// Prefetches what [`Collapser::try_remove`] first reads of the pair of `g`: the bytes
@@ -485,7 +540,7 @@ impl<'a> Collapser<'a> {
     /// run while no other task writes the bytes of f and g (see [`Collapser::sub_step`]),
     /// and g is tried once (its bucket is deduplicated). No other pair of the sub-step
     /// removes f or g (Cor. 6), so both stay present until cleared here.
-    #[inline]
+    #[inline(always)]
     fn try_remove(&self, g: Face, step: SubStep, layer: u32) -> Outcome {
         let f = self.coface(g, step);
         if !self.x.contains(g) || !self.x.contains(f) {
@@ -532,26 +587,11 @@ impl<'a> Collapser<'a> {
         // Bucket of h relative to slab k − 1 (wrapping below slab 0, whose tasks reach no
         // lower): two comparisons rather than a division.
         let (lower, upper) = (k * self.slab, (k + 1) * self.slab);
-        for (i, &e) in removed.iter().enumerate() {
-            if let Some(&ahead) = removed.get(i + PREFETCH_AHEAD) {
-                self.prefetch_neighbourhood(unpack(ahead).anchor);
-            }
-            let g = unpack(e);
-            let f = self.coface(g, step);
-            self.record_removal(f, g, layer);
-            let mut examine = |h: Face| {
-                if let Some(b) = self.examine(h, layer) {
-                    let o = usize::from(h.anchor >= lower) + usize::from(h.anchor >= upper);
-                    fresh.lists[b][o].push(pack(h));
-                }
-            };
-            self.for_each_facet(f, |h| {
-                if h != g {
-                    examine(h);
-                }
-            });
-            self.for_each_facet(g, &mut examine);
-        }
+        let mut push = |h: Face, b: usize| {
+            let o = usize::from(h.anchor >= lower) + usize::from(h.anchor >= upper);
+            fresh.lists[b][o].push(pack(h));
+        };
+        with_const_axis!(step.t, T => self.examine_around::<T>(removed, step, layer, &mut push));
         let below = k.wrapping_sub(1);
         for (queue, lists) in self.queues.iter().zip(&mut fresh.lists) {
             for (o, list) in lists.iter_mut().enumerate() {
@@ -561,6 +601,72 @@ impl<'a> Collapser<'a> {
                     list.clear();
                 }
             }
+        }
+    }
+
+    /// The loop of [`Collapser::after_removals`] over the removed pairs of a sub-step in
+    /// direction `T`, with `push` receiving each face made free and its sub-step.
+    fn examine_around<const T: usize>(
+        &self,
+        removed: &[u32],
+        step: SubStep,
+        layer: u32,
+        push: &mut impl FnMut(Face, usize),
+    ) {
+        // The same sub-step, its direction a constant.
+        let step = SubStep { t: T, ..step };
+        for (i, &e) in removed.iter().enumerate() {
+            if let Some(&ahead) = removed.get(i + PREFETCH_AHEAD) {
+                self.prefetch_neighbourhood(unpack(ahead).anchor);
+            }
+            let g = unpack(e);
+            with_const_mask!(g.mask, G => self.examine_pair::<T, G>(g.anchor, step, layer, push));
+        }
+    }
+
+    /// Examines the faces around one removed pair (f, g), g with mask `G` in direction `T`.
+    #[inline(always)]
+    fn examine_pair<const T: usize, const G: u8>(
+        &self,
+        g_anchor: usize,
+        step: SubStep,
+        layer: u32,
+        push: &mut impl FnMut(Face, usize),
+    ) {
+        let g = Face {
+            anchor: g_anchor,
+            mask: G,
+        };
+        let f = self.coface(g, step);
+        self.record_removal(f, g, layer);
+        // Written out rather than through `for_each_facet` and closures, which the
+        // compiler would not inline nine times over.
+        for t in 0..3 {
+            if f.mask & (1 << t) != 0 {
+                let mask = f.mask & !(1 << t);
+                for anchor in [f.anchor, f.anchor + self.strides[t]] {
+                    let h = Face { anchor, mask };
+                    if h != g {
+                        self.examine_and_push(h, layer, push);
+                    }
+                }
+            }
+        }
+        for t in 0..3 {
+            if G & (1 << t) != 0 {
+                let mask = G & !(1 << t);
+                for anchor in [g.anchor, g.anchor + self.strides[t]] {
+                    self.examine_and_push(Face { anchor, mask }, layer, push);
+                }
+            }
+        }
+    }
+
+    /// [`Collapser::examine`], and `push` of the face if it became free.
+    #[inline(always)]
+    fn examine_and_push(&self, h: Face, layer: u32, push: &mut impl FnMut(Face, usize)) {
+        if let Some(b) = self.examine(h, layer) {
+            push(h, b);
         }
     }
 
@@ -588,24 +694,6 @@ impl<'a> Collapser<'a> {
             dates.record_death(g, layer);
             // g had the coface f until now: it was not a facet before this layer.
             dates.record_birth(g, layer);
-        }
-    }
-
-    /// Calls `op` on the faces of dimension dim(face) − 1 of `face`.
-    #[inline(always)]
-    fn for_each_facet(&self, face: Face, mut op: impl FnMut(Face)) {
-        for t in 0..3 {
-            if face.mask & (1 << t) != 0 {
-                let mask = face.mask & !(1 << t);
-                op(Face {
-                    anchor: face.anchor,
-                    mask,
-                });
-                op(Face {
-                    anchor: face.anchor + self.strides[t],
-                    mask,
-                });
-            }
         }
     }
 
