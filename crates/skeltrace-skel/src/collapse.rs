@@ -18,10 +18,11 @@
 //!
 //! # Determinism
 //! The set of pairs removed by a sub-step is a function of X, W and L alone (Cor. 6: the
-//! removals of one sub-step do not change which of its pairs are free), queues are split
-//! into chunks or slabs whose results are concatenated in order, and a queue is
-//! deduplicated before its sub-step runs, so the result and the dates do not depend on the
-//! number of threads.
+//! removals of one sub-step do not change which of its pairs are free, and a face that an
+//! edge guard puts into W is never the g of another pair of the sub-step), whatever the
+//! order of its queue, and a queue is deduplicated before its sub-step runs. So the result
+//! and the dates do not depend on the number of threads, although the order of the
+//! queues' entries does.
 
 use crate::complex::{CubicalComplex, Face};
 use crate::dates::Dates;
@@ -213,6 +214,34 @@ impl Queue {
         self.buckets[k]
             .lock()
             .unwrap_or_else(std::sync::PoisonError::into_inner)
+    }
+}
+
+/// One bit per face of a slab, all clear between uses: deduplicates a bucket in linear time.
+struct SeenFaces {
+    bits: Vec<u64>,
+}
+
+impl SeenFaces {
+    fn new(slab: usize) -> Self {
+        Self {
+            bits: vec![0; (slab * 8).div_ceil(64)],
+        }
+    }
+
+    /// Drops the repeated entries of `bucket`, whose packed faces are `first` or above,
+    /// within a slab, keeping the first copy of each.
+    fn dedup(&mut self, bucket: &mut Vec<u32>, first: u32) {
+        bucket.retain(|&e| {
+            let i = (e - first) as usize;
+            let (word, bit) = (&mut self.bits[i / 64], 1u64 << (i % 64));
+            let fresh = *word & bit == 0;
+            *word |= bit;
+            fresh
+        });
+        for &e in bucket.iter() {
+            self.bits[(e - first) as usize / 64] = 0;
+        }
     }
 }
 
@@ -463,7 +492,10 @@ impl<'a> Collapser<'a> {
             let phase: Vec<(usize, Vec<u32>)> = (parity..self.slabs())
                 .into_par_iter()
                 .step_by(2)
-                .map(|k| (k, self.try_remove_bucket(b, k, step, layer)))
+                .map_init(
+                    || SeenFaces::new(self.slab),
+                    |seen, k| (k, self.try_remove_bucket(b, k, step, layer, seen)),
+                )
                 .filter(|(_, pairs)| !pairs.is_empty())
                 .collect();
             removed.extend(phase);
@@ -477,14 +509,21 @@ impl<'a> Collapser<'a> {
         count
     }
 
-    /// Sorts and deduplicates bucket `k` of queue `b` (a face reached from two removed
-    /// pairs is queued twice), then [`Collapser::try_remove`]s each entry in anchor order,
-    /// keeping the faces that stay free. Returns the removed pairs' packed faces g, sorted.
-    fn try_remove_bucket(&self, b: usize, k: usize, step: SubStep, layer: u32) -> Vec<u32> {
+    /// Deduplicates bucket `k` of queue `b` (a face reached from two removed pairs is
+    /// queued twice), then [`Collapser::try_remove`]s each entry, keeping the faces that
+    /// stay free. Returns the removed pairs' packed faces g. The bucket is not sorted: its
+    /// faces all lie in one slab, whose grid points stay in cache while it runs.
+    fn try_remove_bucket(
+        &self,
+        b: usize,
+        k: usize,
+        step: SubStep,
+        layer: u32,
+        seen: &mut SeenFaces,
+    ) -> Vec<u32> {
         let mut bucket = self.queues[b].bucket(k);
         let before = bucket.len();
-        bucket.sort();
-        bucket.dedup();
+        seen.dedup(&mut bucket, pack(Face { anchor: k * self.slab, mask: 0 }));
         let (removed, kept) =
             with_const_axis!(step.t, T => self.try_remove_along::<T>(&mut bucket, step, layer));
         bucket.truncate(kept);
