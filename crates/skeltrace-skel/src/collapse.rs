@@ -523,7 +523,13 @@ impl<'a> Collapser<'a> {
     ) -> Vec<u32> {
         let mut bucket = self.queues[b].bucket(k);
         let before = bucket.len();
-        seen.dedup(&mut bucket, pack(Face { anchor: k * self.slab, mask: 0 }));
+        seen.dedup(
+            &mut bucket,
+            pack(Face {
+                anchor: k * self.slab,
+                mask: 0,
+            }),
+        );
         let (removed, kept) =
             with_const_axis!(step.t, T => self.try_remove_along::<T>(&mut bucket, step, layer));
         bucket.truncate(kept);
