@@ -74,6 +74,10 @@ pub trait EdgeGuard: Sync {
     /// Whether `edge`, born at `birth` (Def. 8, as recorded so far; the current layer if it
     /// was never a facet), must be kept rather than removed in `layer` (1-based).
     fn keep(&self, edge: Face, birth: u32, layer: u32) -> bool;
+
+    /// Starts loading what [`EdgeGuard::keep`] will read for `edge`, a little before it is
+    /// asked (a hint; the default does nothing).
+    fn prefetch(&self, _edge: Face) {}
 }
 
 /// Parameters of [`par_dir_collapse`] besides X and W.
@@ -579,6 +583,13 @@ impl<'a> Collapser<'a> {
         self.x.prefetch(f.anchor);
         self.w.prefetch(g.anchor);
         self.tops.prefetch(f.anchor);
+        if let Some(guard) = self.options.guard {
+            match step.d {
+                2 => guard.prefetch(g),
+                1 => guard.prefetch(f),
+                _ => {}
+            }
+        }
     }
 
     /// Removes the free pair (f, g) of `step` if it is still there, in L and allowed. Must

@@ -411,6 +411,17 @@ impl<'a> FaceMaps<'a> {
         (i64::from(d), i64::from(dc))
     }
 
+    /// Starts loading the values [`FaceMaps::face_values`] reads for `face`.
+    #[inline]
+    fn prefetch(&self, face: Face) {
+        let free = 7 & !face.mask;
+        let base = self.packed.as_ptr().wrapping_add(face.anchor);
+        // The x neighbours share a cache line; the rows and planes below do not.
+        for axes in [0, free & 6, free & 2, free & 4] {
+            crate::memory::prefetch(base.wrapping_sub(self.offsets[axes as usize]));
+        }
+    }
+
     /// Alg. 2, line 1: puts into `w` (closed) every edge of `x` = Ψ̂(S) with
     /// Lifespan > DC^cc + Birth − D^cc, or that never dies.
     fn select_edges(&self, x: &CubicalComplex, dates: &Dates, w: &CubicalComplex) {
@@ -462,6 +473,10 @@ impl EdgeGuard for OnePassGuard<'_> {
         let (d, dc) = self.fields.face_values(edge);
         let birth = birth as i64;
         (layer as i64 - 1) - birth > dc + birth - d
+    }
+
+    fn prefetch(&self, edge: Face) {
+        self.fields.prefetch(edge);
     }
 }
 
