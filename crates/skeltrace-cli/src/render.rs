@@ -2,6 +2,7 @@
 
 use anyhow::{bail, Context};
 use indicatif::{ProgressBar, ProgressStyle};
+use skeltrace_render::accel::AccelBackend;
 use skeltrace_render::image_io::{write_exr, write_png, RgbImage};
 use skeltrace_render::integrators::{self, Integrator, PathIntegrator};
 use skeltrace_render::render::{render, PassReport, RenderBudget, RenderSettings, Rendered};
@@ -49,6 +50,10 @@ pub struct Args {
     /// failing.
     #[arg(long)]
     lenient: bool,
+    /// Acceleration structure: obvhs, or embree in builds with the `embree` feature
+    /// (default: embree when built in, obvhs otherwise).
+    #[arg(long, value_name = "BACKEND")]
+    accel: Option<AccelBackend>,
 }
 
 fn parse_define(s: &str) -> Result<(String, String), String> {
@@ -96,7 +101,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         (None, Some(n)) => Some(RenderBudget::Spp(n)),
         (None, None) => None,
     };
-    let loaded = load(&args.scene, &args.define, args.lenient)?;
+    let options = SceneOptions {
+        lenient: args.lenient,
+        accel: args.accel.unwrap_or_default(),
+    };
+    let loaded = load(&args.scene, &args.define, options)?;
     for warning in &loaded.scene.warnings {
         eprintln!("skeltrace: warning: {warning}");
     }
@@ -262,6 +271,7 @@ impl Sidecar<'_> {
             "integrator": self.loaded.integrator_name,
             "max_depth": self.loaded.max_depth,
             "threads": self.threads,
+            "accel": self.loaded.scene.accel_backend().name(),
             "skeltrace": env!("CARGO_PKG_VERSION"),
         })
     }
@@ -289,8 +299,11 @@ struct Loaded {
 
 /// Reads `scene`: a file ending in `.obj` is a bare mesh with a default camera, any other
 /// existing file a Mitsuba 3 XML scene, otherwise a built-in scene's name.
-fn load(scene: &str, defines: &[(String, String)], lenient: bool) -> anyhow::Result<Loaded> {
-    let options = SceneOptions { lenient };
+fn load(
+    scene: &str,
+    defines: &[(String, String)],
+    options: SceneOptions,
+) -> anyhow::Result<Loaded> {
     let path = Path::new(scene);
     let is_obj = path
         .extension()

@@ -34,7 +34,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .collect();
     let root = load_file(&path, &defines)?;
     let t = Instant::now();
-    let options = SceneOptions { lenient: true };
+    let options = SceneOptions {
+        lenient: true,
+        ..Default::default()
+    };
     let scene = Scene::from_object(&root, base_dir(&path), &FsSource, options)?;
     let load = t.elapsed().as_secs_f64();
     let camera = Camera::from_object(scene.sensor.as_ref().ok_or("the scene has no sensor")?)?;

@@ -6,10 +6,14 @@
 //! points to uniformly sampled points of the emitters.
 //!
 //! ```text
-//! cargo run --release -p skeltrace-render --example trace_speed [SCENE.xml] [RAYS]
+//! cargo run --release -p skeltrace-render [--features embree] --example trace_speed \
+//!     [--accel obvhs|embree] [SCENE.xml] [RAYS]
 //! ```
+//!
+//! The backend defaults to Embree when built in, obvhs otherwise.
 
 use rayon::prelude::*;
+use skeltrace_render::accel::AccelBackend;
 use skeltrace_render::math::{Ray, Vec2, Vec3};
 use skeltrace_render::scene::{Scene, SceneOptions};
 use skeltrace_render::sensors::Camera;
@@ -45,7 +49,14 @@ fn measure(rays: &[Ray], query: impl Fn(&Ray) -> bool + Sync) -> (f64, f64, usiz
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let mut args = std::env::args().skip(1);
+    let mut args: Vec<String> = std::env::args().skip(1).collect();
+    let mut accel = AccelBackend::default();
+    if let Some(i) = args.iter().position(|a| a == "--accel") {
+        let name = args.get(i + 1).ok_or("--accel needs obvhs or embree")?;
+        accel = name.parse()?;
+        args.drain(i..i + 2);
+    }
+    let mut args = args.into_iter();
     let path = match args.next() {
         Some(p) => PathBuf::from(p),
         None => skeltrace_testdata::shared_path("scenes/veach-ajar/scene.xml")
@@ -54,12 +65,16 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let n: usize = args.next().map_or(Ok(1 << 20), |s| s.parse())?;
     let root = load_file(&path, &[])?;
     let t = Instant::now();
-    let options = SceneOptions { lenient: true };
+    let options = SceneOptions {
+        lenient: true,
+        accel,
+    };
     let scene = Scene::from_object(&root, base_dir(&path), &FsSource, options)?;
     println!(
-        "scene: {} ({:.2} s to load and build)",
+        "scene: {} ({:.2} s to load and build with {})",
         path.display(),
-        t.elapsed().as_secs_f64()
+        t.elapsed().as_secs_f64(),
+        accel.name()
     );
     let camera = Camera::from_object(scene.sensor.as_ref().ok_or("the scene has no sensor")?)?;
     let primary: Vec<Ray> = (0..n as u64)

@@ -5,7 +5,7 @@ pub(crate) mod load;
 
 pub use load::{default_sensor, SceneOptions, SUPPORTED_EMITTERS, SUPPORTED_SHAPES};
 
-use crate::accel::{Accel, ObvhsAccel};
+use crate::accel::{Accel, AccelBackend, AccelError, ObvhsAccel};
 use crate::bsdfs::Bsdf;
 use crate::emitters::{AreaEmitter, DirectionSample, Emitter};
 use crate::geometry::Geometry;
@@ -82,17 +82,43 @@ impl SceneBuilder {
         Ok(())
     }
 
-    /// Builds the acceleration structure and the scene.
+    /// Builds the acceleration structure ([`AccelBackend::default`]) and the scene. Should
+    /// Embree fail to start (an unsupported CPU), obvhs is used instead, with a warning.
     pub fn build(self) -> Scene {
-        let geometry: Vec<Arc<Geometry>> = self.shapes.iter().map(|s| s.geometry.clone()).collect();
-        let bounds = geometry
+        let backend = AccelBackend::default();
+        let geometry = self.geometry();
+        match backend.build(&geometry) {
+            Ok(accel) => self.finish(accel, backend),
+            Err(e) => {
+                let accel = Box::new(ObvhsAccel::new(&geometry));
+                let mut scene = self.finish(accel, AccelBackend::Obvhs);
+                scene.warnings.push(format!("{e}; using obvhs instead"));
+                scene
+            }
+        }
+    }
+
+    /// Builds the scene with the acceleration structure of `backend`.
+    pub fn build_with(self, backend: AccelBackend) -> Result<Scene, AccelError> {
+        let accel = backend.build(&self.geometry())?;
+        Ok(self.finish(accel, backend))
+    }
+
+    fn geometry(&self) -> Vec<Arc<Geometry>> {
+        self.shapes.iter().map(|s| s.geometry.clone()).collect()
+    }
+
+    fn finish(self, accel: Box<dyn Accel>, backend: AccelBackend) -> Scene {
+        let bounds = self
+            .shapes
             .iter()
-            .map(|g| g.bounds())
+            .map(|s| s.geometry.bounds())
             .fold((Vec3::INFINITY, Vec3::NEG_INFINITY), |(lo, hi), (a, b)| {
                 (lo.min(a), hi.max(b))
             });
         Scene {
-            accel: Box::new(ObvhsAccel::new(&geometry)),
+            accel,
+            backend,
             shapes: self.shapes,
             emitters: self.emitters,
             environment: self.environment,
@@ -110,6 +136,7 @@ pub struct Scene {
     emitters: Vec<Arc<dyn Emitter>>,
     environment: Option<u32>,
     accel: Box<dyn Accel>,
+    backend: AccelBackend,
     bounds: (Vec3, Vec3),
     /// The scene file's `<sensor>` (with its film and sampler), for the render driver.
     pub sensor: Option<Arc<Object>>,
@@ -126,6 +153,7 @@ impl std::fmt::Debug for Scene {
             .field("shapes", &self.shapes.len())
             .field("emitters", &self.emitters.len())
             .field("bounds", &self.bounds)
+            .field("accel", &self.backend)
             .finish()
     }
 }
@@ -144,6 +172,11 @@ impl Scene {
     /// The environment emitter, seen by rays that leave the scene.
     pub fn environment(&self) -> Option<&dyn Emitter> {
         self.environment.map(|i| self.emitters[i as usize].as_ref())
+    }
+
+    /// The backend of the acceleration structure.
+    pub fn accel_backend(&self) -> AccelBackend {
+        self.backend
     }
 
     /// World-space bounding box `(min, max)` of the shapes.

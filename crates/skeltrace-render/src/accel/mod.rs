@@ -1,16 +1,27 @@
-//! Ray–scene intersection behind a small trait, so that backends can be swapped (the default
-//! is [`ObvhsAccel`]; an Embree backend would implement the same trait), and the robust ray
-//! offsets every backend relies on.
+//! Ray–scene intersection behind a small trait, so that backends can be swapped: obvhs's
+//! compressed wide BVH ([`ObvhsAccel`]), and Intel Embree 3 (`EmbreeAccel`, with the cargo
+//! feature `embree`), chosen by [`AccelBackend`]; and the robust ray offsets every backend
+//! relies on.
 
+// Only Embree uses it for now; obvhs.rs has its own copy of the list.
+#[cfg(feature = "embree")]
+mod analytic;
+#[cfg(feature = "embree")]
+mod embree;
 mod obvhs;
+#[cfg(test)]
+pub(crate) mod test_scenes;
 mod triangle;
 
+#[cfg(feature = "embree")]
+pub use self::embree::EmbreeAccel;
 pub use self::obvhs::ObvhsAccel;
 pub use triangle::WatertightRay;
 
-use crate::geometry::PrimitiveHit;
+use crate::geometry::{Geometry, PrimitiveHit};
 use crate::interaction::SurfaceInteraction;
 use crate::math::{Ray, Vec3};
+use std::sync::Arc;
 
 /// A ray's closest hit: which shape and primitive, where along the ray, and the barycentric
 /// coordinates for triangles.
@@ -29,6 +40,72 @@ pub trait Accel: Send + Sync {
 
     /// Whether anything is hit with `t` in `(0, ray.t_max)`.
     fn occluded(&self, ray: &Ray) -> bool;
+}
+
+/// The acceleration structure backends.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AccelBackend {
+    /// [`ObvhsAccel`], always available.
+    Obvhs,
+    /// `EmbreeAccel`, in builds with the cargo feature `embree`.
+    Embree,
+}
+
+impl Default for AccelBackend {
+    /// Embree when the build has it (it is the faster one), obvhs otherwise.
+    fn default() -> Self {
+        if cfg!(feature = "embree") {
+            AccelBackend::Embree
+        } else {
+            AccelBackend::Obvhs
+        }
+    }
+}
+
+impl AccelBackend {
+    /// The name used on the command line and in render sidecars.
+    pub fn name(self) -> &'static str {
+        match self {
+            AccelBackend::Obvhs => "obvhs",
+            AccelBackend::Embree => "embree",
+        }
+    }
+
+    /// Builds this backend's structure over `shapes`, indexed as in the scene.
+    pub fn build(self, shapes: &[Arc<Geometry>]) -> Result<Box<dyn Accel>, AccelError> {
+        match self {
+            AccelBackend::Obvhs => Ok(Box::new(ObvhsAccel::new(shapes))),
+            #[cfg(feature = "embree")]
+            AccelBackend::Embree => Ok(Box::new(EmbreeAccel::new(shapes)?)),
+            #[cfg(not(feature = "embree"))]
+            AccelBackend::Embree => Err(AccelError::NotBuilt(self)),
+        }
+    }
+}
+
+impl std::str::FromStr for AccelBackend {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "obvhs" => Ok(AccelBackend::Obvhs),
+            "embree" => Ok(AccelBackend::Embree),
+            _ => Err(format!(
+                "unknown acceleration backend '{s}' (expected obvhs or embree)"
+            )),
+        }
+    }
+}
+
+/// Why an acceleration structure could not be built.
+#[derive(Debug, thiserror::Error)]
+pub enum AccelError {
+    /// The backend is not compiled into this build.
+    #[error("this build has no {} backend (rebuild with --features embree)", .0.name())]
+    NotBuilt(AccelBackend),
+    /// Embree reported an error.
+    #[error("Embree: {0}")]
+    Embree(String),
 }
 
 /// Relative size of ray-origin offsets, Mitsuba's `math::RayEpsilon` (1500 ulp at 1).

@@ -171,100 +171,14 @@ impl Accel for ObvhsAccel {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geometry::{Disk, Mesh, Sphere};
+    use crate::accel::test_scenes;
+    use crate::geometry::Mesh;
     use crate::math::Mat4;
     use skeltrace_scene::TriangleMesh;
 
-    /// A brute-force oracle: test every primitive.
-    fn brute_force(shapes: &[Arc<Geometry>], ray: &Ray) -> Option<(u32, u32, f32)> {
-        let wr = WatertightRay::new(ray);
-        let mut best: Option<(u32, u32, f32)> = None;
-        let mut t_max = ray.t_max;
-        for (s, g) in shapes.iter().enumerate() {
-            let hits: Vec<(u32, f32)> = match g.as_ref() {
-                Geometry::Mesh(m) => (0..m.triangle_count())
-                    .filter_map(|i| {
-                        wr.intersect(&m.triangle(i), t_max)
-                            .map(|(t, _)| (i as u32, t))
-                    })
-                    .collect(),
-                other => ObvhsAccel::analytic_t(other, &Ray { t_max, ..*ray })
-                    .map(|t| (0, t))
-                    .into_iter()
-                    .collect(),
-            };
-            for (p, t) in hits {
-                if t < t_max {
-                    t_max = t;
-                    best = Some((s as u32, p, t));
-                }
-            }
-        }
-        best
-    }
-
-    /// Deterministic pseudo-random numbers for reproducible scenes.
-    fn lcg(state: &mut u64) -> f32 {
-        *state = state
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (*state >> 40) as f32 / (1u64 << 24) as f32
-    }
-
-    fn random_scene(seed: u64) -> Vec<Arc<Geometry>> {
-        let mut st = seed;
-        let mut r = || lcg(&mut st) * 4.0 - 2.0;
-        let mut data = TriangleMesh::default();
-        for i in 0..300u32 {
-            let c = Vec3::new(r(), r(), r());
-            for _ in 0..3 {
-                data.positions.push(c + 0.3 * Vec3::new(r(), r(), r()));
-            }
-            data.indices.push([3 * i, 3 * i + 1, 3 * i + 2]);
-        }
-        let mesh = Mesh::new(data, &Mat4::IDENTITY, true, false).unwrap();
-        let sphere = Sphere::new(Vec3::new(0.5, 0.2, -0.3), 0.4, &Mat4::IDENTITY, false).unwrap();
-        let disk = Disk::new(&Mat4::from_translation(Vec3::new(-1.0, 0.5, 0.0)), false).unwrap();
-        vec![
-            Arc::new(Geometry::Mesh(mesh)),
-            Arc::new(Geometry::Sphere(sphere)),
-            Arc::new(Geometry::Disk(disk)),
-            Arc::new(Geometry::Mesh(
-                Mesh::cube(&Mat4::from_scale(Vec3::splat(3.0)), false).unwrap(),
-            )),
-        ]
-    }
-
     #[test]
     fn closest_hit_and_occlusion_match_brute_force() {
-        let shapes = random_scene(7);
-        let accel = ObvhsAccel::new(&shapes);
-        let mut st = 99u64;
-        for _ in 0..2000 {
-            let mut r = || lcg(&mut st) * 2.0 - 1.0;
-            let o = Vec3::new(r(), r(), r()) * 2.0;
-            let d = Vec3::new(r(), r(), r()).normalize();
-            let t_max = if r() > 0.0 {
-                f32::INFINITY
-            } else {
-                (r() + 1.0) * 2.0
-            };
-            let ray = Ray { o, d, t_max };
-            let got = accel
-                .closest_hit(&ray)
-                .map(|h| (h.shape, h.prim.prim, h.prim.t));
-            let want = brute_force(&shapes, &ray);
-            match (got, want) {
-                (Some(g), Some(w)) => {
-                    assert!((g.2 - w.2).abs() <= 1e-5 * (1.0 + w.2), "{g:?} vs {w:?}");
-                    // Equal t with different primitives is a tie, not an error.
-                    assert!(g.0 == w.0 && g.1 == w.1 || (g.2 - w.2).abs() < 1e-6);
-                }
-                (None, None) => {}
-                other => panic!("mismatch {other:?} for {ray:?}"),
-            }
-            assert_eq!(accel.occluded(&ray), want.is_some());
-        }
+        test_scenes::assert_matches_brute_force(|shapes| Box::new(ObvhsAccel::new(shapes)));
     }
 
     #[test]

@@ -1,6 +1,7 @@
 //! Building a [`Scene`] from a parsed Mitsuba scene tree, or from a bare OBJ file.
 
 use super::{AreaLight, Scene, SceneBuilder};
+use crate::accel::{AccelBackend, AccelError};
 use crate::bsdfs::{Bsdf, Diffuse};
 use crate::emitters::{ConstantEmitter, EnvironmentMap, PointEmitter};
 use crate::geometry::{Disk, Geometry, Mesh, Sphere};
@@ -21,6 +22,8 @@ pub struct SceneOptions {
     /// Replace unsupported plugins and ignore unknown properties with a warning instead of
     /// failing.
     pub lenient: bool,
+    /// The acceleration structure to build.
+    pub accel: AccelBackend,
 }
 
 /// Shape plugins the loader builds.
@@ -81,7 +84,9 @@ impl Scene {
                 _ => {}
             }
         }
-        Ok(loader.finish(sensor, integrator))
+        loader
+            .finish(sensor, integrator)
+            .map_err(|e| root.error(format!("cannot build the acceleration structure: {e}")))
     }
 
     /// A scene from a bare OBJ file: each group's MTL material becomes a two-sided BSDF (OBJ
@@ -121,20 +126,29 @@ impl Scene {
                 .map_err(|e| mesh_error(path, &group.name, e))?;
             loader.builder.add_shape(Geometry::Mesh(mesh), bsdf, light);
         }
-        let mut scene = loader.finish(None, None);
+        let mut scene = loader.finish(None, None).map_err(|e| SceneError::Mesh {
+            path: path.to_path_buf(),
+            line: None,
+            message: format!("cannot build the acceleration structure: {e}"),
+        })?;
         scene.sensor = Some(Arc::new(default_sensor(scene.bounds(), path)));
         Ok(scene)
     }
 }
 
 impl Loader<'_> {
-    fn finish(self, sensor: Option<Arc<Object>>, integrator: Option<Arc<Object>>) -> Scene {
-        let mut scene = self.builder.build();
+    /// The scene, with the acceleration structure of the options' backend.
+    fn finish(
+        self,
+        sensor: Option<Arc<Object>>,
+        integrator: Option<Arc<Object>>,
+    ) -> Result<Scene, AccelError> {
+        let mut scene = self.builder.build_with(self.options.accel)?;
         scene.sensor = sensor;
         scene.integrator = integrator;
         scene.warnings = self.warnings;
         scene.warnings.extend(self.materials.warnings);
-        scene
+        Ok(scene)
     }
 
     /// An unsupported plugin: an error, or a warning and nothing when lenient.

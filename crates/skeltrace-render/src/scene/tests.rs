@@ -159,7 +159,10 @@ fn unknown_plugins_list_what_is_supported() {
     );
     // Lenient loading skips them with a warning.
     let root = load_str(xml, Path::new(builtin::PATH), &[], &MemorySource::new()).unwrap();
-    let lenient = SceneOptions { lenient: true };
+    let lenient = SceneOptions {
+        lenient: true,
+        ..Default::default()
+    };
     let scene = Scene::from_object(&root, Path::new(""), &MemorySource::new(), lenient).unwrap();
     assert!(
         scene.warnings.iter().any(|w| w.contains("spot")),

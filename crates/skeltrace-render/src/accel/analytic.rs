@@ -1,0 +1,63 @@
+//! The analytic shapes (spheres, disks) of a scene in a plain list, tested after a backend's
+//! triangle structure: scenes have few of them, so a second BVH would not pay off.
+
+use super::Hit;
+use crate::geometry::{Geometry, PrimitiveHit};
+use crate::math::{Ray, Vec2};
+use std::sync::Arc;
+
+/// The scene's spheres and disks with their shape indices.
+pub(crate) struct AnalyticList {
+    shapes: Vec<(u32, Arc<Geometry>)>,
+}
+
+impl AnalyticList {
+    /// The analytic shapes among `shapes` (meshes are skipped), indexed as in the scene.
+    pub fn new(shapes: &[Arc<Geometry>]) -> Self {
+        let shapes = shapes
+            .iter()
+            .enumerate()
+            .filter(|(_, g)| !matches!(g.as_ref(), Geometry::Mesh(_)))
+            .map(|(s, g)| (s as u32, g.clone()))
+            .collect();
+        Self { shapes }
+    }
+
+    /// The closest hit with `t` in `(0, ray.t_max)` among the listed shapes.
+    #[inline]
+    pub fn closest_hit(&self, ray: &Ray) -> Option<Hit> {
+        let mut best = None;
+        let mut ray = *ray;
+        for (shape, g) in &self.shapes {
+            if let Some(t) = analytic_t(g, &ray) {
+                ray.t_max = t;
+                best = Some(Hit {
+                    shape: *shape,
+                    prim: PrimitiveHit {
+                        t,
+                        prim: 0,
+                        b: Vec2::ZERO,
+                    },
+                });
+            }
+        }
+        best
+    }
+
+    /// Whether any listed shape is hit with `t` in `(0, ray.t_max)`.
+    #[inline]
+    pub fn occluded(&self, ray: &Ray) -> bool {
+        self.shapes
+            .iter()
+            .any(|(_, g)| analytic_t(g, ray).is_some())
+    }
+}
+
+/// The hit distance in `(0, ray.t_max)` on an analytic shape; `None` for meshes.
+fn analytic_t(g: &Geometry, ray: &Ray) -> Option<f32> {
+    match g {
+        Geometry::Sphere(s) => s.intersect(ray),
+        Geometry::Disk(d) => d.intersect(ray),
+        Geometry::Mesh(_) => None,
+    }
+}

@@ -1,0 +1,378 @@
+//! The Embree 3 backend (cargo feature `embree`): every mesh becomes an Embree triangle
+//! geometry whose geometry ID is the shape's index, in one scene built with high quality and
+//! in robust mode (watertight, like [`super::WatertightRay`]); the analytic shapes stay in a
+//! list tested after it, as in [`super::ObvhsAccel`].
+//!
+//! Embree's hit `(u, v)` weighs vertices 1 and 2 — the point is `(1 − u − v) v0 + u v1 +
+//! v v2` — which is the `(b1, b2)` convention of [`super::WatertightRay::intersect`].
+
+mod ffi;
+
+use super::analytic::AnalyticList;
+use super::{Accel, AccelError, Hit};
+use crate::geometry::{Geometry, Mesh, PrimitiveHit};
+use crate::math::{Ray, Vec2};
+use std::sync::Arc;
+
+/// An Embree device and committed scene over all triangles, plus the analytic shapes.
+pub struct EmbreeAccel {
+    device: ffi::Device,
+    /// Null only while [`EmbreeAccel::new`] fails.
+    scene: ffi::Scene,
+    analytic: AnalyticList,
+}
+
+// SAFETY: a committed Embree scene is read-only and its queries are thread-safe (Embree's
+// documentation of rtcIntersect1/rtcOccluded1); nothing mutates it after `new`.
+unsafe impl Send for EmbreeAccel {}
+// SAFETY: as above.
+unsafe impl Sync for EmbreeAccel {}
+
+impl EmbreeAccel {
+    /// Builds the structure over `shapes`, indexed as in the scene; fails with Embree's
+    /// error code when the library cannot create the device or build the scene (an
+    /// unsupported CPU, out of memory).
+    pub fn new(shapes: &[Arc<Geometry>]) -> Result<Self, AccelError> {
+        // SAFETY: a null configuration string selects the defaults.
+        let device = unsafe { ffi::rtcNewDevice(std::ptr::null()) };
+        if device.is_null() {
+            // SAFETY: a null device asks for the error of the failed rtcNewDevice.
+            let code = unsafe { ffi::rtcGetDeviceError(std::ptr::null_mut()) };
+            return Err(AccelError::Embree(format!(
+                "cannot create a device ({})",
+                ffi::error_name(code)
+            )));
+        }
+        // From here on, Drop releases what was created.
+        let mut accel = Self {
+            device,
+            scene: std::ptr::null_mut(),
+            analytic: AnalyticList::new(shapes),
+        };
+        // SAFETY: `device` is valid.
+        accel.scene = unsafe { ffi::rtcNewScene(device) };
+        accel.check("creating the scene")?;
+        if accel.scene.is_null() {
+            return Err(AccelError::Embree("cannot create a scene".into()));
+        }
+        // SAFETY: `scene` is valid (checked above).
+        unsafe {
+            ffi::rtcSetSceneFlags(accel.scene, ffi::SCENE_FLAG_ROBUST);
+            ffi::rtcSetSceneBuildQuality(accel.scene, ffi::BUILD_QUALITY_HIGH);
+        }
+        for (s, g) in shapes.iter().enumerate() {
+            if let Geometry::Mesh(m) = g.as_ref() {
+                accel.attach_mesh(s as u32, m)?;
+            }
+        }
+        // SAFETY: `scene` is valid and every attached geometry committed.
+        unsafe { ffi::rtcCommitScene(accel.scene) };
+        accel.check("building the BVH")?;
+        Ok(accel)
+    }
+
+    /// Adds `mesh` as geometry `id`: its triangles with their own three vertices each (the
+    /// mesh exposes triangles, not its index buffer; shared vertices keep equal bits, so
+    /// robust mode stays watertight).
+    fn attach_mesh(&self, id: u32, mesh: &Mesh) -> Result<(), AccelError> {
+        let n = mesh.triangle_count();
+        let fail = |what: &str| AccelError::Embree(format!("shape {id} ({n} triangles): {what}"));
+        if u32::try_from(3 * n).is_err() {
+            return Err(fail("too many triangles for 32-bit vertex indices"));
+        }
+        // SAFETY: `device` is valid.
+        let geometry = unsafe { ffi::rtcNewGeometry(self.device, ffi::GEOMETRY_TYPE_TRIANGLE) };
+        if geometry.is_null() {
+            self.check("creating a triangle geometry")?;
+            return Err(fail("cannot create a triangle geometry"));
+        }
+        // SAFETY: `geometry` is valid; it is attached only once its buffers are filled, and
+        // the scene holds its own reference afterwards.
+        let filled = unsafe {
+            let filled = Self::fill_buffers(geometry, mesh);
+            if filled {
+                ffi::rtcSetGeometryBuildQuality(geometry, ffi::BUILD_QUALITY_HIGH);
+                ffi::rtcCommitGeometry(geometry);
+                ffi::rtcAttachGeometryByID(self.scene, geometry, id);
+            }
+            ffi::rtcReleaseGeometry(geometry);
+            filled
+        };
+        self.check(&format!("adding shape {id}"))?;
+        filled
+            .then_some(())
+            .ok_or_else(|| fail("cannot allocate the vertex and index buffers"))
+    }
+
+    /// Creates and fills the vertex and index buffers of `geometry` with the triangles of
+    /// `mesh`; false if Embree could not allocate them.
+    ///
+    /// # Safety
+    /// `geometry` must be a valid triangle geometry, and `3 * mesh.triangle_count()` must
+    /// fit in a `u32`.
+    unsafe fn fill_buffers(geometry: ffi::Geometry, mesh: &Mesh) -> bool {
+        let n = mesh.triangle_count();
+        let stride = std::mem::size_of::<[f32; 3]>();
+        let buffer = |kind, format, count| {
+            // SAFETY: `geometry` is valid; Embree allocates (and pads) the buffer.
+            unsafe { ffi::rtcSetNewGeometryBuffer(geometry, kind, 0, format, stride, count) }
+        };
+        let vertices = buffer(ffi::BUFFER_TYPE_VERTEX, ffi::FORMAT_FLOAT3, 3 * n) as *mut [f32; 3];
+        let indices = buffer(ffi::BUFFER_TYPE_INDEX, ffi::FORMAT_UINT3, n) as *mut [u32; 3];
+        if vertices.is_null() || indices.is_null() {
+            return false;
+        }
+        // SAFETY: the buffers hold exactly `3 n` and `n` items of these types.
+        let (vertices, indices) = unsafe {
+            (
+                std::slice::from_raw_parts_mut(vertices, 3 * n),
+                std::slice::from_raw_parts_mut(indices, n),
+            )
+        };
+        for (i, (tri, index)) in vertices.chunks_exact_mut(3).zip(indices).enumerate() {
+            for (slot, p) in tri.iter_mut().zip(mesh.triangle(i)) {
+                *slot = p.to_array();
+            }
+            let first = 3 * i as u32;
+            *index = [first, first + 1, first + 2];
+        }
+        true
+    }
+
+    /// The device's pending error, if any, as an error about `what`.
+    fn check(&self, what: &str) -> Result<(), AccelError> {
+        // SAFETY: `device` is valid for the lifetime of `self`.
+        match unsafe { ffi::rtcGetDeviceError(self.device) } {
+            0 => Ok(()),
+            code => Err(AccelError::Embree(format!(
+                "{what}: {}",
+                ffi::error_name(code)
+            ))),
+        }
+    }
+
+    /// Embree's ray for `ray`, or `None` if no `t` can be in `(0, t_max)`. Embree accepts
+    /// hits with `t <= tfar`, so `tfar` is the float just below `t_max`.
+    #[inline]
+    fn embree_ray(ray: &Ray) -> Option<ffi::Ray> {
+        let tfar = match ray.t_max {
+            t if t == f32::INFINITY => f32::MAX,
+            t if t > 0.0 => f32::from_bits(t.to_bits() - 1),
+            _ => return None,
+        };
+        Some(ffi::Ray {
+            org: ray.o.to_array(),
+            tnear: 0.0,
+            dir: ray.d.to_array(),
+            time: 0.0,
+            tfar,
+            mask: u32::MAX,
+            id: 0,
+            flags: 0,
+        })
+    }
+
+    /// The closest triangle hit, from Embree.
+    #[inline]
+    fn triangle_hit(&self, ray: &Ray) -> Option<Hit> {
+        let invalid = ffi::INVALID_GEOMETRY_ID;
+        let mut rayhit = ffi::RayHit {
+            ray: Self::embree_ray(ray)?,
+            hit: ffi::Hit {
+                ng: [0.0; 3],
+                u: 0.0,
+                v: 0.0,
+                prim_id: invalid,
+                geom_id: invalid,
+                inst_id: [invalid],
+            },
+        };
+        let mut context = ffi::IntersectContext::new();
+        // SAFETY: the scene is committed; both structures are valid and aligned.
+        unsafe { ffi::rtcIntersect1(self.scene, &mut context, &mut rayhit) };
+        let hit = rayhit.hit;
+        (hit.geom_id != invalid).then(|| Hit {
+            shape: hit.geom_id,
+            prim: PrimitiveHit {
+                t: rayhit.ray.tfar,
+                prim: hit.prim_id,
+                b: Vec2::new(hit.u, hit.v),
+            },
+        })
+    }
+}
+
+impl Accel for EmbreeAccel {
+    fn closest_hit(&self, ray: &Ray) -> Option<Hit> {
+        let best = self.triangle_hit(ray);
+        let nearer = Ray {
+            t_max: best.map_or(ray.t_max, |h| h.prim.t),
+            ..*ray
+        };
+        self.analytic.closest_hit(&nearer).or(best)
+    }
+
+    fn occluded(&self, ray: &Ray) -> bool {
+        if let Some(mut eray) = Self::embree_ray(ray) {
+            let mut context = ffi::IntersectContext::new();
+            // SAFETY: the scene is committed; both structures are valid and aligned.
+            unsafe { ffi::rtcOccluded1(self.scene, &mut context, &mut eray) };
+            // Embree marks an occluded ray by setting tfar to -inf.
+            if eray.tfar < 0.0 {
+                return true;
+            }
+        }
+        self.analytic.occluded(ray)
+    }
+}
+
+impl Drop for EmbreeAccel {
+    fn drop(&mut self) {
+        // SAFETY: both handles were created by `new` and are released once; the scene
+        // before the device it belongs to.
+        unsafe {
+            if !self.scene.is_null() {
+                ffi::rtcReleaseScene(self.scene);
+            }
+            ffi::rtcReleaseDevice(self.device);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::accel::test_scenes::{self, brute_force, random_rays, random_scene};
+    use crate::accel::{AccelBackend, WatertightRay};
+    use crate::builtin;
+    use crate::geometry::Sphere;
+    use crate::image_io::RgbImage;
+    use crate::integrators;
+    use crate::math::{Mat4, Vec3};
+    use crate::render::{render, RenderBudget, RenderSettings};
+    use crate::sampler::Sampler;
+    use crate::scene::{Scene, SceneOptions};
+    use crate::sensors::Camera;
+    use skeltrace_scene::{load_str, TriangleMesh};
+    use std::ops::ControlFlow;
+    use std::path::Path;
+    use std::sync::atomic::AtomicBool;
+
+    fn embree(shapes: &[Arc<Geometry>]) -> EmbreeAccel {
+        EmbreeAccel::new(shapes).unwrap()
+    }
+
+    #[test]
+    fn closest_hit_and_occlusion_match_brute_force() {
+        test_scenes::assert_matches_brute_force(|shapes| Box::new(embree(shapes)));
+    }
+
+    #[test]
+    fn barycentrics_match_watertight_ray() {
+        let shapes = random_scene(3);
+        let accel = embree(&shapes);
+        let mut compared = 0;
+        for ray in random_rays(5, 2000) {
+            let (Some(got), Some(want)) = (accel.closest_hit(&ray), brute_force(&shapes, &ray))
+            else {
+                continue;
+            };
+            let is_mesh = matches!(shapes[got.shape as usize].as_ref(), Geometry::Mesh(_));
+            if is_mesh && (got.shape, got.prim.prim) == (want.shape, want.prim.prim) {
+                let err = (got.prim.b - want.prim.b).abs().max_element();
+                assert!(err <= 1e-5, "{got:?} vs {want:?} for {ray:?}");
+                compared += 1;
+            }
+        }
+        // Most rays end on a triangle (the cube encloses everything).
+        assert!(compared > 1000, "only {compared} triangle hits compared");
+    }
+
+    /// `t_max` is exclusive, as for every backend: a hit at exactly `t_max` does not count.
+    #[test]
+    fn t_max_is_exclusive_and_empty_scenes_work() {
+        let data = TriangleMesh {
+            positions: vec![Vec3::ZERO, Vec3::X, Vec3::Y],
+            indices: vec![[0, 1, 2]],
+            ..Default::default()
+        };
+        let mesh = Mesh::new(data, &Mat4::IDENTITY, false, false).unwrap();
+        let tri = [Vec3::ZERO, Vec3::X, Vec3::Y];
+        let accel = embree(&[Arc::new(Geometry::Mesh(mesh))]);
+        let ray = Ray::new(Vec3::new(0.2, 0.3, 1.0), -Vec3::Z);
+        let (t, _) = WatertightRay::new(&ray)
+            .intersect(&tri, f32::INFINITY)
+            .unwrap();
+        for t_max in [
+            t,
+            f32::from_bits(t.to_bits() + 1),
+            f32::from_bits(t.to_bits() - 1),
+            0.0,
+        ] {
+            let bounded = Ray { t_max, ..ray };
+            let want = WatertightRay::new(&bounded)
+                .intersect(&tri, t_max)
+                .is_some();
+            assert_eq!(accel.closest_hit(&bounded).is_some(), want, "t_max {t_max}");
+            assert_eq!(accel.occluded(&bounded), want, "t_max {t_max}");
+        }
+        let empty = embree(&[]);
+        assert!(empty.closest_hit(&ray).is_none() && !empty.occluded(&ray));
+        let sphere = Sphere::new(Vec3::ZERO, 0.5, &Mat4::IDENTITY, false).unwrap();
+        let only_analytic = embree(&[Arc::new(Geometry::Sphere(sphere))]);
+        let h = only_analytic.closest_hit(&ray).unwrap();
+        let t_sphere = 1.0 - (0.25f32 - 0.2 * 0.2 - 0.3 * 0.3).sqrt();
+        assert!(h.shape == 0 && (h.prim.t - t_sphere).abs() < 1e-6);
+        assert!(only_analytic.occluded(&ray));
+    }
+
+    /// The built-in Cornell box at 32², 8 spp, max_depth 8, with `backend`.
+    fn cornell(backend: AccelBackend) -> RgbImage {
+        let (xml, source) = builtin::scene("cornell").unwrap();
+        let defines: Vec<(String, String)> = [("resx", "32"), ("resy", "32"), ("max_depth", "8")]
+            .iter()
+            .map(|(k, v)| (k.to_string(), v.to_string()))
+            .collect();
+        let root = load_str(xml, Path::new(builtin::PATH), &defines, &source).unwrap();
+        let options = SceneOptions {
+            accel: backend,
+            ..Default::default()
+        };
+        let scene = Scene::from_object(&root, Path::new(""), &source, options).unwrap();
+        assert_eq!(scene.accel_backend(), backend);
+        let camera = Camera::from_object(scene.sensor.as_ref().unwrap()).unwrap();
+        let integrator = integrators::from_scene(&scene).unwrap();
+        let radiance = |ray: &Ray, sampler: &mut dyn Sampler| integrator.li(&scene, *ray, sampler);
+        let settings = RenderSettings::new(RenderBudget::Spp(8));
+        let cancel = AtomicBool::new(false);
+        render(&camera, &radiance, &settings, &cancel, &mut |_| {
+            ControlFlow::Continue(())
+        })
+        .film
+        .develop()
+    }
+
+    /// With the same sample streams, paths that meet the same primitives give the same
+    /// radiance up to rounding; only the rare path that grazes an edge differently may
+    /// diverge, and the image means agree.
+    #[test]
+    fn cornell_box_renders_the_same_with_both_backends() {
+        let (a, b) = (cornell(AccelBackend::Obvhs), cornell(AccelBackend::Embree));
+        let luminance = |p: [f32; 3]| f64::from(p[0] + p[1] + p[2]);
+        let mut same = 0;
+        for (pa, pb) in a.data.iter().zip(&b.data) {
+            let (la, lb) = (luminance(*pa), luminance(*pb));
+            if (la - lb).abs() <= 1e-3 * (la + lb).max(1e-3) {
+                same += 1;
+            }
+        }
+        let n = a.data.len();
+        assert!(
+            same as f64 >= 0.98 * n as f64,
+            "only {same} of {n} pixels agree"
+        );
+        let mean = |img: &RgbImage| img.data.iter().map(|p| luminance(*p)).sum::<f64>() / n as f64;
+        let (ma, mb) = (mean(&a), mean(&b));
+        assert!((ma - mb).abs() <= 0.01 * ma, "image means {ma} vs {mb}");
+    }
+}

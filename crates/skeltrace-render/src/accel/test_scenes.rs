@@ -1,0 +1,124 @@
+//! What the backends' tests share: a seeded random scene of every shape kind, random rays
+//! through it, and a brute-force oracle that tests every primitive.
+
+use super::{Accel, Hit, WatertightRay};
+use crate::geometry::{Disk, Geometry, Mesh, PrimitiveHit, Sphere};
+use crate::math::{Mat4, Ray, Vec2, Vec3};
+use skeltrace_scene::TriangleMesh;
+use std::sync::Arc;
+
+/// Deterministic pseudo-random numbers in `[0, 1)` for reproducible scenes.
+pub(crate) fn lcg(state: &mut u64) -> f32 {
+    *state = state
+        .wrapping_mul(6364136223846793005)
+        .wrapping_add(1442695040888963407);
+    (*state >> 40) as f32 / (1u64 << 24) as f32
+}
+
+/// 300 random small triangles in `[-2, 2]³`, a sphere, a disk and a cube around it all.
+pub(crate) fn random_scene(seed: u64) -> Vec<Arc<Geometry>> {
+    let mut st = seed;
+    let mut r = || lcg(&mut st) * 4.0 - 2.0;
+    let mut data = TriangleMesh::default();
+    for i in 0..300u32 {
+        let c = Vec3::new(r(), r(), r());
+        for _ in 0..3 {
+            data.positions.push(c + 0.3 * Vec3::new(r(), r(), r()));
+        }
+        data.indices.push([3 * i, 3 * i + 1, 3 * i + 2]);
+    }
+    let mesh = Mesh::new(data, &Mat4::IDENTITY, true, false).unwrap();
+    let sphere = Sphere::new(Vec3::new(0.5, 0.2, -0.3), 0.4, &Mat4::IDENTITY, false).unwrap();
+    let disk = Disk::new(&Mat4::from_translation(Vec3::new(-1.0, 0.5, 0.0)), false).unwrap();
+    vec![
+        Arc::new(Geometry::Mesh(mesh)),
+        Arc::new(Geometry::Sphere(sphere)),
+        Arc::new(Geometry::Disk(disk)),
+        Arc::new(Geometry::Mesh(
+            Mesh::cube(&Mat4::from_scale(Vec3::splat(3.0)), false).unwrap(),
+        )),
+    ]
+}
+
+/// `n` seeded rays from points in `[-2, 2]³` in uniformly random directions, half of them
+/// unbounded and half with `t_max` in `[0, 4)`.
+pub(crate) fn random_rays(seed: u64, n: usize) -> Vec<Ray> {
+    let mut st = seed;
+    (0..n)
+        .map(|_| {
+            let mut r = || lcg(&mut st) * 2.0 - 1.0;
+            let o = Vec3::new(r(), r(), r()) * 2.0;
+            let d = Vec3::new(r(), r(), r()).normalize();
+            let t_max = if r() > 0.0 {
+                f32::INFINITY
+            } else {
+                (r() + 1.0) * 2.0
+            };
+            Ray { o, d, t_max }
+        })
+        .collect()
+}
+
+/// The closest hit found by testing every primitive: triangles with [`WatertightRay`],
+/// analytic shapes with their own intersection.
+pub(crate) fn brute_force(shapes: &[Arc<Geometry>], ray: &Ray) -> Option<Hit> {
+    let wr = WatertightRay::new(ray);
+    let mut best: Option<Hit> = None;
+    let mut t_max = ray.t_max;
+    for (s, g) in shapes.iter().enumerate() {
+        let bounded = Ray { t_max, ..*ray };
+        let hits: Vec<(u32, f32, Vec2)> = match g.as_ref() {
+            Geometry::Mesh(m) => (0..m.triangle_count())
+                .filter_map(|i| {
+                    wr.intersect(&m.triangle(i), t_max)
+                        .map(|(t, b)| (i as u32, t, b))
+                })
+                .collect(),
+            Geometry::Sphere(sphere) => sphere
+                .intersect(&bounded)
+                .map(|t| (0, t, Vec2::ZERO))
+                .into_iter()
+                .collect(),
+            Geometry::Disk(disk) => disk
+                .intersect(&bounded)
+                .map(|t| (0, t, Vec2::ZERO))
+                .into_iter()
+                .collect(),
+        };
+        for (prim, t, b) in hits {
+            if t < t_max {
+                t_max = t;
+                best = Some(Hit {
+                    shape: s as u32,
+                    prim: PrimitiveHit { t, prim, b },
+                });
+            }
+        }
+    }
+    best
+}
+
+/// Checks `accel`'s closest hits and occlusion against [`brute_force`] on 2000 random rays
+/// through [`random_scene`]: the same primitive at the same distance (within `1e-5`
+/// relative; a different primitive only at a tie), and occlusion exactly when the oracle
+/// finds a hit.
+pub(crate) fn assert_matches_brute_force(build: impl Fn(&[Arc<Geometry>]) -> Box<dyn Accel>) {
+    let shapes = random_scene(7);
+    let accel = build(&shapes);
+    for ray in random_rays(99, 2000) {
+        let got = accel.closest_hit(&ray);
+        let want = brute_force(&shapes, &ray);
+        match (got, want) {
+            (Some(g), Some(w)) => {
+                let close = (g.prim.t - w.prim.t).abs() <= 1e-5 * (1.0 + w.prim.t);
+                assert!(close, "{g:?} vs {w:?} for {ray:?}");
+                // Equal t with different primitives is a tie, not an error.
+                let same = g.shape == w.shape && g.prim.prim == w.prim.prim;
+                assert!(same || (g.prim.t - w.prim.t).abs() < 1e-6, "{g:?} vs {w:?}");
+            }
+            (None, None) => {}
+            other => panic!("mismatch {other:?} for {ray:?}"),
+        }
+        assert_eq!(accel.occluded(&ray), want.is_some(), "{ray:?}");
+    }
+}
