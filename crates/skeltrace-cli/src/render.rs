@@ -103,7 +103,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     };
     let options = SceneOptions {
         lenient: args.lenient,
-        accel: args.accel.unwrap_or_default(),
+        accel: args.accel,
     };
     let loaded = load(&args.scene, &args.define, options)?;
     for warning in &loaded.scene.warnings {

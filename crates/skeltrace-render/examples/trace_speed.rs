@@ -50,10 +50,10 @@ fn measure(rays: &[Ray], query: impl Fn(&Ray) -> bool + Sync) -> (f64, f64, usiz
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut args: Vec<String> = std::env::args().skip(1).collect();
-    let mut accel = AccelBackend::default();
+    let mut accel = None;
     if let Some(i) = args.iter().position(|a| a == "--accel") {
         let name = args.get(i + 1).ok_or("--accel needs obvhs or embree")?;
-        accel = name.parse()?;
+        accel = Some(name.parse::<AccelBackend>()?);
         args.drain(i..i + 2);
     }
     let mut args = args.into_iter();
@@ -74,7 +74,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "scene: {} ({:.2} s to load and build with {})",
         path.display(),
         t.elapsed().as_secs_f64(),
-        accel.name()
+        scene.accel_backend().name()
     );
     let camera = Camera::from_object(scene.sensor.as_ref().ok_or("the scene has no sensor")?)?;
     let primary: Vec<Ray> = (0..n as u64)

@@ -335,7 +335,7 @@ mod tests {
             .collect();
         let root = load_str(xml, Path::new(builtin::PATH), &defines, &source).unwrap();
         let options = SceneOptions {
-            accel: backend,
+            accel: Some(backend),
             ..Default::default()
         };
         let scene = Scene::from_object(&root, Path::new(""), &source, options).unwrap();

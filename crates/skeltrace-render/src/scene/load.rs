@@ -22,8 +22,9 @@ pub struct SceneOptions {
     /// Replace unsupported plugins and ignore unknown properties with a warning instead of
     /// failing.
     pub lenient: bool,
-    /// The acceleration structure to build.
-    pub accel: AccelBackend,
+    /// The acceleration structure to build; `None` is [`SceneBuilder::build`]'s choice (the
+    /// default backend, falling back to obvhs with a warning should Embree fail to start).
+    pub accel: Option<AccelBackend>,
 }
 
 /// Shape plugins the loader builds.
@@ -143,10 +144,13 @@ impl Loader<'_> {
         sensor: Option<Arc<Object>>,
         integrator: Option<Arc<Object>>,
     ) -> Result<Scene, AccelError> {
-        let mut scene = self.builder.build_with(self.options.accel)?;
+        let mut scene = match self.options.accel {
+            Some(backend) => self.builder.build_with(backend)?,
+            None => self.builder.build(),
+        };
         scene.sensor = sensor;
         scene.integrator = integrator;
-        scene.warnings = self.warnings;
+        scene.warnings.splice(0..0, self.warnings);
         scene.warnings.extend(self.materials.warnings);
         Ok(scene)
     }
