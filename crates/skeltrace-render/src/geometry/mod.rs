@@ -99,7 +99,9 @@ impl Geometry {
     }
 
     /// The surface interaction of a hit found by the acceleration structure; `shape` is the
-    /// shape's index in the scene, stored in the interaction.
+    /// shape's index in the scene, stored in the interaction. Always inlined: it runs at
+    /// every hit, and inlining lets the compiler fold it into the integrator's bounce.
+    #[inline(always)]
     pub fn interaction(&self, ray: &Ray, hit: &PrimitiveHit, shape: u32) -> SurfaceInteraction {
         let local = match self {
             Geometry::Mesh(m) => m.local_geometry(hit.prim, hit.b),
