@@ -29,6 +29,8 @@ const TRANSMISSIVE: &[&str] = &["dielectric", "thindielectric", "roughdielectric
 pub struct TwoSided {
     front: Arc<dyn Bsdf>,
     back: Arc<dyn Bsdf>,
+    /// The lobes of both sides, gathered once: the integrator asks at every bounce.
+    flags: BsdfFlags,
 }
 
 /// `w` reflected through the tangent plane.
@@ -40,7 +42,12 @@ fn flip(w: Vec3) -> Vec3 {
 impl TwoSided {
     /// Uses `front` above the surface and `back` (mirrored) below it.
     pub fn new(front: Arc<dyn Bsdf>, back: Arc<dyn Bsdf>) -> Self {
-        Self { front, back }
+        let (f, b) = (front.flags(), back.flags());
+        let flags = BsdfFlags {
+            delta: f.delta || b.delta,
+            smooth: f.smooth || b.smooth,
+        };
+        Self { front, back, flags }
     }
 
     /// Builds the adapter from its scene object and its one or two nested BSDFs.
@@ -108,10 +115,6 @@ impl Bsdf for TwoSided {
     }
 
     fn flags(&self) -> BsdfFlags {
-        let (f, b) = (self.front.flags(), self.back.flags());
-        BsdfFlags {
-            delta: f.delta || b.delta,
-            smooth: f.smooth || b.smooth,
-        }
+        self.flags
     }
 }
