@@ -50,6 +50,93 @@ impl Distribution1D {
     }
 }
 
+/// Walker's alias table (Vose's construction) over `n` cells proportional to non-negative
+/// weights: a cell in constant time, with one comparison instead of a binary search, for
+/// sampling that runs at every emitter sample (triangles of a mesh light by area).
+#[derive(Clone, Debug)]
+pub struct AliasTable {
+    cells: Vec<AliasCell>,
+    total: f64,
+}
+
+/// One cell of an [`AliasTable`]: below `threshold` the sample stays in the cell, above it
+/// goes to `alias`; the reciprocals rescale the rest of the sample to `[0, 1)` either way.
+#[derive(Clone, Copy, Debug)]
+struct AliasCell {
+    threshold: f32,
+    alias: u32,
+    inv_threshold: f32,
+    inv_rest: f32,
+}
+
+impl AliasTable {
+    /// The table of `weights` (not empty); all-zero weights give a uniform distribution.
+    pub fn new(weights: &[f32]) -> Self {
+        assert!(!weights.is_empty(), "an alias table needs a cell");
+        let n = weights.len();
+        let mut total: f64 = weights.iter().map(|&w| f64::from(w.max(0.0))).sum();
+        let uniform = total == 0.0;
+        if uniform {
+            total = n as f64;
+        }
+        // Each cell's probability times n: a cell below 1 lends its rest to one above 1.
+        let mut scaled: Vec<f64> = weights
+            .iter()
+            .map(|&w| if uniform { 1.0 } else { f64::from(w.max(0.0)) } * n as f64 / total)
+            .collect();
+        let mut alias: Vec<u32> = (0..n as u32).collect();
+        let (mut small, mut large): (Vec<usize>, Vec<usize>) =
+            (0..n).partition(|&i| scaled[i] < 1.0);
+        while let (Some(&s), Some(&l)) = (small.last(), large.last()) {
+            small.pop();
+            alias[s] = l as u32;
+            scaled[l] -= 1.0 - scaled[s];
+            if scaled[l] < 1.0 {
+                large.pop();
+                small.push(l);
+            }
+        }
+        // What is left is 1 up to rounding.
+        for i in small.into_iter().chain(large) {
+            scaled[i] = 1.0;
+        }
+        let cells = scaled
+            .iter()
+            .zip(alias)
+            .map(|(&q, alias)| AliasCell {
+                threshold: q as f32,
+                alias,
+                inv_threshold: (1.0 / q) as f32,
+                inv_rest: (1.0 / (1.0 - q)) as f32,
+            })
+            .collect();
+        Self { cells, total }
+    }
+
+    /// The sum of the weights (after the all-zero fallback).
+    pub fn total(&self) -> f64 {
+        self.total
+    }
+
+    /// The cell of `u` in `[0, 1)` and a number in `[0, 1)`, uniform and independent of the
+    /// cell, made from the rest of `u` so that the sample can be reused (as
+    /// [`Distribution1D::sample_reuse`], with another assignment of `u` to cells).
+    #[inline]
+    pub fn sample_reuse(&self, u: f32) -> (usize, f32) {
+        let n = self.cells.len();
+        let scaled = u * n as f32;
+        let i = (scaled as usize).min(n - 1);
+        let frac = scaled - i as f32;
+        let c = self.cells[i];
+        let (cell, r) = if frac < c.threshold {
+            (i, frac * c.inv_threshold)
+        } else {
+            (c.alias as usize, (frac - c.threshold) * c.inv_rest)
+        };
+        (cell, r.clamp(0.0, 1.0 - f32::EPSILON))
+    }
+}
+
 /// A piecewise-constant density on `[0, 1)²` over a `width × height` grid of cells (row-major
 /// weights, row 0 at `v = 0`): a marginal distribution over rows and one conditional per row.
 #[derive(Clone, Debug)]
@@ -111,6 +198,46 @@ impl Distribution2D {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Stratified samples land in each cell in proportion to its weight (within the
+    /// stratification error), and the reused number is uniform within every cell.
+    #[test]
+    fn alias_table_frequencies_follow_the_weights_and_reuse_is_uniform() {
+        for w in [
+            vec![1.0, 0.0, 3.0, 4.0, 2.0, 6.0],
+            vec![0.3],
+            vec![0.0, 0.0, 0.0],
+            vec![1e-6, 1.0, 5.0, 1e-6, 0.2, 0.2, 0.2, 9.0, 0.0, 3.3],
+        ] {
+            let table = AliasTable::new(&w);
+            let uniform = w.iter().all(|&x| x == 0.0);
+            let sum: f32 = if uniform {
+                w.len() as f32
+            } else {
+                w.iter().sum()
+            };
+            let (n, bins) = (200_000, 10);
+            let mut counts = vec![0usize; w.len()];
+            let mut reuse = vec![vec![0usize; bins]; w.len()];
+            for k in 0..n {
+                let (i, r) = table.sample_reuse((k as f32 + 0.5) / n as f32);
+                assert!((0.0..1.0).contains(&r), "{r}");
+                counts[i] += 1;
+                reuse[i][(r * bins as f32) as usize] += 1;
+            }
+            for (i, &c) in counts.iter().enumerate() {
+                let p = if uniform { 1.0 } else { w[i] } / sum;
+                assert!((c as f32 / n as f32 - p).abs() < 1e-3, "{w:?}: {counts:?}");
+                if c > 1000 {
+                    for &b in &reuse[i] {
+                        let expected = c as f32 / bins as f32;
+                        assert!((b as f32 - expected).abs() < 0.02 * c as f32, "{reuse:?}");
+                    }
+                }
+            }
+            assert!((table.total() - f64::from(sum)).abs() < 1e-5);
+        }
+    }
 
     #[test]
     fn sample_frequencies_follow_the_weights() {

@@ -10,7 +10,7 @@ mod point;
 
 pub use area::AreaEmitter;
 pub use constant::ConstantEmitter;
-pub use distribution::{Distribution1D, Distribution2D};
+pub use distribution::{AliasTable, Distribution1D, Distribution2D};
 pub use envmap::EnvironmentMap;
 pub use point::PointEmitter;
 

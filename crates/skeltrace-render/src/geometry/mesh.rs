@@ -2,7 +2,7 @@
 
 use super::transform::{transform_normal, transform_point};
 use super::{face_forward, LocalGeometry, PositionSample};
-use crate::emitters::Distribution1D;
+use crate::emitters::AliasTable;
 use crate::math::{Mat4, Vec2, Vec3};
 use skeltrace_scene::TriangleMesh;
 
@@ -23,7 +23,7 @@ pub struct Mesh {
     /// without interpolating and normalising at every hit.
     flat_shading: Vec<bool>,
     /// Triangles by area, for uniform sampling.
-    area_pmf: Distribution1D,
+    area_pmf: AliasTable,
     area: f32,
     /// Zero-area triangles removed, by the file parser or at construction.
     pub dropped_degenerate: usize,
@@ -79,7 +79,7 @@ impl Mesh {
             .iter()
             .map(|t| triangle_area(&positions, t))
             .collect();
-        let area_pmf = Distribution1D::new(&areas);
+        let area_pmf = AliasTable::new(&areas);
         let sign = if flip_normals { -1.0 } else { 1.0 };
         let face_normals = indices
             .iter()
