@@ -177,7 +177,16 @@ fn expand(
 ) -> Vec<u32> {
     let visit = |voxels: &[u32]| {
         let mut next = Vec::new();
-        for &v in voxels {
+        for (i, &v) in voxels.iter().enumerate() {
+            // The frontier is in no spatial order: start loading the rows and planes of a
+            // voxel a few entries ahead (its x neighbours share its cache line).
+            if let Some(&ahead) = voxels.get(i + 8) {
+                let at = best.as_ptr().wrapping_add(ahead as usize);
+                for s in &steps[1..] {
+                    crate::memory::prefetch(at.wrapping_add(*s));
+                    crate::memory::prefetch(at.wrapping_sub(*s));
+                }
+            }
             let v = v as usize;
             for s in steps {
                 for n in [v - s, v + s] {
