@@ -76,7 +76,9 @@ pub trait EdgeGuard: Sync {
     fn keep(&self, edge: Face, birth: u32, layer: u32) -> bool;
 
     /// Starts loading what [`EdgeGuard::keep`] will read for `edge`, a little before it is
-    /// asked (a hint; the default does nothing).
+    /// asked (a hint; the default does nothing). Called for the edges f of (edge, vertex)
+    /// pairs only: the edge g of a (square, edge) pair is born in the layer that removes it,
+    /// which a guard usually decides on without reading anything.
     fn prefetch(&self, _edge: Face) {}
 }
 
@@ -583,12 +585,8 @@ impl<'a> Collapser<'a> {
         self.x.prefetch(f.anchor);
         self.w.prefetch(g.anchor);
         self.tops.prefetch(f.anchor);
-        if let Some(guard) = self.options.guard {
-            match step.d {
-                2 => guard.prefetch(g),
-                1 => guard.prefetch(f),
-                _ => {}
-            }
+        if let (Some(guard), 1) = (self.options.guard, step.d) {
+            guard.prefetch(f);
         }
     }
 

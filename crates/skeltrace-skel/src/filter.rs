@@ -464,12 +464,27 @@ impl<'a> FaceMaps<'a> {
 
 /// The one-pass test (NOTES §5): keep an edge removed in layer δ when
 /// (δ − 1) − Birth > DC^cc + Birth − D^cc.
+///
+/// Only edges born before layer δ can pass, which spares most calls the maps' reads. Proof:
+/// an edge e about to be removed lies in no cube of X (it is the maximal face f of its pair,
+/// or the g of a square f, and a cube containing g would hold two squares containing g). So
+/// the cube of every voxel containing e has died, in layer δ or before; and a cube dies no
+/// earlier than layer D1 of its voxel, since a layer removes only cubes of L, which have a
+/// free square at the layer's start, hence a 6-neighbour already gone (by induction, gone
+/// in an earlier layer; D1 counts the outside of the grid as background). Thus
+/// D^cc(e) ≤ δ, and with DC^cc ≥ 0 the test needs (δ − 1) − 2·Birth + δ > 0, that is
+/// Birth < δ.
 struct OnePassGuard<'a> {
     fields: &'a FaceMaps<'a>,
 }
 
 impl EdgeGuard for OnePassGuard<'_> {
     fn keep(&self, edge: Face, birth: u32, layer: u32) -> bool {
+        if birth >= layer {
+            // The lemma above, checked wherever debug assertions are on (the tests).
+            debug_assert!(self.fields.face_values(edge).0 <= i64::from(layer));
+            return false;
+        }
         let (d, dc) = self.fields.face_values(edge);
         let birth = birth as i64;
         (layer as i64 - 1) - birth > dc + birth - d
