@@ -577,7 +577,8 @@ impl<'a> Collapser<'a> {
     }
 
     /// Prefetches what [`Collapser::try_remove`] first reads of the pair of `g`: the bytes
-    /// of g and f in X, of g in W, of f in L's marks.
+    /// of g and f in X, of g in W, of f in L's marks, and for an edge f guarded its birth
+    /// and what the guard reads.
     #[inline]
     fn prefetch_pair(&self, g: Face, step: SubStep) {
         let f = self.coface(g, step);
@@ -585,7 +586,8 @@ impl<'a> Collapser<'a> {
         self.x.prefetch(f.anchor);
         self.w.prefetch(g.anchor);
         self.tops.prefetch(f.anchor);
-        if let (Some(guard), 1) = (self.options.guard, step.d) {
+        if let (Some(guard), Some(dates), 1) = (self.options.guard, self.options.dates, step.d) {
+            dates.prefetch(f);
             guard.prefetch(f);
         }
     }

@@ -163,6 +163,14 @@ impl Dates {
         }
     }
 
+    /// Starts loading the dates of `face` (a hint; no effect for unrecorded masks).
+    #[inline]
+    pub(crate) fn prefetch(&self, face: Face) {
+        if self.selection.contains(face.mask) {
+            crate::memory::prefetch(self.dates.as_ptr().wrapping_add(self.index(face)));
+        }
+    }
+
     /// Index of the birth of `face` in `dates`; its death, if recorded, follows.
     #[inline]
     fn index(&self, face: Face) -> usize {
