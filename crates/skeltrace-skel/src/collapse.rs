@@ -783,3 +783,36 @@ enum Outcome {
     /// Removed now.
     Removed,
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        /// A bucket with repeats, in any order, keeps the first copy of each face, in order,
+        /// and leaves the marks clear for the next bucket.
+        #[test]
+        fn seen_faces_dedup_keeps_first_copies_in_order(
+            slab in 1usize..200,
+            first in 0u32..1000,
+            picks in proptest::collection::vec(any::<u32>(), 0..400),
+        ) {
+            let mut seen = SeenFaces::new(slab);
+            let span = (slab * 8) as u32;
+            let bucket: Vec<u32> = picks.iter().map(|p| first + p % span).collect();
+            let mut expected = Vec::new();
+            for &e in &bucket {
+                if !expected.contains(&e) {
+                    expected.push(e);
+                }
+            }
+            for _ in 0..2 {
+                let mut got = bucket.clone();
+                seen.dedup(&mut got, first);
+                prop_assert_eq!(&got, &expected);
+            }
+            prop_assert!(seen.bits.iter().all(|&w| w == 0));
+        }
+    }
+}
