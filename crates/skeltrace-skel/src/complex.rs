@@ -83,30 +83,45 @@ impl CubicalComplex {
     /// A face anchored at corner `c` with mask `m` is in Ψ̂(S) iff one of the voxels `c − δ`,
     /// `δ` a set of axes disjoint from `m`, is in S. Each grid point reads the occupancy of
     /// its 8 voxels `c − δ` and a 256-entry table turns it into the point's byte, one z
-    /// plane per task.
+    /// plane per task. A point's occupancy is that of its left neighbour shifted by one x
+    /// step, plus the four voxels of its own column, so each voxel is read four times, not
+    /// eight.
     pub fn from_volume(volume: &Volume) -> Self {
         use rayon::prelude::*;
         let shape = volume.shape();
         let c = Self::empty(shape);
         let table = closure_table();
         let plane = c.strides[2];
+        let row_of = |y: usize, z: usize| {
+            let start = volume.index(0, y, z);
+            &volume.data()[start..start + shape[0]]
+        };
         c.cells
             .par_chunks(plane)
             .enumerate()
             .for_each(|(pz, cells)| {
-                let z = pz as isize - 1;
                 for py in 0..c.dims[1] {
-                    let y = py as isize - 1;
-                    for px in 0..c.dims[0] {
-                        let x = px as isize - 1;
-                        let mut occupancy = 0usize;
-                        for delta in 0..8usize {
-                            let (dx, dy, dz) = (delta & 1, (delta >> 1) & 1, delta >> 2);
-                            if volume.get(x - dx as isize, y - dy as isize, z - dz as isize) {
-                                occupancy |= 1 << delta;
+                    // The volume rows (y − dy, z − dz) of the voxels below this grid row, by
+                    // dy + 2·dz; None outside the grid.
+                    let rows: [Option<&[bool]>; 4] = std::array::from_fn(|r| {
+                        let (y, z) = (py.checked_sub(1 + (r & 1))?, pz.checked_sub(1 + (r >> 1))?);
+                        (y < shape[1] && z < shape[2]).then(|| row_of(y, z))
+                    });
+                    let mut occupancy = 0usize;
+                    for (px, cell) in cells[py * c.dims[0]..(py + 1) * c.dims[0]]
+                        .iter()
+                        .enumerate()
+                    {
+                        // Voxels x − 1 (δ with dx = 1) are the previous point's dx = 0 ones.
+                        occupancy = (occupancy & 0b0101_0101) << 1;
+                        if let Some(x) = px.checked_sub(1).filter(|&x| x < shape[0]) {
+                            for (r, row) in rows.iter().enumerate() {
+                                if row.is_some_and(|row| row[x]) {
+                                    occupancy |= 1 << (2 * r);
+                                }
                             }
                         }
-                        cells[px + c.dims[0] * py].store(table[occupancy], Relaxed);
+                        cell.store(table[occupancy], Relaxed);
                     }
                 }
             });
