@@ -577,7 +577,8 @@ impl<'a> Collapser<'a> {
     }
 
     /// Prefetches what [`Collapser::try_remove`] first reads of the pair of `g`: the bytes
-    /// of g and f in X, of g in W, of f in L's marks.
+    /// of g and f in X, of g in W, of f in L's marks, and for an edge f guarded its birth
+    /// and what the guard reads.
     #[inline]
     fn prefetch_pair(&self, g: Face, step: SubStep) {
         let f = self.coface(g, step);
@@ -585,7 +586,8 @@ impl<'a> Collapser<'a> {
         self.x.prefetch(f.anchor);
         self.w.prefetch(g.anchor);
         self.tops.prefetch(f.anchor);
-        if let (Some(guard), 1) = (self.options.guard, step.d) {
+        if let (Some(guard), Some(dates), 1) = (self.options.guard, self.options.dates, step.d) {
+            dates.prefetch(f);
             guard.prefetch(f);
         }
     }
@@ -780,4 +782,37 @@ enum Outcome {
     Kept,
     /// Removed now.
     Removed,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        /// A bucket with repeats, in any order, keeps the first copy of each face, in order,
+        /// and leaves the marks clear for the next bucket.
+        #[test]
+        fn seen_faces_dedup_keeps_first_copies_in_order(
+            slab in 1usize..200,
+            first in 0u32..1000,
+            picks in proptest::collection::vec(any::<u32>(), 0..400),
+        ) {
+            let mut seen = SeenFaces::new(slab);
+            let span = (slab * 8) as u32;
+            let bucket: Vec<u32> = picks.iter().map(|p| first + p % span).collect();
+            let mut expected = Vec::new();
+            for &e in &bucket {
+                if !expected.contains(&e) {
+                    expected.push(e);
+                }
+            }
+            for _ in 0..2 {
+                let mut got = bucket.clone();
+                seen.dedup(&mut got, first);
+                prop_assert_eq!(&got, &expected);
+            }
+            prop_assert!(seen.bits.iter().all(|&w| w == 0));
+        }
+    }
 }
