@@ -16,6 +16,15 @@
 //! of g (which may become free). Only those are examined, so the work is proportional to
 //! the number of faces, plus the queue of each layer.
 //!
+//! # Memory access
+//! A sub-step's pairs are spread over the whole grid, and the work per pair is a few
+//! dozen byte reads around it, so the collapse is bound by memory latency rather than by
+//! arithmetic. Hence: queues in buckets of two z planes, each run by one task while its
+//! planes stay in cache, with no sort of a whole queue (a bucket is deduplicated with a
+//! bitmap instead); prefetches a few entries ahead in every loop over a bucket; loops
+//! specialised by direction and mask, so that the coface counts are straight code; and
+//! huge pages for the large arrays ([`crate::memory`]).
+//!
 //! # Determinism
 //! The set of pairs removed by a sub-step is a function of X, W and L alone (Cor. 6: the
 //! removals of one sub-step do not change which of its pairs are free, and a face that an
