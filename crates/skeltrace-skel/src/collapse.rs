@@ -23,7 +23,7 @@
 //! planes stay in cache, with no sort of a whole queue (a bucket is deduplicated with a
 //! bitmap instead); prefetches a few entries ahead in every loop over a bucket; loops
 //! specialised by direction and mask, so that the coface counts are straight code; and
-//! huge pages for the large arrays ([`crate::memory`]).
+//! huge pages for the large arrays.
 //!
 //! # Determinism
 //! The set of pairs removed by a sub-step is a function of X, W and L alone (Cor. 6: the
