@@ -16,6 +16,15 @@
 //! of g (which may become free). Only those are examined, so the work is proportional to
 //! the number of faces, plus the queue of each layer.
 //!
+//! # Memory access
+//! A sub-step's pairs are spread over the whole grid, and the work per pair is a few
+//! dozen byte reads around it, so the collapse is bound by memory latency rather than by
+//! arithmetic. Hence: queues in buckets of two z planes, each run by one task while its
+//! planes stay in cache, with no sort of a whole queue (a bucket is deduplicated with a
+//! bitmap instead); prefetches a few entries ahead in every loop over a bucket; loops
+//! specialised by direction and mask, so that the coface counts are straight code; and
+//! huge pages for the large arrays.
+//!
 //! # Determinism
 //! The set of pairs removed by a sub-step is a function of X, W and L alone (Cor. 6: the
 //! removals of one sub-step do not change which of its pairs are free, and a face that an
@@ -76,7 +85,9 @@ pub trait EdgeGuard: Sync {
     fn keep(&self, edge: Face, birth: u32, layer: u32) -> bool;
 
     /// Starts loading what [`EdgeGuard::keep`] will read for `edge`, a little before it is
-    /// asked (a hint; the default does nothing).
+    /// asked (a hint; the default does nothing). Called for the edges f of (edge, vertex)
+    /// pairs only: the edge g of a (square, edge) pair is born in the layer that removes it,
+    /// which a guard usually decides on without reading anything.
     fn prefetch(&self, _edge: Face) {}
 }
 
@@ -575,7 +586,8 @@ impl<'a> Collapser<'a> {
     }
 
     /// Prefetches what [`Collapser::try_remove`] first reads of the pair of `g`: the bytes
-    /// of g and f in X, of g in W, of f in L's marks.
+    /// of g and f in X, of g in W, of f in L's marks, and for an edge f guarded its birth
+    /// and what the guard reads.
     #[inline]
     fn prefetch_pair(&self, g: Face, step: SubStep) {
         let f = self.coface(g, step);
@@ -583,12 +595,9 @@ impl<'a> Collapser<'a> {
         self.x.prefetch(f.anchor);
         self.w.prefetch(g.anchor);
         self.tops.prefetch(f.anchor);
-        if let Some(guard) = self.options.guard {
-            match step.d {
-                2 => guard.prefetch(g),
-                1 => guard.prefetch(f),
-                _ => {}
-            }
+        if let (Some(guard), Some(dates), 1) = (self.options.guard, self.options.dates, step.d) {
+            dates.prefetch(f);
+            guard.prefetch(f);
         }
     }
 
@@ -782,4 +791,37 @@ enum Outcome {
     Kept,
     /// Removed now.
     Removed,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        /// A bucket with repeats, in any order, keeps the first copy of each face, in order,
+        /// and leaves the marks clear for the next bucket.
+        #[test]
+        fn seen_faces_dedup_keeps_first_copies_in_order(
+            slab in 1usize..200,
+            first in 0u32..1000,
+            picks in proptest::collection::vec(any::<u32>(), 0..400),
+        ) {
+            let mut seen = SeenFaces::new(slab);
+            let span = (slab * 8) as u32;
+            let bucket: Vec<u32> = picks.iter().map(|p| first + p % span).collect();
+            let mut expected = Vec::new();
+            for &e in &bucket {
+                if !expected.contains(&e) {
+                    expected.push(e);
+                }
+            }
+            for _ in 0..2 {
+                let mut got = bucket.clone();
+                seen.dedup(&mut got, first);
+                prop_assert_eq!(&got, &expected);
+            }
+            prop_assert!(seen.bits.iter().all(|&w| w == 0));
+        }
+    }
 }
