@@ -38,8 +38,7 @@ impl SurfaceInteraction {
     }
 
     /// The shadow ray that tests the visibility of emitter sample `ds`: toward its point, or
-    /// along its direction for an emitter at infinity (what
-    /// `Scene::sample_emitter_direction` traces when asked to test visibility).
+    /// along its direction for an emitter at infinity.
     #[inline]
     pub fn shadow_ray(&self, ds: &DirectionSample) -> Ray {
         if ds.dist.is_infinite() {

@@ -210,14 +210,14 @@ impl Scene {
         1.0 / self.emitters.len() as f32
     }
 
-    /// Next-event estimation from `si`: chooses an emitter uniformly (reusing `u.x`), samples
-    /// a direction toward it and, if `test_visibility`, traces the shadow ray. Returns the
+    /// Next-event estimation from `si`: chooses an emitter uniformly (reusing `u.x`) and
+    /// samples a direction toward it, without testing visibility (the caller traces
+    /// [`SurfaceInteraction::shadow_ray`] when the contribution is worth it). Returns the
     /// sample (its `pdf` includes the emitter choice) and `radiance / pdf`.
     pub fn sample_emitter_direction(
         &self,
         si: &SurfaceInteraction,
         u: Vec2,
-        test_visibility: bool,
     ) -> Option<(DirectionSample, Spectrum)> {
         if self.emitters.is_empty() {
             return None;
@@ -227,16 +227,6 @@ impl Scene {
         let index = (scaled as usize).min(n - 1);
         let u = Vec2::new((scaled - index as f32).min(1.0 - f32::EPSILON), u.y);
         let (mut ds, weight) = self.emitters[index].sample_direction(si.p, u)?;
-        if test_visibility {
-            let ray = if ds.dist.is_infinite() {
-                si.spawn_ray(ds.d)
-            } else {
-                si.spawn_ray_to(ds.p)
-            };
-            if self.occluded(&ray) {
-                return None;
-            }
-        }
         ds.pdf *= self.emitter_pmf();
         Some((ds, weight * n as f32))
     }

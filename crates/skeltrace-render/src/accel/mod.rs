@@ -3,8 +3,6 @@
 //! feature `embree`), chosen by [`AccelBackend`]; and the robust ray offsets every backend
 //! relies on.
 
-// Only Embree uses it for now; obvhs.rs has its own copy of the list.
-#[cfg(feature = "embree")]
 mod analytic;
 #[cfg(feature = "embree")]
 mod embree;

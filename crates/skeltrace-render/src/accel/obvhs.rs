@@ -3,6 +3,7 @@
 //! list tested after it — scenes have few of them, so a second BVH would not pay off. A
 //! scene with a single triangle keeps it in that list too (obvhs needs two primitives).
 
+use super::analytic::AnalyticList;
 use super::triangle::WatertightRay;
 use super::{Accel, Hit};
 use crate::geometry::{Geometry, PrimitiveHit};
@@ -21,8 +22,8 @@ pub struct ObvhsAccel {
     triangles: Vec<[Vec3; 3]>,
     /// `(shape, triangle within shape)` of each entry of `triangles`.
     ids: Vec<(u32, u32)>,
-    /// `(shape index, geometry)` of the analytic shapes.
-    analytic: Vec<(u32, Arc<Geometry>)>,
+    /// The spheres and disks, tested after the BVH.
+    analytic: AnalyticList,
 }
 
 impl ObvhsAccel {
@@ -30,18 +31,15 @@ impl ObvhsAccel {
     pub fn new(shapes: &[Arc<Geometry>]) -> Self {
         let mut tris = Vec::new();
         let mut ids = Vec::new();
-        let mut analytic = Vec::new();
         for (s, g) in shapes.iter().enumerate() {
-            match g.as_ref() {
-                Geometry::Mesh(m) => {
-                    for i in 0..m.triangle_count() {
-                        tris.push(m.triangle(i));
-                        ids.push((s as u32, i as u32));
-                    }
+            if let Geometry::Mesh(m) = g.as_ref() {
+                for i in 0..m.triangle_count() {
+                    tris.push(m.triangle(i));
+                    ids.push((s as u32, i as u32));
                 }
-                Geometry::Sphere(_) | Geometry::Disk(_) => analytic.push((s as u32, g.clone())),
             }
         }
+        let analytic = AnalyticList::new(shapes);
         if tris.len() < 2 {
             return Self {
                 bvh: None,
@@ -72,53 +70,36 @@ impl ObvhsAccel {
         }
     }
 
-    /// Intersection with the unindexed primitives: analytic shapes and a lone triangle.
+    /// The hit on the scene's only triangle, when it has one and so no BVH.
     #[inline]
-    fn list_hit(&self, ray: &Ray) -> Option<Hit> {
-        // Mesh-only scenes (the common case) have nothing outside the BVH.
-        if self.bvh.is_some() && self.analytic.is_empty() {
-            return None;
-        }
-        let mut best = None;
-        let mut ray = *ray;
-        if self.bvh.is_none() {
-            if let Some(tri) = self.triangles.first() {
-                if let Some((t, b)) = WatertightRay::new(&ray).intersect(tri, ray.t_max) {
+    fn lone_triangle_hit(&self, ray: &Ray) -> Option<Hit> {
+        match (&self.bvh, self.triangles.first()) {
+            (None, Some(tri)) => WatertightRay::new(ray)
+                .intersect(tri, ray.t_max)
+                .map(|(t, b)| {
                     let (shape, prim) = self.ids[0];
-                    ray.t_max = t;
-                    best = Some(Hit {
+                    Hit {
                         shape,
                         prim: PrimitiveHit { t, prim, b },
-                    });
-                }
-            }
+                    }
+                }),
+            _ => None,
         }
-        for (shape, g) in &self.analytic {
-            if let Some(t) = Self::analytic_t(g, &ray) {
-                ray.t_max = t;
-                best = Some(Hit {
-                    shape: *shape,
-                    prim: PrimitiveHit {
-                        t,
-                        prim: 0,
-                        b: Vec2::ZERO,
-                    },
-                });
-            }
-        }
-        best
+    }
+
+    /// Intersection with the unindexed primitives: a lone triangle, then the analytic shapes.
+    #[inline]
+    fn list_hit(&self, ray: &Ray) -> Option<Hit> {
+        let lone = self.lone_triangle_hit(ray);
+        let nearer = Ray {
+            t_max: lone.map_or(ray.t_max, |h| h.prim.t),
+            ..*ray
+        };
+        self.analytic.closest_hit(&nearer).or(lone)
     }
 
     fn obvhs_ray(ray: &Ray) -> obvhs::ray::Ray {
         obvhs::ray::Ray::new(ray.o.into(), ray.d.into(), 0.0, ray.t_max)
-    }
-
-    fn analytic_t(g: &Geometry, ray: &Ray) -> Option<f32> {
-        match g {
-            Geometry::Sphere(s) => s.intersect(ray),
-            Geometry::Disk(d) => d.intersect(ray),
-            Geometry::Mesh(_) => None,
-        }
     }
 }
 
@@ -164,7 +145,7 @@ impl Accel for ObvhsAccel {
                 return true;
             }
         }
-        self.list_hit(ray).is_some()
+        self.lone_triangle_hit(ray).is_some() || self.analytic.occluded(ray)
     }
 }
 

@@ -115,7 +115,7 @@ impl<S: DirectionStrategy> PathIntegrator<S> {
         sampler: &mut dyn Sampler,
     ) -> Spectrum {
         let u = sampler.next_2d();
-        let Some((ds, weight)) = scene.sample_emitter_direction(si, u, false) else {
+        let Some((ds, weight)) = scene.sample_emitter_direction(si, u) else {
             return Spectrum::ZERO;
         };
         let wi = si.to_local(ds.d);
