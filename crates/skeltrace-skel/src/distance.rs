@@ -148,12 +148,16 @@ pub fn opening_function(volume: &Volume, d1: &[u16]) -> Vec<u16> {
     for r in (1..=blocks.max_radius).rev() {
         blocks.update_active(&mut active, r);
         let mut frontier = blocks.centres(&active, r, d1, &best);
-        // Centres of radius r are reached by the ball of radius r: Ω1 ≥ D1 = r.
-        for &c in &frontier {
-            if best[c as usize].swap(r, Relaxed) == 0 {
-                omega[c as usize].store(r, Relaxed);
-            }
-        }
+        // Centres of radius r are reached by the ball of radius r: Ω1 ≥ D1 = r. Centres are
+        // distinct, so the tasks touch distinct voxels.
+        frontier
+            .par_iter()
+            .with_min_len(PAR_FRONTIER)
+            .for_each(|&c| {
+                if best[c as usize].swap(r, Relaxed) == 0 {
+                    omega[c as usize].store(r, Relaxed);
+                }
+            });
         // Budget of the frontier, stored + 1 like `best`.
         let mut level = r;
         while level > 1 && !frontier.is_empty() {
@@ -239,18 +243,24 @@ impl CentreBlocks {
     fn new(shape: [usize; 3], d1: &[u16]) -> Self {
         let counts = shape.map(|n| n.div_ceil(BLOCK));
         let mut ranges = vec![(u16::MAX, 0u16); counts.iter().product()];
-        for z in 0..shape[2] {
-            for y in 0..shape[1] {
-                let row = shape[0] * (y + shape[1] * z);
-                let block_row = counts[0] * (y / BLOCK + counts[1] * (z / BLOCK));
-                for (x, &d) in d1[row..row + shape[0]].iter().enumerate() {
-                    if d > 0 {
-                        let r = &mut ranges[block_row + x / BLOCK];
-                        *r = (r.0.min(d), r.1.max(d));
+        // One layer of blocks (BLOCK z planes) per task: the layers' ranges are disjoint.
+        ranges
+            .par_chunks_mut(counts[0] * counts[1])
+            .enumerate()
+            .for_each(|(bz, layer)| {
+                for z in bz * BLOCK..((bz + 1) * BLOCK).min(shape[2]) {
+                    for y in 0..shape[1] {
+                        let row = shape[0] * (y + shape[1] * z);
+                        let block_row = counts[0] * (y / BLOCK);
+                        for (x, &d) in d1[row..row + shape[0]].iter().enumerate() {
+                            if d > 0 {
+                                let r = &mut layer[block_row + x / BLOCK];
+                                *r = (r.0.min(d), r.1.max(d));
+                            }
+                        }
                     }
                 }
-            }
-        }
+            });
         let mut by_max: Vec<u32> = (0..ranges.len() as u32)
             .filter(|&b| ranges[b as usize].1 > 0)
             .collect();
