@@ -44,6 +44,17 @@ impl AnalyticList {
         best
     }
 
+    /// The closer of `hit` (a backend's hit along `ray`, if any) and the listed shapes'
+    /// closest hit in front of it.
+    #[inline]
+    pub fn closest_hit_before(&self, ray: &Ray, hit: Option<Hit>) -> Option<Hit> {
+        let nearer = Ray {
+            t_max: hit.map_or(ray.t_max, |h| h.prim.t),
+            ..*ray
+        };
+        self.closest_hit(&nearer).or(hit)
+    }
+
     /// Whether any listed shape is hit with `t` in `(0, ray.t_max)`.
     #[inline]
     pub fn occluded(&self, ray: &Ray) -> bool {

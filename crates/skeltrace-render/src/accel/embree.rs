@@ -204,12 +204,8 @@ impl EmbreeAccel {
 
 impl Accel for EmbreeAccel {
     fn closest_hit(&self, ray: &Ray) -> Option<Hit> {
-        let best = self.triangle_hit(ray);
-        let nearer = Ray {
-            t_max: best.map_or(ray.t_max, |h| h.prim.t),
-            ..*ray
-        };
-        self.analytic.closest_hit(&nearer).or(best)
+        self.analytic
+            .closest_hit_before(ray, self.triangle_hit(ray))
     }
 
     fn occluded(&self, ray: &Ray) -> bool {

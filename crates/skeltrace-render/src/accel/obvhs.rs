@@ -87,15 +87,30 @@ impl ObvhsAccel {
         }
     }
 
-    /// Intersection with the unindexed primitives: a lone triangle, then the analytic shapes.
+    /// The closest triangle hit through the BVH.
     #[inline]
-    fn list_hit(&self, ray: &Ray) -> Option<Hit> {
-        let lone = self.lone_triangle_hit(ray);
-        let nearer = Ray {
-            t_max: lone.map_or(ray.t_max, |h| h.prim.t),
-            ..*ray
-        };
-        self.analytic.closest_hit(&nearer).or(lone)
+    fn bvh_hit(&self, bvh: &CwBvh, ray: &Ray) -> Option<Hit> {
+        let wr = WatertightRay::new(ray);
+        let mut found = (f32::INFINITY, 0usize, Vec2::ZERO);
+        let mut rh = obvhs::ray::RayHit::none();
+        let hit = bvh.ray_traverse(Self::obvhs_ray(ray), &mut rh, |r, id| {
+            match wr.intersect(&self.triangles[id], r.tmax) {
+                Some((t, b)) => {
+                    found = (t, id, b);
+                    t
+                }
+                None => f32::INFINITY,
+            }
+        });
+        // The closure's last accepted hit is the closest one (t only decreases).
+        hit.then(|| {
+            let (t, id, b) = found;
+            let (shape, prim) = self.ids[id];
+            Hit {
+                shape,
+                prim: PrimitiveHit { t, prim, b },
+            }
+        })
     }
 
     fn obvhs_ray(ray: &Ray) -> obvhs::ray::Ray {
@@ -105,33 +120,11 @@ impl ObvhsAccel {
 
 impl Accel for ObvhsAccel {
     fn closest_hit(&self, ray: &Ray) -> Option<Hit> {
-        let mut best: Option<Hit> = None;
-        let mut ray = *ray;
-        if let Some(bvh) = &self.bvh {
-            let wr = WatertightRay::new(&ray);
-            let mut found = (f32::INFINITY, 0usize, Vec2::ZERO);
-            let mut rh = obvhs::ray::RayHit::none();
-            let hit = bvh.ray_traverse(Self::obvhs_ray(&ray), &mut rh, |r, id| {
-                match wr.intersect(&self.triangles[id], r.tmax) {
-                    Some((t, b)) => {
-                        found = (t, id, b);
-                        t
-                    }
-                    None => f32::INFINITY,
-                }
-            });
-            if hit {
-                // The closure's last accepted hit is the closest one (t only decreases).
-                let (t, id, b) = found;
-                let (shape, prim) = self.ids[id];
-                best = Some(Hit {
-                    shape,
-                    prim: PrimitiveHit { t, prim, b },
-                });
-                ray.t_max = t;
-            }
-        }
-        self.list_hit(&ray).or(best)
+        let triangle = match &self.bvh {
+            Some(bvh) => self.bvh_hit(bvh, ray),
+            None => self.lone_triangle_hit(ray),
+        };
+        self.analytic.closest_hit_before(ray, triangle)
     }
 
     fn occluded(&self, ray: &Ray) -> bool {
