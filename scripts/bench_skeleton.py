@@ -13,6 +13,7 @@ Child mode (used by the benchmark itself): ``bench_skeleton.py skimage VOLUME`` 
 
 import argparse
 import json
+import math
 import sys
 import tempfile
 import time
@@ -81,20 +82,37 @@ def mvox(voxels, seconds):
     return voxels / seconds / 1e6 if seconds > 0 else float("nan")
 
 
-def row(binary, path, args):
-    """One table line: both tools on one volume."""
-    voxels = load(path).size
-    record, st_wall, st_rss = tools.skeletonize(
-        binary, path, args.variant, timeout=args.timeout
+def timed_skeltrace(binary, path, args):
+    """skeltrace's algorithm seconds (the sum of its stage timings), wall seconds and peak
+    MiB on one volume (NaN when the run failed)."""
+    record, wall, rss = tools.skeletonize(binary, path, args.variant, timeout=args.timeout)
+    return (sum(record["timings_s"].values()) if record else float("nan")), wall, rss
+
+
+def timed_skimage(path, args):
+    """scikit-image's skeletonize seconds (loading excluded), wall seconds and peak MiB."""
+    status, wall, rss, out = tools.run_measured(
+        [sys.executable, __file__, "skimage", str(path)], args.timeout
     )
-    st_time = sum(record["timings_s"].values()) if record else float("nan")
-    sk_time, sk_wall, sk_rss = float("nan"), float("nan"), float("nan")
-    if not args.skip_skimage:
-        status, sk_wall, sk_rss, out = tools.run_measured(
-            [sys.executable, __file__, "skimage", str(path)], args.timeout
-        )
-        if status == 0:
-            sk_time = json.loads(out)["seconds"]
+    return (json.loads(out)["seconds"] if status == 0 else float("nan")), wall, rss
+
+
+def fastest(a, b):
+    """The run of (seconds, wall, MiB) with fewer seconds; a failed (NaN) run loses."""
+    return min(a, b, key=lambda run: (math.isnan(run[0]), run[0]))
+
+
+def row(binary, path, args):
+    """One table line: both tools on one volume, alternating for ``--repeat`` rounds; each
+    tool's fastest round counts (the machine is shared, and interference only slows)."""
+    voxels = load(path).size
+    nan = (float("nan"),) * 3
+    st, sk = nan, nan
+    for _ in range(args.repeat):
+        st = fastest(st, timed_skeltrace(binary, path, args))
+        if not args.skip_skimage:
+            sk = fastest(sk, timed_skimage(path, args))
+    (st_time, st_wall, st_rss), (sk_time, sk_wall, sk_rss) = st, sk
     return (
         f"{path.name:<18} {voxels:>11} | {st_time:>11.3f} {st_wall:>7.2f} {st_rss:>7.0f} "
         f"{mvox(voxels, st_time):>7.2f} | {sk_time:>10.3f} {sk_wall:>7.2f} {sk_rss:>7.0f} "
@@ -111,6 +129,9 @@ def main():
     parser.add_argument("--variant", default="one-pass", choices=["paper", "one-pass"])
     parser.add_argument("--timeout", type=float, default=1800, help="seconds per run")
     parser.add_argument("--skip-skimage", action="store_true", help="time skeltrace only")
+    parser.add_argument(
+        "--repeat", type=int, default=1, help="rounds per volume; the fastest of each tool counts"
+    )
     bench(parser.parse_args())
 
 
