@@ -27,6 +27,16 @@ fn skeltrace(args: &[&str]) -> Output {
         .expect("the skeltrace binary runs")
 }
 
+/// The names of the files in `dir`, sorted.
+fn file_names(dir: &Path) -> Vec<std::ffi::OsString> {
+    let mut names: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    names.sort();
+    names
+}
+
 fn path_str(p: &Path) -> &str {
     p.to_str().unwrap()
 }
@@ -260,13 +270,8 @@ fn a_shared_volume_and_every_output_format() {
         obj.lines().any(|l| l.starts_with("l ")),
         "the cat's skeleton has edges"
     );
-    let mut names: Vec<_> = std::fs::read_dir(&dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name())
-        .collect();
-    names.sort();
     assert_eq!(
-        names,
+        file_names(&dir),
         ["s.npy", "s.obj", "s.ply", "s.vtk"],
         "no temporary file left"
     );
@@ -340,13 +345,8 @@ fn every_bad_input_fails_with_a_message_naming_it_and_writes_nothing() {
             stderr.contains(names) && stderr.contains(problem),
             "{args:?}: {stderr}"
         );
-        let mut left: Vec<_> = std::fs::read_dir(&dir)
-            .unwrap()
-            .map(|e| e.unwrap().file_name())
-            .collect();
-        left.sort();
         assert_eq!(
-            left,
+            file_names(&dir),
             ["a.xyz", "empty.npy", "truncated.npy"],
             "{args:?}: nothing written"
         );

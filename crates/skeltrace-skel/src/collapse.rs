@@ -33,7 +33,7 @@
 //! and the dates do not depend on the number of threads, although the order of the
 //! queues' entries does.
 
-use crate::complex::{CubicalComplex, Face};
+use crate::complex::{axis_offsets, CubicalComplex, Face};
 use crate::dates::Dates;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicUsize, Ordering::Relaxed};
@@ -301,12 +301,7 @@ impl<'a> Collapser<'a> {
         options: &'a CollapseOptions<'a>,
     ) -> Self {
         let strides = [0, 1, 2].map(|t| x.stride(t));
-        let offsets: [usize; 8] = std::array::from_fn(|axes| {
-            (0..3)
-                .filter(|t| axes & (1 << t) != 0)
-                .map(|t| strides[t])
-                .sum()
-        });
+        let offsets = axis_offsets(strides);
         let slab = SLAB_PLANES * strides[2];
         let slabs = x.grid_len().div_ceil(slab);
         let faces_at_start = x.face_counts().iter().sum::<usize>() as u64;

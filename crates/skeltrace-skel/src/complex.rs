@@ -63,11 +63,34 @@ pub struct CubicalComplex {
     cells: Vec<AtomicU8>,
 }
 
+/// Points per axis of the padded grid of a volume of `shape` voxels (anchors −1..=X+1).
+fn grid_dims(shape: [usize; 3]) -> [usize; 3] {
+    shape.map(|n| n + 3)
+}
+
+/// Strides of the padded grid of a volume of `shape` voxels, x fastest: what
+/// [`CubicalComplex::stride`] returns, without allocating a complex.
+pub(crate) fn grid_strides(shape: [usize; 3]) -> [usize; 3] {
+    let dims = grid_dims(shape);
+    [1, dims[0], dims[0] * dims[1]]
+}
+
+/// The sum of `strides` over each set of axes (bit t for axis t): how far below its anchor
+/// lie the faces anchored lower along those axes.
+pub(crate) fn axis_offsets(strides: [usize; 3]) -> [usize; 8] {
+    std::array::from_fn(|axes| {
+        (0..3)
+            .filter(|t| axes & (1 << t) != 0)
+            .map(|t| strides[t])
+            .sum()
+    })
+}
+
 impl CubicalComplex {
     /// The empty complex on the grid of a volume of `shape` voxels.
     pub fn empty(shape: [usize; 3]) -> Self {
-        let dims = [shape[0] + 3, shape[1] + 3, shape[2] + 3];
-        let strides = [1, dims[0], dims[0] * dims[1]];
+        let dims = grid_dims(shape);
+        let strides = grid_strides(shape);
         let n = dims[0] * dims[1] * dims[2];
         let cells = crate::memory::zeroed_vec(n);
         Self {

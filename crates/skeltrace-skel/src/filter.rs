@@ -10,7 +10,7 @@
 //! contains e (Sec. 4.2). Two variants are offered, see [`Variant`].
 
 use crate::collapse::{par_dir_collapse, CollapseOptions, EdgeGuard, MAX_GRID_POINTS};
-use crate::complex::{CubicalComplex, Face};
+use crate::complex::{axis_offsets, grid_strides, CubicalComplex, Face};
 use crate::dates::{DateSelection, Dates};
 use crate::distance::{distance_map, opening_function};
 use crate::graph::SkeletonGraph;
@@ -357,15 +357,8 @@ impl<'a> FaceMaps<'a> {
     /// Packs `maps` onto the grid of the complex of `volume`. DC1 is clamped at 0, which
     /// only maps of another volume (Ω1 < D1) need.
     fn new(volume: &'a Volume, maps: Maps) -> Self {
-        let grid = CubicalComplex::empty(volume.shape());
-        let strides = [0, 1, 2].map(|t| grid.stride(t));
-        let offsets = std::array::from_fn(|axes| {
-            (0..3)
-                .filter(|t| axes & (1 << t) != 0)
-                .map(|t| strides[t])
-                .sum()
-        });
-        drop(grid);
+        let strides = grid_strides(volume.shape());
+        let offsets = axis_offsets(strides);
         let [sx, sy, sz] = volume.shape();
         let mut packed: Vec<u32> = crate::memory::zeroed_vec(strides[2] * (sz + 3));
         packed

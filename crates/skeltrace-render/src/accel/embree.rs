@@ -249,7 +249,7 @@ mod tests {
     use crate::sampler::Sampler;
     use crate::scene::{Scene, SceneOptions};
     use crate::sensors::Camera;
-    use skeltrace_scene::{load_str, TriangleMesh};
+    use skeltrace_scene::load_str;
     use std::ops::ControlFlow;
     use std::path::Path;
     use std::sync::atomic::AtomicBool;
@@ -287,14 +287,8 @@ mod tests {
     /// `t_max` is exclusive, as for every backend: a hit at exactly `t_max` does not count.
     #[test]
     fn t_max_is_exclusive_and_empty_scenes_work() {
-        let data = TriangleMesh {
-            positions: vec![Vec3::ZERO, Vec3::X, Vec3::Y],
-            indices: vec![[0, 1, 2]],
-            ..Default::default()
-        };
-        let mesh = Mesh::new(data, &Mat4::IDENTITY, false, false).unwrap();
-        let tri = [Vec3::ZERO, Vec3::X, Vec3::Y];
-        let accel = embree(&[Arc::new(Geometry::Mesh(mesh))]);
+        let tri = test_scenes::UNIT_TRIANGLE;
+        let accel = embree(&test_scenes::one_triangle_scene());
         let ray = Ray::new(Vec3::new(0.2, 0.3, 1.0), -Vec3::Z);
         let (t, _) = WatertightRay::new(&ray)
             .intersect(&tri, f32::INFINITY)

@@ -146,9 +146,6 @@ impl Accel for ObvhsAccel {
 mod tests {
     use super::*;
     use crate::accel::test_scenes;
-    use crate::geometry::Mesh;
-    use crate::math::Mat4;
-    use skeltrace_scene::TriangleMesh;
 
     #[test]
     fn closest_hit_and_occlusion_match_brute_force() {
@@ -157,15 +154,7 @@ mod tests {
 
     #[test]
     fn a_single_triangle_and_no_triangles_work() {
-        let data = TriangleMesh {
-            positions: vec![Vec3::ZERO, Vec3::X, Vec3::Y],
-            indices: vec![[0, 1, 2]],
-            ..Default::default()
-        };
-        let one = vec![Arc::new(Geometry::Mesh(
-            Mesh::new(data, &Mat4::IDENTITY, false, false).unwrap(),
-        ))];
-        let accel = ObvhsAccel::new(&one);
+        let accel = ObvhsAccel::new(&test_scenes::one_triangle_scene());
         let ray = Ray::new(Vec3::new(0.2, 0.2, 1.0), -Vec3::Z);
         let h = accel.closest_hit(&ray).unwrap();
         assert!((h.prim.t - 1.0).abs() < 1e-6 && (h.prim.b - Vec2::new(0.2, 0.2)).length() < 1e-6);

@@ -15,6 +15,20 @@ pub(crate) fn lcg(state: &mut u64) -> f32 {
     (*state >> 40) as f32 / (1u64 << 24) as f32
 }
 
+/// The triangle (0, x, y) of the unit square, and a scene holding it alone.
+pub(crate) const UNIT_TRIANGLE: [Vec3; 3] = [Vec3::ZERO, Vec3::X, Vec3::Y];
+
+/// A scene of one mesh, [`UNIT_TRIANGLE`].
+pub(crate) fn one_triangle_scene() -> Vec<Arc<Geometry>> {
+    let data = TriangleMesh {
+        positions: UNIT_TRIANGLE.to_vec(),
+        indices: vec![[0, 1, 2]],
+        ..Default::default()
+    };
+    let mesh = Mesh::new(data, &Mat4::IDENTITY, false, false).unwrap();
+    vec![Arc::new(Geometry::Mesh(mesh))]
+}
+
 /// 300 random small triangles in `[-2, 2]³`, a sphere, a disk and a cube around it all.
 pub(crate) fn random_scene(seed: u64) -> Vec<Arc<Geometry>> {
     let mut st = seed;
