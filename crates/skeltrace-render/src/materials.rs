@@ -9,7 +9,8 @@
 use crate::bsdfs::microfacet::{MicrofacetDistribution, MicrofacetType};
 use crate::bsdfs::roughplastic::CoatingTables;
 use crate::bsdfs::{
-    Bsdf, Conductor, Dielectric, Diffuse, Plastic, RoughConductor, RoughPlastic, TwoSided,
+    BlendBsdf, Bsdf, Conductor, Dielectric, Diffuse, Mask, Plastic, RoughConductor,
+    RoughDielectric, RoughPlastic, ThinDielectric, TwoSided,
 };
 use crate::image_io::{self, RgbImage};
 use crate::math::{Spectrum, Vec3};
@@ -26,8 +27,12 @@ pub const SUPPORTED_BSDFS: &[&str] = &[
     "conductor",
     "roughconductor",
     "dielectric",
+    "roughdielectric",
+    "thindielectric",
     "plastic",
     "roughplastic",
+    "blendbsdf",
+    "mask",
 ];
 
 /// The texture plugins the loader can build.
@@ -78,6 +83,10 @@ impl MaterialLoader {
             "conductor" => Arc::new(Conductor::from_object(obj, self)?),
             "roughconductor" => Arc::new(RoughConductor::from_object(obj, self)?),
             "dielectric" => Arc::new(Dielectric::from_object(obj, self)?),
+            "roughdielectric" => Arc::new(RoughDielectric::from_object(obj, self)?),
+            "thindielectric" => Arc::new(ThinDielectric::from_object(obj, self)?),
+            "blendbsdf" => Arc::new(BlendBsdf::from_object(obj, self)?),
+            "mask" => Arc::new(Mask::from_object(obj, self)?),
             "plastic" => Arc::new(Plastic::from_object(obj, self)?),
             "roughplastic" => Arc::new(RoughPlastic::from_object(obj, self)?),
             other => {
@@ -175,6 +184,28 @@ impl MaterialLoader {
             .clone()
     }
 
+    /// The `count` BSDFs nested in the wrapper `obj` (see [`nested_bsdf_objects`]), built,
+    /// after checking that `obj` sets no property outside `known` and those BSDFs.
+    pub fn nested_bsdfs(
+        &mut self,
+        obj: &Object,
+        known: &[&str],
+        count: usize,
+    ) -> Result<Vec<Arc<dyn Bsdf>>, SceneError> {
+        let nested = nested_bsdf_objects(obj);
+        let mut names = known.to_vec();
+        names.extend(nested.iter().filter_map(|(name, _)| *name));
+        self.check_properties(obj, &names)?;
+        if nested.len() != count {
+            return Err(obj.error(format!(
+                "expected {count} nested BSDF{}, found {}",
+                if count == 1 { "" } else { "s" },
+                nested.len()
+            )));
+        }
+        nested.iter().map(|(_, o)| self.bsdf(o)).collect()
+    }
+
     /// Checks that `obj` sets no property outside `known` (Mitsuba rejects unused ones, which
     /// are usually misspellings); with a lenient loader, a warning instead.
     pub fn check_properties(&mut self, obj: &Object, known: &[&str]) -> Result<(), SceneError> {
@@ -201,6 +232,22 @@ impl MaterialLoader {
         self.warnings
             .push(format!("{}: {}: {message}", obj.loc, obj.plugin));
     }
+}
+
+/// The BSDFs nested in `obj`, in file order, each with its property name if it has one: Mitsuba
+/// takes a wrapper's nested BSDFs whether they are unnamed children (or `<ref>`s) or named
+/// properties.
+pub fn nested_bsdf_objects(obj: &Object) -> Vec<(Option<&str>, &Arc<Object>)> {
+    let named = obj.props.entries.iter().filter_map(|(name, value, loc)| match value {
+        Value::Object(o) if o.kind == ObjectKind::Bsdf => Some((loc.line, Some(name.as_str()), o)),
+        _ => None,
+    });
+    let unnamed = obj
+        .children_of(ObjectKind::Bsdf)
+        .map(|o| (o.loc.line, None, o));
+    let mut all: Vec<_> = named.chain(unnamed).collect();
+    all.sort_by_key(|(line, _, _)| *line);
+    all.into_iter().map(|(_, name, o)| (name, o)).collect()
 }
 
 /// String property `name` of `obj` as one of `options`, `default` when unset; an error listing

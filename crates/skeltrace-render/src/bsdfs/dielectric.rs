@@ -19,7 +19,7 @@
 //! </bsdf>
 //! ```
 
-use super::fresnel::{fresnel_dielectric, ior_property, refract};
+use super::fresnel::{fresnel_dielectric, refract, relative_ior};
 use super::{reflect, Bsdf, BsdfFlags, BsdfSample};
 use crate::interaction::SurfaceInteraction;
 use crate::materials::MaterialLoader;
@@ -48,10 +48,8 @@ impl Dielectric {
                 "specular_transmittance",
             ],
         )?;
-        let int_ior = ior_property(obj, "int_ior", "bk7")?;
-        let ext_ior = ior_property(obj, "ext_ior", "air")?;
         Ok(Self {
-            eta: int_ior / ext_ior,
+            eta: relative_ior(obj)?,
             specular_reflectance: loader.texture(obj, "specular_reflectance", Vec3::ONE)?,
             specular_transmittance: loader.texture(obj, "specular_transmittance", Vec3::ONE)?,
         })

@@ -159,6 +159,12 @@ pub(crate) fn ior_property(obj: &Object, name: &str, default: &str) -> Result<f3
     }
 }
 
+/// The relative IOR `int_ior / ext_ior` of a dielectric plugin, from `int_ior` (default
+/// `bk7`) and `ext_ior` (default `air`), as Mitsuba's dielectrics read them.
+pub(crate) fn relative_ior(obj: &Object) -> Result<f32, SceneError> {
+    Ok(ior_property(obj, "int_ior", "bk7")? / ior_property(obj, "ext_ior", "air")?)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -9,9 +9,13 @@
 //! `D(m) cos θm`. Both samplers work in slope space: the anisotropic distribution is the
 //! isotropic one of roughness 1 stretched by `(alpha_u, alpha_v)`.
 
+use crate::interaction::SurfaceInteraction;
+use crate::materials::MaterialLoader;
 use crate::math::{Vec2, Vec3};
-use skeltrace_scene::{Object, SceneError};
+use crate::textures::Texture;
+use skeltrace_scene::{Object, SceneError, Value};
 use std::f64::consts::PI;
+use std::sync::Arc;
 
 /// The shape of the microfacet normal distribution.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -47,41 +51,27 @@ impl MicrofacetDistribution {
     }
 
     /// Reads `distribution` (default `beckmann`), `alpha` or, when `anisotropic` is allowed,
-    /// `alpha_u` and `alpha_v` (default 0.1), and `sample_visible` (default true). Plugins
-    /// without anisotropy do not list `alpha_u`/`alpha_v` among their properties, so the
-    /// loader reports them as unknown.
+    /// `alpha_u` and `alpha_v` (default 0.1), all floats, and `sample_visible` (default true).
+    /// Plugins without anisotropy do not list `alpha_u`/`alpha_v` among their properties, so
+    /// the loader reports them as unknown.
     pub fn from_object(obj: &Object, anisotropic: bool) -> Result<Self, SceneError> {
-        let kind = crate::materials::choice(
-            obj,
-            "distribution",
-            &[
-                ("beckmann", MicrofacetType::Beckmann),
-                ("ggx", MicrofacetType::Ggx),
-            ],
-            MicrofacetType::Beckmann,
-        )?;
-        let alpha = obj.float("alpha")?;
-        let (alpha_u, alpha_v) = if anisotropic {
-            match (alpha, obj.float("alpha_u")?, obj.float("alpha_v")?) {
-                (Some(a), None, None) => (a, a),
-                (None, None, None) => (0.1, 0.1),
-                (None, Some(u), Some(v)) => (u, v),
-                (None, _, _) => {
-                    return Err(obj.error("'alpha_u' and 'alpha_v' must be given together"))
-                }
-                _ => return Err(obj.error("give either 'alpha' or 'alpha_u'/'alpha_v', not both")),
-            }
-        } else {
-            let a = alpha.unwrap_or(0.1);
-            (a, a)
+        let (kind, sample_visible) = shape_from_object(obj)?;
+        let (alpha_u, alpha_v) = match roughness_properties(obj, anisotropic)? {
+            None => (DEFAULT_ALPHA, DEFAULT_ALPHA),
+            Some((u, v)) => (float_alpha(obj, u)?, float_alpha(obj, v)?),
         };
-        if !(alpha_u >= 0.0 && alpha_v >= 0.0 && alpha_u.is_finite() && alpha_v.is_finite()) {
-            return Err(obj.error(format!(
-                "roughness must be finite and non-negative, found {alpha_u}, {alpha_v}"
-            )));
-        }
-        let sample_visible = obj.bool_or("sample_visible", true)?;
         Ok(Self::new(kind, alpha_u, alpha_v, sample_visible))
+    }
+
+    /// The same distribution with both roughnesses multiplied by `s` (Walter et al.'s trick
+    /// for sampling all normals of a rough dielectric with lower weights).
+    pub fn scaled(&self, s: f32) -> Self {
+        Self::new(
+            self.kind,
+            self.alpha_u * s,
+            self.alpha_v * s,
+            self.sample_visible,
+        )
     }
 
     /// The normal distribution `D(m)`.
@@ -203,6 +193,123 @@ impl MicrofacetDistribution {
                 let rotated =
                     Vec2::new(cos_phi * s.x - sin_phi * s.y, sin_phi * s.x + cos_phi * s.y);
                 self.unstretch(rotated)
+            }
+        }
+    }
+}
+
+/// Roughness when a plugin sets none (Mitsuba's default).
+const DEFAULT_ALPHA: f32 = 0.1;
+
+/// Reads `distribution` (default `beckmann`) and `sample_visible` (default true).
+fn shape_from_object(obj: &Object) -> Result<(MicrofacetType, bool), SceneError> {
+    let kind = crate::materials::choice(
+        obj,
+        "distribution",
+        &[
+            ("beckmann", MicrofacetType::Beckmann),
+            ("ggx", MicrofacetType::Ggx),
+        ],
+        MicrofacetType::Beckmann,
+    )?;
+    Ok((kind, obj.bool_or("sample_visible", true)?))
+}
+
+/// The properties that give the roughness along the two tangents: `alpha` for both, or
+/// `alpha_u` and `alpha_v` when `anisotropic` is allowed; `None` when none is set.
+fn roughness_properties(
+    obj: &Object,
+    anisotropic: bool,
+) -> Result<Option<(&'static str, &'static str)>, SceneError> {
+    let set = |name: &str| obj.value(name).is_some();
+    if !anisotropic {
+        return Ok(set("alpha").then_some(("alpha", "alpha")));
+    }
+    match (set("alpha"), set("alpha_u"), set("alpha_v")) {
+        (false, false, false) => Ok(None),
+        (true, false, false) => Ok(Some(("alpha", "alpha"))),
+        (false, true, true) => Ok(Some(("alpha_u", "alpha_v"))),
+        (false, _, _) => Err(obj.error("'alpha_u' and 'alpha_v' must be given together")),
+        _ => Err(obj.error("give either 'alpha' or 'alpha_u'/'alpha_v', not both")),
+    }
+}
+
+/// Float property `name` (set) as a roughness: finite and non-negative.
+fn float_alpha(obj: &Object, name: &str) -> Result<f32, SceneError> {
+    let alpha = obj.float(name)?.unwrap_or(DEFAULT_ALPHA);
+    if alpha.is_finite() && alpha >= 0.0 {
+        Ok(alpha)
+    } else {
+        Err(obj.property_error(
+            name,
+            format!("a roughness must be finite and non-negative, found {alpha}"),
+        ))
+    }
+}
+
+/// The roughness of a microfacet BSDF that accepts textures for `alpha`, `alpha_u` and
+/// `alpha_v` (Mitsuba's `roughconductor` and `roughdielectric`). A constant roughness, the
+/// common case, is a ready distribution, so evaluating it costs no texture lookup.
+#[derive(Clone, Debug)]
+pub enum Roughness {
+    /// The same distribution everywhere.
+    Constant(MicrofacetDistribution),
+    /// Roughness read from textures at each point, by their scalar value
+    /// ([`Texture::eval_1`], as Mitsuba).
+    Textured {
+        /// Distribution shape.
+        kind: MicrofacetType,
+        /// Roughness along the first tangent, or along both when `alpha_v` is `None`.
+        alpha_u: Arc<dyn Texture>,
+        /// Roughness along the second tangent, when it is given separately.
+        alpha_v: Option<Arc<dyn Texture>>,
+        /// Whether visible normals are sampled.
+        sample_visible: bool,
+    },
+}
+
+impl Roughness {
+    /// Reads the roughness as [`MicrofacetDistribution::from_object`] does (anisotropy
+    /// allowed), except that `alpha`, `alpha_u` and `alpha_v` may also be textures.
+    pub fn from_object(obj: &Object, loader: &mut MaterialLoader) -> Result<Self, SceneError> {
+        let textured = |name: &str| matches!(obj.value(name), Some(Value::Object(_)));
+        let Some((u, v)) = roughness_properties(obj, true)? else {
+            return Ok(Self::Constant(MicrofacetDistribution::from_object(obj, true)?));
+        };
+        if !textured(u) && !textured(v) {
+            return Ok(Self::Constant(MicrofacetDistribution::from_object(obj, true)?));
+        }
+        let (kind, sample_visible) = shape_from_object(obj)?;
+        let default = Vec3::splat(DEFAULT_ALPHA);
+        let alpha_u = loader.texture(obj, u, default)?;
+        let alpha_v = if u == v {
+            None
+        } else {
+            Some(loader.texture(obj, v, default)?)
+        };
+        Ok(Self::Textured {
+            kind,
+            alpha_u,
+            alpha_v,
+            sample_visible,
+        })
+    }
+
+    /// The distribution at `si`; texture values below 1e-4 (or NaN) are clamped as in
+    /// [`MicrofacetDistribution::new`].
+    #[inline]
+    pub fn at(&self, si: &SurfaceInteraction) -> MicrofacetDistribution {
+        match self {
+            Self::Constant(d) => *d,
+            Self::Textured {
+                kind,
+                alpha_u,
+                alpha_v,
+                sample_visible,
+            } => {
+                let u = alpha_u.eval_1(si);
+                let v = alpha_v.as_ref().map_or(u, |t| t.eval_1(si));
+                MicrofacetDistribution::new(*kind, u, v, *sample_visible)
             }
         }
     }

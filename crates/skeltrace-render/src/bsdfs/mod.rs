@@ -6,31 +6,43 @@
 //! a one-sided BSDF returns zero when `wo.z <= 0` or `wi.z <= 0`.
 //!
 //! Plugins (one file each, named as in Mitsuba): [`diffuse`], [`twosided`], [`conductor`],
-//! [`roughconductor`], [`dielectric`], [`plastic`], [`roughplastic`]; shared models in
-//! [`fresnel`] and [`microfacet`]. [`crate::materials::MaterialLoader`] builds them from scene
+//! [`roughconductor`], [`dielectric`], [`roughdielectric`], [`thindielectric`], [`plastic`],
+//! [`roughplastic`], [`blendbsdf`], [`mask`]; shared models in [`fresnel`] and
+//! [`microfacet`]. [`crate::materials::MaterialLoader`] builds them from scene
 //! objects.
 
 use crate::interaction::SurfaceInteraction;
 use crate::math::{Spectrum, Vec2, Vec3};
+use crate::textures::Texture;
 
+pub mod blendbsdf;
 pub mod conductor;
 pub mod dielectric;
 pub mod diffuse;
 pub mod fresnel;
+pub mod mask;
 pub mod microfacet;
 pub mod plastic;
 pub mod roughconductor;
+pub mod roughdielectric;
 pub mod roughplastic;
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod tests_ext;
+pub mod thindielectric;
 pub mod twosided;
 
+pub use blendbsdf::BlendBsdf;
 pub use conductor::Conductor;
 pub use dielectric::Dielectric;
 pub use diffuse::Diffuse;
+pub use mask::Mask;
 pub use plastic::Plastic;
 pub use roughconductor::RoughConductor;
+pub use roughdielectric::RoughDielectric;
 pub use roughplastic::RoughPlastic;
+pub use thindielectric::ThinDielectric;
 pub use twosided::TwoSided;
 
 /// A sampled incident direction.
@@ -70,6 +82,16 @@ pub trait Bsdf: Send + Sync + std::fmt::Debug {
 
     /// The lobes this BSDF has.
     fn flags(&self) -> BsdfFlags;
+
+    /// Fraction of the light arriving along `-wo` that continues straight through the surface
+    /// as if it were not there (Mitsuba's `eval_null_transmission`): `1 − opacity` for a
+    /// `mask`, the straight transmission of a `thindielectric`; zero for everything else.
+    /// [`sample`](Self::sample) returns this event as a delta sample along `-wo` with
+    /// relative IOR 1. A shadow ray may be continued through such a surface with this weight.
+    #[inline]
+    fn null_transmission(&self, _si: &SurfaceInteraction, _wo: Vec3) -> Spectrum {
+        Spectrum::ZERO
+    }
 }
 
 impl BsdfSample {
@@ -94,6 +116,13 @@ impl BsdfSample {
             eta,
         }
     }
+}
+
+/// A scalar texture read as a fraction (blending weight, opacity): its
+/// [`eval_1`](Texture::eval_1) clamped to [0, 1], NaN as 0.
+#[inline]
+pub(crate) fn unit_scalar(texture: &dyn Texture, si: &SurfaceInteraction) -> f32 {
+    texture.eval_1(si).max(0.0).min(1.0)
 }
 
 /// Mirror reflection of a local direction about the normal.

@@ -3,8 +3,8 @@
 //! | Parameter | Type | Default | Meaning |
 //! |---|---|---|---|
 //! | `distribution` | string | `beckmann` | Microfacet distribution: `beckmann` or `ggx` |
-//! | `alpha` | float | 0.1 | Isotropic roughness (RMS slope for Beckmann) |
-//! | `alpha_u`, `alpha_v` | float | 0.1 | Anisotropic roughness along the two tangents (instead of `alpha`) |
+//! | `alpha` | float or texture | 0.1 | Isotropic roughness (RMS slope for Beckmann) |
+//! | `alpha_u`, `alpha_v` | float or texture | 0.1 | Anisotropic roughness along the two tangents (instead of `alpha`) |
 //! | `sample_visible` | boolean | true | Sample visible normals only (lower variance) |
 //! | `material` | string | `none` | A conductor preset (see `conductor`); `none` reflects everything |
 //! | `eta`, `k` | rgb, float or texture | 0, 1 | Complex IOR (instead of `material`) |
@@ -13,7 +13,8 @@
 //! The Cook–Torrance model of Walter et al. (2007) with a single scattering event:
 //! `f = F(wo·h) D(h) G(wo, wi, h) / (4 cos θo cos θi)`, `h` the half vector. Light scattered
 //! more than once between microfacets is lost, so even `material = none` reflects less than
-//! everything at high roughness or grazing angles. One-sided.
+//! everything at high roughness or grazing angles. One-sided. A textured roughness is read
+//! by the texture's scalar value ([`Texture::eval_1`](crate::textures::Texture::eval_1)).
 //!
 //! ```xml
 //! <bsdf type="roughconductor">
@@ -24,7 +25,7 @@
 //! ```
 
 use super::conductor::ConductorIor;
-use super::microfacet::MicrofacetDistribution;
+use super::microfacet::Roughness;
 use super::{reflect_about, Bsdf, BsdfFlags, BsdfSample};
 use crate::interaction::SurfaceInteraction;
 use crate::materials::MaterialLoader;
@@ -34,7 +35,7 @@ use skeltrace_scene::{Object, SceneError};
 /// A rough conductor.
 #[derive(Debug)]
 pub struct RoughConductor {
-    distr: MicrofacetDistribution,
+    roughness: Roughness,
     ior: ConductorIor,
 }
 
@@ -51,7 +52,7 @@ impl RoughConductor {
         known.extend(ConductorIor::PROPERTIES);
         loader.check_properties(obj, &known)?;
         Ok(Self {
-            distr: MicrofacetDistribution::from_object(obj, true)?,
+            roughness: Roughness::from_object(obj, loader)?,
             ior: ConductorIor::from_object(obj, loader)?,
         })
     }
@@ -62,17 +63,18 @@ impl Bsdf for RoughConductor {
         if wo.z <= 0.0 {
             return None;
         }
-        let (m, pdf_m) = self.distr.sample(wo, u2);
+        let distr = self.roughness.at(si);
+        let (m, pdf_m) = distr.sample(wo, u2);
         let wi = reflect_about(wo, m);
         let wo_m = wo.dot(m);
         if wi.z <= 0.0 || pdf_m <= 0.0 || wo_m <= 0.0 {
             return None;
         }
         // With visible normals, D and G1(wo) cancel: the weight is G1(wi) F.
-        let shadowing = if self.distr.sample_visible {
-            self.distr.smith_g1(wi, m)
+        let shadowing = if distr.sample_visible {
+            distr.smith_g1(wi, m)
         } else {
-            self.distr.g(wo, wi, m) * wo_m / (wo.z * m.z)
+            distr.g(wo, wi, m) * wo_m / (wo.z * m.z)
         };
         let weight = self.ior.reflectance(si, wo_m) * shadowing;
         Some(BsdfSample::smooth(wi, weight, pdf_m / (4.0 * wo_m)))
@@ -82,16 +84,17 @@ impl Bsdf for RoughConductor {
         if wo.z <= 0.0 || wi.z <= 0.0 {
             return Spectrum::ZERO;
         }
+        let distr = self.roughness.at(si);
         let h = (wo + wi).normalize();
-        let d = self.distr.eval(h);
+        let d = distr.eval(h);
         if d == 0.0 {
             return Spectrum::ZERO;
         }
-        let g = self.distr.g(wo, wi, h);
+        let g = distr.g(wo, wi, h);
         self.ior.reflectance(si, wo.dot(h)) * (d * g / (4.0 * wo.z))
     }
 
-    fn pdf(&self, _si: &SurfaceInteraction, wo: Vec3, wi: Vec3) -> f32 {
+    fn pdf(&self, si: &SurfaceInteraction, wo: Vec3, wi: Vec3) -> f32 {
         if wo.z <= 0.0 || wi.z <= 0.0 {
             return 0.0;
         }
@@ -100,7 +103,7 @@ impl Bsdf for RoughConductor {
         if wi_h <= 0.0 {
             return 0.0;
         }
-        self.distr.pdf(wo, h) / (4.0 * wi_h)
+        self.roughness.at(si).pdf(wo, h) / (4.0 * wi_h)
     }
 
     fn flags(&self) -> BsdfFlags {

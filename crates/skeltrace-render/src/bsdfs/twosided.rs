@@ -16,13 +16,22 @@
 
 use super::{Bsdf, BsdfFlags, BsdfSample};
 use crate::interaction::SurfaceInteraction;
-use crate::materials::MaterialLoader;
+use crate::materials::{nested_bsdf_objects, MaterialLoader};
 use crate::math::{Spectrum, Vec2, Vec3};
 use skeltrace_scene::{Object, ObjectKind, SceneError};
 use std::sync::Arc;
 
-/// Plugins that transmit light, which Mitsuba's `twosided` refuses to wrap.
-const TRANSMISSIVE: &[&str] = &["dielectric", "thindielectric", "roughdielectric"];
+/// Plugins that transmit light (a mask lets light through its holes), which Mitsuba's
+/// `twosided` refuses to wrap.
+const TRANSMISSIVE: &[&str] = &["dielectric", "thindielectric", "roughdielectric", "mask"];
+
+/// Whether the BSDF `obj` describes transmits light: a transmissive plugin, or a blend of
+/// one.
+fn transmits(obj: &Object) -> bool {
+    TRANSMISSIVE.contains(&obj.plugin.as_str())
+        || (obj.plugin == "blendbsdf"
+            && nested_bsdf_objects(obj).iter().any(|(_, o)| transmits(o)))
+}
 
 /// Mirrors a one-sided BSDF to both faces.
 #[derive(Debug)]
@@ -54,10 +63,7 @@ impl TwoSided {
     pub fn from_object(obj: &Object, loader: &mut MaterialLoader) -> Result<Self, SceneError> {
         loader.check_properties(obj, &[])?;
         let nested: Vec<_> = obj.children_of(ObjectKind::Bsdf).cloned().collect();
-        if let Some(t) = nested
-            .iter()
-            .find(|b| TRANSMISSIVE.contains(&b.plugin.as_str()))
-        {
+        if let Some(t) = nested.iter().find(|b| transmits(b)) {
             return Err(obj.error(format!(
                 "cannot wrap '{}': only BSDFs without transmission can be made two-sided",
                 t.plugin

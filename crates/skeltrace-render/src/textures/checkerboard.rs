@@ -53,16 +53,28 @@ impl Checkerboard {
     }
 }
 
-impl Texture for Checkerboard {
-    fn eval(&self, si: &SurfaceInteraction) -> Spectrum {
+impl Checkerboard {
+    /// The colour texture of the check containing `si`.
+    fn check(&self, si: &SurfaceInteraction) -> &dyn Texture {
         let uv = self.to_uv.apply(si.uv);
         let upper_u = uv.x - uv.x.floor() > 0.5;
         let upper_v = uv.y - uv.y.floor() > 0.5;
         if upper_u == upper_v {
-            self.color0.eval(si)
+            &*self.color0
         } else {
-            self.color1.eval(si)
+            &*self.color1
         }
+    }
+}
+
+impl Texture for Checkerboard {
+    fn eval(&self, si: &SurfaceInteraction) -> Spectrum {
+        self.check(si).eval(si)
+    }
+
+    /// The scalar value of the check's own texture, as in Mitsuba.
+    fn eval_1(&self, si: &SurfaceInteraction) -> f32 {
+        self.check(si).eval_1(si)
     }
 
     fn mean(&self) -> Spectrum {

@@ -13,6 +13,13 @@ impl Texture for ConstantTexture {
         self.0
     }
 
+    /// The mean of the three channels, as Mitsuba's `rgb` values answer `eval_1` (a
+    /// `<float>` gives its own value).
+    #[inline]
+    fn eval_1(&self, _si: &SurfaceInteraction) -> f32 {
+        (self.0.x + self.0.y + self.0.z) / 3.0
+    }
+
     fn mean(&self) -> Spectrum {
         self.0
     }

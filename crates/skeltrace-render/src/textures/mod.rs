@@ -17,6 +17,14 @@ pub trait Texture: Send + Sync + std::fmt::Debug {
     /// Linear RGB value at the point.
     fn eval(&self, si: &SurfaceInteraction) -> Spectrum;
 
+    /// Scalar value at the point, for parameters such as roughness, weight or opacity
+    /// (Mitsuba's `eval_1`): the luminance of [`eval`](Self::eval) unless the texture says
+    /// otherwise, as Mitsuba's bitmaps do.
+    #[inline]
+    fn eval_1(&self, si: &SurfaceInteraction) -> f32 {
+        crate::math::luminance(self.eval(si))
+    }
+
     /// Mean value over the texture, for sampling weights.
     fn mean(&self) -> Spectrum;
 }

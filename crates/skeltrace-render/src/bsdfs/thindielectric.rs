@@ -1,0 +1,96 @@
+//! Thin dielectric (Mitsuba's `thindielectric`): a window pane or soap film, a slab so thin
+//! that light leaves it where it entered.
+//!
+//! | Parameter | Type | Default | Meaning |
+//! |---|---|---|---|
+//! | `int_ior` | float or string | `bk7` (1.5046) | IOR of the slab, a number or a name (see [`IOR_TABLE`](super::fresnel::IOR_TABLE)) |
+//! | `ext_ior` | float or string | `air` (1.000277) | IOR of the surroundings |
+//! | `specular_reflectance` | rgb, float or texture | 1 | Multiplier of the reflected light; not physical |
+//! | `specular_transmittance` | rgb, float or texture | 1 | Multiplier of the transmitted light; not physical |
+//!
+//! Two delta lobes. Light reflected by either face, after any number of internal
+//! reflections, leaves as a mirror reflection with probability
+//! `R = r + t² r (1 + r² + r⁴ + …) = 2r / (1 + r)` (`r` the Fresnel reflectance of one face,
+//! `t = 1 − r`); the rest, `1 − R`, passes straight through (the refractions at the two faces
+//! cancel), with no change of IOR. Both sides behave alike.
+//!
+//! ```xml
+//! <bsdf type="thindielectric">
+//!     <string name="int_ior" value="bk7"/>
+//! </bsdf>
+//! ```
+
+use super::fresnel::{fresnel_dielectric, relative_ior};
+use super::{reflect, Bsdf, BsdfFlags, BsdfSample};
+use crate::interaction::SurfaceInteraction;
+use crate::materials::MaterialLoader;
+use crate::math::{Spectrum, Vec2, Vec3};
+use crate::textures::Texture;
+use skeltrace_scene::{Object, SceneError};
+use std::sync::Arc;
+
+/// A thin dielectric slab.
+#[derive(Debug)]
+pub struct ThinDielectric {
+    eta: f32,
+    specular_reflectance: Arc<dyn Texture>,
+    specular_transmittance: Arc<dyn Texture>,
+}
+
+impl ThinDielectric {
+    /// Builds the BSDF from its scene object.
+    pub fn from_object(obj: &Object, loader: &mut MaterialLoader) -> Result<Self, SceneError> {
+        loader.check_properties(
+            obj,
+            &[
+                "int_ior",
+                "ext_ior",
+                "specular_reflectance",
+                "specular_transmittance",
+            ],
+        )?;
+        Ok(Self {
+            eta: relative_ior(obj)?,
+            specular_reflectance: loader.texture(obj, "specular_reflectance", Vec3::ONE)?,
+            specular_transmittance: loader.texture(obj, "specular_transmittance", Vec3::ONE)?,
+        })
+    }
+
+    /// The slab's total reflectance at incidence `wo`, internal reflections included.
+    #[inline]
+    fn reflectance(&self, wo: Vec3) -> f32 {
+        let r = fresnel_dielectric(wo.z.abs(), self.eta).r;
+        2.0 * r / (1.0 + r)
+    }
+}
+
+impl Bsdf for ThinDielectric {
+    fn sample(&self, si: &SurfaceInteraction, wo: Vec3, u1: f32, _u2: Vec2) -> Option<BsdfSample> {
+        let r = self.reflectance(wo);
+        if u1 < r {
+            let weight = self.specular_reflectance.eval(si);
+            return Some(BsdfSample::delta(reflect(wo), weight, r, 1.0));
+        }
+        let weight = self.specular_transmittance.eval(si);
+        Some(BsdfSample::delta(-wo, weight, 1.0 - r, 1.0))
+    }
+
+    fn eval(&self, _si: &SurfaceInteraction, _wo: Vec3, _wi: Vec3) -> Spectrum {
+        Spectrum::ZERO
+    }
+
+    fn pdf(&self, _si: &SurfaceInteraction, _wo: Vec3, _wi: Vec3) -> f32 {
+        0.0
+    }
+
+    fn flags(&self) -> BsdfFlags {
+        BsdfFlags {
+            delta: true,
+            smooth: false,
+        }
+    }
+
+    fn null_transmission(&self, si: &SurfaceInteraction, wo: Vec3) -> Spectrum {
+        self.specular_transmittance.eval(si) * (1.0 - self.reflectance(wo))
+    }
+}
