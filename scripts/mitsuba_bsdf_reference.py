@@ -3,7 +3,10 @@
 Writes crates/skeltrace-render/src/bsdfs/testdata/mitsuba_reference.json: for each BSDF
 configuration (a Mitsuba dict, which the Rust test turns into a scene object), eval and pdf at
 random direction pairs, and for delta BSDFs the sampled direction and weight for given u1.
-Also texture values (bitmap and checkerboard) at random uv. Conventions: `wo` is the
+Also texture values (bitmap and checkerboard) at random uv. The sections "smooth_ext" and
+"delta_ext" (transmissive and wrapper BSDFs, textured parameters) are drawn afterwards from
+their own random stream, with the texture coordinates of each point, so that adding them left
+the earlier sections unchanged. Conventions: `wo` is the
 direction toward the viewer (Mitsuba's si.wi), `wi` the light direction (Mitsuba's wo).
 
 Usage: python3 scripts/mitsuba_bsdf_reference.py
@@ -53,15 +56,47 @@ DELTA = [
     {"type": "plastic", "diffuse_reflectance": [0.2, 0.4, 0.6], "specular_reflectance": [0.7, 0.8, 0.9]},
 ]
 
+TEXELS = {"type": "bitmap", "filename": "texels.png"}
+SMOOTH_EXT = [
+    {"type": "roughdielectric"},
+    {"type": "roughdielectric", "distribution": "ggx", "alpha": 0.3, "int_ior": 1.5, "ext_ior": 1.0},
+    {"type": "roughdielectric", "distribution": "ggx", "alpha_u": 0.1, "alpha_v": 0.4, "int_ior": "water",
+     "specular_reflectance": [0.9, 0.8, 0.7], "specular_transmittance": [0.6, 0.7, 0.8]},
+    {"type": "roughdielectric", "alpha": 0.2, "sample_visible": False, "int_ior": 1.33, "ext_ior": 1.5},
+    {"type": "roughdielectric", "distribution": "ggx", "alpha": 0.5, "sample_visible": False,
+     "int_ior": "diamond"},
+    {"type": "roughdielectric", "distribution": "ggx", "alpha": TEXELS},
+    {"type": "roughconductor", "distribution": "ggx", "alpha": TEXELS, "eta": AL_ETA, "k": AL_K},
+    # Not a checkerboard: Mitsuba 3.9's checkerboard answers eval_1 with its colours swapped.
+    {"type": "roughconductor", "alpha_u": {**TEXELS, "raw": True}, "alpha_v": 0.2, "material": "Au"},
+    {"type": "blendbsdf", "weight": 0.3, "bsdf_0": {"type": "diffuse", "reflectance": [0.2, 0.6, 0.4]},
+     "bsdf_1": {"type": "roughconductor", "distribution": "ggx", "alpha": 0.2}},
+    {"type": "blendbsdf", "weight": TEXELS,
+     "bsdf_0": {"type": "roughplastic", "diffuse_reflectance": [0.7, 0.3, 0.1]},
+     "bsdf_1": {"type": "roughdielectric", "distribution": "ggx", "alpha": 0.25}},
+    {"type": "mask", "opacity": 0.7, "bsdf": {"type": "diffuse", "reflectance": [0.3, 0.5, 0.7]}},
+    {"type": "mask", "opacity": TEXELS, "bsdf": {"type": "roughconductor", "material": "Cu"}},
+]
+DELTA_EXT = [
+    {"type": "thindielectric"},
+    {"type": "thindielectric", "int_ior": 1.7, "ext_ior": "water",
+     "specular_reflectance": [0.6, 0.7, 0.8], "specular_transmittance": [0.9, 0.8, 0.7]},
+    {"type": "thindielectric", "int_ior": 1.2, "ext_ior": 1.5},
+    # Only the pass-through samples are delta; Mitsuba leaves a nested sample's pdf unscaled.
+    {"type": "mask", "opacity": 0.4, "bsdf": {"type": "diffuse"}},
+]
+
 
 def to_mitsuba(d):
-    """Our JSON dict -> Mitsuba load_dict dict (colours as rgb)."""
+    """Our JSON dict -> Mitsuba load_dict dict (colours as rgb, texture files in OUT)."""
     out = {}
     for k, v in d.items():
         if isinstance(v, dict):
             out[k] = to_mitsuba(v)
         elif isinstance(v, list):
             out[k] = {"type": "rgb", "value": v}
+        elif k == "filename":
+            out[k] = os.path.join(OUT, v)
         else:
             out[k] = v
     return out
@@ -75,11 +110,53 @@ def random_dir(upper_fraction):
     return v
 
 
-def si_with(wo):
+def si_with(wo, uv=(0.5, 0.5)):
     si = dr.zeros(mi.SurfaceInteraction3f)
     si.wi = mi.Vector3f(*wo)
-    si.uv = mi.Point2f(0.5, 0.5)
+    si.uv = mi.Point2f(*uv)
     return si
+
+
+def refracted(wo, eta):
+    """Smooth refraction of wo through the plane z = 0 (relative IOR eta, inside over outside)."""
+    e = eta if wo[2] > 0 else 1.0 / eta
+    cos_t2 = 1.0 - (1.0 - wo[2] ** 2) / (e * e)
+    if cos_t2 <= 0.0:
+        return np.array([-wo[0], -wo[1], wo[2]])
+    return np.array([-wo[0] / e, -wo[1] / e, -np.sign(wo[2]) * np.sqrt(cos_t2)])
+
+
+def smooth_ext_cases(rng):
+    """eval and pdf over the whole sphere, near the reflection and refraction peaks too."""
+    cases = []
+    ctx = mi.BSDFContext()
+    for d in SMOOTH_EXT:
+        bsdf = mi.load_dict(to_mitsuba(d))
+        # One-sided BSDFs are seen from above, with light mostly from above.
+        one_sided = "roughdielectric" not in json.dumps(d)
+        pts = []
+        for i in range(30):
+            wo = rng.normal(size=3)
+            wo /= np.linalg.norm(wo)
+            if one_sided:
+                wo[2] = abs(wo[2])
+            if i % 3 == 0:
+                wi = np.array([-wo[0], -wo[1], wo[2]]) + 0.15 * rng.normal(size=3)
+            elif i % 3 == 1 and not one_sided:
+                wi = refracted(wo, 1.5) + 0.15 * rng.normal(size=3)
+            else:
+                wi = rng.normal(size=3)
+                if one_sided and i % 5 != 0:
+                    wi[2] = abs(wi[2])
+            wi /= np.linalg.norm(wi)
+            uv = rng.uniform(size=2)
+            si = si_with(wo, uv)
+            ev = bsdf.eval(ctx, si, mi.Vector3f(*wi))
+            pdf = bsdf.pdf(ctx, si, mi.Vector3f(*wi))
+            pts.append({"wo": wo.tolist(), "wi": wi.tolist(), "uv": uv.tolist(),
+                        "eval": list(map(float, ev)), "pdf": float(pdf)})
+        cases.append({"bsdf": d, "points": pts})
+    return cases
 
 
 def smooth_cases():
@@ -105,14 +182,14 @@ def smooth_cases():
     return cases
 
 
-def delta_cases():
+def delta_cases(configs=DELTA, two_sided=("dielectric",)):
     cases = []
     ctx = mi.BSDFContext()
-    for d in DELTA:
+    for d in configs:
         bsdf = mi.load_dict(to_mitsuba(d))
         pts = []
         for i in range(20):
-            wo = random_dir(0.5 if d["type"] == "dielectric" else 1.0)
+            wo = random_dir(0.5 if d["type"] in two_sided else 1.0)
             u1 = float(rng.uniform())
             u2 = rng.uniform(size=2)
             si = si_with(wo)
@@ -178,6 +255,9 @@ def conductor_presets():
 if __name__ == "__main__":
     os.makedirs(OUT, exist_ok=True)
     ref = {"smooth": smooth_cases(), "delta": delta_cases(), "textures": texture_cases()}
+    ref["smooth_ext"] = smooth_ext_cases(np.random.default_rng(2))
+    rng = np.random.default_rng(3)  # the module-level stream random_dir draws from
+    ref["delta_ext"] = delta_cases(DELTA_EXT, ("thindielectric", "mask"))
     with open(os.path.join(OUT, "mitsuba_reference.json"), "w") as f:
         json.dump(ref, f, indent=0)
     for m, (eta, k) in conductor_presets().items():

@@ -238,10 +238,16 @@ impl MaterialLoader {
 /// takes a wrapper's nested BSDFs whether they are unnamed children (or `<ref>`s) or named
 /// properties.
 pub fn nested_bsdf_objects(obj: &Object) -> Vec<(Option<&str>, &Arc<Object>)> {
-    let named = obj.props.entries.iter().filter_map(|(name, value, loc)| match value {
-        Value::Object(o) if o.kind == ObjectKind::Bsdf => Some((loc.line, Some(name.as_str()), o)),
-        _ => None,
-    });
+    let named = obj
+        .props
+        .entries
+        .iter()
+        .filter_map(|(name, value, loc)| match value {
+            Value::Object(o) if o.kind == ObjectKind::Bsdf => {
+                Some((loc.line, Some(name.as_str()), o))
+            }
+            _ => None,
+        });
     let unnamed = obj
         .children_of(ObjectKind::Bsdf)
         .map(|o| (o.loc.line, None, o));
@@ -503,6 +509,10 @@ pub(crate) mod tests {
             include_str!("bsdfs/dielectric.rs"),
             include_str!("bsdfs/plastic.rs"),
             include_str!("bsdfs/roughplastic.rs"),
+            include_str!("bsdfs/roughdielectric.rs"),
+            include_str!("bsdfs/thindielectric.rs"),
+            include_str!("bsdfs/blendbsdf.rs"),
+            include_str!("bsdfs/mask.rs"),
             include_str!("textures/checkerboard.rs"),
             include_str!("textures/bitmap.rs"),
         ];
@@ -515,7 +525,7 @@ pub(crate) mod tests {
                 .join("\n");
             let start = doc.find("```xml").expect("an XML example") + "```xml".len();
             let snippet = &doc[start..start + doc[start..].find("```").unwrap()];
-            let snippet = if snippet.contains("<texture") {
+            let snippet = if snippet.trim_start().starts_with("<texture") {
                 format!("<bsdf type=\"diffuse\">{snippet}</bsdf>")
             } else {
                 snippet.to_string()

@@ -15,8 +15,9 @@
 //!
 //! ```xml
 //! <bsdf type="mask">
-//!     <texture type="bitmap" name="opacity">
-//!         <string name="filename" value="leaf_alpha.png"/>
+//!     <texture type="checkerboard" name="opacity">
+//!         <float name="color0" value="1"/>
+//!         <float name="color1" value="0"/>
 //!     </texture>
 //!     <bsdf type="twosided">
 //!         <bsdf type="diffuse"/>

@@ -274,10 +274,14 @@ impl Roughness {
     pub fn from_object(obj: &Object, loader: &mut MaterialLoader) -> Result<Self, SceneError> {
         let textured = |name: &str| matches!(obj.value(name), Some(Value::Object(_)));
         let Some((u, v)) = roughness_properties(obj, true)? else {
-            return Ok(Self::Constant(MicrofacetDistribution::from_object(obj, true)?));
+            return Ok(Self::Constant(MicrofacetDistribution::from_object(
+                obj, true,
+            )?));
         };
         if !textured(u) && !textured(v) {
-            return Ok(Self::Constant(MicrofacetDistribution::from_object(obj, true)?));
+            return Ok(Self::Constant(MicrofacetDistribution::from_object(
+                obj, true,
+            )?));
         }
         let (kind, sample_visible) = shape_from_object(obj)?;
         let default = Vec3::splat(DEFAULT_ALPHA);

@@ -191,8 +191,7 @@ impl Bsdf for RoughDielectric {
         weight *= if distr.sample_visible {
             distr.smith_g1(wi, m)
         } else {
-            distr.eval(m) / sampling.eval(m) * distr.g(wo, wi, m) * wo_m.abs()
-                / (wo.z.abs() * m.z)
+            distr.eval(m) / sampling.eval(m) * distr.g(wo, wi, m) * wo_m.abs() / (wo.z.abs() * m.z)
         };
         let pdf = pdf_m * prob * pair.jacobian();
         (pdf > 0.0).then(|| BsdfSample {

@@ -235,7 +235,7 @@ use crate::materials::tests::object;
 use crate::materials::MaterialLoader;
 use skeltrace_scene::{Object, ObjectKind, Value};
 
-fn testdata() -> std::path::PathBuf {
+pub(super) fn testdata() -> std::path::PathBuf {
     std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("src/bsdfs/testdata")
 }
 
@@ -246,8 +246,9 @@ fn reference_to_uv() -> glam::Mat4 {
         * glam::Mat4::from_scale(Vec3::new(2.0, 3.0, 1.0))
 }
 
-/// A scene object from the reference file's description of a Mitsuba plugin.
-fn object_from_json(kind: ObjectKind, desc: &serde_json::Value) -> Arc<Object> {
+/// A scene object from the reference file's description of a Mitsuba plugin: nested
+/// textures become named properties, nested BSDFs unnamed children.
+pub(super) fn object_from_json(kind: ObjectKind, desc: &serde_json::Value) -> Arc<Object> {
     let map = desc.as_object().expect("an object");
     let plugin = map["type"].as_str().expect("a plugin name");
     let mut props = Vec::new();
@@ -255,6 +256,11 @@ fn object_from_json(kind: ObjectKind, desc: &serde_json::Value) -> Arc<Object> {
     for (name, v) in map {
         let value = match v {
             _ if name == "type" => continue,
+            serde_json::Value::Object(o)
+                if crate::materials::SUPPORTED_TEXTURES.contains(&o["type"].as_str().unwrap()) =>
+            {
+                Value::Object(object_from_json(ObjectKind::Texture, v))
+            }
             serde_json::Value::Object(_) => {
                 children.push(object_from_json(ObjectKind::Bsdf, v));
                 continue;
@@ -278,7 +284,7 @@ fn object_from_json(kind: ObjectKind, desc: &serde_json::Value) -> Arc<Object> {
     Arc::new(obj)
 }
 
-fn vec3(v: &serde_json::Value) -> Vec3 {
+pub(super) fn vec3(v: &serde_json::Value) -> Vec3 {
     let a: Vec<f32> = v
         .as_array()
         .unwrap()
@@ -288,7 +294,7 @@ fn vec3(v: &serde_json::Value) -> Vec3 {
     Vec3::new(a[0], a[1], a[2])
 }
 
-fn reference() -> serde_json::Value {
+pub(super) fn reference() -> serde_json::Value {
     serde_json::from_str(include_str!("testdata/mitsuba_reference.json")).unwrap()
 }
 
@@ -297,15 +303,35 @@ fn close3(a: Vec3, b: Vec3, rel: f32, abs: f32) -> bool {
     (a - b).abs().cmple(rel * a.abs().max(b.abs()) + abs).all()
 }
 
+/// The texture coordinates of a reference point: its own, or those of [`si`].
+fn si_of(point: &serde_json::Value) -> SurfaceInteraction {
+    match point.get("uv") {
+        Some(uv) => si_at(Vec2::new(
+            uv[0].as_f64().unwrap() as f32,
+            uv[1].as_f64().unwrap() as f32,
+        )),
+        None => si(),
+    }
+}
+
+/// The reference cases of the given sections.
+fn reference_cases(sections: &[&str]) -> Vec<serde_json::Value> {
+    let reference = reference();
+    sections
+        .iter()
+        .flat_map(|k| reference[*k].as_array().unwrap().clone())
+        .collect()
+}
+
 #[test]
 fn smooth_bsdfs_match_mitsuba() {
-    let si = si();
-    for case in reference()["smooth"].as_array().unwrap() {
+    for case in reference_cases(&["smooth", "smooth_ext"]) {
         let obj = object_from_json(ObjectKind::Bsdf, &case["bsdf"]);
         let bsdf = MaterialLoader::new(testdata(), false)
             .bsdf(&obj)
             .unwrap_or_else(|e| panic!("{e}"));
         for p in case["points"].as_array().unwrap() {
+            let si = si_of(p);
             let (wo, wi) = (vec3(&p["wo"]), vec3(&p["wi"]));
             let want_f = vec3(&p["eval"]);
             let want_pdf = p["pdf"].as_f64().unwrap() as f32;
@@ -328,7 +354,7 @@ fn smooth_bsdfs_match_mitsuba() {
 #[test]
 fn delta_samples_match_mitsuba() {
     let si = si();
-    for case in reference()["delta"].as_array().unwrap() {
+    for case in reference_cases(&["delta", "delta_ext"]) {
         let obj = object_from_json(ObjectKind::Bsdf, &case["bsdf"]);
         let bsdf = MaterialLoader::new(testdata(), false)
             .bsdf(&obj)
@@ -400,14 +426,14 @@ fn textures_match_mitsuba() {
 // ------------------------------------------------------------------------------------------
 
 /// A BSDF built by the loader from a plugin name and properties.
-fn build(plugin: &str, props: Vec<(&str, Value)>) -> Arc<dyn Bsdf> {
+pub(super) fn build(plugin: &str, props: Vec<(&str, Value)>) -> Arc<dyn Bsdf> {
     let obj = Arc::new(object(ObjectKind::Bsdf, plugin, props));
     MaterialLoader::new(testdata(), false)
         .bsdf(&obj)
         .unwrap_or_else(|e| panic!("{e}"))
 }
 
-fn string(v: &str) -> Value {
+pub(super) fn string(v: &str) -> Value {
     Value::String(v.into())
 }
 
@@ -526,7 +552,7 @@ fn rough_and_coated_samples_match_pdf_and_weights() {
 }
 
 /// Chi-square test with explicit parameters.
-fn chi2_with(what: &str, bsdf: &dyn Bsdf, wo: Vec3, test: &Chi2Test) {
+pub(super) fn chi2_with(what: &str, bsdf: &dyn Bsdf, wo: Vec3, test: &Chi2Test) {
     let si = si();
     assert_chi2(
         &format!("{what}, wo = {wo}"),
@@ -772,12 +798,9 @@ fn white_plastics_conserve_energy() {
 #[test]
 fn every_bsdf_is_finite_and_non_negative() {
     let si = si();
-    let reference = reference();
-    let descs = ["smooth", "delta"]
-        .iter()
-        .flat_map(|k| reference[*k].as_array().unwrap().iter().map(|c| &c["bsdf"]));
+    let cases = reference_cases(&["smooth", "delta", "smooth_ext", "delta_ext"]);
     let mut rng = Pcg32::new(77);
-    for desc in descs {
+    for desc in cases.iter().map(|c| &c["bsdf"]) {
         let obj = object_from_json(ObjectKind::Bsdf, desc);
         let bsdf = MaterialLoader::new(testdata(), false).bsdf(&obj).unwrap();
         let mut dirs = vec![Vec3::Z, -Vec3::Z, Vec3::new(1.0, 0.0, 1e-7).normalize()];

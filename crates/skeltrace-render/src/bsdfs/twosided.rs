@@ -29,8 +29,7 @@ const TRANSMISSIVE: &[&str] = &["dielectric", "thindielectric", "roughdielectric
 /// one.
 fn transmits(obj: &Object) -> bool {
     TRANSMISSIVE.contains(&obj.plugin.as_str())
-        || (obj.plugin == "blendbsdf"
-            && nested_bsdf_objects(obj).iter().any(|(_, o)| transmits(o)))
+        || (obj.plugin == "blendbsdf" && nested_bsdf_objects(obj).iter().any(|(_, o)| transmits(o)))
 }
 
 /// Mirrors a one-sided BSDF to both faces.

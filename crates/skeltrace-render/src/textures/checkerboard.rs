@@ -72,7 +72,8 @@ impl Texture for Checkerboard {
         self.check(si).eval(si)
     }
 
-    /// The scalar value of the check's own texture, as in Mitsuba.
+    /// The scalar value of the check's own texture, consistent with `eval` (Mitsuba 3.9's
+    /// `eval_1` swaps the two colours).
     fn eval_1(&self, si: &SurfaceInteraction) -> f32 {
         self.check(si).eval_1(si)
     }

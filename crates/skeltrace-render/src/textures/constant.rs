@@ -2,7 +2,7 @@
 
 use super::Texture;
 use crate::interaction::SurfaceInteraction;
-use crate::math::Spectrum;
+use crate::math::{Spectrum, Vec3};
 
 /// A uniform texture.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -13,11 +13,16 @@ impl Texture for ConstantTexture {
         self.0
     }
 
-    /// The mean of the three channels, as Mitsuba's `rgb` values answer `eval_1` (a
-    /// `<float>` gives its own value).
+    /// The mean of the three channels, as Mitsuba's `rgb` values answer `eval_1`; a grey
+    /// (what a `<float>` becomes) gives its value exactly.
     #[inline]
     fn eval_1(&self, _si: &SurfaceInteraction) -> f32 {
-        (self.0.x + self.0.y + self.0.z) / 3.0
+        let Vec3 { x, y, z } = self.0;
+        if x == y && y == z {
+            x
+        } else {
+            (x + y + z) / 3.0
+        }
     }
 
     fn mean(&self) -> Spectrum {
