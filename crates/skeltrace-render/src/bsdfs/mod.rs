@@ -122,7 +122,12 @@ impl BsdfSample {
 /// [`eval_1`](Texture::eval_1) clamped to [0, 1], NaN as 0.
 #[inline]
 pub(crate) fn unit_scalar(texture: &dyn Texture, si: &SurfaceInteraction) -> f32 {
-    texture.eval_1(si).max(0.0).min(1.0)
+    let v = texture.eval_1(si);
+    if v.is_nan() {
+        0.0
+    } else {
+        v.clamp(0.0, 1.0)
+    }
 }
 
 /// Mirror reflection of a local direction about the normal.

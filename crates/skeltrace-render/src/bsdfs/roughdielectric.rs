@@ -194,7 +194,7 @@ impl Bsdf for RoughDielectric {
             distr.eval(m) / sampling.eval(m) * distr.g(wo, wi, m) * wo_m.abs() / (wo.z.abs() * m.z)
         };
         let pdf = pdf_m * prob * pair.jacobian();
-        (pdf > 0.0).then(|| BsdfSample {
+        (pdf > 0.0).then_some(BsdfSample {
             wi,
             weight,
             pdf,

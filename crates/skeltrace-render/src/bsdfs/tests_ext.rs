@@ -62,76 +62,71 @@ fn close(a: f32, b: f32, rel: f32) -> bool {
     (a - b).abs() <= rel * a.abs().max(b.abs()) + 1e-6
 }
 
-/// Rough dielectrics: (description, BSDF, inside IOR, outside IOR, Beckmann with visible
-/// normals, whose pdf uses Smith's approximate G1).
-fn rough_dielectrics() -> Vec<(String, Arc<dyn Bsdf>, f32, f32, bool)> {
-    let configs: [(&str, &str, Vec<(&str, Value)>, f32, f32); 6] = [
-        (
-            "ggx",
-            "ggx 0.1",
-            vec![("alpha", Value::Float(0.1))],
-            1.5,
-            1.0,
-        ),
-        (
-            "ggx",
-            "ggx 0.4",
-            vec![("alpha", Value::Float(0.4))],
-            1.5,
-            1.0,
-        ),
-        (
-            "ggx",
-            "ggx 0.05 x 0.3",
-            vec![
-                ("alpha_u", Value::Float(0.05)),
-                ("alpha_v", Value::Float(0.3)),
-            ],
-            1.33,
-            1.0,
-        ),
-        (
-            "beckmann",
-            "beckmann 0.2",
-            vec![("alpha", Value::Float(0.2))],
-            1.5,
-            1.0,
-        ),
-        (
+/// A rough dielectric under test.
+struct RoughCase {
+    what: String,
+    bsdf: Arc<dyn Bsdf>,
+    int_ior: f32,
+    ext_ior: f32,
+    /// Beckmann with visible normals, whose pdf uses Smith's approximate G1.
+    approximate: bool,
+}
+
+impl RoughCase {
+    fn new(
+        kind: &str,
+        what: &str,
+        mut props: Vec<(&str, Value)>,
+        int_ior: f32,
+        ext_ior: f32,
+    ) -> Self {
+        props.extend([
+            ("distribution", string(kind)),
+            ("int_ior", Value::Float(int_ior as f64)),
+            ("ext_ior", Value::Float(ext_ior as f64)),
+        ]);
+        Self {
+            what: format!("roughdielectric {what}"),
+            bsdf: build("roughdielectric", props),
+            int_ior,
+            ext_ior,
+            approximate: kind == "beckmann" && !what.contains("all normals"),
+        }
+    }
+}
+
+fn rough_dielectrics() -> Vec<RoughCase> {
+    let alpha = |a: f64| vec![("alpha", Value::Float(a))];
+    let all_normals = |a: f64| {
+        vec![
+            ("alpha", Value::Float(a)),
+            ("sample_visible", Value::Bool(false)),
+        ]
+    };
+    let anisotropic = vec![
+        ("alpha_u", Value::Float(0.05)),
+        ("alpha_v", Value::Float(0.3)),
+    ];
+    vec![
+        RoughCase::new("ggx", "ggx 0.1", alpha(0.1), 1.5, 1.0),
+        RoughCase::new("ggx", "ggx 0.4", alpha(0.4), 1.5, 1.0),
+        RoughCase::new("ggx", "ggx 0.05 x 0.3", anisotropic, 1.33, 1.0),
+        RoughCase::new("beckmann", "beckmann 0.2", alpha(0.2), 1.5, 1.0),
+        RoughCase::new(
             "beckmann",
             "beckmann 0.3, all normals",
-            vec![
-                ("alpha", Value::Float(0.3)),
-                ("sample_visible", Value::Bool(false)),
-            ],
+            all_normals(0.3),
             1.5,
             1.0,
         ),
-        (
+        RoughCase::new(
             "ggx",
             "ggx 0.3, all normals, denser outside",
-            vec![
-                ("alpha", Value::Float(0.3)),
-                ("sample_visible", Value::Bool(false)),
-            ],
+            all_normals(0.3),
             1.0,
             1.6,
         ),
-    ];
-    configs
-        .into_iter()
-        .map(|(kind, what, mut props, int_ior, ext_ior)| {
-            let approximate = kind == "beckmann" && !what.contains("all normals");
-            props.extend([
-                ("distribution", string(kind)),
-                ("int_ior", Value::Float(int_ior as f64)),
-                ("ext_ior", Value::Float(ext_ior as f64)),
-            ]);
-            let bsdf = build("roughdielectric", props);
-            let what = format!("roughdielectric {what}");
-            (what, bsdf, int_ior, ext_ior, approximate)
-        })
-        .collect()
+    ]
 }
 
 /// With radiance scaling, `f(a, b) / η_a² = f(b, a) / η_b²`, `η` the IOR of a direction's
@@ -169,19 +164,19 @@ fn rough_dielectric_samples_match_pdf_weights_and_reciprocity() {
     // Outside at two angles, inside near the normal and beyond the critical angle.
     let wos = [dir(25.0, 30.0), dir(70.0, 200.0), dir(160.0, 300.0)];
     let count = cases.len() * wos.len();
-    for (what, bsdf, int_ior, ext_ior, approximate) in &cases {
+    for case in &cases {
         for &wo in &wos {
             let test = Chi2Test {
                 test_count: count,
                 samples: 100_000,
                 ires: 8,
-                mass_tolerance: approximate.then_some(0.005),
+                mass_tolerance: case.approximate.then_some(0.005),
                 ..Default::default()
             };
-            chi2_with(what, &**bsdf, wo, &test);
-            check_weights(what, &**bsdf, wo);
+            chi2_with(&case.what, &*case.bsdf, wo, &test);
+            check_weights(&case.what, &*case.bsdf, wo);
         }
-        check_adjusted_reciprocity(what, &**bsdf, *int_ior, *ext_ior);
+        check_adjusted_reciprocity(&case.what, &*case.bsdf, case.int_ior, case.ext_ior);
     }
 }
 
@@ -209,7 +204,8 @@ fn energy_split(bsdf: &dyn Bsdf, wo: Vec3, n: usize) -> (f32, f32) {
 /// reflected and transmitted energies equal the quadratures of `∫ F G1 D_wo` and
 /// `∫ (1 − F) G1 D_wo` over visible normals (Mitsuba's `eval_reflectance`/
 /// `eval_transmittance`), from both sides, whichever normals are sampled (with all normals
-/// this tests the ratio of distributions in the weights). What is missing from 1 is the
+/// this tests the ratio of distributions in the weights: without it, as in Mitsuba 3, the
+/// transmitted energy at 80° is 0.815 instead of 0.757). What is missing from 1 is the
 /// multiple scattering the model ignores: nothing when nearly smooth, more when rough.
 #[test]
 fn white_rough_dielectric_loses_only_multiple_scattering() {
@@ -239,9 +235,6 @@ fn white_rough_dielectric_loses_only_multiple_scattering() {
         );
         let distr = MicrofacetDistribution::new(kind, alpha, alpha, true);
         for theta in [0.0f32, 50.0, 80.0, 150.0] {
-            if !visible && theta == 80.0 {
-                continue; // all-normal weights are too noisy at grazing angles for 1 %
-            }
             let wo = dir(theta, 10.0);
             // From inside, the mirrored problem with the inverse IOR.
             let (w, e) = if wo.z > 0.0 {
@@ -450,7 +443,11 @@ fn blend_is_the_weighted_mixture_and_samples_it() {
     let wos = [dir(20.0, 10.0), dir(65.0, 250.0), dir(140.0, 80.0)];
     for (what, a, b) in pairs {
         // One-sided BSDFs scatter nothing seen from below.
-        let wos = if a.plugin == "diffuse" { &wos[..2] } else { &wos[..] };
+        let wos = if a.plugin == "diffuse" {
+            &wos[..2]
+        } else {
+            &wos[..]
+        };
         let blend = wrapper(
             "blendbsdf",
             vec![("weight", Value::Float(0.3))],
