@@ -757,3 +757,59 @@ fn blend_albedo_is_the_mixture_of_albedos() {
         );
     }
 }
+
+/// What the path integrator makes of a mask: a shell of opacity 0 around a diffuse sphere in
+/// a uniform environment changes nothing. Rays pass through it as delta events, so emission
+/// behind it keeps its full weight; the shadow rays it blocks lose nothing on average, since
+/// the light they miss is found by BSDF sampling through the shell (with more noise).
+#[test]
+fn path_integrator_sees_through_a_transparent_mask() {
+    use crate::emitters::ConstantEmitter;
+    use crate::geometry::{Geometry, Sphere};
+    use crate::integrators::{Integrator, PathIntegrator};
+    use crate::math::{Mat4, Ray};
+    use crate::scene::SceneBuilder;
+    use crate::test_util::Stats;
+    let scene = |inner: bool, opacity: f32| {
+        let mut b = SceneBuilder::new();
+        let sphere =
+            |r| Geometry::Sphere(Sphere::new(Vec3::ZERO, r, &Mat4::IDENTITY, false).unwrap());
+        if inner {
+            b.add_shape(
+                sphere(1.0),
+                Arc::new(Diffuse::new(super::tests::constant(0.5))),
+                None,
+            );
+        }
+        let shell = Mask::new(
+            super::tests::constant(opacity),
+            Arc::new(Diffuse::new(super::tests::constant(0.8))),
+        );
+        b.add_shape(sphere(2.0), Arc::new(shell), None);
+        b.add_emitter(Arc::new(ConstantEmitter::new(Vec3::ONE)))
+            .unwrap();
+        b.build()
+    };
+    let path = PathIntegrator::default();
+    let ray = Ray::new(Vec3::new(0.3, 0.1, -5.0), Vec3::Z);
+    let mut rng = Pcg32::new(2);
+    // Nothing inside: the environment, exactly, through both walls.
+    let empty = scene(false, 0.0);
+    for _ in 0..100 {
+        assert_eq!(path.li(&empty, ray, &mut rng), Vec3::ONE);
+    }
+    // A convex diffuse sphere of albedo ρ in a uniform environment returns ρ L.
+    for (opacity, want) in [(0.0, 0.5), (1.0, 0.8)] {
+        let s = scene(true, opacity);
+        let mut st = Stats::default();
+        for _ in 0..20_000 {
+            st.add(path.li(&s, ray, &mut rng).y as f64);
+        }
+        assert!(
+            st.agrees(want, 4.0, 1e-4),
+            "opacity {opacity}: {} ± {} vs {want}",
+            st.mean(),
+            st.std_error()
+        );
+    }
+}
