@@ -273,16 +273,13 @@ impl Roughness {
     /// allowed), except that `alpha`, `alpha_u` and `alpha_v` may also be textures.
     pub fn from_object(obj: &Object, loader: &mut MaterialLoader) -> Result<Self, SceneError> {
         let textured = |name: &str| matches!(obj.value(name), Some(Value::Object(_)));
-        let Some((u, v)) = roughness_properties(obj, true)? else {
-            return Ok(Self::Constant(MicrofacetDistribution::from_object(
-                obj, true,
-            )?));
+        let (u, v) = match roughness_properties(obj, true)? {
+            Some((u, v)) if textured(u) || textured(v) => (u, v),
+            _ => {
+                let constant = MicrofacetDistribution::from_object(obj, true)?;
+                return Ok(Self::Constant(constant));
+            }
         };
-        if !textured(u) && !textured(v) {
-            return Ok(Self::Constant(MicrofacetDistribution::from_object(
-                obj, true,
-            )?));
-        }
         let (kind, sample_visible) = shape_from_object(obj)?;
         let default = Vec3::splat(DEFAULT_ALPHA);
         let alpha_u = loader.texture(obj, u, default)?;

@@ -51,9 +51,7 @@ impl Checkerboard {
             UvTransform::new(obj.transform("to_uv")?),
         ))
     }
-}
 
-impl Checkerboard {
     /// The colour texture of the check containing `si`.
     fn check(&self, si: &SurfaceInteraction) -> &dyn Texture {
         let uv = self.to_uv.apply(si.uv);
