@@ -2,10 +2,13 @@
 
 use anyhow::{bail, Context};
 use indicatif::{ProgressBar, ProgressStyle};
+use skeltrace_io::{mem_available, Bytes};
 use skeltrace_render::accel::AccelBackend;
 use skeltrace_render::image_io::{write_exr, write_png, RgbImage};
 use skeltrace_render::integrators::{self, Integrator, PathIntegrator};
-use skeltrace_render::render::{render, PassReport, RenderBudget, RenderSettings, Rendered};
+use skeltrace_render::render::{
+    peak_memory_estimate, render, PassReport, RenderBudget, RenderSettings, Rendered,
+};
 use skeltrace_render::scene::{default_sensor, Scene, SceneOptions};
 use skeltrace_render::sensors::Camera;
 use skeltrace_render::{builtin, Ray};
@@ -113,6 +116,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let budget = budget.unwrap_or(RenderBudget::Spp(camera.sampler.sample_count));
     let mut settings = RenderSettings::new(budget);
     settings.seed = args.seed.unwrap_or(camera.sampler.seed);
+    check_memory(&args.scene, &camera, &settings)?;
 
     let mut pool = rayon::ThreadPoolBuilder::new();
     if let Some(n) = args.threads {
@@ -189,6 +193,23 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         std::process::exit(130);
     }
     Ok(())
+}
+
+/// Refuses a render whose image buffers would not fit in the available memory, before they
+/// are allocated (an allocation failure would abort the process).
+fn check_memory(scene: &str, camera: &Camera, settings: &RenderSettings) -> anyhow::Result<()> {
+    let needed = peak_memory_estimate(camera, settings);
+    match mem_available() {
+        Some(available) if needed > available => bail!(
+            "{scene}: a {}×{} image needs about {} to render, but only {} is available \
+             (MemAvailable in /proc/meminfo)",
+            camera.film.width,
+            camera.film.height,
+            Bytes(needed),
+            Bytes(available)
+        ),
+        _ => Ok(()),
+    }
 }
 
 /// The stem of the default output name: the file's stem, or the built-in scene's name.

@@ -162,6 +162,31 @@ fn an_unused_define_is_an_error() {
 }
 
 #[test]
+fn an_image_too_large_for_memory_is_refused_before_allocating() {
+    // 65536² pixels need about 300 GiB: refused with the figures, not an allocation abort.
+    let dir = scratch("huge-film");
+    let out = skeltrace(
+        &[
+            "render",
+            "cornell",
+            "-D",
+            "resx=65536",
+            "-D",
+            "resy=65536",
+            "-o",
+            "o.exr",
+        ],
+        &dir,
+    );
+    let msg = stderr(&out);
+    assert_eq!(out.status.code(), Some(1), "{msg}");
+    for word in ["cornell", "65536×65536", "needs about", "GiB", "available"] {
+        assert!(msg.contains(word), "'{word}' not in: {msg}");
+    }
+    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
+}
+
+#[test]
 fn an_unknown_output_format_is_refused_before_rendering() {
     let dir = scratch("bad-ext");
     let out = skeltrace(&["render", "cornell", "-o", "out.tiff"], &dir);

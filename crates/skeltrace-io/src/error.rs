@@ -155,7 +155,7 @@ pub enum Error {
 }
 
 /// A byte count displayed with a binary unit, e.g. `1.5 GiB (1610612736 bytes)`.
-struct Bytes(u64);
+pub struct Bytes(pub u64);
 
 impl std::fmt::Display for Bytes {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {

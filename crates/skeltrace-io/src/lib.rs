@@ -46,6 +46,6 @@ mod read;
 mod write;
 
 pub use dtype::{Dtype, Endian, Scalar};
-pub use error::Error;
+pub use error::{Bytes, Error};
 pub use read::{mem_available, read_volume, Order, RawSpec, ReadOptions};
 pub use write::{write_skeleton, write_volume_npy, SkeletonFormat, SkeletonRecord};

@@ -12,6 +12,7 @@ use std::path::Path;
 
 mod common;
 use common::{files_in, header_number, scratch};
+use skeltrace_testdata::corrupt::mutation;
 
 /// A small random volume of values, kept as `f64` so the test can threshold them itself.
 #[derive(Clone, Debug)]
@@ -890,4 +891,73 @@ fn the_memory_check_uses_the_pipeline_estimate_plus_the_volume() {
         at(1 << 30),
         Err(Error::Truncated { found: 0, .. })
     ));
+}
+
+// ---------------------------------------------------------------- corrupted files
+
+/// A valid file of every format, by name: `(file name, bytes, raw layout if headerless)`.
+fn valid_file(format: usize, vals: &Values) -> (&'static str, Vec<u8>, Option<RawSpec>) {
+    let little = Endian::Little;
+    match format {
+        0 => ("a.npy", npy_bytes(vals, little, Order::ZFastest, 1), None),
+        1 => (
+            "a.npy",
+            npy_bytes(vals, Endian::Big, Order::XFastest, 3),
+            None,
+        ),
+        2 => ("a.vol", vol_bytes(vals, 2), None),
+        3 => ("a.vol", vol_bytes(vals, 3), None),
+        4 => ("a.pgm", pgm_bytes(vals), None),
+        5 => ("a.nrrd", nrrd_bytes(vals, little, "raw"), None),
+        6 => ("a.nrrd", nrrd_bytes(vals, little, "gzip"), None),
+        _ => {
+            let dtype = Dtype {
+                scalar: vals.scalar,
+                endian: little,
+            };
+            let raw = RawSpec {
+                shape: vals.shape,
+                dtype,
+                order: None,
+            };
+            ("a.bin", vals.bytes(little, Order::XFastest), Some(raw))
+        }
+    }
+}
+
+/// Memory the corrupted-file test lets a read use: enough for its small volumes, far too
+/// little for a corrupted size field, which must then be refused before allocating.
+const FUZZ_MEMORY: u64 = 64 << 20;
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(600))]
+
+    /// Any corruption of a valid file is read or refused with a one-line error naming the
+    /// file; never a panic, and never an allocation beyond the memory limit.
+    #[test]
+    fn corrupted_files_give_an_error_naming_the_file_never_a_panic(
+        format in 0usize..8, shape in shape(), seed: u64, m in mutation()
+    ) {
+        // PGM holds u8 or u16, DGtal u8; NRRD has no bool.
+        let scalar = match format {
+            2..=4 => Scalar::U8,
+            5 | 6 => Scalar::I16,
+            _ => Scalar::F32,
+        };
+        let vals = Values::random(shape, scalar, seed);
+        let (name, bytes, raw) = valid_file(format, &vals);
+        let dir = scratch("corrupt");
+        let path = dir.join(name);
+        std::fs::write(&path, m.apply(&bytes)).unwrap();
+        let options = ReadOptions { raw, memory_limit: Some(FUZZ_MEMORY), ..Default::default() };
+        match read_volume(&path, &options) {
+            Ok(v) => prop_assert!(v.shape().iter().product::<usize>() as u64 <= FUZZ_MEMORY),
+            Err(e) => {
+                let msg = e.to_string();
+                prop_assert!(msg.starts_with(&path.display().to_string()), "{msg:?} names the file");
+                prop_assert!(!msg.contains('\n'), "{msg:?} is one line");
+            }
+        }
+        std::fs::remove_dir_all(dir).unwrap();
+    }
 }

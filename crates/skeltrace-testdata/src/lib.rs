@@ -1,10 +1,13 @@
-//! Where the project's shared test data lives, for tests.
+//! For tests: where the project's shared test data lives, and corruptions of valid files
+//! ([`corrupt`]).
 //!
 //! The shared folder (scenes, volumes) sits beside the repository (`../shared`), or wherever
 //! `SKELTRACE_SHARED` points. Tests that need it call [`require_shared!`], which skips the
 //! test with a notice on stderr when the folder is absent, so that a checkout without the
 //! data still runs every other test.
 #![deny(missing_docs)]
+
+pub mod corrupt;
 
 use std::path::PathBuf;
 
