@@ -304,6 +304,43 @@ mod tests {
         }
     }
 
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(150))]
+
+        /// A corrupted EXR, PNG, HDR or JPEG is read or refused with an error naming the
+        /// file; never a panic (textures and environment maps come from users' scenes).
+        #[test]
+        fn corrupted_images_give_an_error_naming_the_file_never_a_panic(
+            img in image_strategy(4.0),
+            format in 0usize..4,
+            m in skeltrace_testdata::corrupt::mutation(),
+        ) {
+            let dir = scratch_dir("corrupt");
+            let name = ["c.exr", "c.png", "c.hdr", "c.jpg"][format];
+            let path = dir.join(name);
+            match format {
+                0 => write_exr(&path, &img).unwrap(),
+                1 => write_png(&path, &img, 0.0).unwrap(),
+                _ => {
+                    let flat: Vec<f32> = img.data.iter().flatten().copied().collect();
+                    let hdr = image::DynamicImage::ImageRgb32F(rgb_buffer(&path, &img, flat).unwrap());
+                    let (buf, kind) = if format == 2 {
+                        (hdr, image::ImageFormat::Hdr)
+                    } else {
+                        (image::DynamicImage::ImageRgb8(hdr.to_rgb8()), image::ImageFormat::Jpeg)
+                    };
+                    buf.save_with_format(&path, kind).unwrap();
+                }
+            }
+            let bytes = std::fs::read(&path).unwrap();
+            std::fs::write(&path, m.apply(&bytes)).unwrap();
+            if let Err(e) = read_rgb(&path) {
+                let msg = e.to_string();
+                prop_assert!(msg.contains(name), "{msg:?} names the file");
+            }
+        }
+    }
+
     #[test]
     fn rows_start_at_the_top() {
         let dir = scratch_dir("rows");

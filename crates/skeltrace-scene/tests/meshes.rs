@@ -403,3 +403,48 @@ proptest! {
         }
     }
 }
+
+// ------------------------------- corrupted files -------------------------------
+
+/// A parser's verdict on a corrupted file: a mesh or material list, or a one-line error
+/// naming the file; a panic fails the test by itself.
+fn refused_cleanly<T>(
+    result: Result<T, skeltrace_scene::SceneError>,
+    name: &str,
+) -> Result<(), TestCaseError> {
+    if let Err(e) = result {
+        let msg = e.to_string();
+        prop_assert!(msg.contains(name), "{msg:?} names {name}");
+        prop_assert!(!msg.contains('\n'), "{msg:?} is one line");
+    }
+    Ok(())
+}
+
+const MTL: &str = "# materials\nnewmtl red\nKd 0.8 0.1 0.1\nKs 0.2 0.2 0.2\nNs 120\nd 1\n\
+                   newmtl lamp\nKe 10 9 8\nNi 1.5\nmap_Kd tex/wood.png\n";
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(300))]
+
+    #[test]
+    fn corrupted_meshes_give_an_error_naming_the_file_never_a_panic(
+        p in polygons(),
+        format in 0usize..5,
+        m in skeltrace_testdata::corrupt::mutation(),
+    ) {
+        let (name, bytes) = match format {
+            0 => ("c.obj", write_obj(&p, &[false, true]).into_bytes()),
+            1 => ("c.ply", write_ply(&p, Encoding::Ascii, "uchar", "int")),
+            2 => ("c.ply", write_ply(&p, Encoding::Little, "uint", "ushort")),
+            3 => ("c.ply", write_ply(&p, Encoding::Big, "int", "uint")),
+            _ => ("c.mtl", MTL.as_bytes().to_vec()),
+        };
+        let bad = m.apply(&bytes);
+        let path = Path::new(name);
+        match format {
+            0 => refused_cleanly(obj::parse(&bad, path), name)?,
+            4 => refused_cleanly(mtl::parse(&bad, path), name)?,
+            _ => refused_cleanly(ply::parse(&bad, path), name)?,
+        }
+    }
+}

@@ -535,3 +535,66 @@ fn a_missing_scene_file_is_named() {
         "{err}"
     );
 }
+
+/// A scene using most of the loader's features: defaults, substitution, ids and refs,
+/// nested objects, every transform, every value type.
+const RICH_SCENE: &str = r#"<scene version="3.0.0">
+    <default name="spp" value="16"/>
+    <default name="res" value="64"/>
+    <integrator type="path"><integer name="max_depth" value="8"/></integrator>
+    <sensor type="perspective">
+        <float name="fov" value="39.3"/>
+        <transform name="to_world">
+            <lookat origin="0, 1, 6.8" target="0, 1, 0" up="0, 1, 0"/>
+        </transform>
+        <sampler type="independent"><integer name="sample_count" value="$spp"/></sampler>
+        <film type="hdrfilm">
+            <integer name="width" value="$res"/><integer name="height" value="$res"/>
+            <rfilter type="tent"/>
+        </film>
+    </sensor>
+    <bsdf type="twosided" id="white">
+        <bsdf type="diffuse"><rgb name="reflectance" value="0.885809, 0.698859, 0.666422"/></bsdf>
+    </bsdf>
+    <shape type="rectangle">
+        <transform name="to_world">
+            <matrix value="-1 0 0 0 0 1 0 0 0 0 -1 0 0 0 0 1"/>
+            <scale x="2" y="0.5" z="1"/><rotate y="1" angle="30"/><translate x="0" y="2" z="0"/>
+        </transform>
+        <ref id="white"/>
+        <boolean name="flip_normals" value="true"/>
+        <emitter type="area"><rgb name="radiance" value="17, 12, 4"/></emitter>
+        <spectrum name="unused" value="0.5"/>
+    </shape>
+    <shape type="sphere">
+        <point name="center" x="0.5" y="0.3" z="-0.2"/><float name="radius" value="0.3"/>
+        <bsdf type="conductor"><string name="material" value="Au"/></bsdf>
+    </shape>
+</scene>
+"#;
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(400))]
+
+    /// Any corruption of a valid scene is loaded or refused with a one-line error naming
+    /// the file; never a panic.
+    #[test]
+    fn corrupted_scenes_give_an_error_naming_the_file_never_a_panic(
+        m in skeltrace_testdata::corrupt::mutation()
+    ) {
+        let bad = m.apply(RICH_SCENE.as_bytes());
+        let text = String::from_utf8_lossy(&bad);
+        if let Err(e) = load_str(&text, Path::new("bad.xml"), &[], &MemorySource::new()) {
+            let msg = e.to_string();
+            prop_assert!(msg.contains("bad.xml"), "{msg:?} names the file");
+            prop_assert!(!msg.contains('\n'), "{msg:?} is one line");
+        }
+    }
+}
+
+#[test]
+fn the_rich_scene_loads() {
+    // The corrupted-scene test starts from a valid scene.
+    let scene = load_str(RICH_SCENE, Path::new("rich.xml"), &[], &MemorySource::new()).unwrap();
+    assert_eq!(scene.children.len(), 5);
+}

@@ -129,7 +129,26 @@ impl Geometry {
             Geometry::Disk(d) => d.bounds(),
         }
     }
+
+    /// An error unless the shape lies within [`MAX_COORDINATE`] of the origin on every axis.
+    pub fn check_extent(&self) -> Result<(), String> {
+        let (lo, hi) = self.bounds();
+        let reach = lo.abs().max(hi.abs()).max_element();
+        if reach <= MAX_COORDINATE {
+            Ok(())
+        } else {
+            Err(format!(
+                "the shape reaches {reach:e} from the origin; coordinates must be within \
+                 ±{MAX_COORDINATE:e} (check its to_world scale)"
+            ))
+        }
+    }
 }
+
+/// The largest world coordinate a shape may have: beyond it, squared distances and the
+/// bounding-box areas that BVH builders weigh overflow `f32` (10¹⁷ squared, times the
+/// builders' factors, stays below `f32::MAX` ≈ 3.4·10³⁸).
+pub const MAX_COORDINATE: f32 = 1e17;
 
 /// The local geometry at a surface point, before the shading frame is built.
 #[derive(Clone, Copy, Debug)]

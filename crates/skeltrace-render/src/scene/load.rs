@@ -231,6 +231,7 @@ impl Loader<'_> {
                 return self.unsupported(obj, &message);
             }
         };
+        geometry.check_extent().map_err(|e| obj.error(e))?;
         let bsdf = self.shape_bsdf(obj)?;
         let light = self.area_light(obj)?;
         self.builder.add_shape(geometry, bsdf, light);

@@ -298,3 +298,61 @@ fn envmaps_load_from_image_files_with_scale_and_rotation() {
     let err = err.unwrap_err().to_string();
     assert!(err.contains("s.xml:1") && err.contains("none.exr"), "{err}");
 }
+
+/// Loads `xml` as a whole render would (scene, camera, integrator) and traces a few camera
+/// paths; any step may refuse the scene, none may panic.
+fn load_and_trace(xml: &str, source: &MemorySource) -> Result<(), SceneError> {
+    let root = load_str(xml, Path::new("bad.xml"), &[], source)?;
+    let scene = Scene::from_object(&root, Path::new(""), source, SceneOptions::default())?;
+    let sensor = scene
+        .sensor
+        .as_ref()
+        .expect("the built-in scenes have a sensor");
+    let camera = crate::sensors::Camera::from_object(sensor)?;
+    let integrator = match &scene.integrator {
+        Some(obj) => crate::integrators::from_object(obj)?,
+        None => Box::new(PathIntegrator::default()),
+    };
+    let mut sampler = Pcg32::new(7);
+    for _ in 0..16 {
+        let ray = camera.sensor.sample_ray(sampler.next_2d());
+        integrator.li(&scene, ray, &mut sampler);
+    }
+    Ok(())
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(200))]
+
+    /// Any corruption of a built-in scene file is rendered or refused with a one-line
+    /// error naming the file; never a panic, in loading or in tracing.
+    #[test]
+    fn corrupted_scenes_load_or_fail_cleanly(
+        which in 0usize..2,
+        m in skeltrace_testdata::corrupt::mutation(),
+    ) {
+        let (xml, source) = builtin::scene(builtin::NAMES[which]).unwrap();
+        let bad = m.apply(xml.as_bytes());
+        if let Err(e) = load_and_trace(&String::from_utf8_lossy(&bad), &source) {
+            let msg = e.to_string();
+            proptest::prop_assert!(msg.contains("bad.xml") || msg.contains(".obj"), "{msg:?} names the file");
+            proptest::prop_assert!(!msg.contains('\n'), "{msg:?} is one line");
+        }
+    }
+}
+
+#[test]
+fn shapes_beyond_the_coordinate_limit_are_refused_with_their_location() {
+    // A sphere of radius 1e18: its bounding-box area overflows f32 in the BVH builder.
+    let xml = r#"<scene version="3.0.0">
+<shape type="sphere"><float name="radius" value="1e18"/></shape>
+</scene>"#;
+    let err = load(xml, &MemorySource::new()).unwrap_err().to_string();
+    assert!(
+        err.contains(":2:") && err.contains("1e18") && err.contains("to_world"),
+        "{err}"
+    );
+    // At the limit it loads.
+    let ok = xml.replace("1e18", "1e17");
+    assert!(load(&ok, &MemorySource::new()).is_ok());
+}
