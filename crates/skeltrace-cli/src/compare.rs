@@ -1,6 +1,6 @@
 //! `skeltrace compare`: error metrics of an image against a reference.
 
-use anyhow::{bail, Context};
+use anyhow::bail;
 use skeltrace_render::image_io::{read_rgb, RgbImage};
 use skeltrace_render::metrics;
 use std::path::{Path, PathBuf};
@@ -38,5 +38,6 @@ pub fn run(args: Args) -> anyhow::Result<()> {
 }
 
 fn read(path: &Path) -> anyhow::Result<RgbImage> {
-    read_rgb(path).with_context(|| format!("cannot read image {}", path.display()))
+    // The error names the file already.
+    Ok(read_rgb(path)?)
 }

@@ -62,11 +62,10 @@ fn a_missing_scene_file_is_named() {
     let dir = scratch("missing");
     let out = skeltrace(&["render", "nowhere/scene.xml"], &dir);
     assert!(!out.status.success());
-    assert!(
-        stderr(&out).contains("nowhere/scene.xml"),
-        "{}",
-        stderr(&out)
-    );
+    let msg = stderr(&out);
+    assert!(msg.contains("nowhere/scene.xml"), "{msg}");
+    // The operating system's reason once, not repeated by the error chain.
+    assert_eq!(msg.matches("os error").count(), 1, "{msg}");
     assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
 }
 

@@ -45,12 +45,12 @@ impl RgbImage {
 #[non_exhaustive]
 pub enum ImageError {
     /// The file cannot be opened, created or renamed.
-    #[error("{}: {source}", path.display())]
+    #[error("{}: {error}", path.display())]
     Io {
         /// The file.
         path: PathBuf,
-        /// The operating system's error.
-        source: std::io::Error,
+        /// The operating system's error (not a `source`: the message already shows it).
+        error: std::io::Error,
     },
     /// The file is not an image in a supported format (PNG, JPEG, OpenEXR, Radiance HDR).
     #[error("{}: cannot decode image: {message}", path.display())]
@@ -102,15 +102,15 @@ pub fn read_rgb_with(path: &Path, raw: bool) -> Result<RgbImage, ImageError> {
         path: path.to_path_buf(),
         message: e.to_string(),
     };
-    let reader = image::ImageReader::open(path).map_err(|source| ImageError::Io {
+    let reader = image::ImageReader::open(path).map_err(|error| ImageError::Io {
         path: path.to_path_buf(),
-        source,
+        error,
     })?;
     let reader = reader
         .with_guessed_format()
-        .map_err(|source| ImageError::Io {
+        .map_err(|error| ImageError::Io {
             path: path.to_path_buf(),
-            source,
+            error,
         })?;
     let img = reader.decode().map_err(|e| decode_error(&e))?;
     let linear_file = matches!(
@@ -208,9 +208,9 @@ fn write_atomic(
     let tmp = path.with_file_name(tmp_name);
     let result = write(&tmp)
         .map_err(|e| match e {
-            image::ImageError::IoError(source) => ImageError::Io {
+            image::ImageError::IoError(error) => ImageError::Io {
                 path: path.to_path_buf(),
-                source,
+                error,
             },
             e => ImageError::Encode {
                 path: path.to_path_buf(),
@@ -218,9 +218,9 @@ fn write_atomic(
             },
         })
         .and_then(|()| {
-            std::fs::rename(&tmp, path).map_err(|source| ImageError::Io {
+            std::fs::rename(&tmp, path).map_err(|error| ImageError::Io {
                 path: path.to_path_buf(),
-                source,
+                error,
             })
         });
     if result.is_err() {

@@ -261,12 +261,12 @@ impl Value {
 #[non_exhaustive]
 pub enum SceneError {
     /// A file that cannot be read.
-    #[error("{}: {source}", path.display())]
+    #[error("{}: {error}", path.display())]
     Io {
         /// The file.
         path: PathBuf,
-        /// The operating system's error.
-        source: std::io::Error,
+        /// The operating system's error (not a `source`: the message already shows it).
+        error: std::io::Error,
     },
     /// Malformed XML, or an element or attribute that is not allowed where it is.
     #[error("{loc}: {message}")]

@@ -19,9 +19,9 @@ pub struct FsSource;
 
 impl FileSource for FsSource {
     fn read(&self, path: &Path) -> Result<Vec<u8>, SceneError> {
-        std::fs::read(path).map_err(|source| SceneError::Io {
+        std::fs::read(path).map_err(|error| SceneError::Io {
             path: path.to_path_buf(),
-            source,
+            error,
         })
     }
 }
@@ -54,7 +54,7 @@ impl FileSource for MemorySource {
     fn read(&self, path: &Path) -> Result<Vec<u8>, SceneError> {
         self.files.get(path).cloned().ok_or_else(|| SceneError::Io {
             path: path.to_path_buf(),
-            source: std::io::Error::new(
+            error: std::io::Error::new(
                 std::io::ErrorKind::NotFound,
                 "no such file in the in-memory source",
             ),

@@ -73,7 +73,7 @@ pub fn load_str(
 fn read_text(source: &dyn FileSource, path: &Path) -> Result<String, SceneError> {
     String::from_utf8(source.read(path)?).map_err(|e| SceneError::Io {
         path: path.to_path_buf(),
-        source: std::io::Error::new(std::io::ErrorKind::InvalidData, e),
+        error: std::io::Error::new(std::io::ErrorKind::InvalidData, e),
     })
 }
 
