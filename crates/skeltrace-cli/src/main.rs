@@ -6,6 +6,7 @@
 use clap::{Parser, Subcommand};
 
 mod compare;
+mod output;
 mod render;
 mod skeletonize;
 

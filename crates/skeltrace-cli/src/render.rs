@@ -1,5 +1,6 @@
 //! `skeltrace render`: render a Mitsuba 3 scene (or a bare OBJ, or a built-in scene).
 
+use crate::output::check_output_dir;
 use anyhow::{bail, Context};
 use indicatif::{ProgressBar, ProgressStyle};
 use skeltrace_io::{mem_available, Bytes};
@@ -92,6 +93,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .clone()
         .unwrap_or_else(|| PathBuf::from(format!("{}.exr", scene_stem(&args.scene))));
     let format = output_format(&output)?;
+    check_output_dir(&output)?;
     if args.checkpoint_every == Some(0) {
         bail!("--checkpoint-every must be at least 1");
     }

@@ -4,6 +4,7 @@
 //! pipeline, writes the skeleton in the format of OUTPUT's extension and prints a one-line
 //! summary. Nothing is written when anything fails.
 
+use crate::output::check_output_dir;
 use anyhow::{bail, Context};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use skeltrace_io::{Dtype, Order, RawSpec, ReadOptions, SkeletonFormat, SkeletonRecord};
@@ -102,22 +103,6 @@ fn parse_order(s: &str) -> Result<Order, String> {
         "z-fastest" => Ok(Order::ZFastest),
         _ => Err(format!("{s:?}: expected x-fastest or z-fastest")),
     }
-}
-
-/// The output's directory must exist: checked before computing, the write checks the rest.
-fn check_output_dir(output: &Path) -> anyhow::Result<()> {
-    let dir = match output.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
-    };
-    if !dir.is_dir() {
-        bail!(
-            "{}: cannot write: directory {} does not exist",
-            output.display(),
-            dir.display()
-        );
-    }
-    Ok(())
 }
 
 /// The input volume: a file through skeltrace-io, or a generated shape.

@@ -186,6 +186,21 @@ fn an_image_too_large_for_memory_is_refused_before_allocating() {
 }
 
 #[test]
+fn a_missing_output_directory_is_refused_before_rendering() {
+    let dir = scratch("no-out-dir");
+    let out = skeltrace(&["render", "cornell", "-o", "nowhere/out.exr"], &dir);
+    let msg = stderr(&out);
+    assert!(!out.status.success());
+    assert!(
+        msg.contains("nowhere/out.exr") && msg.contains("does not exist"),
+        "{msg}"
+    );
+    // Refused at once: no progress bar, no render time.
+    assert!(!msg.contains("spp in"), "{msg}");
+    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
+}
+
+#[test]
 fn an_unknown_output_format_is_refused_before_rendering() {
     let dir = scratch("bad-ext");
     let out = skeltrace(&["render", "cornell", "-o", "out.tiff"], &dir);
