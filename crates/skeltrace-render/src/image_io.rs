@@ -45,12 +45,12 @@ impl RgbImage {
 #[non_exhaustive]
 pub enum ImageError {
     /// The file cannot be opened, created or renamed.
-    #[error("{}: {source}", path.display())]
+    #[error("{}: {error}", path.display())]
     Io {
         /// The file.
         path: PathBuf,
-        /// The operating system's error.
-        source: std::io::Error,
+        /// The operating system's error (not a `source`: the message already shows it).
+        error: std::io::Error,
     },
     /// The file is not an image in a supported format (PNG, JPEG, OpenEXR, Radiance HDR).
     #[error("{}: cannot decode image: {message}", path.display())]
@@ -102,15 +102,15 @@ pub fn read_rgb_with(path: &Path, raw: bool) -> Result<RgbImage, ImageError> {
         path: path.to_path_buf(),
         message: e.to_string(),
     };
-    let reader = image::ImageReader::open(path).map_err(|source| ImageError::Io {
+    let reader = image::ImageReader::open(path).map_err(|error| ImageError::Io {
         path: path.to_path_buf(),
-        source,
+        error,
     })?;
     let reader = reader
         .with_guessed_format()
-        .map_err(|source| ImageError::Io {
+        .map_err(|error| ImageError::Io {
             path: path.to_path_buf(),
-            source,
+            error,
         })?;
     let img = reader.decode().map_err(|e| decode_error(&e))?;
     let linear_file = matches!(
@@ -208,9 +208,9 @@ fn write_atomic(
     let tmp = path.with_file_name(tmp_name);
     let result = write(&tmp)
         .map_err(|e| match e {
-            image::ImageError::IoError(source) => ImageError::Io {
+            image::ImageError::IoError(error) => ImageError::Io {
                 path: path.to_path_buf(),
-                source,
+                error,
             },
             e => ImageError::Encode {
                 path: path.to_path_buf(),
@@ -218,9 +218,9 @@ fn write_atomic(
             },
         })
         .and_then(|()| {
-            std::fs::rename(&tmp, path).map_err(|source| ImageError::Io {
+            std::fs::rename(&tmp, path).map_err(|error| ImageError::Io {
                 path: path.to_path_buf(),
-                source,
+                error,
             })
         });
     if result.is_err() {
@@ -300,6 +300,43 @@ mod tests {
                 for c in 0..3 {
                     prop_assert!((srgb_to_linear(r[c]) - b[c]).abs() < 1e-6);
                 }
+            }
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(150))]
+
+        /// A corrupted EXR, PNG, HDR or JPEG is read or refused with an error naming the
+        /// file; never a panic (textures and environment maps come from users' scenes).
+        #[test]
+        fn corrupted_images_give_an_error_naming_the_file_never_a_panic(
+            img in image_strategy(4.0),
+            format in 0usize..4,
+            m in skeltrace_testdata::corrupt::mutation(),
+        ) {
+            let dir = scratch_dir("corrupt");
+            let name = ["c.exr", "c.png", "c.hdr", "c.jpg"][format];
+            let path = dir.join(name);
+            match format {
+                0 => write_exr(&path, &img).unwrap(),
+                1 => write_png(&path, &img, 0.0).unwrap(),
+                _ => {
+                    let flat: Vec<f32> = img.data.iter().flatten().copied().collect();
+                    let hdr = image::DynamicImage::ImageRgb32F(rgb_buffer(&path, &img, flat).unwrap());
+                    let (buf, kind) = if format == 2 {
+                        (hdr, image::ImageFormat::Hdr)
+                    } else {
+                        (image::DynamicImage::ImageRgb8(hdr.to_rgb8()), image::ImageFormat::Jpeg)
+                    };
+                    buf.save_with_format(&path, kind).unwrap();
+                }
+            }
+            let bytes = std::fs::read(&path).unwrap();
+            std::fs::write(&path, m.apply(&bytes)).unwrap();
+            if let Err(e) = read_rgb(&path) {
+                let msg = e.to_string();
+                prop_assert!(msg.contains(name), "{msg:?} names the file");
             }
         }
     }
