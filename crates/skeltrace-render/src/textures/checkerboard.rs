@@ -51,18 +51,29 @@ impl Checkerboard {
             UvTransform::new(obj.transform("to_uv")?),
         ))
     }
-}
 
-impl Texture for Checkerboard {
-    fn eval(&self, si: &SurfaceInteraction) -> Spectrum {
+    /// The colour texture of the check containing `si`.
+    fn check(&self, si: &SurfaceInteraction) -> &dyn Texture {
         let uv = self.to_uv.apply(si.uv);
         let upper_u = uv.x - uv.x.floor() > 0.5;
         let upper_v = uv.y - uv.y.floor() > 0.5;
         if upper_u == upper_v {
-            self.color0.eval(si)
+            &*self.color0
         } else {
-            self.color1.eval(si)
+            &*self.color1
         }
+    }
+}
+
+impl Texture for Checkerboard {
+    fn eval(&self, si: &SurfaceInteraction) -> Spectrum {
+        self.check(si).eval(si)
+    }
+
+    /// The scalar value of the check's own texture, consistent with `eval` (Mitsuba 3.9's
+    /// `eval_1` swaps the two colours).
+    fn eval_1(&self, si: &SurfaceInteraction) -> f32 {
+        self.check(si).eval_1(si)
     }
 
     fn mean(&self) -> Spectrum {

@@ -2,7 +2,7 @@
 
 use super::Texture;
 use crate::interaction::SurfaceInteraction;
-use crate::math::Spectrum;
+use crate::math::{Spectrum, Vec3};
 
 /// A uniform texture.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -11,6 +11,18 @@ pub struct ConstantTexture(pub Spectrum);
 impl Texture for ConstantTexture {
     fn eval(&self, _si: &SurfaceInteraction) -> Spectrum {
         self.0
+    }
+
+    /// The mean of the three channels, as Mitsuba's `rgb` values answer `eval_1`; a grey
+    /// (what a `<float>` becomes) gives its value exactly.
+    #[inline]
+    fn eval_1(&self, _si: &SurfaceInteraction) -> f32 {
+        let Vec3 { x, y, z } = self.0;
+        if x == y && y == z {
+            x
+        } else {
+            (x + y + z) / 3.0
+        }
     }
 
     fn mean(&self) -> Spectrum {
