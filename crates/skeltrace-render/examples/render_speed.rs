@@ -49,7 +49,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         ControlFlow::Continue(())
     });
     let secs = rendered.elapsed.as_secs_f64();
-    let samples = f64::from(camera.film.width * camera.film.height) * f64::from(rendered.spp);
+    let (width, height) = camera.film.image_size();
+    let samples = f64::from(width * height) * f64::from(rendered.spp);
     let image = rendered.film.develop();
     let mean: f64 = image
         .data
@@ -69,8 +70,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "{}: {}x{} at {} spp, {} threads, load {load:.2} s, render {secs:.3} s, \
          {:.3} Msamples/s, mean {mean:.5}, hash {hash:016x}",
         path.display(),
-        camera.film.width,
-        camera.film.height,
+        width,
+        height,
         rendered.spp,
         rayon::current_num_threads(),
         samples / secs / 1e6

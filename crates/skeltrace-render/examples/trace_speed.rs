@@ -81,7 +81,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .map(|i| {
             camera
                 .sensor
-                .sample_ray(Vec2::new(hash01(i, 1), hash01(i, 2)))
+                .sample_ray(Vec2::new(hash01(i, 1), hash01(i, 2)), Vec2::splat(0.5))
         })
         .collect();
     let hits: Vec<_> = primary.iter().filter_map(|r| scene.intersect(r)).collect();

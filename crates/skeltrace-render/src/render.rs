@@ -3,7 +3,13 @@
 //! The image is reproducible: each camera sample draws from its own stream keyed by
 //! `(seed, pixel, sample index)` ([`IndependentSampler::for_sample`]), tiles are splatted
 //! into their own [`ImageBlock`]s and merged in a fixed order, so the same seed and sample
-//! count give the same bits for any number of threads.
+//! count give the same bits for any number of threads. Pixels are keyed and tiles cut in
+//! the full frame ([`FilmDesc::pixel_index`], [`FilmDesc::sample_tiles`]), so a crop window
+//! renders the very samples of the full frame in the same order: with `sample_border`, a
+//! crop equals that window of the full render bit for bit.
+//!
+//! [`FilmDesc::pixel_index`]: crate::film::FilmDesc::pixel_index
+//! [`FilmDesc::sample_tiles`]: crate::film::FilmDesc::sample_tiles
 
 use crate::film::{Film, ImageBlock, PixelRect};
 use crate::math::{Ray, Spectrum, Vec2};
@@ -92,7 +98,7 @@ where
 {
     let start = Instant::now();
     let mut film = Film::new(camera.film);
-    let tiles = PixelRect::tiles(camera.film.width, camera.film.height, settings.tile_size);
+    let tiles = camera.film.sample_tiles(settings.tile_size);
     let per_pass = settings.spp_per_pass.max(1);
     let mut spp = 0;
     let mut cancelled = false;
@@ -161,13 +167,20 @@ where
     let mut block = film.block(rect);
     let (width, height) = (camera.film.width, camera.film.height);
     let inv_size = Vec2::new(1.0 / width as f32, 1.0 / height as f32);
-    for y in rect.y0..rect.y0 + rect.height {
-        for x in rect.x0..rect.x0 + rect.width {
-            let pixel = u64::from(y) * u64::from(width) + u64::from(x);
+    let lens = camera.sensor.needs_aperture_sample();
+    for y in rect.y0..rect.y0 + rect.height as i32 {
+        for x in rect.x0..rect.x0 + rect.width as i32 {
+            let pixel = camera.film.pixel_index(x, y);
             for s in samples.clone() {
                 let mut sampler = IndependentSampler::for_sample(seed, pixel, s.into());
                 let p = Vec2::new(x as f32, y as f32) + sampler.next_2d();
-                let ray = camera.sensor.sample_ray(p * inv_size);
+                // Mitsuba's aperture sample when the sensor has none to draw.
+                let aperture = if lens {
+                    sampler.next_2d()
+                } else {
+                    Vec2::splat(0.5)
+                };
+                let ray = camera.sensor.sample_ray(p * inv_size, aperture);
                 let l = radiance(&ray, &mut sampler);
                 block.put(p, l);
             }
@@ -185,13 +198,9 @@ mod tests {
     use crate::sensors::PerspectiveSensor;
 
     fn camera(width: u32, height: u32, filter: Filter) -> Camera {
-        let film = FilmDesc {
-            width,
-            height,
-            filter,
-        };
+        let film = FilmDesc::new(width, height, filter);
         Camera {
-            sensor: PerspectiveSensor::new(Mat4::IDENTITY, 1.0, film.aspect(), 1e-2, 1e4),
+            sensor: PerspectiveSensor::new(Mat4::IDENTITY, 1.0, film.aspect(), 1e-2, 1e4).into(),
             film,
             sampler: SamplerDesc::default(),
         }

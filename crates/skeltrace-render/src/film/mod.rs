@@ -17,48 +17,61 @@ use skeltrace_scene::{Object, ObjectKind, SceneError};
 /// What a scene's `<film>` asks for.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FilmDesc {
-    /// Width in pixels (`width`, Mitsuba's default 768).
+    /// Width in pixels of the full frame (`width`, Mitsuba's default 768).
     pub width: u32,
-    /// Height in pixels (`height`, default 576).
+    /// Height in pixels of the full frame (`height`, default 576).
     pub height: u32,
     /// The reconstruction filter (nested `<rfilter>`, default gaussian).
     pub filter: Filter,
+    /// The crop window, in pixels of the full frame: the part of the frame the image shows
+    /// (`crop_offset_x`, `crop_offset_y`, `crop_width`, `crop_height`; the full frame by
+    /// default). The sensor still sees the full frame: a crop is a window onto it.
+    pub crop: PixelRect,
+    /// Whether samples are also taken in the filter's border around the crop window, so that
+    /// pixels at its edges receive the same samples as inside (`sample_border`, default
+    /// false: edge pixels then see only the samples inside the window, as in Mitsuba).
+    pub sample_border: bool,
 }
 
 impl Default for FilmDesc {
-    /// Mitsuba's default film: 768 × 576, gaussian filter.
+    /// Mitsuba's default film: 768 × 576, gaussian filter, no crop.
     fn default() -> Self {
-        Self {
-            width: 768,
-            height: 576,
-            filter: Filter::default(),
-        }
+        Self::new(768, 576, Filter::default())
     }
 }
 
+/// The crop properties, by axis: (offset name, size name).
+const CROP_PROPERTIES: [(&str, &str); 2] = [
+    ("crop_offset_x", "crop_width"),
+    ("crop_offset_y", "crop_height"),
+];
+
 impl FilmDesc {
+    /// A `width × height` film showing the full frame, without `sample_border`.
+    pub fn new(width: u32, height: u32, filter: Filter) -> Self {
+        Self {
+            width,
+            height,
+            filter,
+            crop: PixelRect {
+                x0: 0,
+                y0: 0,
+                width,
+                height,
+            },
+            sample_border: false,
+        }
+    }
+
     /// Reads a `<film type="hdrfilm">`. Output-format properties (`file_format`,
     /// `pixel_format`, `component_format`) are accepted and ignored: the command line chooses
-    /// the output. Crop windows are not implemented and are an error.
+    /// the output. A crop window that leaves the frame is an error, as in Mitsuba.
     pub fn from_object(obj: &Object) -> Result<Self, SceneError> {
         if obj.plugin != "hdrfilm" {
             return Err(obj.error(format!(
                 "unsupported film '{}' (supported: hdrfilm)",
                 obj.plugin
             )));
-        }
-        for crop in [
-            "crop_offset_x",
-            "crop_offset_y",
-            "crop_width",
-            "crop_height",
-        ] {
-            if obj.value(crop).is_some() {
-                return Err(obj.property_error(
-                    crop,
-                    "expected no crop window (crop windows are not supported)",
-                ));
-            }
         }
         let defaults = Self::default();
         let size = |name: &str, default: u32| -> Result<u32, SceneError> {
@@ -72,26 +85,141 @@ impl FilmDesc {
             Some(f) => Filter::from_object(f)?,
             None => defaults.filter,
         };
-        Ok(Self {
-            width: size("width", defaults.width)?,
-            height: size("height", defaults.height)?,
+        let mut film = Self::new(
+            size("width", defaults.width)?,
+            size("height", defaults.height)?,
             filter,
-        })
+        );
+        let [x, y] = [(0, film.width), (1, film.height)].map(|(axis, extent)| {
+            crop_axis(
+                obj,
+                CROP_PROPERTIES[axis],
+                extent,
+                ["width", "height"][axis],
+            )
+        });
+        let ((x0, width), (y0, height)) = (x?, y?);
+        film.crop = PixelRect {
+            x0,
+            y0,
+            width,
+            height,
+        };
+        film.sample_border = obj.bool_or("sample_border", false)?;
+        Ok(film)
     }
 
-    /// Width over height.
+    /// Width over height of the full frame.
     pub fn aspect(&self) -> f32 {
         self.width as f32 / self.height as f32
     }
+
+    /// The size of the developed image: the crop window's.
+    pub fn image_size(&self) -> (u32, u32) {
+        (self.crop.width, self.crop.height)
+    }
+
+    /// How far beyond the crop window samples are taken: the filter's border with
+    /// `sample_border`, else none.
+    fn sample_margin(&self) -> u32 {
+        if self.sample_border {
+            self.filter.border_size()
+        } else {
+            0
+        }
+    }
+
+    /// The pixels to sample, in tiles of at most `tile × tile` pixels in row-major order: the
+    /// crop window (grown by the filter's border with `sample_border`), cut along the tile
+    /// grid of the full frame. Because the grid is the full frame's, a crop renders the
+    /// same blocks as the full frame restricted to the window, hence the same sums.
+    pub fn sample_tiles(&self, tile: u32) -> Vec<PixelRect> {
+        let m = self.sample_margin();
+        let grow = |r: PixelRect| PixelRect {
+            x0: r.x0 - m as i32,
+            y0: r.y0 - m as i32,
+            width: r.width + 2 * m,
+            height: r.height + 2 * m,
+        };
+        let frame = grow(PixelRect {
+            x0: 0,
+            y0: 0,
+            width: self.width,
+            height: self.height,
+        });
+        let wanted = grow(self.crop);
+        PixelRect::tiles(frame.width, frame.height, tile)
+            .into_iter()
+            .filter_map(|t| {
+                let t = PixelRect {
+                    x0: t.x0 + frame.x0,
+                    y0: t.y0 + frame.y0,
+                    ..t
+                };
+                t.intersection(&wanted)
+            })
+            .collect()
+    }
+
+    /// The key of pixel `(x, y)` of the full frame for the sample streams: `y · width + x`
+    /// inside the frame, and distinct keys above `width · height` for the border pixels
+    /// around it that `sample_border` samples. A pixel's key, hence its samples, does not
+    /// depend on the crop window.
+    #[inline]
+    pub fn pixel_index(&self, x: i32, y: i32) -> u64 {
+        let (w, h) = (i64::from(self.width), i64::from(self.height));
+        let (x, y) = (i64::from(x), i64::from(y));
+        if (0..w).contains(&x) && (0..h).contains(&y) {
+            return (y * w + x) as u64;
+        }
+        let m = i64::from(self.filter.border_size());
+        (w * h + (y + m) * (w + 2 * m) + (x + m)) as u64
+    }
 }
 
-/// A rectangle of pixels: `x0 ≤ x < x0 + width`, `y0 ≤ y < y0 + height`.
+/// One axis of the crop window, `(offset, size)`, checked against the frame's `extent`.
+fn crop_axis(
+    obj: &Object,
+    (offset_name, size_name): (&str, &str),
+    extent: u32,
+    extent_name: &str,
+) -> Result<(i32, u32), SceneError> {
+    let offset = obj.int_or(offset_name, 0)?;
+    let size = obj.int_or(size_name, extent.into())?;
+    if !(0..i64::from(extent)).contains(&offset) {
+        return Err(obj.property_error(
+            offset_name,
+            format!("expected an integer in 0..{extent} (the film's {extent_name} is {extent})"),
+        ));
+    }
+    if size < 1 {
+        return Err(obj.property_error(size_name, "expected a positive integer"));
+    }
+    if offset + size > i64::from(extent) {
+        let blame = if obj.value(size_name).is_some() {
+            size_name
+        } else {
+            offset_name
+        };
+        return Err(obj.property_error(
+            blame,
+            format!(
+                "the crop window leaves the film: {offset_name} + {size_name} = {offset} + \
+                 {size} > {extent_name} = {extent}"
+            ),
+        ));
+    }
+    Ok((offset as i32, size as u32))
+}
+
+/// A rectangle of pixels: `x0 ≤ x < x0 + width`, `y0 ≤ y < y0 + height`. Corners may be
+/// negative: with `sample_border`, samples are taken in pixels beyond the frame's edges.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct PixelRect {
     /// Left column.
-    pub x0: u32,
+    pub x0: i32,
     /// Top row.
-    pub y0: u32,
+    pub y0: i32,
     /// Number of columns.
     pub width: u32,
     /// Number of rows.
@@ -107,14 +235,42 @@ impl PixelRect {
         for y0 in (0..height).step_by(tile as usize) {
             for x0 in (0..width).step_by(tile as usize) {
                 tiles.push(PixelRect {
-                    x0,
-                    y0,
+                    x0: x0 as i32,
+                    y0: y0 as i32,
                     width: tile.min(width - x0),
                     height: tile.min(height - y0),
                 });
             }
         }
         tiles
+    }
+
+    /// The pixels in both rectangles, if any.
+    pub fn intersection(&self, other: &PixelRect) -> Option<PixelRect> {
+        let (x0, y0) = (self.x0.max(other.x0), self.y0.max(other.y0));
+        let x1 = self.x1().min(other.x1());
+        let y1 = self.y1().min(other.y1());
+        (x0 < x1 && y0 < y1).then(|| PixelRect {
+            x0,
+            y0,
+            width: (x1 - x0) as u32,
+            height: (y1 - y0) as u32,
+        })
+    }
+
+    /// Whether pixel `(x, y)` is in the rectangle.
+    pub fn contains(&self, x: i32, y: i32) -> bool {
+        (self.x0..self.x1()).contains(&x) && (self.y0..self.y1()).contains(&y)
+    }
+
+    /// One past the right column.
+    fn x1(&self) -> i32 {
+        self.x0 + self.width as i32
+    }
+
+    /// One past the bottom row.
+    fn y1(&self) -> i32 {
+        self.y0 + self.height as i32
     }
 }
 
@@ -178,7 +334,8 @@ impl ImageBlock {
     }
 }
 
-/// The accumulated image: per-pixel weighted sums over all the samples taken so far.
+/// The accumulated image: per-pixel weighted sums over all the samples taken so far, for the
+/// pixels of the crop window.
 ///
 /// Sums are kept in `f64` so that long progressive renders do not lose precision.
 #[derive(Clone, Debug)]
@@ -190,13 +347,14 @@ pub struct Film {
 impl Film {
     /// An empty film.
     pub fn new(desc: FilmDesc) -> Self {
+        let (w, h) = desc.image_size();
         Self {
             desc,
-            data: vec![[0.0; 4]; desc.width as usize * desc.height as usize],
+            data: vec![[0.0; 4]; w as usize * h as usize],
         }
     }
 
-    /// The film's size and filter.
+    /// The film's size, crop window and filter.
     pub fn desc(&self) -> &FilmDesc {
         &self.desc
     }
@@ -206,26 +364,29 @@ impl Film {
         ImageBlock::new(rect, self.desc.filter)
     }
 
-    /// Adds a block's sums; the parts of its border outside the image are dropped (Mitsuba's
-    /// `hdrfilm` without `sample_border`).
+    /// Adds a block's sums; the parts of its border outside the crop window are dropped
+    /// (Mitsuba's `hdrfilm`).
     pub fn merge(&mut self, block: &ImageBlock) {
         let stride = block.stride();
-        let ox = block.rect.x0 as i64 - block.border as i64;
-        let oy = block.rect.y0 as i64 - block.border as i64;
+        let crop = self.desc.crop;
+        let ox = block.rect.x0 - block.border as i32;
+        let oy = block.rect.y0 - block.border as i32;
         for (i, cell) in block.data.iter().enumerate() {
-            let x = ox + (i as u32 % stride) as i64;
-            let y = oy + (i as u32 / stride) as i64;
-            if x < 0 || y < 0 || x >= self.desc.width as i64 || y >= self.desc.height as i64 {
+            let x = ox + (i as u32 % stride) as i32;
+            let y = oy + (i as u32 / stride) as i32;
+            if !crop.contains(x, y) {
                 continue;
             }
-            let acc = &mut self.data[(y * self.desc.width as i64 + x) as usize];
+            let index = (y - crop.y0) as usize * crop.width as usize + (x - crop.x0) as usize;
+            let acc = &mut self.data[index];
             for c in 0..4 {
                 acc[c] += f64::from(cell[c]);
             }
         }
     }
 
-    /// The image: each pixel's weighted mean radiance (black where no sample reached).
+    /// The image of the crop window: each pixel's weighted mean radiance (black where no
+    /// sample reached).
     pub fn develop(&self) -> RgbImage {
         let data = self
             .data
@@ -238,9 +399,10 @@ impl Film {
                 }
             })
             .collect();
+        let (width, height) = self.desc.image_size();
         RgbImage {
-            width: self.desc.width,
-            height: self.desc.height,
+            width,
+            height,
             data,
         }
     }
@@ -252,11 +414,7 @@ mod tests {
     use crate::samplers::Pcg32;
 
     fn desc(width: u32, height: u32, filter: Filter) -> FilmDesc {
-        FilmDesc {
-            width,
-            height,
-            filter,
-        }
+        FilmDesc::new(width, height, filter)
     }
 
     fn random_splats(n: usize, w: u32, h: u32, seed: u64) -> Vec<(Vec2, Spectrum)> {
@@ -305,10 +463,7 @@ mod tests {
                 for rect in PixelRect::tiles(d.width, d.height, tile) {
                     let mut block = film.block(rect);
                     for (p, l) in &splats {
-                        let (x, y) = (p.x as u32, p.y as u32);
-                        if (rect.x0..rect.x0 + rect.width).contains(&x)
-                            && (rect.y0..rect.y0 + rect.height).contains(&y)
-                        {
+                        if rect.contains(p.x as i32, p.y as i32) {
                             block.put(*p, *l);
                         }
                     }
@@ -377,9 +532,9 @@ mod tests {
         for (w, h, t) in [(1, 1, 16), (17, 5, 4), (64, 64, 16), (33, 31, 32)] {
             let mut seen = vec![0u8; (w * h) as usize];
             for r in PixelRect::tiles(w, h, t) {
-                for y in r.y0..r.y0 + r.height {
-                    for x in r.x0..r.x0 + r.width {
-                        seen[(y * w + x) as usize] += 1;
+                for y in r.y0..r.y0 + r.height as i32 {
+                    for x in r.x0..r.x0 + r.width as i32 {
+                        seen[(y * w as i32 + x) as usize] += 1;
                     }
                 }
             }

@@ -1,21 +1,86 @@
 //! Sensors (`<sensor>`): where primary rays come from, with the film and sampler they own.
+//!
+//! Sensors take positions on the full frame: a crop window ([`FilmDesc::crop`]) only chooses
+//! which pixels are rendered, so that a crop is exactly a window onto the full image.
 
+mod orthographic;
 mod perspective;
+mod thinlens;
 
+pub use orthographic::OrthographicSensor;
 pub use perspective::{FovAxis, PerspectiveSensor};
+pub use thinlens::ThinLensSensor;
 
 use crate::film::FilmDesc;
+use crate::math::{Ray, Vec2};
 use crate::samplers::SamplerDesc;
 use skeltrace_scene::{Object, ObjectKind, SceneError};
 use std::sync::Arc;
+
+/// Sensor plugins the loader builds.
+pub const SUPPORTED_SENSORS: &[&str] = &["perspective", "thinlens", "orthographic"];
+
+/// A camera model (Mitsuba's sensor plugins).
+#[derive(Clone, Copy, Debug)]
+pub enum Sensor {
+    /// `perspective`: a pinhole.
+    Perspective(PerspectiveSensor),
+    /// `thinlens`: a perspective camera with a lens aperture (depth of field).
+    ThinLens(ThinLensSensor),
+    /// `orthographic`: parallel rays.
+    Orthographic(OrthographicSensor),
+}
+
+impl Sensor {
+    /// Reads a `<sensor>` of one of the [`SUPPORTED_SENSORS`] for `film`.
+    pub fn from_object(obj: &Object, film: &FilmDesc) -> Result<Self, SceneError> {
+        Ok(match obj.plugin.as_str() {
+            "perspective" => Sensor::Perspective(PerspectiveSensor::from_object(obj, film)?),
+            "thinlens" => Sensor::ThinLens(ThinLensSensor::from_object(obj, film)?),
+            "orthographic" => Sensor::Orthographic(OrthographicSensor::from_object(obj, film)?),
+            other => {
+                return Err(obj.error(format!(
+                    "unsupported sensor '{other}' (supported: {})",
+                    SUPPORTED_SENSORS.join(", ")
+                )))
+            }
+        })
+    }
+
+    /// Whether [`Sensor::sample_ray`] uses its aperture sample: the render loop draws one
+    /// only then (after the film position, as Mitsuba), so that pinhole renders keep their
+    /// random streams.
+    #[inline]
+    pub fn needs_aperture_sample(&self) -> bool {
+        matches!(self, Sensor::ThinLens(_))
+    }
+
+    /// The primary ray through `film_pos`, a position on the full frame normalised to
+    /// `[0, 1]²` (`(0, 0)` top left), through the aperture point of `aperture_sample`
+    /// (`[0, 1)²`; ignored by pinhole and orthographic cameras).
+    #[inline]
+    pub fn sample_ray(&self, film_pos: Vec2, aperture_sample: Vec2) -> Ray {
+        match self {
+            Sensor::Perspective(s) => s.sample_ray(film_pos),
+            Sensor::ThinLens(s) => s.sample_ray(film_pos, aperture_sample),
+            Sensor::Orthographic(s) => s.sample_ray(film_pos),
+        }
+    }
+}
+
+impl From<PerspectiveSensor> for Sensor {
+    fn from(s: PerspectiveSensor) -> Self {
+        Sensor::Perspective(s)
+    }
+}
 
 /// A scene's camera: the sensor with its `<film>` and `<sampler>` (Mitsuba nests both in the
 /// `<sensor>`).
 #[derive(Clone, Copy, Debug)]
 pub struct Camera {
-    /// The pinhole camera.
-    pub sensor: PerspectiveSensor,
-    /// Resolution and reconstruction filter.
+    /// The camera model.
+    pub sensor: Sensor,
+    /// Resolution, crop window and reconstruction filter.
     pub film: FilmDesc,
     /// Sample count and seed.
     pub sampler: SamplerDesc,
@@ -33,7 +98,7 @@ impl Camera {
             None => SamplerDesc::default(),
         };
         Ok(Self {
-            sensor: PerspectiveSensor::from_object(sensor, &film)?,
+            sensor: Sensor::from_object(sensor, &film)?,
             film,
             sampler,
         })
@@ -43,6 +108,20 @@ impl Camera {
 /// The first unnamed child of `kind`, or else the named property `name`.
 fn nested<'a>(obj: &'a Object, kind: ObjectKind, name: &str) -> Option<&'a Arc<Object>> {
     obj.children_of(kind).next().or_else(|| obj.object(name))
+}
+
+/// `near_clip` (default 1e-2) and `far_clip` (1e4) of a projective sensor, checked as
+/// Mitsuba: `0 < near_clip < far_clip`.
+fn clip_range(obj: &Object) -> Result<(f32, f32), SceneError> {
+    let near_clip = obj.float_or("near_clip", 1e-2)?;
+    let far_clip = obj.float_or("far_clip", 1e4)?;
+    if !(near_clip > 0.0 && near_clip.is_finite()) {
+        return Err(obj.property_error("near_clip", "expected a positive number"));
+    }
+    if !(far_clip > near_clip) {
+        return Err(obj.property_error("far_clip", "expected a number above near_clip"));
+    }
+    Ok((near_clip, far_clip))
 }
 
 #[cfg(test)]
@@ -99,7 +178,9 @@ mod tests {
             ),
         ];
         for (cam, pos, o, d, t_max) in cases {
-            let ray = cam.sensor.sample_ray(Vec2::new(pos.0, pos.1));
+            let ray = cam
+                .sensor
+                .sample_ray(Vec2::new(pos.0, pos.1), Vec2::splat(0.5));
             assert!(
                 (ray.o - Vec3::from(o)).length() < 1e-4,
                 "{pos:?}: o = {}",

@@ -4,6 +4,7 @@
 //! (`left = up × dir`), so the film's x axis, which runs to the right of the image, is camera
 //! −x, and the film's y axis, which runs down, is camera −y.
 
+use super::clip_range;
 use crate::film::FilmDesc;
 use crate::math::{Mat4, Ray, Vec2, Vec3};
 use skeltrace_scene::{Object, SceneError};
@@ -63,6 +64,9 @@ pub struct PerspectiveSensor {
     aspect: f32,
     near_clip: f32,
     far_clip: f32,
+    /// Mitsuba's `principal_point_offset_x/_y`: the shift of the film's centre from the
+    /// optical axis, in units of the film's width and height.
+    principal_point_offset: Vec2,
 }
 
 /// Mitsuba's tolerance for "no scale" in a camera transform.
@@ -77,20 +81,39 @@ impl PerspectiveSensor {
             aspect,
             near_clip,
             far_clip,
+            principal_point_offset: Vec2::ZERO,
         }
     }
 
-    /// Reads a `<sensor type="perspective">` for `film`: `fov` (degrees) with `fov_axis`, or
-    /// `focal_length` (`"50mm"` by default, over the 36 × 24 mm film diagonal, as Mitsuba),
-    /// `near_clip` (1e-2), `far_clip` (1e4), `to_world` (rigid: scale is an error as in
-    /// Mitsuba).
+    /// This camera with its principal point moved by `offset` (fractions of the film's
+    /// width and height; positive x moves the view to the right, positive y down).
+    pub fn with_principal_point_offset(mut self, offset: Vec2) -> Self {
+        self.principal_point_offset = offset;
+        self
+    }
+
+    /// Reads a `<sensor type="perspective">` for `film`: the pinhole properties of
+    /// [`PerspectiveSensor::pinhole_from_object`] and `principal_point_offset_x`,
+    /// `principal_point_offset_y` (0).
     pub fn from_object(obj: &Object, film: &FilmDesc) -> Result<Self, SceneError> {
-        if obj.plugin != "perspective" {
-            return Err(obj.error(format!(
-                "unsupported sensor '{}' (supported: perspective)",
-                obj.plugin
-            )));
+        let mut offset = Vec2::ZERO;
+        for (axis, name) in ["principal_point_offset_x", "principal_point_offset_y"]
+            .into_iter()
+            .enumerate()
+        {
+            offset[axis] = obj.float_or(name, 0.0)?;
+            if !offset[axis].is_finite() {
+                return Err(obj.property_error(name, "expected a finite number"));
+            }
         }
+        Ok(Self::pinhole_from_object(obj, film)?.with_principal_point_offset(offset))
+    }
+
+    /// The pinhole of a `perspective` or `thinlens` sensor for `film`: `fov` (degrees) with
+    /// `fov_axis`, or `focal_length` (`"50mm"` by default, over the 36 × 24 mm film
+    /// diagonal, as Mitsuba), `near_clip` (1e-2), `far_clip` (1e4), `to_world` (rigid:
+    /// scale is an error as in Mitsuba).
+    pub fn pinhole_from_object(obj: &Object, film: &FilmDesc) -> Result<Self, SceneError> {
         let aspect = film.aspect();
         let fov_x = match (obj.float("fov")?, obj.string("focal_length")?) {
             (Some(_), Some(_)) => {
@@ -117,14 +140,7 @@ impl PerspectiveSensor {
                 FovAxis::Diagonal.to_fov_x(2.0 * (0.5 * diagonal_mm / mm).atan(), aspect)
             }
         };
-        let near_clip = obj.float_or("near_clip", 1e-2)?;
-        let far_clip = obj.float_or("far_clip", 1e4)?;
-        if !(near_clip > 0.0 && near_clip.is_finite()) {
-            return Err(obj.property_error("near_clip", "expected a positive number"));
-        }
-        if far_clip.partial_cmp(&near_clip) != Some(std::cmp::Ordering::Greater) {
-            return Err(obj.property_error("far_clip", "expected a number above near_clip"));
-        }
+        let (near_clip, far_clip) = clip_range(obj)?;
         let to_world = obj.transform("to_world")?;
         let has_scale = [to_world.x_axis, to_world.y_axis, to_world.z_axis]
             .iter()
@@ -136,14 +152,12 @@ impl PerspectiveSensor {
         Ok(Self::new(to_world, fov_x, aspect, near_clip, far_clip))
     }
 
-    /// The primary ray through `film_pos`, a position on the film normalised to `[0, 1]²`
-    /// (`(0, 0)` top left, `(1, 1)` bottom right). It starts on the near clipping plane and
-    /// ends on the far one, as in Mitsuba.
+    /// The primary ray through `film_pos`, a position on the full frame normalised to
+    /// `[0, 1]²` (`(0, 0)` top left, `(1, 1)` bottom right). It starts on the near clipping
+    /// plane and ends on the far one, as in Mitsuba.
     #[inline]
     pub fn sample_ray(&self, film_pos: Vec2) -> Ray {
-        let x = (1.0 - 2.0 * film_pos.x) * self.tan_half_fov_x;
-        let y = (1.0 - 2.0 * film_pos.y) * self.tan_half_fov_x / self.aspect;
-        let d_cam = Vec3::new(x, y, 1.0).normalize();
+        let d_cam = self.image_plane_point(film_pos).normalize();
         let inv_z = 1.0 / d_cam.z;
         let d = self.to_world.transform_vector3(d_cam).normalize();
         let o = self.to_world.w_axis.truncate() + d * (self.near_clip * inv_z);
@@ -152,6 +166,26 @@ impl PerspectiveSensor {
             d,
             t_max: (self.far_clip - self.near_clip) * inv_z,
         }
+    }
+
+    /// The camera-space point of the image plane at distance 1 (`z = 1`) that `film_pos`
+    /// looks through.
+    #[inline]
+    pub(super) fn image_plane_point(&self, film_pos: Vec2) -> Vec3 {
+        let p = film_pos + self.principal_point_offset;
+        let x = (1.0 - 2.0 * p.x) * self.tan_half_fov_x;
+        let y = (1.0 - 2.0 * p.y) * self.tan_half_fov_x / self.aspect;
+        Vec3::new(x, y, 1.0)
+    }
+
+    /// The camera-to-world transform (rigid).
+    pub(super) fn to_world(&self) -> &Mat4 {
+        &self.to_world
+    }
+
+    /// The `(near_clip, far_clip)` distances along the optical axis.
+    pub(super) fn clip_range(&self) -> (f32, f32) {
+        (self.near_clip, self.far_clip)
     }
 
     /// The camera's position, world space.
