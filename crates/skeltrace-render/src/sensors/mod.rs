@@ -118,7 +118,7 @@ fn clip_range(obj: &Object) -> Result<(f32, f32), SceneError> {
     if !(near_clip > 0.0 && near_clip.is_finite()) {
         return Err(obj.property_error("near_clip", "expected a positive number"));
     }
-    if !(far_clip > near_clip) {
+    if far_clip.partial_cmp(&near_clip) != Some(std::cmp::Ordering::Greater) {
         return Err(obj.property_error("far_clip", "expected a number above near_clip"));
     }
     Ok((near_clip, far_clip))

@@ -179,7 +179,7 @@ impl PerspectiveSensor {
     }
 
     /// The camera-to-world transform (rigid).
-    pub(super) fn to_world(&self) -> &Mat4 {
+    pub(super) fn camera_to_world(&self) -> &Mat4 {
         &self.to_world
     }
 

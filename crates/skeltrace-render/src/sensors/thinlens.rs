@@ -75,7 +75,7 @@ impl ThinLensSensor {
         let focus = self.pinhole.image_plane_point(film_pos) * self.focus_distance;
         let d_cam = (focus - lens).normalize();
         let inv_z = 1.0 / d_cam.z;
-        let to_world = self.pinhole.to_world();
+        let to_world = self.pinhole.camera_to_world();
         let (near_clip, far_clip) = self.pinhole.clip_range();
         let d = to_world.transform_vector3(d_cam).normalize();
         let o = to_world.transform_point3(lens) + d * (near_clip * inv_z);
