@@ -194,8 +194,9 @@ mod tests {
     use super::*;
     use crate::film::{FilmDesc, Filter};
     use crate::math::{Mat4, Vec3};
+    use crate::samplers::Pcg32;
     use crate::samplers::SamplerDesc;
-    use crate::sensors::PerspectiveSensor;
+    use crate::sensors::{PerspectiveSensor, Sensor, ThinLensSensor};
 
     fn camera(width: u32, height: u32, filter: Filter) -> Camera {
         let film = FilmDesc::new(width, height, filter);
@@ -225,6 +226,119 @@ mod tests {
                 ControlFlow::Continue(())
             })
         })
+    }
+
+    fn crop(film: FilmDesc, x0: i32, y0: i32, width: u32, height: u32, border: bool) -> Camera {
+        let mut cam = camera(film.width, film.height, film.filter);
+        cam.film.crop = PixelRect {
+            x0,
+            y0,
+            width,
+            height,
+        };
+        cam.film.sample_border = border;
+        cam
+    }
+
+    /// A crop window renders that window of the full frame. With `sample_border` (on both
+    /// renders), every pixel equals the full render's bit for bit; without it, every pixel
+    /// whose filter footprint stays in the window (or runs off the frame) does, while the
+    /// pixels along an inner edge of the window miss the samples beyond it, as in Mitsuba.
+    /// Random windows, several filters and tile sizes, 1 to 3 threads.
+    #[test]
+    fn crops_are_windows_of_the_full_render() {
+        let mut rng = Pcg32::new(17, 3);
+        let filters = [
+            (Filter::Gaussian { stddev: 0.5 }, 8),
+            (Filter::Tent { radius: 1.0 }, 5),
+            (Filter::default_box(), 16),
+            (Filter::Tent { radius: 2.6 }, 7),
+        ];
+        for (filter, tile) in filters {
+            let (w, h) = (29, 21);
+            let mut settings = RenderSettings::new(RenderBudget::Spp(3));
+            settings.spp_per_pass = 2;
+            settings.tile_size = tile;
+            let full = |border| {
+                run(
+                    &crop(FilmDesc::new(w, h, filter), 0, 0, w, h, border),
+                    &settings,
+                    2,
+                )
+            };
+            let full = [false, true].map(|border| full(border).film.develop());
+            let b = filter.border_size() as i32;
+            let mut edge_differs = false;
+            for trial in 0..6 {
+                let x0 = (rng.next_f32() * (w - 1) as f32) as i32;
+                let y0 = (rng.next_f32() * (h - 1) as f32) as i32;
+                let cw = 1 + (rng.next_f32() * (w as i32 - x0) as f32) as u32;
+                let ch = 1 + (rng.next_f32() * (h as i32 - y0) as f32) as u32;
+                let (cw, ch) = (cw.min(w - x0 as u32), ch.min(h - y0 as u32));
+                for border in [false, true] {
+                    let cam = crop(FilmDesc::new(w, h, filter), x0, y0, cw, ch, border);
+                    let img = run(&cam, &settings, 1 + trial % 3).film.develop();
+                    assert_eq!((img.width, img.height), (cw, ch));
+                    let reference = &full[usize::from(border)];
+                    for (j, i) in (0..ch).flat_map(|j| (0..cw).map(move |i| (j, i))) {
+                        let (x, y) = (x0 + i as i32, y0 + j as i32);
+                        let inside = |v: i32, lo: i32, n: u32, extent: u32| {
+                            (v - b >= lo || lo == 0)
+                                && (v + b < lo + n as i32 || lo + n as i32 == extent as i32)
+                        };
+                        let footprint_in = inside(x, x0, cw, w) && inside(y, y0, ch, h);
+                        let same = img.pixel(i, j) == reference.pixel(x as u32, y as u32);
+                        if border || footprint_in {
+                            assert!(same, "{filter:?} crop ({x0}, {y0}, {cw}, {ch}) border {border}: pixel ({x}, {y})");
+                        }
+                        edge_differs |= !same;
+                    }
+                }
+            }
+            // The default box reaches beyond its pixel only within 1e-5 of the edge.
+            if filter != Filter::default_box() {
+                assert!(edge_differs, "{filter:?}: no crop edge missed a sample");
+            }
+        }
+    }
+
+    /// A radiance that depends on the ray only, smoothly.
+    fn sky(ray: &Ray, _: &mut dyn Sampler) -> Spectrum {
+        Vec3::new(ray.d.x.abs(), 0.5 + ray.d.y, 1.0 + 0.1 * ray.o.x)
+    }
+
+    /// A thin lens whose aperture shrinks to zero renders the pinhole image (the lens
+    /// sample it draws moves the rays by at most the radius); a wide one does not.
+    #[test]
+    fn a_vanishing_aperture_renders_the_pinhole_image() {
+        let pinhole = camera(24, 16, Filter::Gaussian { stddev: 0.5 });
+        let Sensor::Perspective(p) = pinhole.sensor else {
+            unreachable!()
+        };
+        let settings = RenderSettings::new(RenderBudget::Spp(4));
+        let cancel = AtomicBool::new(false);
+        let image = |cam: &Camera| {
+            render(cam, &sky, &settings, &cancel, &mut |_| {
+                ControlFlow::Continue(())
+            })
+            .film
+            .develop()
+        };
+        let reference = image(&pinhole);
+        let max_diff = |radius: f32| {
+            let lens = Camera {
+                sensor: Sensor::ThinLens(ThinLensSensor::new(p, radius, 3.0)),
+                ..pinhole
+            };
+            image(&lens)
+                .data
+                .iter()
+                .zip(&reference.data)
+                .flat_map(|(a, b)| (0..3).map(move |c| (a[c] - b[c]).abs()))
+                .fold(0.0f32, f32::max)
+        };
+        assert!(max_diff(0.0) < 1e-5 && max_diff(1e-6) < 1e-5);
+        assert!(max_diff(0.5) > 1e-2);
     }
 
     #[test]

@@ -308,23 +308,27 @@ impl ImageBlock {
     pub fn put(&mut self, p: Vec2, l: Spectrum) {
         let l = if l.is_finite() { l } else { Spectrum::ZERO };
         let r = self.filter.radius();
-        // Position relative to the centre of the block's first (border) pixel.
-        let px = p.x - (self.rect.x0 as f32 - self.border as f32) - 0.5;
-        let py = p.y - (self.rect.y0 as f32 - self.border as f32) - 0.5;
-        let stride = self.stride();
-        let rows = self.rect.height + 2 * self.border;
-        let x_lo = (px - r).ceil().max(0.0) as u32;
-        let y_lo = (py - r).ceil().max(0.0) as u32;
-        let x_hi = ((px + r).floor() as i64).min(stride as i64 - 1);
-        let y_hi = ((py + r).floor() as i64).min(rows as i64 - 1);
-        for y in y_lo as i64..=y_hi {
-            let wy = self.filter.eval(y as f32 - py);
+        let border = self.border as i32;
+        // The block's first (border) pixel and its extent, in frame coordinates.
+        let (bx, by) = (self.rect.x0 - border, self.rect.y0 - border);
+        let stride = self.stride() as i32;
+        let rows = (self.rect.height + 2 * self.border) as i32;
+        // Pixels whose centre `c + ½` is within the radius. Offsets are taken in frame
+        // coordinates, so a pixel's weights do not depend on which block it falls in: a crop
+        // window's blocks give the bits of the full frame's.
+        let x_lo = ((p.x - 0.5 - r).ceil() as i32).max(bx);
+        let y_lo = ((p.y - 0.5 - r).ceil() as i32).max(by);
+        let x_hi = ((p.x - 0.5 + r).floor() as i32).min(bx + stride - 1);
+        let y_hi = ((p.y - 0.5 + r).floor() as i32).min(by + rows - 1);
+        for y in y_lo..=y_hi {
+            let wy = self.filter.eval(y as f32 + 0.5 - p.y);
             if wy == 0.0 {
                 continue;
             }
-            for x in x_lo as i64..=x_hi {
-                let w = wy * self.filter.eval(x as f32 - px);
-                let cell = &mut self.data[(y as u32 * stride + x as u32) as usize];
+            let row = ((y - by) * stride - bx) as isize;
+            for x in x_lo..=x_hi {
+                let w = wy * self.filter.eval(x as f32 + 0.5 - p.x);
+                let cell = &mut self.data[(row + x as isize) as usize];
                 cell[0] += w * l.x;
                 cell[1] += w * l.y;
                 cell[2] += w * l.z;
@@ -525,6 +529,72 @@ mod tests {
         let black = render(Spectrum::ZERO);
         assert_eq!(render(Spectrum::new(f32::NAN, 1.0, 1.0)), black);
         assert_eq!(render(Spectrum::splat(f32::INFINITY)), black);
+    }
+
+    /// The sampled tiles cover the crop window (grown by the filter's border with
+    /// `sample_border`) exactly once, each inside one tile of the full frame's grid, for
+    /// random windows; pixel keys are `y·width + x` in the frame and distinct over all the
+    /// pixels `sample_border` can reach.
+    #[test]
+    fn sample_tiles_cut_the_window_along_the_frame_grid() {
+        let mut rng = Pcg32::new(4, 4);
+        for trial in 0..200 {
+            let filter = [Filter::default_box(), Filter::Gaussian { stddev: 0.5 }][trial % 2];
+            let (w, h) = (
+                1 + (rng.next_f32() * 40.0) as u32,
+                1 + (rng.next_f32() * 30.0) as u32,
+            );
+            let mut d = desc(w, h, filter);
+            let x0 = (rng.next_f32() * w as f32) as u32;
+            let y0 = (rng.next_f32() * h as f32) as u32;
+            d.crop = PixelRect {
+                x0: x0 as i32,
+                y0: y0 as i32,
+                width: 1 + (rng.next_f32() * (w - x0) as f32) as u32 % (w - x0),
+                height: 1 + (rng.next_f32() * (h - y0) as f32) as u32 % (h - y0),
+            };
+            d.sample_border = trial % 4 < 2;
+            let m = if d.sample_border {
+                filter.border_size() as i32
+            } else {
+                0
+            };
+            let tile = 1 + (rng.next_f32() * 9.0) as u32;
+            let mut seen = std::collections::HashMap::new();
+            for t in d.sample_tiles(tile) {
+                let cell = |v: i32| (v + m).div_euclid(tile as i32);
+                let last = (t.x0 + t.width as i32 - 1, t.y0 + t.height as i32 - 1);
+                assert_eq!(
+                    (cell(t.x0), cell(t.y0)),
+                    (cell(last.0), cell(last.1)),
+                    "{t:?}"
+                );
+                for y in t.y0..=last.1 {
+                    for x in t.x0..=last.0 {
+                        *seen.entry((x, y)).or_insert(0) += 1;
+                    }
+                }
+            }
+            let c = d.crop;
+            let (cw, ch) = (c.width as i32 + 2 * m, c.height as i32 + 2 * m);
+            assert_eq!(seen.len() as i32, cw * ch);
+            for y in c.y0 - m..c.y0 - m + ch {
+                for x in c.x0 - m..c.x0 - m + cw {
+                    assert_eq!(seen.get(&(x, y)), Some(&1), "{d:?} tile {tile}");
+                }
+            }
+            let b = filter.border_size() as i32;
+            let mut keys = std::collections::HashSet::new();
+            for y in -b..h as i32 + b {
+                for x in -b..w as i32 + b {
+                    let k = d.pixel_index(x, y);
+                    if (0..w as i32).contains(&x) && (0..h as i32).contains(&y) {
+                        assert_eq!(k, (y * w as i32 + x) as u64);
+                    }
+                    assert!(keys.insert(k), "key {k} of ({x}, {y}) taken");
+                }
+            }
+        }
     }
 
     #[test]

@@ -127,6 +127,7 @@ fn clip_range(obj: &Object) -> Result<(f32, f32), SceneError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::film::Filter;
     use crate::math::{Vec2, Vec3};
     use skeltrace_scene::{load_str, MemorySource};
     use std::path::Path;
@@ -139,48 +140,65 @@ mod tests {
     }
 
     /// Primary rays against Mitsuba 3.9's own `sensor.sample_ray` (scalar_rgb) for the same
-    /// sensor XML: a `lookat` camera and Veach Ajar's matrix camera.
+    /// sensor XML: a `lookat` camera, Veach Ajar's matrix camera, a principal point offset,
+    /// a thin lens and a scaled orthographic camera. (With a crop window, Mitsuba maps
+    /// crop-relative positions back to the full frame and gives the same rays.)
     #[test]
     fn rays_match_mitsuba() {
-        let lookat = camera(
+        let film = |w: u32, h: u32| {
+            format!(
+                r#"<film type="hdrfilm"><integer name="width" value="{w}"/><integer name="height" value="{h}"/></film>"#
+            )
+        };
+        let lookat = camera(&format!(
             r#"<sensor type="perspective"><float name="fov" value="90"/>
             <transform name="to_world"><lookat origin="0,0,0" target="0,0,1" up="0,1,0"/></transform>
-            <film type="hdrfilm"><integer name="width" value="8"/><integer name="height" value="4"/></film>
-            </sensor>"#,
-        );
-        let veach = camera(
+            {}</sensor>"#,
+            film(8, 4)
+        ));
+        let veach = camera(&format!(
             r#"<sensor type="perspective"><float name="fov" value="60"/>
             <transform name="to_world"><matrix value="-0.137283 -0.0319925 -0.990015 4.05402 2.71355e-008 0.999478 -0.0322983 1.61647 0.990532 -0.00443408 -0.137213 -2.30652 0 0 0 1"/></transform>
-            <film type="hdrfilm"><integer name="width" value="128"/><integer name="height" value="72"/></film>
-            </sensor>"#,
-        );
+            {}</sensor>"#,
+            film(128, 72)
+        ));
+        let shifted = camera(&format!(
+            r#"<sensor type="perspective"><float name="fov" value="60"/>
+            <float name="principal_point_offset_x" value="0.1"/><float name="principal_point_offset_y" value="-0.2"/>
+            <transform name="to_world"><lookat origin="0,0,0" target="0,0,1" up="0,1,0"/></transform>
+            {}</sensor>"#,
+            film(8, 4)
+        ));
+        let thin = camera(&format!(
+            r#"<sensor type="thinlens"><float name="fov" value="70"/>
+            <float name="aperture_radius" value="0.3"/><float name="focus_distance" value="2.5"/>
+            <transform name="to_world"><lookat origin="1,2,3" target="0,0.5,-1" up="0,1,0"/></transform>
+            {}</sensor>"#,
+            film(8, 6)
+        ));
+        let ortho = camera(&format!(
+            r#"<sensor type="orthographic"><float name="near_clip" value="0.5"/><float name="far_clip" value="20"/>
+            <transform name="to_world"><scale x="2" y="3" z="4"/><lookat origin="1,2,3" target="0,0,1" up="0,1,0"/></transform>
+            {}</sensor>"#,
+            film(8, 4)
+        ));
+        let (a, b) = (((0.25, 0.1), (0.3, 0.8)), ((0.9, 0.6), (0.7, 0.15)));
+        #[rustfmt::skip]
         let cases = [
-            (
-                &lookat,
-                (0.9, 0.5),
-                [-0.008, 0.0, 0.01],
-                [-0.624695, 0.0, 0.780869],
-                12806.23,
-            ),
-            (
-                &lookat,
-                (0.25, 0.1),
-                [0.005, 0.004, 0.01],
-                [0.421076, 0.336861, 0.842152],
-                11874.33,
-            ),
-            (
-                &veach,
-                (0.25, 0.1),
-                [4.04364, 1.61874, -2.30504],
-                [-0.967549, 0.21195, 0.137566],
-                10727.68,
-            ),
+            (&lookat, ((0.9, 0.5), (0.5, 0.5)), [-0.008, 0.0, 0.01], [-0.624695, 0.0, 0.780869], 12806.23),
+            (&lookat, ((0.25, 0.1), (0.5, 0.5)), [0.005, 0.004, 0.01], [0.421076, 0.336861, 0.842152], 11874.33),
+            (&veach, ((0.25, 0.1), (0.5, 0.5)), [4.04364, 1.61874, -2.30504], [-0.967549, 0.21195, 0.137566], 10727.68),
+            (&shifted, a, [0.001732, 0.003464, 0.01], [0.161515, 0.323029, 0.932505], 10723.795),
+            (&shifted, b, [-0.005774, 0.000577, 0.01], [-0.499376, 0.049938, 0.864945], 11561.417),
+            (&thin, a, [1.068065, 2.146435, 2.917102], [-0.559397, -0.005017, -0.828884], 11300.769),
+            (&thin, b, [0.930826, 1.818503, 3.074386], [0.303318, -0.317184, -0.89855], 11648.196),
+            (&ortho, a, [-0.918865, 1.561094, 1.398339], [-0.333333, -0.666667, -0.666667], 19.5),
+            (&ortho, b, [1.853859, 0.44306, 1.13001], [-0.333333, -0.666667, -0.666667], 19.5),
         ];
-        for (cam, pos, o, d, t_max) in cases {
+        for (cam, (pos, lens), o, d, t_max) in cases {
             let ray = cam
                 .sensor
-                .sample_ray(Vec2::new(pos.0, pos.1), Vec2::splat(0.5));
+                .sample_ray(Vec2::new(pos.0, pos.1), Vec2::new(lens.0, lens.1));
             assert!(
                 (ray.o - Vec3::from(o)).length() < 1e-4,
                 "{pos:?}: o = {}",
@@ -197,5 +215,60 @@ mod tests {
                 ray.t_max
             );
         }
+    }
+
+    fn error(sensor_xml: &str) -> String {
+        let xml = format!("<scene version=\"3.0.0\">{sensor_xml}</scene>");
+        let root = load_str(&xml, Path::new("test.xml"), &[], &MemorySource::new()).unwrap();
+        let sensor = root.children_of(ObjectKind::Sensor).next().unwrap();
+        Camera::from_object(sensor).unwrap_err().to_string()
+    }
+
+    /// Bad sensor and crop values are errors naming the file, line and property.
+    #[test]
+    fn bad_values_are_located_errors() {
+        let film = |props: &str| {
+            format!(
+                "<sensor type=\"perspective\">\n<film type=\"hdrfilm\"><integer name=\"width\" value=\"64\"/><integer name=\"height\" value=\"32\"/>\n{props}</film></sensor>"
+            )
+        };
+        #[rustfmt::skip]
+        let cases = [
+            (film(r#"<integer name="crop_offset_x" value="40"/><integer name="crop_width" value="30"/>"#), "test.xml:3", "crop_width", "40 + 30 > width = 64"),
+            (film(r#"<integer name="crop_offset_y" value="20"/>"#), "test.xml:3", "crop_offset_y", "20 + 32 > height = 32"),
+            (film(r#"<integer name="crop_offset_x" value="-1"/>"#), "test.xml:3", "crop_offset_x", "expected an integer in 0..64"),
+            (film(r#"<integer name="crop_height" value="0"/>"#), "test.xml:3", "crop_height", "positive"),
+            ("<sensor type=\"thinlens\">\n<float name=\"aperture_radius\" value=\"-0.1\"/></sensor>".into(), "test.xml:2", "aperture_radius", "zero or more"),
+            ("<sensor type=\"thinlens\">\n<float name=\"fov\" value=\"40\"/></sensor>".into(), "test.xml:1", "thinlens", "missing required property 'aperture_radius'"),
+            ("<sensor type=\"thinlens\"><float name=\"aperture_radius\" value=\"1\"/>\n<float name=\"focus_distance\" value=\"0\"/></sensor>".into(), "test.xml:2", "focus_distance", "positive"),
+            ("<sensor type=\"thinlens\"><float name=\"aperture_radius\" value=\"1\"/>\n<float name=\"principal_point_offset_x\" value=\"0.1\"/></sensor>".into(), "test.xml:2", "principal_point_offset_x", "not a thinlens property"),
+            ("<sensor type=\"orthographic\">\n<transform name=\"to_world\"><scale x=\"0\"/></transform></sensor>".into(), "test.xml:2", "to_world", "invertible"),
+            ("<sensor type=\"orthographic\">\n<float name=\"near_clip\" value=\"2\"/><float name=\"far_clip\" value=\"1\"/></sensor>".into(), "test.xml:2", "far_clip", "above near_clip"),
+            ("<sensor type=\"fisheye\">\n</sensor>".into(), "test.xml:1", "fisheye", "supported: perspective, thinlens, orthographic"),
+        ];
+        for (xml, at, name, message) in cases {
+            let e = error(&xml);
+            assert!(
+                e.contains(at) && e.contains(name) && e.contains(message),
+                "{xml}\n -> {e}"
+            );
+        }
+    }
+
+    /// A crop window and `sample_border` are read as given, and the image has the crop's size.
+    #[test]
+    fn crop_windows_are_read() {
+        let cam = camera(
+            r#"<sensor type="perspective"><film type="hdrfilm">
+            <integer name="width" value="64"/><integer name="height" value="32"/>
+            <integer name="crop_offset_x" value="10"/><integer name="crop_offset_y" value="4"/>
+            <integer name="crop_width" value="54"/><integer name="crop_height" value="7"/>
+            <boolean name="sample_border" value="true"/></film></sensor>"#,
+        );
+        let f = cam.film;
+        assert_eq!((f.width, f.height, f.image_size()), (64, 32, (54, 7)));
+        assert_eq!((f.crop.x0, f.crop.y0, f.sample_border), (10, 4, true));
+        let full = camera(r#"<sensor type="perspective"/>"#).film;
+        assert_eq!(full, FilmDesc::new(768, 576, Filter::default()));
     }
 }

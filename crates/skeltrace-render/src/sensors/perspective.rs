@@ -96,16 +96,10 @@ impl PerspectiveSensor {
     /// [`PerspectiveSensor::pinhole_from_object`] and `principal_point_offset_x`,
     /// `principal_point_offset_y` (0).
     pub fn from_object(obj: &Object, film: &FilmDesc) -> Result<Self, SceneError> {
-        let mut offset = Vec2::ZERO;
-        for (axis, name) in ["principal_point_offset_x", "principal_point_offset_y"]
-            .into_iter()
-            .enumerate()
-        {
-            offset[axis] = obj.float_or(name, 0.0)?;
-            if !offset[axis].is_finite() {
-                return Err(obj.property_error(name, "expected a finite number"));
-            }
-        }
+        let offset = Vec2::new(
+            obj.float_or("principal_point_offset_x", 0.0)?,
+            obj.float_or("principal_point_offset_y", 0.0)?,
+        );
         Ok(Self::pinhole_from_object(obj, film)?.with_principal_point_offset(offset))
     }
 

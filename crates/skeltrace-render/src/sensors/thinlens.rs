@@ -51,14 +51,14 @@ impl ThinLensSensor {
         let aperture_radius = obj
             .float("aperture_radius")?
             .ok_or_else(|| obj.error("missing required property 'aperture_radius'"))?;
-        if !(aperture_radius >= 0.0 && aperture_radius.is_finite()) {
+        if aperture_radius < 0.0 {
             return Err(obj.property_error(
                 "aperture_radius",
                 "expected a radius of zero or more (scene units)",
             ));
         }
         let focus_distance = obj.float_or("focus_distance", pinhole.clip_range().1)?;
-        if !(focus_distance > 0.0 && focus_distance.is_finite()) {
+        if focus_distance <= 0.0 {
             return Err(obj.property_error("focus_distance", "expected a positive distance"));
         }
         Ok(Self::new(pinhole, aperture_radius, focus_distance))
