@@ -268,6 +268,14 @@ impl Sidecar<'_> {
             "interrupted": self.rendered.cancelled,
             "seed": self.seed,
             "resolution": [film.width, film.height],
+            // The part of the frame the image shows (the full frame without a crop window).
+            "crop": {
+                "offset_x": film.crop.x0,
+                "offset_y": film.crop.y0,
+                "width": film.crop.width,
+                "height": film.crop.height,
+            },
+            "sample_border": film.sample_border,
             "integrator": self.loaded.integrator_name,
             "max_depth": self.loaded.max_depth,
             "threads": self.threads,
