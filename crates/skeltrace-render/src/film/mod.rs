@@ -5,6 +5,10 @@
 //! at `p` adds `w·L` and `w` to every pixel whose centre is within the filter's radius, with
 //! `w = f(cx − px)·f(cy − py)`; a pixel's value is `Σ w·L / Σ w` (Mitsuba normalises by the
 //! sum of the filter weights, so the filter's scale does not matter).
+//!
+//! A crop window ([`FilmDesc::crop`]) keeps these full-frame coordinates: the film holds
+//! only the window's pixels, and only the samples taken in the window (and, with
+//! `sample_border`, in the filter's border around it) reach them, as in Mitsuba.
 
 mod filters;
 
@@ -39,12 +43,6 @@ impl Default for FilmDesc {
         Self::new(768, 576, Filter::default())
     }
 }
-
-/// The crop properties, by axis: (offset name, size name).
-const CROP_PROPERTIES: [(&str, &str); 2] = [
-    ("crop_offset_x", "crop_width"),
-    ("crop_offset_y", "crop_height"),
-];
 
 impl FilmDesc {
     /// A `width × height` film showing the full frame, without `sample_border`.
@@ -90,15 +88,12 @@ impl FilmDesc {
             size("height", defaults.height)?,
             filter,
         );
-        let [x, y] = [(0, film.width), (1, film.height)].map(|(axis, extent)| {
-            crop_axis(
-                obj,
-                CROP_PROPERTIES[axis],
-                extent,
-                ["width", "height"][axis],
-            )
-        });
-        let ((x0, width), (y0, height)) = (x?, y?);
+        let (x0, width) = crop_axis(obj, ("crop_offset_x", "crop_width"), ("width", film.width))?;
+        let (y0, height) = crop_axis(
+            obj,
+            ("crop_offset_y", "crop_height"),
+            ("height", film.height),
+        )?;
         film.crop = PixelRect {
             x0,
             y0,
@@ -177,12 +172,13 @@ impl FilmDesc {
     }
 }
 
-/// One axis of the crop window, `(offset, size)`, checked against the frame's `extent`.
+/// One axis of the crop window, `(offset, size)` from the properties
+/// `(offset_name, size_name)`, checked against the frame's `extent` (property
+/// `extent_name`).
 fn crop_axis(
     obj: &Object,
     (offset_name, size_name): (&str, &str),
-    extent: u32,
-    extent_name: &str,
+    (extent_name, extent): (&str, u32),
 ) -> Result<(i32, u32), SceneError> {
     let offset = obj.int_or(offset_name, 0)?;
     let size = obj.int_or(size_name, extent.into())?;
