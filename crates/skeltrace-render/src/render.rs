@@ -5,8 +5,9 @@
 //! into their own [`ImageBlock`]s and merged in a fixed order, so the same seed and sample
 //! count give the same bits for any number of threads. Pixels are keyed and tiles cut in
 //! the full frame ([`FilmDesc::pixel_index`], [`FilmDesc::sample_tiles`]), so a crop window
-//! renders the very samples of the full frame in the same order: with `sample_border`, a
-//! crop equals that window of the full render bit for bit.
+//! renders the very samples of the full frame in the same order: with `sample_border` (on
+//! both), a crop equals that window of the full render bit for bit; without it, so do the
+//! pixels whose filter footprint stays in the window.
 //!
 //! [`FilmDesc::pixel_index`]: crate::film::FilmDesc::pixel_index
 //! [`FilmDesc::sample_tiles`]: crate::film::FilmDesc::sample_tiles
