@@ -62,11 +62,10 @@ fn a_missing_scene_file_is_named() {
     let dir = scratch("missing");
     let out = skeltrace(&["render", "nowhere/scene.xml"], &dir);
     assert!(!out.status.success());
-    assert!(
-        stderr(&out).contains("nowhere/scene.xml"),
-        "{}",
-        stderr(&out)
-    );
+    let msg = stderr(&out);
+    assert!(msg.contains("nowhere/scene.xml"), "{msg}");
+    // The operating system's reason once, not repeated by the error chain.
+    assert_eq!(msg.matches("os error").count(), 1, "{msg}");
     assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
 }
 
@@ -159,6 +158,46 @@ fn an_unused_define_is_an_error() {
     assert!(!out.status.success());
     assert!(stderr(&out).contains("nonsense"), "{}", stderr(&out));
     assert!(!dir.join("o.exr").exists());
+}
+
+#[test]
+fn an_image_too_large_for_memory_is_refused_before_allocating() {
+    // 65536² pixels need about 300 GiB: refused with the figures, not an allocation abort.
+    let dir = scratch("huge-film");
+    let out = skeltrace(
+        &[
+            "render",
+            "cornell",
+            "-D",
+            "resx=65536",
+            "-D",
+            "resy=65536",
+            "-o",
+            "o.exr",
+        ],
+        &dir,
+    );
+    let msg = stderr(&out);
+    assert_eq!(out.status.code(), Some(1), "{msg}");
+    for word in ["cornell", "65536×65536", "needs about", "GiB", "available"] {
+        assert!(msg.contains(word), "'{word}' not in: {msg}");
+    }
+    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
+}
+
+#[test]
+fn a_missing_output_directory_is_refused_before_rendering() {
+    let dir = scratch("no-out-dir");
+    let out = skeltrace(&["render", "cornell", "-o", "nowhere/out.exr"], &dir);
+    let msg = stderr(&out);
+    assert!(!out.status.success());
+    assert!(
+        msg.contains("nowhere/out.exr") && msg.contains("does not exist"),
+        "{msg}"
+    );
+    // Refused at once: no progress bar, no render time.
+    assert!(!msg.contains("spp in"), "{msg}");
+    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
 }
 
 #[test]
