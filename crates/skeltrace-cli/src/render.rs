@@ -201,12 +201,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
 /// are allocated (an allocation failure would abort the process).
 fn check_memory(scene: &str, camera: &Camera, settings: &RenderSettings) -> anyhow::Result<()> {
     let needed = peak_memory_estimate(camera, settings);
+    let (width, height) = camera.film.image_size();
     match mem_available() {
         Some(available) if needed > available => bail!(
-            "{scene}: a {}×{} image needs about {} to render, but only {} is available \
-             (MemAvailable in /proc/meminfo)",
-            camera.film.width,
-            camera.film.height,
+            "{scene}: a {width}×{height} image needs about {} to render, but only {} is \
+             available (MemAvailable in /proc/meminfo)",
             Bytes(needed),
             Bytes(available)
         ),

@@ -80,15 +80,17 @@ pub struct Rendered {
     pub cancelled: bool,
 }
 
-/// Bytes that [`render`] allocates for `camera`'s image, plus the developed image and one
+/// Bytes that [`render`] allocates for `camera`'s image (its crop window), plus the developed image and one
 /// encoded copy of it that writing it out needs: the film's `f64` sums (32 B per pixel), one
 /// pass of tile blocks with their filter borders (`f32` sums, 16 B per pixel), and 12 + 12 B
 /// per pixel for the RGB image and its copy. The scene is not counted. Callers compare it
 /// with the memory available before rendering, since the allocations happen at once.
 pub fn peak_memory_estimate(camera: &Camera, settings: &RenderSettings) -> u64 {
-    let (width, height) = (camera.film.width, camera.film.height);
+    let (width, height) = camera.film.image_size();
     let border = u64::from(camera.film.filter.border_size());
-    let blocks: u64 = PixelRect::tiles(width, height, settings.tile_size)
+    let blocks: u64 = camera
+        .film
+        .sample_tiles(settings.tile_size)
         .iter()
         .map(|r| (u64::from(r.width) + 2 * border) * (u64::from(r.height) + 2 * border))
         .sum();

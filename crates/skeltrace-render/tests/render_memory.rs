@@ -38,13 +38,9 @@ unsafe impl GlobalAlloc for Counting {
 static ALLOCATOR: Counting = Counting;
 
 fn camera(width: u32, height: u32, filter: Filter) -> Camera {
-    let film = FilmDesc {
-        width,
-        height,
-        filter,
-    };
+    let film = FilmDesc::new(width, height, filter);
     Camera {
-        sensor: PerspectiveSensor::new(Mat4::IDENTITY, 1.0, film.aspect(), 1e-2, 1e4),
+        sensor: PerspectiveSensor::new(Mat4::IDENTITY, 1.0, film.aspect(), 1e-2, 1e4).into(),
         film,
         sampler: SamplerDesc::default(),
     }
