@@ -201,12 +201,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
 /// are allocated (an allocation failure would abort the process).
 fn check_memory(scene: &str, camera: &Camera, settings: &RenderSettings) -> anyhow::Result<()> {
     let needed = peak_memory_estimate(camera, settings);
+    let (width, height) = camera.film.image_size();
     match mem_available() {
         Some(available) if needed > available => bail!(
-            "{scene}: a {}×{} image needs about {} to render, but only {} is available \
-             (MemAvailable in /proc/meminfo)",
-            camera.film.width,
-            camera.film.height,
+            "{scene}: a {width}×{height} image needs about {} to render, but only {} is \
+             available (MemAvailable in /proc/meminfo)",
             Bytes(needed),
             Bytes(available)
         ),
@@ -291,6 +290,14 @@ impl Sidecar<'_> {
             "interrupted": self.rendered.cancelled,
             "seed": self.seed,
             "resolution": [film.width, film.height],
+            // The part of the frame the image shows (the full frame without a crop window).
+            "crop": {
+                "offset_x": film.crop.x0,
+                "offset_y": film.crop.y0,
+                "width": film.crop.width,
+                "height": film.crop.height,
+            },
+            "sample_border": film.sample_border,
             "integrator": self.loaded.integrator_name,
             "max_depth": self.loaded.max_depth,
             "threads": self.threads,

@@ -3,7 +3,14 @@
 //! The image is reproducible: each camera sample draws from its own stream keyed by
 //! `(seed, pixel, sample index)` ([`IndependentSampler::for_sample`]), tiles are splatted
 //! into their own [`ImageBlock`]s and merged in a fixed order, so the same seed and sample
-//! count give the same bits for any number of threads.
+//! count give the same bits for any number of threads. Pixels are keyed and tiles cut in
+//! the full frame ([`FilmDesc::pixel_index`], [`FilmDesc::sample_tiles`]), so a crop window
+//! renders the very samples of the full frame in the same order: with `sample_border` (on
+//! both), a crop equals that window of the full render bit for bit; without it, so do the
+//! pixels whose filter footprint stays in the window.
+//!
+//! [`FilmDesc::pixel_index`]: crate::film::FilmDesc::pixel_index
+//! [`FilmDesc::sample_tiles`]: crate::film::FilmDesc::sample_tiles
 
 use crate::film::{Film, ImageBlock, PixelRect};
 use crate::math::{Ray, Spectrum, Vec2};
@@ -73,15 +80,17 @@ pub struct Rendered {
     pub cancelled: bool,
 }
 
-/// Bytes that [`render`] allocates for `camera`'s image, plus the developed image and one
+/// Bytes that [`render`] allocates for `camera`'s image (its crop window), plus the developed image and one
 /// encoded copy of it that writing it out needs: the film's `f64` sums (32 B per pixel), one
 /// pass of tile blocks with their filter borders (`f32` sums, 16 B per pixel), and 12 + 12 B
 /// per pixel for the RGB image and its copy. The scene is not counted. Callers compare it
 /// with the memory available before rendering, since the allocations happen at once.
 pub fn peak_memory_estimate(camera: &Camera, settings: &RenderSettings) -> u64 {
-    let (width, height) = (camera.film.width, camera.film.height);
+    let (width, height) = camera.film.image_size();
     let border = u64::from(camera.film.filter.border_size());
-    let blocks: u64 = PixelRect::tiles(width, height, settings.tile_size)
+    let blocks: u64 = camera
+        .film
+        .sample_tiles(settings.tile_size)
         .iter()
         .map(|r| (u64::from(r.width) + 2 * border) * (u64::from(r.height) + 2 * border))
         .sum();
@@ -108,7 +117,7 @@ where
 {
     let start = Instant::now();
     let mut film = Film::new(camera.film);
-    let tiles = PixelRect::tiles(camera.film.width, camera.film.height, settings.tile_size);
+    let tiles = camera.film.sample_tiles(settings.tile_size);
     let per_pass = settings.spp_per_pass.max(1);
     let mut spp = 0;
     let mut cancelled = false;
@@ -177,13 +186,20 @@ where
     let mut block = film.block(rect);
     let (width, height) = (camera.film.width, camera.film.height);
     let inv_size = Vec2::new(1.0 / width as f32, 1.0 / height as f32);
-    for y in rect.y0..rect.y0 + rect.height {
-        for x in rect.x0..rect.x0 + rect.width {
-            let pixel = u64::from(y) * u64::from(width) + u64::from(x);
+    let lens = camera.sensor.needs_aperture_sample();
+    for y in rect.y0..rect.y0 + rect.height as i32 {
+        for x in rect.x0..rect.x0 + rect.width as i32 {
+            let pixel = camera.film.pixel_index(x, y);
             for s in samples.clone() {
                 let mut sampler = IndependentSampler::for_sample(seed, pixel, s.into());
                 let p = Vec2::new(x as f32, y as f32) + sampler.next_2d();
-                let ray = camera.sensor.sample_ray(p * inv_size);
+                // Mitsuba's aperture sample when the sensor has none to draw.
+                let aperture = if lens {
+                    sampler.next_2d()
+                } else {
+                    Vec2::splat(0.5)
+                };
+                let ray = camera.sensor.sample_ray(p * inv_size, aperture);
                 let l = radiance(&ray, &mut sampler);
                 block.put(p, l);
             }
@@ -197,17 +213,14 @@ mod tests {
     use super::*;
     use crate::film::{FilmDesc, Filter};
     use crate::math::{Mat4, Vec3};
+    use crate::samplers::Pcg32;
     use crate::samplers::SamplerDesc;
-    use crate::sensors::PerspectiveSensor;
+    use crate::sensors::{PerspectiveSensor, Sensor, ThinLensSensor};
 
     fn camera(width: u32, height: u32, filter: Filter) -> Camera {
-        let film = FilmDesc {
-            width,
-            height,
-            filter,
-        };
+        let film = FilmDesc::new(width, height, filter);
         Camera {
-            sensor: PerspectiveSensor::new(Mat4::IDENTITY, 1.0, film.aspect(), 1e-2, 1e4),
+            sensor: PerspectiveSensor::new(Mat4::IDENTITY, 1.0, film.aspect(), 1e-2, 1e4).into(),
             film,
             sampler: SamplerDesc::default(),
         }
@@ -232,6 +245,119 @@ mod tests {
                 ControlFlow::Continue(())
             })
         })
+    }
+
+    fn crop(film: FilmDesc, x0: i32, y0: i32, width: u32, height: u32, border: bool) -> Camera {
+        let mut cam = camera(film.width, film.height, film.filter);
+        cam.film.crop = PixelRect {
+            x0,
+            y0,
+            width,
+            height,
+        };
+        cam.film.sample_border = border;
+        cam
+    }
+
+    /// A crop window renders that window of the full frame. With `sample_border` (on both
+    /// renders), every pixel equals the full render's bit for bit; without it, every pixel
+    /// whose filter footprint stays in the window (or runs off the frame) does, while the
+    /// pixels along an inner edge of the window miss the samples beyond it, as in Mitsuba.
+    /// Random windows, several filters and tile sizes, 1 to 3 threads.
+    #[test]
+    fn crops_are_windows_of_the_full_render() {
+        let mut rng = Pcg32::new(17, 3);
+        let filters = [
+            (Filter::Gaussian { stddev: 0.5 }, 8),
+            (Filter::Tent { radius: 1.0 }, 5),
+            (Filter::default_box(), 16),
+            (Filter::Tent { radius: 2.6 }, 7),
+        ];
+        for (filter, tile) in filters {
+            let (w, h) = (29, 21);
+            let mut settings = RenderSettings::new(RenderBudget::Spp(3));
+            settings.spp_per_pass = 2;
+            settings.tile_size = tile;
+            let full = |border| {
+                run(
+                    &crop(FilmDesc::new(w, h, filter), 0, 0, w, h, border),
+                    &settings,
+                    2,
+                )
+            };
+            let full = [false, true].map(|border| full(border).film.develop());
+            let b = filter.border_size() as i32;
+            let mut edge_differs = false;
+            for trial in 0..6 {
+                let x0 = (rng.next_f32() * (w - 1) as f32) as i32;
+                let y0 = (rng.next_f32() * (h - 1) as f32) as i32;
+                let cw = 1 + (rng.next_f32() * (w as i32 - x0) as f32) as u32;
+                let ch = 1 + (rng.next_f32() * (h as i32 - y0) as f32) as u32;
+                let (cw, ch) = (cw.min(w - x0 as u32), ch.min(h - y0 as u32));
+                for border in [false, true] {
+                    let cam = crop(FilmDesc::new(w, h, filter), x0, y0, cw, ch, border);
+                    let img = run(&cam, &settings, 1 + trial % 3).film.develop();
+                    assert_eq!((img.width, img.height), (cw, ch));
+                    let reference = &full[usize::from(border)];
+                    for (j, i) in (0..ch).flat_map(|j| (0..cw).map(move |i| (j, i))) {
+                        let (x, y) = (x0 + i as i32, y0 + j as i32);
+                        let inside = |v: i32, lo: i32, n: u32, extent: u32| {
+                            (v - b >= lo || lo == 0)
+                                && (v + b < lo + n as i32 || lo + n as i32 == extent as i32)
+                        };
+                        let footprint_in = inside(x, x0, cw, w) && inside(y, y0, ch, h);
+                        let same = img.pixel(i, j) == reference.pixel(x as u32, y as u32);
+                        if border || footprint_in {
+                            assert!(same, "{filter:?} crop ({x0}, {y0}, {cw}, {ch}) border {border}: pixel ({x}, {y})");
+                        }
+                        edge_differs |= !same;
+                    }
+                }
+            }
+            // The default box reaches beyond its pixel only within 1e-5 of the edge.
+            if filter != Filter::default_box() {
+                assert!(edge_differs, "{filter:?}: no crop edge missed a sample");
+            }
+        }
+    }
+
+    /// A radiance that depends on the ray only, smoothly.
+    fn sky(ray: &Ray, _: &mut dyn Sampler) -> Spectrum {
+        Vec3::new(ray.d.x.abs(), 0.5 + ray.d.y, 1.0 + 0.1 * ray.o.x)
+    }
+
+    /// A thin lens whose aperture shrinks to zero renders the pinhole image (the lens
+    /// sample it draws moves the rays by at most the radius); a wide one does not.
+    #[test]
+    fn a_vanishing_aperture_renders_the_pinhole_image() {
+        let pinhole = camera(24, 16, Filter::Gaussian { stddev: 0.5 });
+        let Sensor::Perspective(p) = pinhole.sensor else {
+            unreachable!()
+        };
+        let settings = RenderSettings::new(RenderBudget::Spp(4));
+        let cancel = AtomicBool::new(false);
+        let image = |cam: &Camera| {
+            render(cam, &sky, &settings, &cancel, &mut |_| {
+                ControlFlow::Continue(())
+            })
+            .film
+            .develop()
+        };
+        let reference = image(&pinhole);
+        let max_diff = |radius: f32| {
+            let lens = Camera {
+                sensor: Sensor::ThinLens(ThinLensSensor::new(p, radius, 3.0)),
+                ..pinhole
+            };
+            image(&lens)
+                .data
+                .iter()
+                .zip(&reference.data)
+                .flat_map(|(a, b)| (0..3).map(move |c| (a[c] - b[c]).abs()))
+                .fold(0.0f32, f32::max)
+        };
+        assert!(max_diff(0.0) < 1e-5 && max_diff(1e-6) < 1e-5);
+        assert!(max_diff(0.5) > 1e-2);
     }
 
     #[test]
