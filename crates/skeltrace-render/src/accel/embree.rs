@@ -152,9 +152,14 @@ impl EmbreeAccel {
     }
 
     /// Embree's ray for `ray`, or `None` if no `t` can be in `(0, t_max)`. Embree accepts
-    /// hits with `t <= tfar`, so `tfar` is the float just below `t_max`.
+    /// hits with `t <= tfar`, so `tfar` is the float just below `t_max`. A ray with a NaN
+    /// or infinite origin or direction (from a degenerate camera or transform) hits
+    /// nothing, as with the other backends: Debian's Embree aborts the process on it.
     #[inline]
     fn embree_ray(ray: &Ray) -> Option<ffi::Ray> {
+        if !(ray.o.is_finite() && ray.d.is_finite()) {
+            return None;
+        }
         let tfar = match ray.t_max {
             t if t == f32::INFINITY => f32::MAX,
             t if t > 0.0 => f32::from_bits(t.to_bits() - 1),
@@ -285,6 +290,20 @@ mod tests {
     }
 
     /// `t_max` is exclusive, as for every backend: a hit at exactly `t_max` does not count.
+    #[test]
+    fn rays_with_nan_or_infinite_parts_hit_nothing() {
+        let accel = embree(&test_scenes::one_triangle_scene());
+        let good = Ray::new(Vec3::new(0.25, 0.25, -1.0), Vec3::Z);
+        assert!(accel.closest_hit(&good).is_some());
+        for bad in [
+            Ray::new(Vec3::new(f32::NAN, 0.25, -1.0), Vec3::Z),
+            Ray::new(Vec3::new(0.25, 0.25, f32::NEG_INFINITY), Vec3::Z),
+            Ray::new(Vec3::new(0.25, 0.25, -1.0), Vec3::new(0.0, f32::NAN, 1.0)),
+        ] {
+            assert!(accel.closest_hit(&bad).is_none() && !accel.occluded(&bad));
+        }
+    }
+
     #[test]
     fn t_max_is_exclusive_and_empty_scenes_work() {
         let tri = test_scenes::UNIT_TRIANGLE;

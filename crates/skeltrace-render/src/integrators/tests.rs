@@ -313,3 +313,56 @@ fn hidden_emitters_are_black_to_the_camera_but_still_light_the_scene() {
         st.std_error()
     );
 }
+
+#[test]
+fn next_event_estimation_with_an_area_light_and_a_sky_converges_to_bsdf_sampling() {
+    // An open scene lit by two emitters at once: a one-sided area light above a ground
+    // square and a sphere, under a constant sky. The emitter choice and both densities
+    // enter the MIS weights; NEE on and off must agree.
+    let mut b = SceneBuilder::new();
+    let ground =
+        Mat4::from_rotation_x(-std::f32::consts::FRAC_PI_2) * Mat4::from_scale(Vec3::splat(2.0));
+    b.add_shape(
+        Geometry::Mesh(Mesh::rectangle(&ground, false).unwrap()),
+        Arc::new(Lambert(Vec3::splat(0.6))),
+        None,
+    );
+    let ball = Sphere::new(Vec3::new(0.2, 0.4, 0.1), 0.4, &Mat4::IDENTITY, false).unwrap();
+    b.add_shape(
+        Geometry::Sphere(ball),
+        Arc::new(Lambert(Vec3::splat(0.8))),
+        None,
+    );
+    let lamp = Mat4::from_translation(Vec3::new(-0.3, 1.5, 0.0))
+        * Mat4::from_rotation_x(std::f32::consts::FRAC_PI_2)
+        * Mat4::from_scale(Vec3::splat(0.4));
+    let light = AreaLight {
+        radiance: Vec3::splat(4.0),
+        two_sided: false,
+    };
+    b.add_shape(
+        Geometry::Mesh(Mesh::rectangle(&lamp, false).unwrap()),
+        Arc::new(Lambert(Vec3::splat(0.3))),
+        Some(light),
+    );
+    b.add_emitter(Arc::new(ConstantEmitter::new(Vec3::splat(0.5))))
+        .unwrap();
+    let scene = b.build();
+    let o = Vec3::new(0.0, 1.0, 3.0);
+    let toward_ground = |rng: &mut Pcg32| {
+        let t = Vec3::new(rng.next_1d() * 1.6 - 0.8, 0.0, rng.next_1d() * 1.6 - 0.8);
+        Ray::new(o, (t - o).normalize())
+    };
+    // 4 M samples (release) agreed to 0.05 % (z = −0.01); 100 k keeps the test fast.
+    let on = estimate(&scene, &path(5, true), 100_000, 31, toward_ground);
+    let off = estimate(&scene, &path(5, false), 200_000, 32, toward_ground);
+    let se = (on.std_error().powi(2) + off.std_error().powi(2)).sqrt();
+    assert!(
+        (on.mean() - off.mean()).abs() < 4.0 * se,
+        "NEE {} ± {}, BSDF only {} ± {}",
+        on.mean(),
+        on.std_error(),
+        off.mean(),
+        off.std_error()
+    );
+}

@@ -315,7 +315,9 @@ fn load_and_trace(xml: &str, source: &MemorySource) -> Result<(), SceneError> {
     };
     let mut sampler = Pcg32::new(7);
     for _ in 0..16 {
-        let ray = camera.sensor.sample_ray(sampler.next_2d(), sampler.next_2d());
+        let ray = camera
+            .sensor
+            .sample_ray(sampler.next_2d(), sampler.next_2d());
         integrator.li(&scene, ray, &mut sampler);
     }
     Ok(())
