@@ -6,7 +6,8 @@
 //! tree into something renderable is the renderer's job: this crate only reads files.
 //!
 //! All file access goes through a [`FileSource`] ([`FsSource`] or [`MemorySource`]).
-//! Mesh files are parsed by [`obj`], [`mtl`] and [`ply`] into [`TriangleMesh`]es.
+//! Mesh files are parsed by [`obj`], [`mtl`], [`ply`] and [`serialized`] (Mitsuba's own
+//! format) into [`TriangleMesh`]es.
 //!
 //! # Example
 //!
@@ -38,6 +39,7 @@ mod mesh;
 pub mod mtl;
 pub mod obj;
 pub mod ply;
+pub mod serialized;
 mod source;
 mod xml;
 

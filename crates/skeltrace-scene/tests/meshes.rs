@@ -2,7 +2,7 @@
 
 use glam::{Vec2, Vec3};
 use proptest::prelude::*;
-use skeltrace_scene::{mtl, obj, ply, TriangleMesh};
+use skeltrace_scene::{mtl, obj, ply, serialized, TriangleMesh};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -446,5 +446,185 @@ proptest! {
             4 => refused_cleanly(mtl::parse(&bad, path), name)?,
             _ => refused_cleanly(ply::parse(&bad, path), name)?,
         }
+    }
+}
+
+// ------------------------------- Mitsuba's serialized format -------------------------------
+
+/// What the test's own `.serialized` encoder writes for one mesh.
+struct SerializedOptions {
+    version: u16,
+    double: bool,
+    colors: bool,
+    face_normals: bool,
+}
+
+/// One mesh, encoded independently of the parser: header, then the zlib stream.
+fn serialized_mesh(p: &Polygons, name: &str, o: &SerializedOptions) -> Vec<u8> {
+    use flate2::write::ZlibEncoder;
+    use std::io::Write as _;
+    let mut data = Vec::new();
+    let flags = u32::from(p.normals.is_some())
+        | u32::from(p.uvs.is_some()) << 1
+        | u32::from(o.colors) << 3
+        | u32::from(o.face_normals) << 4
+        | if o.double { 0x2000 } else { 0x1000 };
+    data.extend(flags.to_le_bytes());
+    if o.version == 4 {
+        data.extend(name.as_bytes());
+        data.push(0);
+    }
+    let tris = p.fans(None);
+    data.extend((p.positions.len() as u64).to_le_bytes());
+    data.extend((tris.len() as u64).to_le_bytes());
+    let mut floats = |values: &mut dyn Iterator<Item = f32>| {
+        for v in values {
+            if o.double {
+                data.extend(f64::from(v).to_le_bytes());
+            } else {
+                data.extend(v.to_le_bytes());
+            }
+        }
+    };
+    floats(&mut p.positions.iter().flat_map(|v| v.to_array()));
+    if let Some(n) = &p.normals {
+        floats(&mut n.iter().flat_map(|v| v.to_array()));
+    }
+    if let Some(t) = &p.uvs {
+        floats(&mut t.iter().flat_map(|v| v.to_array()));
+    }
+    if o.colors {
+        floats(&mut p.positions.iter().flat_map(|_| [0.25, 0.5, 0.75]));
+    }
+    for t in &tris {
+        t.iter().for_each(|i| data.extend(i.to_le_bytes()));
+    }
+    let mut out = 0x041Cu16.to_le_bytes().to_vec();
+    out.extend(o.version.to_le_bytes());
+    let mut z = ZlibEncoder::new(out, flate2::Compression::default());
+    z.write_all(&data).unwrap();
+    z.finish().unwrap()
+}
+
+/// A whole file: the meshes one after the other, then the end-of-file dictionary.
+fn serialized_file(meshes: &[Vec<u8>], version: u16) -> Vec<u8> {
+    let mut out = Vec::new();
+    let mut offsets = Vec::new();
+    for m in meshes {
+        offsets.push(out.len() as u64);
+        out.extend(m);
+    }
+    for o in offsets {
+        if version == 4 {
+            out.extend(o.to_le_bytes());
+        } else {
+            out.extend((o as u32).to_le_bytes());
+        }
+    }
+    out.extend((meshes.len() as u32).to_le_bytes());
+    out
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+
+    #[test]
+    fn serialized_round_trip(
+        meshes in prop::collection::vec(polygons(), 1..4),
+        version in 3u16..5, double: bool, colors: bool, face_normals: bool, pick: usize,
+    ) {
+        prop_assume!(meshes.iter().all(well_shaped));
+        let o = SerializedOptions { version, double, colors, face_normals };
+        let encoded: Vec<Vec<u8>> = meshes
+            .iter()
+            .enumerate()
+            .map(|(k, p)| serialized_mesh(p, &format!("part{k}"), &o))
+            .collect();
+        let file = serialized_file(&encoded, version);
+        let index = pick % meshes.len();
+        let got = serialized::parse(&file, Path::new("m.serialized"), index).unwrap();
+        let p = &meshes[index];
+        prop_assert_eq!(&got.mesh.positions, &p.positions);
+        prop_assert_eq!(&got.mesh.normals, &p.normals);
+        prop_assert_eq!(&got.mesh.uvs, &p.uvs);
+        prop_assert_eq!(&got.mesh.indices, &p.fans(None));
+        let name = if version == 4 { format!("part{index}") } else { String::new() };
+        prop_assert_eq!(got.name, name);
+        // Past the last mesh: an error that says how many there are.
+        let err = serialized::parse(&file, Path::new("m.serialized"), meshes.len()).unwrap_err();
+        let expected = format!("the file has {} meshes", meshes.len());
+        prop_assert!(err.to_string().contains(&expected), "{}", err);
+    }
+
+    #[test]
+    fn corrupted_serialized_files_give_an_error_naming_the_file_never_a_panic(
+        meshes in prop::collection::vec(polygons(), 1..3),
+        version in 3u16..5, double: bool, pick in 0usize..3,
+        m in skeltrace_testdata::corrupt::mutation(),
+    ) {
+        let o = SerializedOptions { version, double, colors: true, face_normals: false };
+        let encoded: Vec<Vec<u8>> = meshes.iter().map(|p| serialized_mesh(p, "x", &o)).collect();
+        let bad = m.apply(&serialized_file(&encoded, version));
+        refused_cleanly(serialized::parse(&bad, Path::new("c.serialized"), pick), "c.serialized")?;
+    }
+}
+
+#[test]
+fn serialized_meshes_read_as_mitsuba_reads_them() {
+    // tests/data/two-meshes.* come from scripts/mitsuba_serialized_reference.py: a file
+    // written by Python's own encoder and what Mitsuba 3.9's `serialized` plugin read from it.
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data");
+    let bytes = std::fs::read(data.join("two-meshes.serialized")).unwrap();
+    let reference = std::fs::read_to_string(data.join("two-meshes.json")).unwrap();
+    let reference: serde_json::Value = serde_json::from_str(&reference).unwrap();
+    let meshes = reference.as_array().unwrap();
+    assert_eq!(meshes.len(), 2);
+    for (index, entry) in meshes.iter().enumerate() {
+        let field = |name: &str| -> Option<Vec<Vec<f64>>> {
+            let rows = entry.get(name)?.as_array().unwrap();
+            let row = |r: &serde_json::Value| {
+                r.as_array()
+                    .unwrap()
+                    .iter()
+                    .map(|v| v.as_f64().unwrap())
+                    .collect()
+            };
+            Some(rows.iter().map(row).collect())
+        };
+        let got = serialized::parse(&bytes, Path::new("two-meshes.serialized"), index).unwrap();
+        let mesh = &got.mesh;
+        let positions: Vec<Vec<f64>> = mesh
+            .positions
+            .iter()
+            .map(|p| p.to_array().map(f64::from).to_vec())
+            .collect();
+        assert_eq!(positions, field("positions").unwrap(), "mesh {index}");
+        let faces: Vec<Vec<f64>> = mesh
+            .indices
+            .iter()
+            .map(|t| t.map(f64::from).to_vec())
+            .collect();
+        assert_eq!(faces, field("faces").unwrap(), "mesh {index}");
+        let uvs = mesh.uvs.as_ref().map(|t| {
+            t.iter()
+                .map(|v| v.to_array().map(f64::from).to_vec())
+                .collect::<Vec<_>>()
+        });
+        assert_eq!(uvs, field("uvs"), "mesh {index}");
+        match (&mesh.normals, field("normals")) {
+            (Some(ours), Some(theirs)) => {
+                for (n, m) in ours.iter().zip(&theirs) {
+                    // Mitsuba normalises the stored normals; the parser keeps them as stored.
+                    let n = n.normalize();
+                    assert!(
+                        (0..3).all(|k| (f64::from(n[k]) - m[k]).abs() < 1e-6),
+                        "{n:?} vs {m:?}"
+                    );
+                }
+            }
+            (None, None) => {}
+            (ours, theirs) => panic!("mesh {index}: normals {ours:?} vs Mitsuba's {theirs:?}"),
+        }
+        assert_eq!(got.name, ["quad", "tetra"][index]);
     }
 }

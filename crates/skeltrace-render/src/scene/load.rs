@@ -10,8 +10,8 @@ use crate::materials::MaterialLoader;
 use crate::math::{Mat4, Spectrum, Vec3};
 use crate::textures::ConstantTexture;
 use skeltrace_scene::{
-    load_mesh, mtl, obj, resolve, FileSource, Loc, Object, ObjectKind, Properties, SceneError,
-    Value,
+    load_mesh, mtl, obj, resolve, serialized, FileSource, Loc, Object, ObjectKind, Properties,
+    SceneError, Value,
 };
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -28,7 +28,15 @@ pub struct SceneOptions {
 }
 
 /// Shape plugins the loader builds.
-pub const SUPPORTED_SHAPES: &[&str] = &["obj", "ply", "rectangle", "cube", "sphere", "disk"];
+pub const SUPPORTED_SHAPES: &[&str] = &[
+    "obj",
+    "ply",
+    "serialized",
+    "rectangle",
+    "cube",
+    "sphere",
+    "disk",
+];
 /// Emitter plugins the loader builds (`area` only nested in a shape).
 pub const SUPPORTED_EMITTERS: &[&str] = &["area", "point", "constant", "envmap"];
 
@@ -169,37 +177,7 @@ impl Loader<'_> {
         let to_world = obj.transform("to_world")?;
         let flip = obj.bool_or("flip_normals", false)?;
         let geometry = match obj.plugin.as_str() {
-            "obj" | "ply" => {
-                let mut known = vec!["filename", "to_world", "face_normals", "flip_normals"];
-                if obj.plugin == "obj" {
-                    known.push("flip_tex_coords");
-                }
-                self.check(obj, &known)?;
-                let filename = obj
-                    .string("filename")?
-                    .ok_or_else(|| obj.error("missing required property 'filename'"))?;
-                let path = resolve(self.base_dir, filename);
-                let mut data =
-                    load_mesh(&path, self.source).map_err(|e| obj.error(e.to_string()))?;
-                // The OBJ reader stores (u, 1 − v), Mitsuba's default `flip_tex_coords`.
-                if !obj.bool_or("flip_tex_coords", true)? {
-                    for uv in data.uvs.iter_mut().flatten() {
-                        uv.y = 1.0 - uv.y;
-                    }
-                }
-                let face_normals = obj.bool_or("face_normals", false)?;
-                let mesh = Mesh::new(data, &to_world, face_normals, flip)
-                    .map_err(|e| obj.error(format!("{}: {e}", path.display())))?;
-                if mesh.dropped_degenerate > 0 {
-                    self.warnings.push(format!(
-                        "{}: {}: dropped {} zero-area triangles",
-                        obj.loc,
-                        path.display(),
-                        mesh.dropped_degenerate
-                    ));
-                }
-                Geometry::Mesh(mesh)
-            }
+            "obj" | "ply" | "serialized" => Geometry::Mesh(self.mesh_file(obj, &to_world, flip)?),
             "rectangle" | "cube" => {
                 self.check(obj, &["to_world", "flip_normals"])?;
                 let mesh = if obj.plugin == "cube" {
@@ -236,6 +214,53 @@ impl Loader<'_> {
         let light = self.area_light(obj)?;
         self.builder.add_shape(geometry, bsdf, light);
         Ok(())
+    }
+
+    /// The mesh of an `obj`, `ply` or `serialized` shape, in world space.
+    fn mesh_file(&mut self, obj: &Object, to_world: &Mat4, flip: bool) -> Result<Mesh, SceneError> {
+        let mut known = vec!["filename", "to_world", "face_normals", "flip_normals"];
+        match obj.plugin.as_str() {
+            "obj" => known.push("flip_tex_coords"),
+            "serialized" => known.push("shape_index"),
+            _ => {}
+        }
+        self.check(obj, &known)?;
+        let filename = obj
+            .string("filename")?
+            .ok_or_else(|| obj.error("missing required property 'filename'"))?;
+        let path = resolve(self.base_dir, filename);
+        let face_normals = obj.bool_or("face_normals", false)?;
+        let mut data = if obj.plugin == "serialized" {
+            let index = obj.int_or("shape_index", 0)?;
+            let index = usize::try_from(index)
+                .map_err(|_| obj.error(format!("shape_index must be >= 0, found {index}")))?;
+            let bytes = self
+                .source
+                .read(&path)
+                .map_err(|e| obj.error(e.to_string()))?;
+            serialized::parse(&bytes, &path, index)
+                .map_err(|e| obj.error(e.to_string()))?
+                .mesh
+        } else {
+            load_mesh(&path, self.source).map_err(|e| obj.error(e.to_string()))?
+        };
+        // The OBJ reader stores (u, 1 − v), Mitsuba's default `flip_tex_coords`.
+        if obj.plugin == "obj" && !obj.bool_or("flip_tex_coords", true)? {
+            for uv in data.uvs.iter_mut().flatten() {
+                uv.y = 1.0 - uv.y;
+            }
+        }
+        let mesh = Mesh::new(data, to_world, face_normals, flip)
+            .map_err(|e| obj.error(format!("{}: {e}", path.display())))?;
+        if mesh.dropped_degenerate > 0 {
+            self.warnings.push(format!(
+                "{}: {}: dropped {} zero-area triangles",
+                obj.loc,
+                path.display(),
+                mesh.dropped_degenerate
+            ));
+        }
+        Ok(mesh)
     }
 
     /// Unknown properties of a shape or emitter: Mitsuba's strictness, lenient-aware. Nested

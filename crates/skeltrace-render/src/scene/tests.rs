@@ -356,3 +356,27 @@ fn shapes_beyond_the_coordinate_limit_are_refused_with_their_location() {
     let ok = xml.replace("1e18", "1e17");
     assert!(load(&ok, &MemorySource::new()).is_ok());
 }
+
+#[test]
+fn serialized_shapes_load_by_index_with_located_errors() {
+    let bytes = include_bytes!("../../../skeltrace-scene/tests/data/two-meshes.serialized");
+    let source = MemorySource::new().with("m.serialized", bytes.to_vec());
+    let xml = |index: &str| {
+        format!(
+            r#"<scene version="3.0.0">
+<shape type="serialized"><string name="filename" value="m.serialized"/><integer name="shape_index" value="{index}"/></shape>
+</scene>"#
+        )
+    };
+    // Mesh 1 is the tetrahedron: 4 triangles, bounds [0, 1] × [0, 1] × [0, 1.125].
+    let scene = load(&xml("1"), &source).unwrap();
+    let (lo, hi) = scene.bounds();
+    assert_eq!((lo, hi), (Vec3::ZERO, Vec3::new(1.0, 1.0, 1.125)));
+    for (index, words) in [
+        ("2", "the file has 2 meshes"),
+        ("-1", "shape_index must be >= 0"),
+    ] {
+        let err = load(&xml(index), &source).unwrap_err().to_string();
+        assert!(err.contains(":2:") && err.contains(words), "{err}");
+    }
+}
