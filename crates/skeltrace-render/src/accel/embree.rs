@@ -11,7 +11,7 @@ mod ffi;
 use super::analytic::AnalyticList;
 use super::{Accel, AccelError, Hit};
 use crate::geometry::{Geometry, Mesh, PrimitiveHit};
-use crate::math::{Ray, Vec2};
+use crate::math::{Ray, Vec2, Vec3};
 use std::sync::Arc;
 
 /// An Embree device and committed scene over all triangles, plus the analytic shapes.
@@ -152,12 +152,15 @@ impl EmbreeAccel {
     }
 
     /// Embree's ray for `ray`, or `None` if no `t` can be in `(0, t_max)`. Embree accepts
-    /// hits with `t <= tfar`, so `tfar` is the float just below `t_max`. A ray with a NaN
-    /// or infinite origin or direction (from a degenerate camera or transform) hits
-    /// nothing, as with the other backends: Debian's Embree aborts the process on it.
+    /// hits with `t <= tfar`, so `tfar` is the float just below `t_max`. A ray whose origin
+    /// or direction has a NaN or a component beyond Embree's `FLT_LARGE` (a degenerate or
+    /// absurd camera) hits nothing, as with the other backends: Debian's Embree aborts the
+    /// process on such a ray (its `RayK::valid` assertion).
     #[inline]
     fn embree_ray(ray: &Ray) -> Option<ffi::Ray> {
-        if !(ray.o.is_finite() && ray.d.is_finite()) {
+        // `is_finite` first: `max_element` would skip a NaN.
+        let within = |v: Vec3| v.is_finite() && v.abs().max_element() <= ffi::FLT_LARGE;
+        if !(within(ray.o) && within(ray.d)) {
             return None;
         }
         let tfar = match ray.t_max {
@@ -249,7 +252,7 @@ mod tests {
     use crate::geometry::Sphere;
     use crate::image_io::RgbImage;
     use crate::integrators;
-    use crate::math::{Mat4, Vec3};
+    use crate::math::Mat4;
     use crate::render::{render, RenderBudget, RenderSettings};
     use crate::sampler::Sampler;
     use crate::scene::{Scene, SceneOptions};
@@ -291,7 +294,7 @@ mod tests {
 
     /// `t_max` is exclusive, as for every backend: a hit at exactly `t_max` does not count.
     #[test]
-    fn rays_with_nan_or_infinite_parts_hit_nothing() {
+    fn rays_with_nan_or_huge_parts_hit_nothing() {
         let accel = embree(&test_scenes::one_triangle_scene());
         let good = Ray::new(Vec3::new(0.25, 0.25, -1.0), Vec3::Z);
         assert!(accel.closest_hit(&good).is_some());
@@ -299,6 +302,7 @@ mod tests {
             Ray::new(Vec3::new(f32::NAN, 0.25, -1.0), Vec3::Z),
             Ray::new(Vec3::new(0.25, 0.25, f32::NEG_INFINITY), Vec3::Z),
             Ray::new(Vec3::new(0.25, 0.25, -1.0), Vec3::new(0.0, f32::NAN, 1.0)),
+            Ray::new(Vec3::new(0.25, 0.25, -2e18), Vec3::Z),
         ] {
             assert!(accel.closest_hit(&bad).is_none() && !accel.occluded(&bad));
         }

@@ -27,6 +27,9 @@ pub const FORMAT_FLOAT3: u32 = 0x9003;
 pub const BUILD_QUALITY_HIGH: u32 = 2;
 /// `RTC_SCENE_FLAG_ROBUST`: no cracks between triangles sharing an edge.
 pub const SCENE_FLAG_ROBUST: u32 = 1 << 2;
+/// Embree's `FLT_LARGE` (`common/math/constants.h`): a ray whose origin or direction has a
+/// larger component fails Embree's validity check.
+pub const FLT_LARGE: f32 = 1.844e18;
 /// `RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT`.
 pub const INTERSECT_CONTEXT_FLAG_INCOHERENT: u32 = 0;
 
