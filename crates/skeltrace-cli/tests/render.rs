@@ -2,6 +2,7 @@
 //! outputs and sidecars are written as documented, and renders agree with Mitsuba 3.
 
 use skeltrace_render::image_io::{read_rgb, RgbImage};
+use skeltrace_testdata::agreement::{self, disagreements, Pixels};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -301,14 +302,20 @@ fn compare_prints_the_three_metrics_and_refuses_size_mismatches() {
 // Agreement with Mitsuba 3
 // ---------------------------------------------------------------------------------------
 
+fn pixels(img: &RgbImage) -> Pixels<'_> {
+    Pixels {
+        width: img.width,
+        height: img.height,
+        data: &img.data,
+    }
+}
+
 /// A reference written by scripts/mitsuba-reference.py.
 struct Reference {
     width: u32,
     height: u32,
-    tile: u32,
     defines: Vec<String>,
-    mean: Vec<[f64; 3]>,
-    stderr: Vec<[f64; 3]>,
+    tiles: agreement::Reference,
 }
 
 fn reference(name: &str) -> Reference {
@@ -334,38 +341,14 @@ fn reference(name: &str) -> Reference {
     Reference {
         width: json["width"].as_u64().unwrap() as u32,
         height: json["height"].as_u64().unwrap() as u32,
-        tile: json["tile"].as_u64().unwrap() as u32,
         defines,
-        mean: triples("tile_mean"),
-        stderr: triples("tile_stderr"),
+        tiles: agreement::Reference {
+            tile: json["tile"].as_u64().unwrap() as u32,
+            mean: triples("tile_mean"),
+            stderr: triples("tile_stderr"),
+            rounding: 0.0,
+        },
     }
-}
-
-/// Per tile (row-major, as the reference script) and channel: the mean of the two renders'
-/// tile averages, and its squared standard error estimated from the pixel-wise differences
-/// `D = A − B`. Pixels are independent, so for a tile of `n` pixels
-/// `Var(tile mean of A) = Σ Var(pixel) / n²`, and `E[D²] = 2·Var(pixel)`: the estimate
-/// `Σ D² / (2n²)` has `n` degrees of freedom (64 for 8 × 8 tiles), and the mean of the two
-/// renders has half that variance.
-fn tile_stats(a: &RgbImage, b: &RgbImage, tile: u32) -> Vec<[(f64, f64); 3]> {
-    let mut out = Vec::new();
-    for y0 in (0..a.height).step_by(tile as usize) {
-        for x0 in (0..a.width).step_by(tile as usize) {
-            let (mut sum, mut d2, mut n) = ([0.0f64; 3], [0.0f64; 3], 0.0);
-            for y in y0..(y0 + tile).min(a.height) {
-                for x in x0..(x0 + tile).min(a.width) {
-                    let (pa, pb) = (a.pixel(x, y), b.pixel(x, y));
-                    for c in 0..3 {
-                        sum[c] += f64::from(pa[c]) + f64::from(pb[c]);
-                        d2[c] += f64::from(pa[c] - pb[c]).powi(2);
-                    }
-                    n += 1.0;
-                }
-            }
-            out.push([0, 1, 2].map(|c| (sum[c] / (2.0 * n), d2[c] / (2.0 * n * n) / 2.0)));
-        }
-    }
-    out
 }
 
 /// Renders `scene` twice (seeds 0 and 1, `spp` samples each) and checks it against Mitsuba's
@@ -373,7 +356,8 @@ fn tile_stats(a: &RgbImage, b: &RgbImage, tile: u32) -> Vec<[(f64, f64); 3]> {
 ///
 /// Criterion: for each tile and channel, the skeltrace and Mitsuba means differ by at most 4
 /// combined standard errors, `sqrt(se_skeltrace² + se_mitsuba²)` (skeltrace's from the two
-/// renders' pixel differences, see [`tile_stats`]; Mitsuba's from its independent seeds), for
+/// renders' differences, see `skeltrace_testdata::agreement::tile_stats`, which corrects for
+/// the correlation the tent filter puts between neighbours; Mitsuba's from its seeds), for
 /// at least 99% of the tile-channels. A few may fail by chance with fat-tailed path-tracing
 /// noise; a mirrored camera, a wrong filter, BSDF or light fails most of them. The test also
 /// checks its own power: the same renders scaled by `detectable` must fail.
@@ -394,9 +378,10 @@ fn assert_agrees_with_mitsuba(name: &str, scene: &str, spp: u32, detectable: f64
         assert_eq!((img.width, img.height), (r.width, r.height));
         images.push(img);
     }
-    let stats = tile_stats(&images[0], &images[1], r.tile);
-    let failures = disagreements(&r, &stats, 1.0);
-    let total = 3 * r.mean.len();
+    let reference = &r.tiles;
+    let stats = agreement::tile_stats(pixels(&images[0]), pixels(&images[1]), reference.tile);
+    let failures = disagreements(reference, &stats, 1.0);
+    let total = 3 * reference.mean.len();
     let allowed = total / 100;
     assert!(
         failures.len() <= allowed,
@@ -404,46 +389,15 @@ fn assert_agrees_with_mitsuba(name: &str, scene: &str, spp: u32, detectable: f64
         failures.len(),
         failures.join("\n")
     );
-    // The image means (averages of the tile means; tiles are independent) are far more
-    // precise than any one tile: a small global error in brightness shows up here.
-    let k = r.mean.len() as f64;
-    for c in 0..3 {
-        let mean = stats.iter().map(|t| t[c].0).sum::<f64>() / k;
-        let m_ref = r.mean.iter().map(|t| t[c]).sum::<f64>() / k;
-        let var: f64 = stats.iter().map(|t| t[c].1).sum::<f64>()
-            + r.stderr.iter().map(|t| t[c].powi(2)).sum::<f64>();
-        let se = var.sqrt() / k;
-        assert!(
-            (mean - m_ref).abs() <= 4.0 * se,
-            "{name}: channel {c}: image mean {mean:.5} vs Mitsuba's {m_ref:.5} ± {se:.5}"
-        );
-    }
+    let means = agreement::image_mean_disagreements(reference, &stats);
+    assert!(means.is_empty(), "{name}: {}", means.join("; "));
     // Power: an image `detectable` times too bright must fail the tile criterion.
-    let scaled = disagreements(&r, &stats, detectable);
+    let scaled = disagreements(reference, &stats, detectable);
     assert!(
         scaled.len() > allowed,
         "{name}: the test cannot see a {detectable}x error ({} failures)",
         scaled.len()
     );
-}
-
-/// The tile-channels whose skeltrace mean, times `scale`, is more than 4 combined standard
-/// errors from Mitsuba's.
-fn disagreements(r: &Reference, stats: &[[(f64, f64); 3]], scale: f64) -> Vec<String> {
-    let mut failures = Vec::new();
-    for (t, ((m_ref, se_ref), ours)) in r.mean.iter().zip(&r.stderr).zip(stats).enumerate() {
-        for c in 0..3 {
-            let (mean, var) = (ours[c].0 * scale, ours[c].1 * scale * scale);
-            let se = (var + se_ref[c].powi(2)).sqrt();
-            if (mean - m_ref[c]).abs() > 4.0 * se {
-                failures.push(format!(
-                    "tile {t} ch {c}: {mean:.5} vs {:.5} ± {se:.5}",
-                    m_ref[c]
-                ));
-            }
-        }
-    }
-    failures
 }
 
 #[test]

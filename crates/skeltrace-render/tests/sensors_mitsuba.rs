@@ -7,7 +7,7 @@
 //! (seeds 0 and 1); for each 8 × 8 tile and channel, the skeltrace and Mitsuba tile means
 //! differ by at most 4 combined standard errors, `sqrt(se_skeltrace² + se_mitsuba²)`
 //! (skeltrace's from the two renders' pixel differences, corrected for the correlation the
-//! filter puts between neighbouring pixels, see [`tile_stats`]; Mitsuba's from its 16
+//! filter puts between neighbouring pixels, see `skeltrace_testdata::agreement`; Mitsuba's from its 16
 //! independent seeds), for at least 99% of the tile-channels, and the image means agree
 //! within 4 standard errors (with a 1e-5 relative floor for float rounding, see [`ROUNDING`]: the sky is
 //! noiseless). The test checks its power on each scene: a render with the camera subtly wrong (the
@@ -21,6 +21,9 @@ use skeltrace_render::scene::{Scene, SceneOptions};
 use skeltrace_render::sensors::Camera;
 use skeltrace_render::Ray;
 use skeltrace_scene::{base_dir, load_file, FsSource};
+use skeltrace_testdata::agreement::{
+    disagreements, image_mean_disagreements, tile_stats, tiles, Pixels, Reference,
+};
 use std::ops::ControlFlow;
 use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
@@ -39,16 +42,9 @@ fn data(file: &str) -> PathBuf {
         .join(file)
 }
 
-/// A reference: per tile (row-major) and channel, Mitsuba's mean (from the mean image) and
-/// its standard error (from the JSON).
-struct Reference {
-    tile: u32,
-    mean: Vec<[f64; 3]>,
-    stderr: Vec<[f64; 3]>,
-    size: (u32, u32),
-}
-
-fn reference(name: &str) -> Reference {
+/// A reference: Mitsuba's mean per tile (from the mean image) and its standard error (from
+/// the JSON), and the image size.
+fn reference(name: &str) -> (Reference, (u32, u32)) {
     let text = std::fs::read_to_string(data(&format!("{name}.json"))).unwrap();
     let json: serde_json::Value = serde_json::from_str(&text).unwrap();
     let tile = json["tile"].as_u64().unwrap() as u32;
@@ -59,35 +55,34 @@ fn reference(name: &str) -> Reference {
         .map(|t| [0, 1, 2].map(|c| t[c].as_f64().unwrap()))
         .collect();
     let image = read_rgb(&data(&format!("{name}.exr"))).unwrap();
-    let mean = tiles(&image, tile)
+    let mean = tiles(image.width, image.height, tile)
+        .iter()
         .map(|pixels| {
             let n = pixels.len() as f64;
-            [0, 1, 2].map(|c| pixels.iter().map(|p| f64::from(p[c])).sum::<f64>() / n)
+            [0, 1, 2].map(|c| {
+                pixels
+                    .iter()
+                    .map(|&i| f64::from(image.data[i][c]))
+                    .sum::<f64>()
+                    / n
+            })
         })
         .collect();
-    Reference {
+    let r = Reference {
         tile,
         mean,
         stderr,
-        size: (image.width, image.height),
+        rounding: ROUNDING,
+    };
+    (r, (image.width, image.height))
+}
+
+fn pixels(img: &RgbImage) -> Pixels<'_> {
+    Pixels {
+        width: img.width,
+        height: img.height,
+        data: &img.data,
     }
-}
-
-/// The pixel coordinates of each `tile × tile` block of `img` (partial blocks at the edges
-/// included), row-major, as the reference script.
-fn tile_coords(width: u32, height: u32, tile: u32) -> impl Iterator<Item = Vec<(u32, u32)>> {
-    (0..height).step_by(tile as usize).flat_map(move |y0| {
-        (0..width).step_by(tile as usize).map(move |x0| {
-            (y0..(y0 + tile).min(height))
-                .flat_map(|y| (x0..(x0 + tile).min(width)).map(move |x| (x, y)))
-                .collect()
-        })
-    })
-}
-
-fn tiles(img: &RgbImage, tile: u32) -> impl Iterator<Item = Vec<[f32; 3]>> + '_ {
-    tile_coords(img.width, img.height, tile)
-        .map(|coords| coords.iter().map(|&(x, y)| img.pixel(x, y)).collect())
 }
 
 /// Renders scene `name` with `defines` at [`SPP`] for `seed`.
@@ -113,86 +108,23 @@ fn render_scene(name: &str, defines: &[(&str, &str)], seed: u64) -> RgbImage {
     .develop()
 }
 
-/// Per tile and channel: the mean of the two renders' tile averages, and its squared
-/// standard error estimated from the differences `D = A − B`.
-///
-/// For independent pixels, `Var(tile mean of A) = Σ Var(pixel) / n²` and
-/// `E[D²] = 2·Var(pixel)`, so `Σ D² / (2n²)` estimates it with `n` degrees of freedom (the
-/// CLI's criterion). But a filter wider than a pixel (tent, gaussian) splats each sample
-/// into several pixels, which correlates neighbours and makes the tile mean noisier than
-/// that. The correction is measured on the renders themselves: over all tiles,
-/// `κ = Σ (tile mean of D)² / Σ (Σ D² / n²)` (κ = 1 for independent pixels), and the tile
-/// variances are scaled by it. The mean of the two renders has half the variance of one.
-fn tile_stats(a: &RgbImage, b: &RgbImage, tile: u32) -> Vec<[(f64, f64); 3]> {
-    // Per tile and channel: (Σ (A + B) / 2n, (Σ D / n)², Σ D² / n²).
-    let sums: Vec<[(f64, f64, f64); 3]> = tile_coords(a.width, a.height, tile)
-        .map(|coords| {
-            let n = coords.len() as f64;
-            [0, 1, 2].map(|c| {
-                let (mut sum, mut d, mut d2) = (0.0, 0.0, 0.0);
-                for &(x, y) in &coords {
-                    let (pa, pb) = (f64::from(a.pixel(x, y)[c]), f64::from(b.pixel(x, y)[c]));
-                    sum += pa + pb;
-                    d += pa - pb;
-                    d2 += (pa - pb).powi(2);
-                }
-                (sum / (2.0 * n), (d / n).powi(2), d2 / (n * n))
-            })
-        })
-        .collect();
-    let kappa = [0, 1, 2].map(|c| {
-        let (tile_d, pixel_d) = sums
-            .iter()
-            .fold((0.0, 0.0), |(t, p), s| (t + s[c].1, p + s[c].2));
-        if pixel_d > 0.0 {
-            (tile_d / pixel_d).max(1.0)
-        } else {
-            1.0
-        }
-    });
-    sums.iter()
-        .map(|s| [0, 1, 2].map(|c| (s[c].0, kappa[c] * s[c].2 / 2.0 / 2.0)))
-        .collect()
-}
-
 /// How the renders `(a, b)` compare with the reference: the tile-channels more than 4
 /// combined standard errors away, and whether the image means agree.
-fn compare(r: &Reference, a: &RgbImage, b: &RgbImage) -> (Vec<String>, bool) {
-    assert_eq!((a.width, a.height), r.size);
-    let stats = tile_stats(a, b, r.tile);
-    let mut failures = Vec::new();
-    for (t, ((m_ref, se_ref), ours)) in r.mean.iter().zip(&r.stderr).zip(&stats).enumerate() {
-        for c in 0..3 {
-            let rounding = ROUNDING * m_ref[c];
-            let se = (ours[c].1 + se_ref[c].powi(2) + rounding * rounding).sqrt();
-            if (ours[c].0 - m_ref[c]).abs() > 4.0 * se {
-                failures.push(format!(
-                    "tile {t} ch {c}: {:.5} vs {:.5} ± {se:.5}",
-                    ours[c].0, m_ref[c]
-                ));
-            }
-        }
-    }
-    // The image means (averages of independent tile means) see a small global error.
-    let k = r.mean.len() as f64;
-    let means_agree = (0..3).all(|c| {
-        let mean = stats.iter().map(|t| t[c].0).sum::<f64>() / k;
-        let m_ref = r.mean.iter().map(|t| t[c]).sum::<f64>() / k;
-        let var: f64 = stats.iter().map(|t| t[c].1).sum::<f64>()
-            + r.stderr.iter().map(|t| t[c].powi(2)).sum::<f64>();
-        (mean - m_ref).abs() <= 4.0 * var.sqrt() / k
-    });
-    (failures, means_agree)
+fn compare(r: &Reference, size: (u32, u32), a: &RgbImage, b: &RgbImage) -> (Vec<String>, bool) {
+    assert_eq!((a.width, a.height), size);
+    let stats = tile_stats(pixels(a), pixels(b), r.tile);
+    let means_agree = image_mean_disagreements(r, &stats).is_empty();
+    (disagreements(r, &stats, 1.0), means_agree)
 }
 
 /// Scene `name` agrees with Mitsuba's reference, and the same scene with `wrong` defines
 /// does not.
 fn assert_agrees_with_mitsuba(name: &str, wrong: &[(&str, &str)]) {
-    let r = reference(name);
+    let (r, size) = reference(name);
     let allowed = 3 * r.mean.len() / 100;
     let renders = |defines: &[(&str, &str)]| {
         let [a, b] = [0, 1].map(|seed| render_scene(name, defines, seed));
-        compare(&r, &a, &b)
+        compare(&r, size, &a, &b)
     };
     let (failures, means_agree) = renders(&[]);
     assert!(

@@ -1,5 +1,5 @@
-//! For tests: where the project's shared test data lives, and corruptions of valid files
-//! ([`corrupt`]).
+//! For tests: where the project's shared test data lives, corruptions of valid files
+//! ([`corrupt`]), and the statistics of the agreement tests with Mitsuba ([`agreement`]).
 //!
 //! The shared folder (scenes, volumes) sits beside the repository (`../shared`), or wherever
 //! `SKELTRACE_SHARED` points. Tests that need it call [`require_shared!`], which skips the
@@ -7,6 +7,7 @@
 //! data still runs every other test.
 #![deny(missing_docs)]
 
+pub mod agreement;
 pub mod corrupt;
 
 use std::path::PathBuf;
