@@ -28,6 +28,37 @@ use crate::textures::Texture;
 use skeltrace_scene::{Object, SceneError};
 use std::sync::Arc;
 
+/// The parameters of the smooth dielectrics, `dielectric` and `thindielectric`.
+pub(crate) struct SmoothDielectricParameters {
+    /// Relative index of refraction, `int_ior / ext_ior`.
+    pub eta: f32,
+    /// `specular_reflectance`.
+    pub specular_reflectance: Arc<dyn Texture>,
+    /// `specular_transmittance`.
+    pub specular_transmittance: Arc<dyn Texture>,
+}
+
+/// Reads [`SmoothDielectricParameters`] with Mitsuba's defaults.
+pub(crate) fn smooth_dielectric_parameters(
+    obj: &Object,
+    loader: &mut MaterialLoader,
+) -> Result<SmoothDielectricParameters, SceneError> {
+    loader.check_properties(
+        obj,
+        &[
+            "int_ior",
+            "ext_ior",
+            "specular_reflectance",
+            "specular_transmittance",
+        ],
+    )?;
+    Ok(SmoothDielectricParameters {
+        eta: relative_ior(obj)?,
+        specular_reflectance: loader.texture(obj, "specular_reflectance", Vec3::ONE)?,
+        specular_transmittance: loader.texture(obj, "specular_transmittance", Vec3::ONE)?,
+    })
+}
+
 /// A smooth dielectric interface.
 #[derive(Debug)]
 pub struct Dielectric {
@@ -39,19 +70,11 @@ pub struct Dielectric {
 impl Dielectric {
     /// Builds the BSDF from its scene object.
     pub fn from_object(obj: &Object, loader: &mut MaterialLoader) -> Result<Self, SceneError> {
-        loader.check_properties(
-            obj,
-            &[
-                "int_ior",
-                "ext_ior",
-                "specular_reflectance",
-                "specular_transmittance",
-            ],
-        )?;
+        let p = smooth_dielectric_parameters(obj, loader)?;
         Ok(Self {
-            eta: relative_ior(obj)?,
-            specular_reflectance: loader.texture(obj, "specular_reflectance", Vec3::ONE)?,
-            specular_transmittance: loader.texture(obj, "specular_transmittance", Vec3::ONE)?,
+            eta: p.eta,
+            specular_reflectance: p.specular_reflectance,
+            specular_transmittance: p.specular_transmittance,
         })
     }
 }

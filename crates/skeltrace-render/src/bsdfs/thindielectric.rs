@@ -20,7 +20,8 @@
 //! </bsdf>
 //! ```
 
-use super::fresnel::{fresnel_dielectric, relative_ior};
+use super::dielectric::smooth_dielectric_parameters;
+use super::fresnel::fresnel_dielectric;
 use super::{reflect, Bsdf, BsdfFlags, BsdfSample};
 use crate::interaction::SurfaceInteraction;
 use crate::materials::MaterialLoader;
@@ -40,19 +41,11 @@ pub struct ThinDielectric {
 impl ThinDielectric {
     /// Builds the BSDF from its scene object.
     pub fn from_object(obj: &Object, loader: &mut MaterialLoader) -> Result<Self, SceneError> {
-        loader.check_properties(
-            obj,
-            &[
-                "int_ior",
-                "ext_ior",
-                "specular_reflectance",
-                "specular_transmittance",
-            ],
-        )?;
+        let p = smooth_dielectric_parameters(obj, loader)?;
         Ok(Self {
-            eta: relative_ior(obj)?,
-            specular_reflectance: loader.texture(obj, "specular_reflectance", Vec3::ONE)?,
-            specular_transmittance: loader.texture(obj, "specular_transmittance", Vec3::ONE)?,
+            eta: p.eta,
+            specular_reflectance: p.specular_reflectance,
+            specular_transmittance: p.specular_transmittance,
         })
     }
 
