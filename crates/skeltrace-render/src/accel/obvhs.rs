@@ -113,8 +113,12 @@ impl ObvhsAccel {
         })
     }
 
+    /// obvhs's ray for `ray`. Negative zeros in the direction become positive: obvhs's
+    /// traversal misses boxes along such rays (an axis-aligned `-Vec3::Z` is (-0, -0, -1));
+    /// adding +0 turns -0 into +0 and leaves every other value unchanged.
     fn obvhs_ray(ray: &Ray) -> obvhs::ray::Ray {
-        obvhs::ray::Ray::new(ray.o.into(), ray.d.into(), 0.0, ray.t_max)
+        let d = ray.d + Vec3::ZERO;
+        obvhs::ray::Ray::new(ray.o.into(), d.into(), 0.0, ray.t_max)
     }
 }
 

@@ -62,7 +62,12 @@ pub(crate) fn random_rays(seed: u64, n: usize) -> Vec<Ray> {
         .map(|_| {
             let mut r = || lcg(&mut st) * 2.0 - 1.0;
             let o = Vec3::new(r(), r(), r()) * 2.0;
-            let d = Vec3::new(r(), r(), r()).normalize();
+            // One ray in four runs along an axis, its other components zeros of either sign
+            // (`-Vec3::Z` is (-0, -0, -1)), which slab tests must not mistake for misses.
+            let d = match (r() * 4.0).floor() as i32 {
+                -4 => [Vec3::X, Vec3::Y, Vec3::Z][(r().abs() * 2.99) as usize] * r().signum(),
+                _ => Vec3::new(r(), r(), r()).normalize(),
+            };
             let t_max = if r() > 0.0 {
                 f32::INFINITY
             } else {

@@ -129,7 +129,7 @@ impl Scene {
                 .and_then(|name| materials.iter().find(|(_, m)| &m.name == name));
             let (bsdf, light) = match material {
                 Some((lib, m)) => loader.mtl_material(lib, m)?,
-                None => (default_bsdf(), None),
+                None => (default_bsdf(false), None),
             };
             let mesh = Mesh::new(group.mesh, &Mat4::IDENTITY, false, false)
                 .map_err(|e| mesh_error(path, &group.name, e))?;
@@ -210,8 +210,8 @@ impl Loader<'_> {
             }
         };
         geometry.check_extent().map_err(|e| obj.error(e))?;
-        let bsdf = self.shape_bsdf(obj)?;
         let light = self.area_light(obj)?;
+        let bsdf = self.shape_bsdf(obj, light.is_some())?;
         self.builder.add_shape(geometry, bsdf, light);
         Ok(())
     }
@@ -283,14 +283,14 @@ impl Loader<'_> {
     }
 
     /// The shape's BSDF: a nested or referenced `<bsdf>`, else Mitsuba's default diffuse.
-    fn shape_bsdf(&mut self, obj: &Object) -> Result<Arc<dyn Bsdf>, SceneError> {
+    fn shape_bsdf(&mut self, obj: &Object, emits: bool) -> Result<Arc<dyn Bsdf>, SceneError> {
         let named = obj.props.entries.iter().find_map(|(_, v, _)| match v {
             Value::Object(o) if o.kind == ObjectKind::Bsdf => Some(o),
             _ => None,
         });
         match obj.children_of(ObjectKind::Bsdf).next().or(named) {
             Some(b) => self.materials.bsdf(b),
-            None => Ok(default_bsdf()),
+            None => Ok(default_bsdf(emits)),
         }
     }
 
@@ -429,9 +429,13 @@ impl Loader<'_> {
     }
 }
 
-/// Mitsuba's default BSDF: `diffuse` with reflectance 0.5.
-fn default_bsdf() -> Arc<dyn Bsdf> {
-    Arc::new(Diffuse::new(Arc::new(ConstantTexture(Vec3::splat(0.5)))))
+/// Mitsuba's default BSDF: `diffuse` with reflectance 0.5, or 0 on a shape that emits (as
+/// Mitsuba 3's `Shape` does: an area light without a BSDF reflects nothing).
+fn default_bsdf(emits: bool) -> Arc<dyn Bsdf> {
+    let reflectance = if emits { 0.0 } else { 0.5 };
+    Arc::new(Diffuse::new(Arc::new(ConstantTexture(Vec3::splat(
+        reflectance,
+    )))))
 }
 
 fn mesh_error(path: &Path, group: &str, message: String) -> SceneError {

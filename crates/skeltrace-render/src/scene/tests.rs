@@ -382,3 +382,29 @@ fn serialized_shapes_load_by_index_with_located_errors() {
         assert!(err.contains(":2:") && err.contains(words), "{err}");
     }
 }
+
+#[test]
+fn an_area_light_without_a_bsdf_reflects_nothing_as_in_mitsuba() {
+    // Mitsuba 3 gives a shape without a BSDF a diffuse of reflectance 0.5, or 0 when the
+    // shape carries an area light (checked with Mitsuba 3.9's Python API).
+    let xml = r#"<scene version="3.0.0">
+<shape type="rectangle"><emitter type="area"><rgb name="radiance" value="1"/></emitter></shape>
+<shape type="rectangle"><transform name="to_world"><translate z="-1"/></transform></shape>
+</scene>"#;
+    let scene = load(xml, &MemorySource::new()).unwrap();
+    let reflected = |z: f32| {
+        let ray = Ray::new(Vec3::new(0.1, 0.2, z), -Vec3::Z);
+        let si = scene.intersect(&ray).unwrap();
+        let wi = si.to_local(Vec3::new(0.3, 0.0, 1.0).normalize());
+        scene.shape(&si).bsdf.eval(&si, si.wi, wi)
+    };
+    assert_eq!(reflected(1.0), Vec3::ZERO);
+    // The plain rectangle behind it (reached from between the two) has Mitsuba's 0.5 (eval
+    // includes the cosine, here 1 / √1.09).
+    let plain = reflected(-0.5);
+    let want = 0.5 * std::f32::consts::FRAC_1_PI / 1.09f32.sqrt();
+    assert!(
+        (plain - Vec3::splat(want)).abs().max_element() < 1e-6,
+        "{plain:?}"
+    );
+}
