@@ -19,10 +19,6 @@ use std::sync::atomic::{AtomicU16, Ordering::Relaxed};
 /// Tests lower it so that the parallel paths run on small volumes.
 const PAR_FRONTIER: usize = if cfg!(test) { 64 } else { 1 << 14 };
 
-/// Side of the cubic blocks used to find the centres of a given radius without scanning the
-/// whole grid once per radius.
-const BLOCK: usize = 4;
-
 /// The L1 distance map D1(S) (paper, Sec. 4.2): for each object voxel, the L1 distance to the
 /// nearest background voxel, the outside of the grid counting as background; 0 on the
 /// background.
@@ -110,23 +106,28 @@ fn relax_row(cur: &mut [u16], prev: Option<&[u16]>) {
 /// D1(y) over the centres y whose maximal 1-ball {z : d1(y, z) < D1(y)} contains x; 0 on the
 /// background. `d1` must be [`distance_map`] of `volume`.
 ///
-/// Method (NOTES §4): balls are propagated by radius r, from max D1 down to 1. The centres of
-/// radius r start with the budget r − 1 and each 6-step costs 1, so a ball reaches exactly the
-/// voxels z with d1(y, z) ≤ r − 1. `best[z]` keeps the largest budget already propagated
-/// through z; z is expanded again only with a strictly larger budget, because a smaller one
-/// reaches nothing new. Radii are decreasing, so the first radius that reaches a voxel is its
-/// Ω1. The balls lie inside S (their radius is the distance to S^c), so propagation needs no
+/// Method (NOTES §4): every centre y sends a wave of radius D1(y) with the budget D1(y) − 1;
+/// each 6-step costs 1, so the wave reaches exactly the voxels of y's ball, and Ω1(x) is the
+/// largest radius of the waves reaching x. All radii are propagated together, by
+/// decreasing budget: the waves of budget b are those arriving from budget b + 1 and those
+/// starting at the centres of radius b + 1. A wave (b, r) through x is needed only if no
+/// wave (b', r') with b' ≥ b and r' ≥ r went through x before, since that one reaches
+/// every voxel it reaches, with a radius as large. Budgets decrease, so the earlier waves
+/// all had a budget at least b, and the test is r > omega[x], the largest radius through x
+/// so far: omega is both the result and the pruning. A voxel expanded at budget b
+/// propagates the radius of the wave that put it in the frontier.
+/// The balls lie inside S (their radius is the distance to S^c), so propagation needs no
 /// bound or membership test.
 ///
-/// Cost: a voxel is expanded once per increase of its best budget, so at most D1(x) times
-/// (smaller balls nearer to it raise the budget of a voxel a larger ball already labelled).
-/// Measured: 1.3 expansions per object voxel on `smooth_noise` at 256³ (D1 ≤ 11), 7 on the
-/// 256³ `furnished_room_void` (D1 ≤ 55).
+/// Cost: one sweep of the frontier per budget, max D1 sweeps in all, each over the waves of
+/// every radius at once; a voxel is expanded at most once per increase of its omega.
+/// Measured on 256³ `smooth_noise` (D1 ≤ 11): 0.94 expansions per object voxel.
 ///
-/// Each radius is a breadth-first sweep by decreasing budget; large frontiers are expanded in
-/// parallel with atomic `fetch_max` on `best`, which makes the set of expanded voxels, and so
-/// the result, independent of the schedule. Memory: the result and one `u16` scratch map, plus
-/// the frontiers (voxel indices of the current and next budget).
+/// Frontiers are expanded in parallel with atomic `fetch_max` on omega: a voxel may enter a
+/// frontier twice (a wave of a larger radius arriving after a smaller one), but only
+/// genuine waves are propagated and every needed one is, so the result does not depend on
+/// the schedule.
+/// Memory: the result, the index of candidate centres ([`Centres`]) and the frontiers.
 ///
 /// # Panics
 ///
@@ -139,72 +140,57 @@ pub fn opening_function(volume: &Volume, d1: &[u16]) -> Vec<u16> {
         "opening_function supports grids of at most 2^32 voxels"
     );
     let omega: Vec<AtomicU16> = crate::memory::zeroed_vec(d1.len());
-    // best[z] = 1 + the largest budget propagated through z; 0 = not reached yet.
-    let best: Vec<AtomicU16> = crate::memory::zeroed_vec(d1.len());
-    let mut blocks = CentreBlocks::new(volume.shape(), d1);
+    let centres = Centres::new(volume.shape(), d1);
     let [sx, sy, _] = volume.shape();
     let steps = [1, sx, sx * sy];
-    let mut active = Vec::new();
-    for r in (1..=blocks.max_radius).rev() {
-        blocks.update_active(&mut active, r);
-        let mut frontier = blocks.centres(&active, r, d1, &best);
-        // Centres of radius r are reached by the ball of radius r: Ω1 ≥ D1 = r. Centres are
-        // distinct, so the tasks touch distinct voxels.
-        frontier
-            .par_iter()
-            .with_min_len(PAR_FRONTIER)
-            .for_each(|&c| {
-                if best[c as usize].swap(r, Relaxed) == 0 {
-                    omega[c as usize].store(r, Relaxed);
-                }
-            });
-        // Budget of the frontier, stored + 1 like `best`.
-        let mut level = r;
-        while level > 1 && !frontier.is_empty() {
-            level -= 1;
-            frontier = expand(&frontier, level, r, steps, &best, &omega);
+    let mut frontier = Vec::new();
+    for budget in (0..centres.max_radius()).rev() {
+        centres.start_waves(budget + 1, &omega, &mut frontier);
+        if budget == 0 {
+            break;
         }
+        frontier = expand(&frontier, steps, &omega);
     }
     omega.into_iter().map(AtomicU16::into_inner).collect()
 }
 
-/// Expands every voxel of `frontier` to its six neighbours with the budget stored as `level`
-/// (budget + 1); returns the neighbours whose best budget this raises. A neighbour reached
-/// for the first time gets Ω1 = `radius`.
-fn expand(
-    frontier: &[u32],
-    level: u16,
+/// A wave through a voxel, with the radius of the ball it comes from.
+#[derive(Clone, Copy)]
+struct Wave {
+    voxel: u32,
     radius: u16,
-    steps: [usize; 3],
-    best: &[AtomicU16],
-    omega: &[AtomicU16],
-) -> Vec<u32> {
-    let visit = |voxels: &[u32]| {
+}
+
+/// Expands every wave of `frontier` to the six neighbours of its voxel; returns the waves
+/// that raise a neighbour's omega. The radius travels with the wave rather than being read
+/// from omega when expanding: omega may have been raised meanwhile by a wave of the next,
+/// smaller, budget.
+fn expand(frontier: &[Wave], steps: [usize; 3], omega: &[AtomicU16]) -> Vec<Wave> {
+    let visit = |waves: &[Wave]| {
         let mut next = Vec::new();
-        for (i, &v) in voxels.iter().enumerate() {
-            // The frontier is in no spatial order: start loading the rows and planes of a
-            // voxel a few entries ahead (its x neighbours share its cache line).
-            if let Some(&ahead) = voxels.get(i + 8) {
-                let at = best.as_ptr().wrapping_add(ahead as usize);
+        for (i, wave) in waves.iter().enumerate() {
+            // Start loading the rows and planes of a voxel a few entries ahead (its x
+            // neighbours share its cache line).
+            if let Some(ahead) = waves.get(i + 8) {
+                let at = omega.as_ptr().wrapping_add(ahead.voxel as usize);
                 for s in &steps[1..] {
                     crate::memory::prefetch(at.wrapping_add(*s));
                     crate::memory::prefetch(at.wrapping_sub(*s));
                 }
             }
-            let v = v as usize;
+            let (v, radius) = (wave.voxel as usize, wave.radius);
             for s in steps {
                 for n in [v - s, v + s] {
-                    // A plain load first: most neighbours already have a budget as large,
+                    // A plain load first: most neighbours already have a radius as large,
                     // and the read-modify-write is much dearer than the load.
-                    if best[n].load(Relaxed) >= level {
+                    if omega[n].load(Relaxed) >= radius {
                         continue;
                     }
-                    let old = best[n].fetch_max(level, Relaxed);
-                    if old < level {
-                        if old == 0 {
-                            omega[n].store(radius, Relaxed);
-                        }
-                        next.push(n as u32);
+                    if omega[n].fetch_max(radius, Relaxed) < radius {
+                        next.push(Wave {
+                            voxel: n as u32,
+                            radius,
+                        });
                     }
                 }
             }
@@ -224,100 +210,148 @@ fn expand(
     }
 }
 
-/// The grid cut into blocks of `BLOCK³` voxels, each with the range of D1 over its object
-/// voxels. D1 is 1-Lipschitz, so a block's range spans at most 3·(BLOCK − 1) + 1 radii and
-/// looking for the centres of every radius scans each voxel a bounded number of times.
-struct CentreBlocks {
-    shape: [usize; 3],
-    counts: [usize; 3],
-    /// (min, max) of D1 over the object voxels of each block; (u16::MAX, 0) if none.
-    ranges: Vec<(u16, u16)>,
-    /// Block indices by decreasing max D1.
-    by_max: Vec<u32>,
-    /// Position in `by_max` of the next block to activate.
-    next: usize,
-    max_radius: u16,
+/// The voxels that can be centres of a propagated ball, sorted by D1 (a counting sort), in
+/// increasing index within each radius, so that the centres of one radius are read, and
+/// their balls expanded, in memory order rather than scattered over the grid.
+///
+/// A voxel x with a 6-neighbour y of D1(y) = D1(x) + 1 is left out: y's ball, or a larger
+/// one through y, passes y with budget D1(x) or more, so x receives at least D1(x) − 1
+/// before radius D1(x) is reached and is never a centre. This keeps the index small (the
+/// L1 medial axis and a little more) and its construction is a stencil sweep of D1.
+struct Centres {
+    /// Candidate voxels, those of radius r at `starts[r]..starts[r + 1]`.
+    order: Vec<u32>,
+    /// `max_radius + 2` offsets into `order`; `starts[0] == starts[1] == 0` (radius 0 is
+    /// the background).
+    starts: Vec<usize>,
 }
 
-impl CentreBlocks {
+impl Centres {
+    /// Builds the index in one sweep of D1, one z plane per task, each listing its
+    /// candidates in order; a counting sort then moves them to their radius' range, planes
+    /// in order within a range, so the index does not depend on the number of threads.
     fn new(shape: [usize; 3], d1: &[u16]) -> Self {
-        let counts = shape.map(|n| n.div_ceil(BLOCK));
-        let mut ranges = vec![(u16::MAX, 0u16); counts.iter().product()];
-        // One layer of blocks (BLOCK z planes) per task: the layers' ranges are disjoint.
-        ranges
-            .par_chunks_mut(counts[0] * counts[1])
-            .enumerate()
-            .for_each(|(bz, layer)| {
-                for z in bz * BLOCK..((bz + 1) * BLOCK).min(shape[2]) {
-                    for y in 0..shape[1] {
-                        let row = shape[0] * (y + shape[1] * z);
-                        let block_row = counts[0] * (y / BLOCK);
-                        for (x, &d) in d1[row..row + shape[0]].iter().enumerate() {
-                            if d > 0 {
-                                let r = &mut layer[block_row + x / BLOCK];
-                                *r = (r.0.min(d), r.1.max(d));
-                            }
-                        }
-                    }
+        let plane = shape[0] * shape[1];
+        let max_radius = d1.par_iter().copied().max().unwrap_or(0) as usize;
+        let found: Vec<(Vec<u32>, Vec<usize>)> = (0..shape[2])
+            .into_par_iter()
+            .map(|z| {
+                let mut voxels = Vec::new();
+                let mut count = vec![0; max_radius + 1];
+                for_each_candidate(shape, d1, z, |i, r| {
+                    voxels.push((i + z * plane) as u32);
+                    count[r as usize] += 1;
+                });
+                (voxels, count)
+            })
+            .collect();
+        let mut starts = vec![0; max_radius + 2];
+        for r in 1..=max_radius {
+            starts[r + 1] = starts[r] + found.iter().map(|(_, c)| c[r]).sum::<usize>();
+        }
+        let mut order = vec![0u32; starts[max_radius + 1]];
+        // Carve `order` into one slice per plane and radius, planes in order within each
+        // radius.
+        let mut slices: Vec<Vec<&mut [u32]>> = (0..shape[2]).map(|_| Vec::new()).collect();
+        let mut rest = &mut order[..];
+        for r in 0..=max_radius {
+            for (z, (_, count)) in found.iter().enumerate() {
+                let (head, tail) = std::mem::take(&mut rest).split_at_mut(count[r]);
+                slices[z].push(head);
+                rest = tail;
+            }
+        }
+        slices
+            .par_iter_mut()
+            .zip(&found)
+            .for_each(|(ranges, (voxels, _))| {
+                let mut filled = vec![0; max_radius + 1];
+                for &v in voxels {
+                    let r = d1[v as usize] as usize;
+                    ranges[r][filled[r]] = v;
+                    filled[r] += 1;
                 }
             });
-        let mut by_max: Vec<u32> = (0..ranges.len() as u32)
-            .filter(|&b| ranges[b as usize].1 > 0)
-            .collect();
-        by_max.sort_by_key(|&b| std::cmp::Reverse(ranges[b as usize].1));
-        let max_radius = by_max.first().map_or(0, |&b| ranges[b as usize].1);
-        Self {
-            shape,
-            counts,
-            ranges,
-            by_max,
-            next: 0,
-            max_radius,
-        }
+        Self { order, starts }
     }
 
-    /// Brings `active` to the blocks whose D1 range contains `r`, for decreasing `r`.
-    fn update_active(&mut self, active: &mut Vec<u32>, r: u16) {
-        while let Some(&b) = self.by_max.get(self.next) {
-            if self.ranges[b as usize].1 < r {
-                break;
-            }
-            active.push(b);
-            self.next += 1;
-        }
-        active.retain(|&b| self.ranges[b as usize].0 <= r);
+    /// The largest D1, 0 for an empty volume.
+    fn max_radius(&self) -> u16 {
+        (self.starts.len() - 2) as u16
     }
 
-    /// The voxels of D1 = r in the `active` blocks that no larger ball has already covered
-    /// with budget r − 1 or more (their ball lies inside the one that did).
-    fn centres(&self, active: &[u32], r: u16, d1: &[u16], best: &[AtomicU16]) -> Vec<u32> {
-        let [sx, sy, sz] = self.shape;
-        let [bx, by, _] = self.counts;
-        let scan = |&b: &u32| {
-            let b = b as usize;
-            let (x0, y0, z0) = (
-                (b % bx) * BLOCK,
-                (b / bx % by) * BLOCK,
-                b / (bx * by) * BLOCK,
-            );
-            let mut found = Vec::new();
-            for z in z0..(z0 + BLOCK).min(sz) {
-                for y in y0..(y0 + BLOCK).min(sy) {
-                    let row = sx * (y + sy * z);
-                    for i in row + x0..row + (x0 + BLOCK).min(sx) {
-                        if d1[i] == r && best[i].load(Relaxed) < r {
-                            found.push(i as u32);
-                        }
-                    }
-                }
-            }
-            found
+    /// Starts the waves of the candidates of D1 = r: those through which no wave of a
+    /// radius as large went yet are appended to `frontier`, with omega raised to r.
+    fn start_waves(&self, r: u16, omega: &[AtomicU16], frontier: &mut Vec<Wave>) {
+        let r_ = r as usize;
+        let candidates = &self.order[self.starts[r_]..self.starts[r_ + 1]];
+        let start = |&c: &u32| {
+            (omega[c as usize].fetch_max(r, Relaxed) < r).then_some(Wave {
+                voxel: c,
+                radius: r,
+            })
         };
-        if active.len() * BLOCK.pow(3) < PAR_FRONTIER {
-            active.iter().flat_map(scan).collect()
+        if candidates.len() < PAR_FRONTIER {
+            frontier.extend(candidates.iter().filter_map(start));
         } else {
-            active.par_iter().flat_map_iter(scan).collect()
+            let started: Vec<Wave> = candidates
+                .par_iter()
+                .with_min_len(PAR_FRONTIER)
+                .filter_map(start)
+                .collect();
+            frontier.extend_from_slice(&started);
         }
+    }
+}
+
+/// Calls `visit(i, r)` for each object voxel of z plane `z` (i its index in the plane, r
+/// its D1) that has no 6-neighbour of D1 r + 1, in increasing order; outside the grid
+/// counts as background.
+fn for_each_candidate(shape: [usize; 3], d1: &[u16], z: usize, mut visit: impl FnMut(usize, u16)) {
+    let [sx, sy, sz] = shape;
+    let background = vec![0u16; sx];
+    let row = |y: Option<usize>, z: Option<usize>| match (y, z) {
+        (Some(y), Some(z)) if y < sy && z < sz => {
+            let start = sx * (y + sy * z);
+            &d1[start..start + sx]
+        }
+        _ => &background[..],
+    };
+    // The row with a background voxel at each end, so that the x neighbours are slices too.
+    let mut padded = vec![0u16; sx + 2];
+    let mut keep = vec![false; sx];
+    for y in 0..sy {
+        let here = row(Some(y), Some(z));
+        padded[1..=sx].copy_from_slice(here);
+        let sides = [
+            row(y.checked_sub(1), Some(z)),
+            row(Some(y + 1), Some(z)),
+            row(Some(y), z.checked_sub(1)),
+            row(Some(y), Some(z + 1)),
+        ];
+        candidates_of_row(&padded, sides, &mut keep);
+        for (x, _) in keep.iter().enumerate().filter(|(_, &k)| k) {
+            visit(x + sx * y, here[x]);
+        }
+    }
+}
+
+/// `keep[x]` = whether voxel x of a row is an object voxel with no 6-neighbour of D1 one
+/// more than its own: `padded` is the row's D1 with a 0 at each end, `sides` the rows
+/// beside it in y and z. Straight element-wise code, which the compiler vectorises.
+fn candidates_of_row(padded: &[u16], sides: [&[u16]; 4], keep: &mut [bool]) {
+    let n = keep.len();
+    let (left, here, right) = (&padded[..n], &padded[1..n + 1], &padded[2..n + 2]);
+    let [a, b, c, d] = sides.map(|s| &s[..n]);
+    for x in 0..n {
+        let up = here[x].wrapping_add(1);
+        keep[x] = (here[x] != 0)
+            & (left[x] != up)
+            & (right[x] != up)
+            & (a[x] != up)
+            & (b[x] != up)
+            & (c[x] != up)
+            & (d[x] != up);
     }
 }
 
@@ -404,6 +438,37 @@ mod tests {
         #[test]
         fn distance_map_matches_the_definition(v in volumes()) {
             prop_assert_eq!(distance_map(&v), brute_distance(&v));
+        }
+
+        #[test]
+        fn centre_index_lists_the_voxels_with_no_neighbour_one_deeper(v in volumes()) {
+            let d = distance_map(&v);
+            let [sx, sy, sz] = v.shape();
+            let at = |x: isize, y: isize, z: isize| {
+                let inside = (0..sx as isize).contains(&x)
+                    && (0..sy as isize).contains(&y)
+                    && (0..sz as isize).contains(&z);
+                if inside { d[v.index(x as usize, y as usize, z as usize)] } else { 0 }
+            };
+            let max = d.iter().copied().max().unwrap_or(0);
+            let mut expected = vec![Vec::new(); max as usize + 1];
+            for i in 0..v.len() {
+                let (x, y, z) = ((i % sx) as isize, (i / sx % sy) as isize, (i / (sx * sy)) as isize);
+                let r = d[i];
+                let neighbours = [
+                    at(x - 1, y, z), at(x + 1, y, z), at(x, y - 1, z),
+                    at(x, y + 1, z), at(x, y, z - 1), at(x, y, z + 1),
+                ];
+                if r > 0 && !neighbours.contains(&(r + 1)) {
+                    expected[r as usize].push(i as u32);
+                }
+            }
+            let centres = Centres::new(v.shape(), &d);
+            prop_assert_eq!(centres.max_radius(), max);
+            for r in 1..=max as usize {
+                let got = &centres.order[centres.starts[r]..centres.starts[r + 1]];
+                prop_assert_eq!(got, &expected[r][..], "radius {}", r);
+            }
         }
 
         #[test]
