@@ -12,7 +12,7 @@
 
 use crate::Volume;
 use rayon::prelude::*;
-use std::sync::atomic::{AtomicU16, Ordering::Relaxed};
+use std::sync::atomic::{AtomicU16, AtomicU8, Ordering::Relaxed};
 
 /// Frontiers of at least this many voxels are expanded in parallel; smaller ones are not
 /// worth the scheduling cost.
@@ -121,13 +121,16 @@ fn relax_row(cur: &mut [u16], prev: Option<&[u16]>) {
 ///
 /// Cost: one sweep of the frontier per budget, max D1 sweeps in all, each over the waves of
 /// every radius at once; a voxel is expanded at most once per increase of its omega.
-/// Measured on 256³ `smooth_noise` (D1 ≤ 11): 0.94 expansions per object voxel.
+/// Measured on `smooth_noise` (D1 ≤ 11): 0.97 expansions per object voxel at 256³, 0.99 at
+/// 512³.
 ///
 /// Frontiers are expanded in parallel with atomic `fetch_max` on omega: a voxel may enter a
 /// frontier twice (a wave of a larger radius arriving after a smaller one), but only
 /// genuine waves are propagated and every needed one is, so the result does not depend on
 /// the schedule.
-/// Memory: the result, the index of candidate centres ([`Centres`]) and the frontiers.
+/// Memory: omega (one byte per voxel while propagating when max D1 ≤ 255, two otherwise), the
+/// index of candidate centres ([`Centres`], four bytes each, 15 % of the object voxels on
+/// noise) and the frontiers (eight bytes per wave), then the result.
 ///
 /// # Panics
 ///
@@ -139,19 +142,79 @@ pub fn opening_function(volume: &Volume, d1: &[u16]) -> Vec<u16> {
         u32::try_from(volume.len()).is_ok(),
         "opening_function supports grids of at most 2^32 voxels"
     );
-    let omega: Vec<AtomicU16> = crate::memory::zeroed_vec(d1.len());
     let centres = Centres::new(volume.shape(), d1);
-    let [sx, sy, _] = volume.shape();
+    // One byte per voxel while propagating when the radii allow: half the memory that the
+    // frontiers' scattered reads and writes go through.
+    if centres.max_radius() <= u8::MAX as u16 {
+        propagate::<AtomicU8>(volume.shape(), &centres)
+    } else {
+        propagate::<AtomicU16>(volume.shape(), &centres)
+    }
+}
+
+/// The propagation of [`opening_function`] with omega held in cells of type `C`, which must
+/// hold every radius of `centres`.
+fn propagate<C: RadiusCell>(shape: [usize; 3], centres: &Centres) -> Vec<u16> {
+    let omega: Vec<C> = crate::memory::zeroed_vec(shape.iter().product());
+    let [sx, sy, _] = shape;
     let steps = [1, sx, sx * sy];
-    let mut frontier = Vec::new();
+    // Two frontiers, reused from budget to budget: at 512³ they exceed the size up to which
+    // the allocator recycles freed memory, and fresh pages would be zeroed at every budget.
+    let (mut frontier, mut next) = (Vec::new(), Vec::new());
     for budget in (0..centres.max_radius()).rev() {
         centres.start_waves(budget + 1, &omega, &mut frontier);
         if budget == 0 {
             break;
         }
-        frontier = expand(&frontier, steps, &omega);
+        expand(&frontier, steps, &omega, &mut next);
+        std::mem::swap(&mut frontier, &mut next);
     }
-    omega.into_iter().map(AtomicU16::into_inner).collect()
+    C::into_map(omega)
+}
+
+/// An atomic cell of omega: `u8` or `u16`.
+trait RadiusCell: crate::memory::Zeroable + Sync + Send + Sized {
+    /// The radius stored.
+    fn get(&self) -> u16;
+
+    /// Raises the cell to `r` if below; whether it was below.
+    fn raise(&self, r: u16) -> bool;
+
+    /// The cells as a plain map.
+    fn into_map(cells: Vec<Self>) -> Vec<u16>;
+}
+
+impl RadiusCell for AtomicU8 {
+    #[inline(always)]
+    fn get(&self) -> u16 {
+        self.load(Relaxed).into()
+    }
+
+    #[inline(always)]
+    fn raise(&self, r: u16) -> bool {
+        let r = r as u8;
+        self.fetch_max(r, Relaxed) < r
+    }
+
+    fn into_map(cells: Vec<Self>) -> Vec<u16> {
+        cells.par_iter().map(RadiusCell::get).collect()
+    }
+}
+
+impl RadiusCell for AtomicU16 {
+    #[inline(always)]
+    fn get(&self) -> u16 {
+        self.load(Relaxed)
+    }
+
+    #[inline(always)]
+    fn raise(&self, r: u16) -> bool {
+        self.fetch_max(r, Relaxed) < r
+    }
+
+    fn into_map(cells: Vec<Self>) -> Vec<u16> {
+        cells.into_iter().map(AtomicU16::into_inner).collect()
+    }
 }
 
 /// A wave through a voxel, with the radius of the ball it comes from.
@@ -161,13 +224,12 @@ struct Wave {
     radius: u16,
 }
 
-/// Expands every wave of `frontier` to the six neighbours of its voxel; returns the waves
-/// that raise a neighbour's omega. The radius travels with the wave rather than being read
-/// from omega when expanding: omega may have been raised meanwhile by a wave of the next,
-/// smaller, budget.
-fn expand(frontier: &[Wave], steps: [usize; 3], omega: &[AtomicU16]) -> Vec<Wave> {
-    let visit = |waves: &[Wave]| {
-        let mut next = Vec::new();
+/// Expands every wave of `frontier` to the six neighbours of its voxel; replaces the
+/// contents of `next` with the waves that raise a neighbour's omega. The radius travels
+/// with the wave rather than being read from omega when expanding: omega may have been
+/// raised meanwhile by a wave of the next, smaller, budget.
+fn expand<C: RadiusCell>(frontier: &[Wave], steps: [usize; 3], omega: &[C], next: &mut Vec<Wave>) {
+    let visit = |waves: &[Wave], next: &mut Vec<Wave>| {
         for (i, wave) in waves.iter().enumerate() {
             // Start loading the rows and planes of a voxel a few entries ahead (its x
             // neighbours share its cache line).
@@ -183,10 +245,10 @@ fn expand(frontier: &[Wave], steps: [usize; 3], omega: &[AtomicU16]) -> Vec<Wave
                 for n in [v - s, v + s] {
                     // A plain load first: most neighbours already have a radius as large,
                     // and the read-modify-write is much dearer than the load.
-                    if omega[n].load(Relaxed) >= radius {
+                    if omega[n].get() >= radius {
                         continue;
                     }
-                    if omega[n].fetch_max(radius, Relaxed) < radius {
+                    if omega[n].raise(radius) {
                         next.push(Wave {
                             voxel: n as u32,
                             radius,
@@ -195,18 +257,21 @@ fn expand(frontier: &[Wave], steps: [usize; 3], omega: &[AtomicU16]) -> Vec<Wave
                 }
             }
         }
-        next
     };
+    next.clear();
     if frontier.len() < PAR_FRONTIER {
-        visit(frontier)
+        visit(frontier, next);
     } else {
-        frontier
+        let parts: Vec<Vec<Wave>> = frontier
             .par_chunks(PAR_FRONTIER / 4)
-            .map(visit)
-            .reduce(Vec::new, |mut a, b| {
-                a.extend_from_slice(&b);
-                a
+            .map(|waves| {
+                let mut part = Vec::new();
+                visit(waves, &mut part);
+                part
             })
+            .collect();
+        next.reserve(parts.iter().map(Vec::len).sum());
+        parts.iter().for_each(|part| next.extend_from_slice(part));
     }
 }
 
@@ -282,11 +347,11 @@ impl Centres {
 
     /// Starts the waves of the candidates of D1 = r: those through which no wave of a
     /// radius as large went yet are appended to `frontier`, with omega raised to r.
-    fn start_waves(&self, r: u16, omega: &[AtomicU16], frontier: &mut Vec<Wave>) {
+    fn start_waves<C: RadiusCell>(&self, r: u16, omega: &[C], frontier: &mut Vec<Wave>) {
         let r_ = r as usize;
         let candidates = &self.order[self.starts[r_]..self.starts[r_ + 1]];
         let start = |&c: &u32| {
-            (omega[c as usize].fetch_max(r, Relaxed) < r).then_some(Wave {
+            omega[c as usize].raise(r).then_some(Wave {
                 voxel: c,
                 radius: r,
             })
@@ -452,9 +517,8 @@ mod tests {
             };
             let max = d.iter().copied().max().unwrap_or(0);
             let mut expected = vec![Vec::new(); max as usize + 1];
-            for i in 0..v.len() {
+            for (i, &r) in d.iter().enumerate() {
                 let (x, y, z) = ((i % sx) as isize, (i / sx % sy) as isize, (i / (sx * sy)) as isize);
-                let r = d[i];
                 let neighbours = [
                     at(x - 1, y, z), at(x + 1, y, z), at(x, y - 1, z),
                     at(x, y + 1, z), at(x, y, z - 1), at(x, y, z + 1),
@@ -465,9 +529,9 @@ mod tests {
             }
             let centres = Centres::new(v.shape(), &d);
             prop_assert_eq!(centres.max_radius(), max);
-            for r in 1..=max as usize {
+            for (r, voxels) in expected.iter().enumerate().skip(1) {
                 let got = &centres.order[centres.starts[r]..centres.starts[r + 1]];
-                prop_assert_eq!(got, &expected[r][..], "radius {}", r);
+                prop_assert_eq!(got, &voxels[..], "radius {}", r);
             }
         }
 
@@ -476,6 +540,9 @@ mod tests {
             let d = distance_map(&v);
             let omega = opening_function(&v, &d);
             prop_assert_eq!(&omega, &brute_opening(&v, &d));
+            // The two-byte cells, used when some radius exceeds 255, on the same volumes.
+            let wide = propagate::<AtomicU16>(v.shape(), &Centres::new(v.shape(), &d));
+            prop_assert_eq!(&wide, &omega);
             let dc = decenterness(&d, &omega);
             prop_assert!(dc.iter().zip(&d).all(|(&c, &d)| d > 0 || c == 0));
         }
