@@ -7,7 +7,8 @@
 //!   the complement; everything outside the grid belongs to the complement. Computed by a
 //!   separable L1 transform: linear time, parallel over lines.
 //! - [`opening_function`]: Ω1(x) = max{ D1(y) : d1(x, y) < D1(y) }, the radius of the largest
-//!   maximal 1-ball of S containing x. Exact, by the near-linear propagation of NOTES §4.
+//!   maximal 1-ball of S containing x. Exact, by a near-linear propagation (NOTES §4, all
+//!   radii at once).
 //! - [`decenterness`]: DC1 = Ω1 − D1 ≥ 0 (Def. 10).
 
 use crate::Volume;
@@ -106,14 +107,16 @@ fn relax_row(cur: &mut [u16], prev: Option<&[u16]>) {
 /// D1(y) over the centres y whose maximal 1-ball {z : d1(y, z) < D1(y)} contains x; 0 on the
 /// background. `d1` must be [`distance_map`] of `volume`.
 ///
-/// Method (NOTES §4): every centre y sends a wave of radius D1(y) with the budget D1(y) − 1;
-/// each 6-step costs 1, so the wave reaches exactly the voxels of y's ball, and Ω1(x) is the
-/// largest radius of the waves reaching x. All radii are propagated together, by
+/// Method (NOTES §4's, reordered: there the radii run one after the other, each pruned by a
+/// separate map of the best budget so far, one sweep per radius and budget): every centre y
+/// sends a wave of radius D1(y) with the budget D1(y) − 1; each 6-step costs 1, so the wave
+/// reaches exactly the voxels of y's ball, and Ω1(x) is the largest radius of the waves
+/// reaching x. All radii are propagated together, by
 /// decreasing budget: the waves of budget b are those arriving from budget b + 1 and those
 /// starting at the centres of radius b + 1. A wave (b, r) through x is needed only if no
 /// wave (b', r') with b' ≥ b and r' ≥ r went through x before, since that one reaches
 /// every voxel it reaches, with a radius as large. Budgets decrease, so the earlier waves
-/// all had a budget at least b, and the test is r > omega[x], the largest radius through x
+/// all had a budget at least b, and the test is r > `omega[x]`, the largest radius through x
 /// so far: omega is both the result and the pruning. A voxel expanded at budget b
 /// propagates the radius of the wave that put it in the frontier.
 /// The balls lie inside S (their radius is the distance to S^c), so propagation needs no
@@ -128,8 +131,9 @@ fn relax_row(cur: &mut [u16], prev: Option<&[u16]>) {
 /// frontier twice (a wave of a larger radius arriving after a smaller one), but only
 /// genuine waves are propagated and every needed one is, so the result does not depend on
 /// the schedule.
+///
 /// Memory: omega (one byte per voxel while propagating when max D1 ≤ 255, two otherwise), the
-/// index of candidate centres ([`Centres`], four bytes each, 15 % of the object voxels on
+/// index of candidate centres (four bytes each, 15 % of the object voxels on
 /// noise) and the frontiers (eight bytes per wave), then the result.
 ///
 /// # Panics
