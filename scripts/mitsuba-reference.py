@@ -14,6 +14,7 @@ expectation is the same as the path tracer's.
 
 Usage: scripts/mitsuba-reference.py [--variant llvm_ad_rgb|scalar_rgb] [--seeds N] [scene...]
 """
+
 import argparse
 import json
 import os
@@ -31,9 +32,21 @@ SCENES = pathlib.Path(os.environ.get("SKELTRACE_SHARED", ROOT.parent / "shared")
 
 # name -> (scene file, defines, spp per seed, integrator override, tile size)
 CONFIG = {
-    "cornell-box": ("cornell-box/scene.xml", {"resx": "64", "resy": "64", "max_depth": "30"}, 1024, None, 8),
+    "cornell-box": (
+        "cornell-box/scene.xml",
+        {"resx": "64", "resy": "64", "max_depth": "30"},
+        1024,
+        None,
+        8,
+    ),
     "corridor": ("corridor/scene.xml", {"res": "64", "max_depth": "16"}, 2048, "ptracer", 8),
-    "veach-ajar": ("veach-ajar/scene.xml", {"resx": "128", "resy": "72", "max_depth": "13"}, 512, None, 8),
+    "veach-ajar": (
+        "veach-ajar/scene.xml",
+        {"resx": "128", "resy": "72", "max_depth": "13"},
+        512,
+        None,
+        8,
+    ),
 }
 
 
@@ -43,7 +56,7 @@ def tile_means(img, tile):
     rows = []
     for y in range(0, h, tile):
         for x in range(0, w, tile):
-            rows.append(img[y:y + tile, x:x + tile].reshape(-1, 3).mean(axis=0))
+            rows.append(img[y : y + tile, x : x + tile].reshape(-1, 3).mean(axis=0))
     return np.array(rows)
 
 
@@ -85,12 +98,16 @@ def render_scene(name, seeds, variant):
         "seconds": round(elapsed, 2),
     }
     (out / f"{name}.json").write_text(json.dumps(meta, indent=1) + "\n")
-    print(f"{name}: {w}x{h}, {seeds} x {spp} spp in {elapsed:.1f} s, "
-          f"median relative stderr {np.median(stderr / np.maximum(mean, 1e-6)):.4f}")
+    print(
+        f"{name}: {w}x{h}, {seeds} x {spp} spp in {elapsed:.1f} s, "
+        f"median relative stderr {np.median(stderr / np.maximum(mean, 1e-6)):.4f}"
+    )
 
 
 def main():
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     parser.add_argument("scenes", nargs="*", default=list(CONFIG), choices=list(CONFIG))
     parser.add_argument("--variant", default="llvm_ad_rgb", choices=["llvm_ad_rgb", "scalar_rgb"])
     parser.add_argument("--seeds", type=int, default=16)

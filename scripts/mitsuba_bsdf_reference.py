@@ -11,6 +11,7 @@ direction toward the viewer (Mitsuba's si.wi), `wi` the light direction (Mitsuba
 
 Usage: python3 scripts/mitsuba_bsdf_reference.py
 """
+
 import json
 import os
 
@@ -30,19 +31,45 @@ SMOOTH = [
     {"type": "diffuse", "reflectance": [0.3, 0.5, 0.7]},
     {"type": "twosided", "bsdf": {"type": "diffuse", "reflectance": [0.8, 0.6, 0.2]}},
     {"type": "roughconductor", "distribution": "ggx", "alpha": 0.1, "eta": AL_ETA, "k": AL_K},
-    {"type": "roughconductor", "distribution": "beckmann", "alpha": 0.25, "eta": AL_ETA, "k": AL_K,
-     "specular_reflectance": [0.9, 0.8, 0.7]},
-    {"type": "roughconductor", "distribution": "ggx", "alpha_u": 0.05, "alpha_v": 0.3, "material": "Au"},
-    {"type": "roughconductor", "distribution": "beckmann", "alpha_u": 0.4, "alpha_v": 0.1,
-     "sample_visible": False, "material": "Cu"},
+    {
+        "type": "roughconductor",
+        "distribution": "beckmann",
+        "alpha": 0.25,
+        "eta": AL_ETA,
+        "k": AL_K,
+        "specular_reflectance": [0.9, 0.8, 0.7],
+    },
+    {
+        "type": "roughconductor",
+        "distribution": "ggx",
+        "alpha_u": 0.05,
+        "alpha_v": 0.3,
+        "material": "Au",
+    },
+    {
+        "type": "roughconductor",
+        "distribution": "beckmann",
+        "alpha_u": 0.4,
+        "alpha_v": 0.1,
+        "sample_visible": False,
+        "material": "Cu",
+    },
     {"type": "roughconductor", "distribution": "ggx", "alpha": 0.5, "sample_visible": False},
-    {"type": "twosided", "bsdf": {"type": "roughconductor", "distribution": "ggx", "alpha": 0.2,
-                                  "material": "Ag"}},
+    {
+        "type": "twosided",
+        "bsdf": {"type": "roughconductor", "distribution": "ggx", "alpha": 0.2, "material": "Ag"},
+    },
     {"type": "plastic", "diffuse_reflectance": [0.2, 0.4, 0.6]},
     {"type": "plastic", "diffuse_reflectance": [0.9, 0.4, 0.1], "nonlinear": True, "int_ior": 1.9},
     {"type": "roughplastic", "diffuse_reflectance": [0.2, 0.4, 0.6]},
-    {"type": "roughplastic", "distribution": "ggx", "alpha": 0.3, "nonlinear": True,
-     "diffuse_reflectance": [0.9, 0.4, 0.1], "specular_reflectance": [0.5, 0.5, 0.5]},
+    {
+        "type": "roughplastic",
+        "distribution": "ggx",
+        "alpha": 0.3,
+        "nonlinear": True,
+        "diffuse_reflectance": [0.9, 0.4, 0.1],
+        "specular_reflectance": [0.5, 0.5, 0.5],
+    },
     {"type": "roughplastic", "distribution": "beckmann", "alpha": 0.05, "int_ior": "water"},
 ]
 DELTA = [
@@ -50,37 +77,87 @@ DELTA = [
     {"type": "conductor", "material": "Cr"},
     {"type": "conductor", "eta": AL_ETA, "k": AL_K, "specular_reflectance": [0.5, 0.7, 0.9]},
     {"type": "dielectric"},
-    {"type": "dielectric", "int_ior": 1.5, "ext_ior": 1.0,
-     "specular_transmittance": [0.9, 0.8, 0.7], "specular_reflectance": [0.6, 0.7, 0.8]},
+    {
+        "type": "dielectric",
+        "int_ior": 1.5,
+        "ext_ior": 1.0,
+        "specular_transmittance": [0.9, 0.8, 0.7],
+        "specular_reflectance": [0.6, 0.7, 0.8],
+    },
     {"type": "dielectric", "int_ior": "diamond", "ext_ior": "water"},
-    {"type": "plastic", "diffuse_reflectance": [0.2, 0.4, 0.6], "specular_reflectance": [0.7, 0.8, 0.9]},
+    {
+        "type": "plastic",
+        "diffuse_reflectance": [0.2, 0.4, 0.6],
+        "specular_reflectance": [0.7, 0.8, 0.9],
+    },
 ]
 
 TEXELS = {"type": "bitmap", "filename": "texels.png"}
 SMOOTH_EXT = [
     {"type": "roughdielectric"},
-    {"type": "roughdielectric", "distribution": "ggx", "alpha": 0.3, "int_ior": 1.5, "ext_ior": 1.0},
-    {"type": "roughdielectric", "distribution": "ggx", "alpha_u": 0.1, "alpha_v": 0.4, "int_ior": "water",
-     "specular_reflectance": [0.9, 0.8, 0.7], "specular_transmittance": [0.6, 0.7, 0.8]},
-    {"type": "roughdielectric", "alpha": 0.2, "sample_visible": False, "int_ior": 1.33, "ext_ior": 1.5},
-    {"type": "roughdielectric", "distribution": "ggx", "alpha": 0.5, "sample_visible": False,
-     "int_ior": "diamond"},
+    {
+        "type": "roughdielectric",
+        "distribution": "ggx",
+        "alpha": 0.3,
+        "int_ior": 1.5,
+        "ext_ior": 1.0,
+    },
+    {
+        "type": "roughdielectric",
+        "distribution": "ggx",
+        "alpha_u": 0.1,
+        "alpha_v": 0.4,
+        "int_ior": "water",
+        "specular_reflectance": [0.9, 0.8, 0.7],
+        "specular_transmittance": [0.6, 0.7, 0.8],
+    },
+    {
+        "type": "roughdielectric",
+        "alpha": 0.2,
+        "sample_visible": False,
+        "int_ior": 1.33,
+        "ext_ior": 1.5,
+    },
+    {
+        "type": "roughdielectric",
+        "distribution": "ggx",
+        "alpha": 0.5,
+        "sample_visible": False,
+        "int_ior": "diamond",
+    },
     {"type": "roughdielectric", "distribution": "ggx", "alpha": TEXELS},
     {"type": "roughconductor", "distribution": "ggx", "alpha": TEXELS, "eta": AL_ETA, "k": AL_K},
     # Not a checkerboard: Mitsuba 3.9's checkerboard answers eval_1 with its colours swapped.
-    {"type": "roughconductor", "alpha_u": {**TEXELS, "raw": True}, "alpha_v": 0.2, "material": "Au"},
-    {"type": "blendbsdf", "weight": 0.3, "bsdf_0": {"type": "diffuse", "reflectance": [0.2, 0.6, 0.4]},
-     "bsdf_1": {"type": "roughconductor", "distribution": "ggx", "alpha": 0.2}},
-    {"type": "blendbsdf", "weight": TEXELS,
-     "bsdf_0": {"type": "roughplastic", "diffuse_reflectance": [0.7, 0.3, 0.1]},
-     "bsdf_1": {"type": "roughdielectric", "distribution": "ggx", "alpha": 0.25}},
+    {
+        "type": "roughconductor",
+        "alpha_u": {**TEXELS, "raw": True},
+        "alpha_v": 0.2,
+        "material": "Au",
+    },
+    {
+        "type": "blendbsdf",
+        "weight": 0.3,
+        "bsdf_0": {"type": "diffuse", "reflectance": [0.2, 0.6, 0.4]},
+        "bsdf_1": {"type": "roughconductor", "distribution": "ggx", "alpha": 0.2},
+    },
+    {
+        "type": "blendbsdf",
+        "weight": TEXELS,
+        "bsdf_0": {"type": "roughplastic", "diffuse_reflectance": [0.7, 0.3, 0.1]},
+        "bsdf_1": {"type": "roughdielectric", "distribution": "ggx", "alpha": 0.25},
+    },
     {"type": "mask", "opacity": 0.7, "bsdf": {"type": "diffuse", "reflectance": [0.3, 0.5, 0.7]}},
     {"type": "mask", "opacity": TEXELS, "bsdf": {"type": "roughconductor", "material": "Cu"}},
 ]
 DELTA_EXT = [
     {"type": "thindielectric"},
-    {"type": "thindielectric", "int_ior": 1.7, "ext_ior": "water",
-     "specular_reflectance": [0.6, 0.7, 0.8], "specular_transmittance": [0.9, 0.8, 0.7]},
+    {
+        "type": "thindielectric",
+        "int_ior": 1.7,
+        "ext_ior": "water",
+        "specular_reflectance": [0.6, 0.7, 0.8],
+        "specular_transmittance": [0.9, 0.8, 0.7],
+    },
     {"type": "thindielectric", "int_ior": 1.2, "ext_ior": 1.5},
     # Only the pass-through samples are delta; Mitsuba leaves a nested sample's pdf unscaled.
     {"type": "mask", "opacity": 0.4, "bsdf": {"type": "diffuse"}},
@@ -153,8 +230,15 @@ def smooth_ext_cases(rng):
             si = si_with(wo, uv)
             ev = bsdf.eval(ctx, si, mi.Vector3f(*wi))
             pdf = bsdf.pdf(ctx, si, mi.Vector3f(*wi))
-            pts.append({"wo": wo.tolist(), "wi": wi.tolist(), "uv": uv.tolist(),
-                        "eval": list(map(float, ev)), "pdf": float(pdf)})
+            pts.append(
+                {
+                    "wo": wo.tolist(),
+                    "wi": wi.tolist(),
+                    "uv": uv.tolist(),
+                    "eval": list(map(float, ev)),
+                    "pdf": float(pdf),
+                }
+            )
         cases.append({"bsdf": d, "points": pts})
     return cases
 
@@ -176,8 +260,14 @@ def smooth_cases():
             si = si_with(wo)
             ev = bsdf.eval(ctx, si, mi.Vector3f(*wi))
             pdf = bsdf.pdf(ctx, si, mi.Vector3f(*wi))
-            pts.append({"wo": wo.tolist(), "wi": wi.tolist(), "eval": list(map(float, ev)),
-                        "pdf": float(pdf)})
+            pts.append(
+                {
+                    "wo": wo.tolist(),
+                    "wi": wi.tolist(),
+                    "eval": list(map(float, ev)),
+                    "pdf": float(pdf),
+                }
+            )
         cases.append({"bsdf": d, "points": pts})
     return cases
 
@@ -196,38 +286,77 @@ def delta_cases(configs=DELTA, two_sided=("dielectric",)):
             bs, weight = bsdf.sample(ctx, si, u1, mi.Point2f(*u2))
             if not mi.has_flag(bs.sampled_type, mi.BSDFFlags.Delta):
                 continue  # plastic's diffuse lobe: a different sampling map
-            pts.append({"wo": wo.tolist(), "u1": u1, "u2": u2.tolist(),
-                        "wi": list(map(float, bs.wo)), "weight": list(map(float, weight)),
-                        "pdf": float(bs.pdf), "eta": float(bs.eta)})
+            pts.append(
+                {
+                    "wo": wo.tolist(),
+                    "u1": u1,
+                    "u2": u2.tolist(),
+                    "wi": list(map(float, bs.wo)),
+                    "weight": list(map(float, weight)),
+                    "pdf": float(bs.pdf),
+                    "eta": float(bs.eta),
+                }
+            )
         cases.append({"bsdf": d, "samples": pts})
     return cases
 
 
 def texture_cases():
     # A 3x2 8-bit sRGB PNG with distinct texels.
-    img = np.array([[[10, 200, 30], [250, 0, 128], [60, 60, 60]],
-                    [[0, 0, 255], [128, 255, 5], [220, 180, 90]]], dtype=np.uint8)
+    img = np.array(
+        [
+            [[10, 200, 30], [250, 0, 128], [60, 60, 60]],
+            [[0, 0, 255], [128, 255, 5], [220, 180, 90]],
+        ],
+        dtype=np.uint8,
+    )
     path = os.path.join(OUT, "texels.png")
     mi.Bitmap(img).write(path)
     cases = []
     uvs = [rng.uniform(-1.5, 2.5, size=2).tolist() for _ in range(30)]
-    transform = mi.ScalarTransform4f().translate([0.3, -0.2, 0]) @ \
-        mi.ScalarTransform4f().rotate([0, 0, 1], 30) @ mi.ScalarTransform4f().scale([2, 3, 1])
+    transform = (
+        mi.ScalarTransform4f().translate([0.3, -0.2, 0])
+        @ mi.ScalarTransform4f().rotate([0, 0, 1], 30)
+        @ mi.ScalarTransform4f().scale([2, 3, 1])
+    )
     for filt in ["bilinear", "nearest"]:
         for wrap in ["repeat", "mirror", "clamp"]:
             for raw in [False, True]:
-                d = {"type": "bitmap", "filename": "texels.png", "filter_type": filt,
-                     "wrap_mode": wrap, "raw": raw}
+                d = {
+                    "type": "bitmap",
+                    "filename": "texels.png",
+                    "filter_type": filt,
+                    "wrap_mode": wrap,
+                    "raw": raw,
+                }
                 tex = mi.load_dict({**d, "filename": path})
                 cases.append({"texture": d, "values": eval_texture(tex, uvs)})
     tex = mi.load_dict({"type": "bitmap", "filename": path, "to_uv": transform})
-    cases.append({"texture": {"type": "bitmap", "filename": "texels.png", "to_uv": "trs"},
-                  "values": eval_texture(tex, uvs)})
-    tex = mi.load_dict({"type": "checkerboard", "to_uv": transform,
-                        "color0": {"type": "rgb", "value": [0.1, 0.2, 0.3]},
-                        "color1": {"type": "rgb", "value": [0.9, 0.8, 0.7]}})
-    cases.append({"texture": {"type": "checkerboard", "to_uv": "trs", "color0": [0.1, 0.2, 0.3],
-                              "color1": [0.9, 0.8, 0.7]}, "values": eval_texture(tex, uvs)})
+    cases.append(
+        {
+            "texture": {"type": "bitmap", "filename": "texels.png", "to_uv": "trs"},
+            "values": eval_texture(tex, uvs),
+        }
+    )
+    tex = mi.load_dict(
+        {
+            "type": "checkerboard",
+            "to_uv": transform,
+            "color0": {"type": "rgb", "value": [0.1, 0.2, 0.3]},
+            "color1": {"type": "rgb", "value": [0.9, 0.8, 0.7]},
+        }
+    )
+    cases.append(
+        {
+            "texture": {
+                "type": "checkerboard",
+                "to_uv": "trs",
+                "color0": [0.1, 0.2, 0.3],
+                "color1": [0.9, 0.8, 0.7],
+            },
+            "values": eval_texture(tex, uvs),
+        }
+    )
     tex = mi.load_dict({"type": "checkerboard"})
     cases.append({"texture": {"type": "checkerboard"}, "values": eval_texture(tex, uvs)})
     return cases
@@ -243,8 +372,13 @@ def eval_texture(tex, uvs):
 
 
 def conductor_presets():
-    names = sorted({f.split(".")[0] for f in os.listdir(os.path.join(
-        os.path.dirname(mi.__file__), "data", "ior")) if f.endswith(".eta.spd")})
+    names = sorted(
+        {
+            f.split(".")[0]
+            for f in os.listdir(os.path.join(os.path.dirname(mi.__file__), "data", "ior"))
+            if f.endswith(".eta.spd")
+        }
+    )
     table = {}
     for m in names:
         p = mi.traverse(mi.load_dict({"type": "conductor", "material": m}))
@@ -261,4 +395,6 @@ if __name__ == "__main__":
     with open(os.path.join(OUT, "mitsuba_reference.json"), "w") as f:
         json.dump(ref, f, indent=0)
     for m, (eta, k) in conductor_presets().items():
-        print(f'    ("{m}", [{eta[0]:.6}, {eta[1]:.6}, {eta[2]:.6}], [{k[0]:.6}, {k[1]:.6}, {k[2]:.6}]),')
+        print(
+            f'    ("{m}", [{eta[0]:.6}, {eta[1]:.6}, {eta[2]:.6}], [{k[0]:.6}, {k[1]:.6}, {k[2]:.6}]),'
+        )

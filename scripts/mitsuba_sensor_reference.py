@@ -12,6 +12,7 @@ writes beside the scene:
 
 Usage: scripts/mitsuba_sensor_reference.py [--variant llvm_ad_rgb|scalar_rgb] [--seeds N]
 """
+
 import argparse
 import json
 import os
@@ -34,15 +35,24 @@ def tile_means(img):
     """Average of each TILE x TILE block (partial blocks at the edges included), per channel,
     row-major."""
     h, w, _ = img.shape
-    return np.array([img[y:y + TILE, x:x + TILE].reshape(-1, 3).mean(axis=0)
-                     for y in range(0, h, TILE) for x in range(0, w, TILE)])
+    return np.array(
+        [
+            img[y : y + TILE, x : x + TILE].reshape(-1, 3).mean(axis=0)
+            for y in range(0, h, TILE)
+            for x in range(0, w, TILE)
+        ]
+    )
 
 
 def reference(name, seeds, variant):
     scene = mi.load_file(str(DATA / f"{name}.xml"))
     start = time.time()
-    images = np.stack([np.array(mi.render(scene, spp=SPP, seed=seed), dtype=np.float64)[:, :, :3]
-                       for seed in range(seeds)])
+    images = np.stack(
+        [
+            np.array(mi.render(scene, spp=SPP, seed=seed), dtype=np.float64)[:, :, :3]
+            for seed in range(seeds)
+        ]
+    )
     elapsed = time.time() - start
     per_seed = np.stack([tile_means(img) for img in images])
     mean = per_seed.mean(axis=0)
@@ -63,13 +73,16 @@ def reference(name, seeds, variant):
         "seconds": round(elapsed, 2),
     }
     (DATA / f"{name}.json").write_text(json.dumps(meta, indent=1) + "\n")
-    print(f"{name}: {w}x{h}, {seeds} x {SPP} spp in {elapsed:.1f} s, "
-          f"median relative stderr {np.median(stderr / np.maximum(mean, 1e-6)):.4f}")
+    print(
+        f"{name}: {w}x{h}, {seeds} x {SPP} spp in {elapsed:.1f} s, "
+        f"median relative stderr {np.median(stderr / np.maximum(mean, 1e-6)):.4f}"
+    )
 
 
 def main():
-    parser = argparse.ArgumentParser(description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     parser.add_argument("--variant", default="llvm_ad_rgb", choices=["llvm_ad_rgb", "scalar_rgb"])
     parser.add_argument("--seeds", type=int, default=16)
     args = parser.parse_args()

@@ -10,6 +10,7 @@ Mitsuba read (positions, faces, normals, texture coordinates) to two-meshes.json
 
 Usage: scripts/mitsuba_serialized_reference.py
 """
+
 import json
 import pathlib
 import struct

@@ -7,6 +7,7 @@ crates/skeltrace-render/examples/render_speed.rs).
 The scene is rendered twice; the second render is timed, so that loading and JIT
 compilation are excluded.
 """
+
 import sys
 import time
 
@@ -26,8 +27,10 @@ def main():
     if hasattr(image, "numpy"):
         image.numpy()  # forces evaluation of the JIT variants
     secs = time.perf_counter() - start
-    print(f"{path}: mitsuba {variant} {res}x{res} at {spp} spp, render {secs:.3f} s, "
-          f"{res * res * spp / secs / 1e6:.3f} Msamples/s, mean {mean:.5f}")
+    print(
+        f"{path}: mitsuba {variant} {res}x{res} at {spp} spp, render {secs:.3f} s, "
+        f"{res * res * spp / secs / 1e6:.3f} Msamples/s, mean {mean:.5f}"
+    )
 
 
 if __name__ == "__main__":

@@ -15,7 +15,10 @@ import zlib
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-SHARED_VOLUMES = Path(os.environ.get("SKELTRACE_SHARED", Path(__file__).resolve().parents[2] / "shared")) / "volumes"
+SHARED_VOLUMES = (
+    Path(os.environ.get("SKELTRACE_SHARED", Path(__file__).resolve().parents[2] / "shared"))
+    / "volumes"
+)
 # Grey-level volumes need a threshold (object = value > threshold); the others are binary.
 THRESHOLDS = {"lobsterCroped.vol": 40}
 
