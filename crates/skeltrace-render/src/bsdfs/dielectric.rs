@@ -29,6 +29,7 @@ use skeltrace_scene::{Object, SceneError};
 use std::sync::Arc;
 
 /// The parameters of the smooth dielectrics, `dielectric` and `thindielectric`.
+#[derive(Debug)]
 pub(crate) struct SmoothDielectricParameters {
     /// Relative index of refraction, `int_ior / ext_ior`.
     pub eta: f32,
@@ -61,34 +62,25 @@ pub(crate) fn smooth_dielectric_parameters(
 
 /// A smooth dielectric interface.
 #[derive(Debug)]
-pub struct Dielectric {
-    eta: f32,
-    specular_reflectance: Arc<dyn Texture>,
-    specular_transmittance: Arc<dyn Texture>,
-}
+pub struct Dielectric(SmoothDielectricParameters);
 
 impl Dielectric {
     /// Builds the BSDF from its scene object.
     pub fn from_object(obj: &Object, loader: &mut MaterialLoader) -> Result<Self, SceneError> {
-        let p = smooth_dielectric_parameters(obj, loader)?;
-        Ok(Self {
-            eta: p.eta,
-            specular_reflectance: p.specular_reflectance,
-            specular_transmittance: p.specular_transmittance,
-        })
+        smooth_dielectric_parameters(obj, loader).map(Self)
     }
 }
 
 impl Bsdf for Dielectric {
     fn sample(&self, si: &SurfaceInteraction, wo: Vec3, u1: f32, _u2: Vec2) -> Option<BsdfSample> {
-        let f = fresnel_dielectric(wo.z, self.eta);
+        let f = fresnel_dielectric(wo.z, self.0.eta);
         if u1 < f.r {
-            let weight = self.specular_reflectance.eval(si);
+            let weight = self.0.specular_reflectance.eval(si);
             return Some(BsdfSample::delta(reflect(wo), weight, f.r, 1.0));
         }
         let wi = refract(wo, f.cos_theta_t, f.eta_ti);
         // Radiance is compressed into the smaller solid angle of the denser side.
-        let weight = self.specular_transmittance.eval(si) * (f.eta_ti * f.eta_ti);
+        let weight = self.0.specular_transmittance.eval(si) * (f.eta_ti * f.eta_ti);
         Some(BsdfSample::delta(wi, weight, 1.0 - f.r, f.eta_it))
     }
 

@@ -20,39 +20,28 @@
 //! </bsdf>
 //! ```
 
-use super::dielectric::smooth_dielectric_parameters;
+use super::dielectric::{smooth_dielectric_parameters, SmoothDielectricParameters};
 use super::fresnel::fresnel_dielectric;
 use super::{reflect, Bsdf, BsdfFlags, BsdfSample};
 use crate::interaction::SurfaceInteraction;
 use crate::materials::MaterialLoader;
 use crate::math::{Spectrum, Vec2, Vec3};
-use crate::textures::Texture;
 use skeltrace_scene::{Object, SceneError};
-use std::sync::Arc;
 
 /// A thin dielectric slab.
 #[derive(Debug)]
-pub struct ThinDielectric {
-    eta: f32,
-    specular_reflectance: Arc<dyn Texture>,
-    specular_transmittance: Arc<dyn Texture>,
-}
+pub struct ThinDielectric(SmoothDielectricParameters);
 
 impl ThinDielectric {
     /// Builds the BSDF from its scene object.
     pub fn from_object(obj: &Object, loader: &mut MaterialLoader) -> Result<Self, SceneError> {
-        let p = smooth_dielectric_parameters(obj, loader)?;
-        Ok(Self {
-            eta: p.eta,
-            specular_reflectance: p.specular_reflectance,
-            specular_transmittance: p.specular_transmittance,
-        })
+        smooth_dielectric_parameters(obj, loader).map(Self)
     }
 
     /// The slab's total reflectance at incidence `wo`, internal reflections included.
     #[inline]
     fn reflectance(&self, wo: Vec3) -> f32 {
-        let r = fresnel_dielectric(wo.z.abs(), self.eta).r;
+        let r = fresnel_dielectric(wo.z.abs(), self.0.eta).r;
         2.0 * r / (1.0 + r)
     }
 }
@@ -61,10 +50,10 @@ impl Bsdf for ThinDielectric {
     fn sample(&self, si: &SurfaceInteraction, wo: Vec3, u1: f32, _u2: Vec2) -> Option<BsdfSample> {
         let r = self.reflectance(wo);
         if u1 < r {
-            let weight = self.specular_reflectance.eval(si);
+            let weight = self.0.specular_reflectance.eval(si);
             return Some(BsdfSample::delta(reflect(wo), weight, r, 1.0));
         }
-        let weight = self.specular_transmittance.eval(si);
+        let weight = self.0.specular_transmittance.eval(si);
         Some(BsdfSample::delta(-wo, weight, 1.0 - r, 1.0))
     }
 
@@ -84,6 +73,6 @@ impl Bsdf for ThinDielectric {
     }
 
     fn null_transmission(&self, si: &SurfaceInteraction, wo: Vec3) -> Spectrum {
-        self.specular_transmittance.eval(si) * (1.0 - self.reflectance(wo))
+        self.0.specular_transmittance.eval(si) * (1.0 - self.reflectance(wo))
     }
 }
