@@ -598,3 +598,21 @@ fn the_rich_scene_loads() {
     let scene = load_str(RICH_SCENE, Path::new("rich.xml"), &[], &MemorySource::new()).unwrap();
     assert_eq!(scene.children.len(), 5);
 }
+
+#[test]
+fn a_syntax_error_at_a_line_break_stays_on_one_line() {
+    // roxmltree reports "expected '>' not '<newline>'"; the message must escape it.
+    let err = load_str(
+        "<scene version=\"3.0.0\">\n<shape type=\"cube\"/\n>\n</scene>",
+        Path::new("nl.xml"),
+        &[],
+        &MemorySource::new(),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        err.starts_with("nl.xml:2:") && !err.contains('\n'),
+        "{err:?}"
+    );
+    assert!(err.contains("not '\\n'"), "{err:?}");
+}

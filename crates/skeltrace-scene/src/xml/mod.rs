@@ -84,9 +84,18 @@ fn parse_document<'a>(xml: &'a str, file: &Arc<PathBuf>) -> Result<Document<'a>,
                 file: file.clone(),
                 line: e.pos().row,
             },
-            format!("malformed XML: {e}"),
+            // roxmltree quotes the offending character as is: a newline would break the
+            // one-line message.
+            format!("malformed XML: {}", one_line(&e.to_string())),
         )
     })
+}
+
+/// `text` with its line breaks and tabs written as `\n`, `\r`, `\t`.
+fn one_line(text: &str) -> String {
+    text.replace('\n', "\\n")
+        .replace('\r', "\\r")
+        .replace('\t', "\\t")
 }
 
 /// `Some(true)` for a file older than version 2, `None` when the attribute is absent and
