@@ -158,8 +158,8 @@ impl EmbreeAccel {
     /// process on such a ray (its `RayK::valid` assertion).
     #[inline]
     fn embree_ray(ray: &Ray) -> Option<ffi::Ray> {
-        // `is_finite` first: `max_element` would skip a NaN.
-        let within = |v: Vec3| v.is_finite() && v.abs().max_element() <= ffi::FLT_LARGE;
+        // One comparison per lane; NaN compares false, so it is refused too.
+        let within = |v: Vec3| v.abs().cmple(Vec3::splat(ffi::FLT_LARGE)).all();
         if !(within(ray.o) && within(ray.d)) {
             return None;
         }
