@@ -33,6 +33,7 @@ pub const SUPPORTED_BSDFS: &[&str] = &[
     "roughplastic",
     "blendbsdf",
     "mask",
+    "null",
 ];
 
 /// The texture plugins the loader can build.
@@ -87,6 +88,10 @@ impl MaterialLoader {
             "thindielectric" => Arc::new(ThinDielectric::from_object(obj, self)?),
             "blendbsdf" => Arc::new(BlendBsdf::from_object(obj, self)?),
             "mask" => Arc::new(Mask::from_object(obj, self)?),
+            "null" => {
+                self.check_properties(obj, &[])?;
+                Arc::new(null_bsdf())
+            }
             "plastic" => Arc::new(Plastic::from_object(obj, self)?),
             "roughplastic" => Arc::new(RoughPlastic::from_object(obj, self)?),
             other => {
@@ -232,6 +237,16 @@ impl MaterialLoader {
         self.warnings
             .push(format!("{}: {}: {message}", obj.loc, obj.plugin));
     }
+}
+
+/// Mitsuba's `null` BSDF, a surface that is not there: rays pass straight through it with
+/// weight 1 (a delta event along `-wo`), it reflects nothing and lets everything through
+/// ([`Bsdf::null_transmission`] 1). It is a [`Mask`] of opacity 0; the masked BSDF (black
+/// diffuse) is never reached. As in Mitsuba, a null surface stops shadow rays and each
+/// crossing counts as a bounce toward `max_depth`.
+pub fn null_bsdf() -> Mask {
+    let black = || Arc::new(ConstantTexture(Vec3::ZERO));
+    Mask::new(black(), Arc::new(Diffuse::new(black())))
 }
 
 /// The BSDFs nested in `obj`, in file order, each with its property name if it has one: Mitsuba

@@ -1,4 +1,4 @@
-//! The analytic shapes (spheres, disks) of a scene in a plain list, tested after a backend's
+//! The analytic shapes (spheres, disks, cylinders) of a scene in a plain list, tested after a backend's
 //! triangle structure: scenes have few of them, so a second BVH would not pay off.
 
 use super::Hit;
@@ -6,7 +6,7 @@ use crate::geometry::{Geometry, PrimitiveHit};
 use crate::math::{Ray, Vec2};
 use std::sync::Arc;
 
-/// The scene's spheres and disks with their shape indices.
+/// The scene's analytic shapes with their shape indices.
 pub(crate) struct AnalyticList {
     shapes: Vec<(u32, Arc<Geometry>)>,
 }
@@ -29,7 +29,7 @@ impl AnalyticList {
         let mut best = None;
         let mut ray = *ray;
         for (shape, g) in &self.shapes {
-            if let Some(t) = analytic_t(g, &ray) {
+            if let Some(t) = g.intersect_analytic(&ray) {
                 ray.t_max = t;
                 best = Some(Hit {
                     shape: *shape,
@@ -60,15 +60,6 @@ impl AnalyticList {
     pub fn occluded(&self, ray: &Ray) -> bool {
         self.shapes
             .iter()
-            .any(|(_, g)| analytic_t(g, ray).is_some())
-    }
-}
-
-/// The hit distance in `(0, ray.t_max)` on an analytic shape; `None` for meshes.
-fn analytic_t(g: &Geometry, ray: &Ray) -> Option<f32> {
-    match g {
-        Geometry::Sphere(s) => s.intersect(ray),
-        Geometry::Disk(d) => d.intersect(ray),
-        Geometry::Mesh(_) => None,
+            .any(|(_, g)| g.intersect_analytic(ray).is_some())
     }
 }

@@ -2,7 +2,7 @@
 //! through it, and a brute-force oracle that tests every primitive.
 
 use super::{Accel, Hit, WatertightRay};
-use crate::geometry::{Disk, Geometry, Mesh, PrimitiveHit, Sphere};
+use crate::geometry::{Cylinder, Disk, Geometry, Mesh, PrimitiveHit, Sphere};
 use crate::math::{Mat4, Ray, Vec2, Vec3};
 use skeltrace_scene::TriangleMesh;
 use std::sync::Arc;
@@ -29,7 +29,8 @@ pub(crate) fn one_triangle_scene() -> Vec<Arc<Geometry>> {
     vec![Arc::new(Geometry::Mesh(mesh))]
 }
 
-/// 300 random small triangles in `[-2, 2]³`, a sphere, a disk and a cube around it all.
+/// 300 random small triangles in `[-2, 2]³`, a sphere, a disk, a slanted cylinder and a cube
+/// around it all.
 pub(crate) fn random_scene(seed: u64) -> Vec<Arc<Geometry>> {
     let mut st = seed;
     let mut r = || lcg(&mut st) * 4.0 - 2.0;
@@ -44,10 +45,13 @@ pub(crate) fn random_scene(seed: u64) -> Vec<Arc<Geometry>> {
     let mesh = Mesh::new(data, &Mat4::IDENTITY, true, false).unwrap();
     let sphere = Sphere::new(Vec3::new(0.5, 0.2, -0.3), 0.4, &Mat4::IDENTITY, false).unwrap();
     let disk = Disk::new(&Mat4::from_translation(Vec3::new(-1.0, 0.5, 0.0)), false).unwrap();
+    let (p0, p1) = (Vec3::new(-0.5, -1.5, 0.8), Vec3::new(0.7, 1.2, -0.4));
+    let cylinder = Cylinder::new(p0, p1, 0.35, &Mat4::IDENTITY, false).unwrap();
     vec![
         Arc::new(Geometry::Mesh(mesh)),
         Arc::new(Geometry::Sphere(sphere)),
         Arc::new(Geometry::Disk(disk)),
+        Arc::new(Geometry::Cylinder(cylinder)),
         Arc::new(Geometry::Mesh(
             Mesh::cube(&Mat4::from_scale(Vec3::splat(3.0)), false).unwrap(),
         )),
@@ -93,13 +97,8 @@ pub(crate) fn brute_force(shapes: &[Arc<Geometry>], ray: &Ray) -> Option<Hit> {
                         .map(|(t, b)| (i as u32, t, b))
                 })
                 .collect(),
-            Geometry::Sphere(sphere) => sphere
-                .intersect(&bounded)
-                .map(|t| (0, t, Vec2::ZERO))
-                .into_iter()
-                .collect(),
-            Geometry::Disk(disk) => disk
-                .intersect(&bounded)
+            analytic => analytic
+                .intersect_analytic(&bounded)
                 .map(|t| (0, t, Vec2::ZERO))
                 .into_iter()
                 .collect(),

@@ -1,18 +1,22 @@
-//! Emitters: area lights on shapes, point lights and environment lights, with Mitsuba 3's
+//! Emitters: area lights on shapes, point, spot and directional lights and environment lights, with Mitsuba 3's
 //! sampling interface (a direction from a reference point, its solid-angle density, and the
 //! radiance of a hit or escaped ray).
 
 mod area;
 mod constant;
+mod directional;
 mod distribution;
 mod envmap;
 mod point;
+mod spot;
 
 pub use area::AreaEmitter;
 pub use constant::ConstantEmitter;
+pub use directional::DirectionalEmitter;
 pub use distribution::{AliasTable, Distribution1D, Distribution2D};
 pub use envmap::EnvironmentMap;
 pub use point::PointEmitter;
+pub use spot::{SpotEmitter, SpotFalloff};
 
 use crate::math::{Spectrum, Vec2, Vec3};
 
@@ -29,7 +33,8 @@ pub struct DirectionSample {
     pub dist: f32,
     /// Solid-angle density of `d` (1 for a delta emitter, whose sample is certain).
     pub pdf: f32,
-    /// Whether the emitter is a Dirac delta in position (a point light).
+    /// Whether the emitter is a Dirac delta (in position: point, spot; in direction:
+    /// directional).
     pub delta: bool,
 }
 
@@ -51,7 +56,8 @@ impl DirectionSample {
 /// What kind of emitter this is, for integrators that treat them differently.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct EmitterFlags {
-    /// A delta position (a point light): cannot be hit by rays, no MIS.
+    /// A delta position or direction (point, spot, directional): cannot be hit by rays, no
+    /// MIS.
     pub delta: bool,
     /// At infinity (constant, envmap): seen by rays that escape the scene.
     pub infinite: bool,

@@ -1,15 +1,17 @@
-//! Shapes: triangle meshes (`obj`, `ply`, `rectangle`, `cube`) and the analytic `sphere` and
-//! `disk`, all stored in world space.
+//! Shapes: triangle meshes (`obj`, `ply`, `rectangle`, `cube`) and the analytic `sphere`,
+//! `disk` and `cylinder`, all stored in world space.
 //!
 //! Each shape knows how to turn a ray hit into a [`SurfaceInteraction`] and how to sample a
 //! point uniformly by area (what area emitters and next-event estimation need). BSDFs and
 //! emitters are attached to shapes by the scene ([`crate::scene::Shape`]).
 
+mod cylinder;
 mod disk;
 mod mesh;
 mod sphere;
 mod transform;
 
+pub use cylinder::Cylinder;
 pub use disk::Disk;
 pub use mesh::Mesh;
 pub use sphere::Sphere;
@@ -51,6 +53,8 @@ pub enum Geometry {
     Sphere(Sphere),
     /// An analytic disk.
     Disk(Disk),
+    /// An analytic open cylinder.
+    Cylinder(Cylinder),
 }
 
 impl Geometry {
@@ -60,6 +64,7 @@ impl Geometry {
             Geometry::Mesh(m) => m.surface_area(),
             Geometry::Sphere(s) => s.surface_area(),
             Geometry::Disk(d) => d.surface_area(),
+            Geometry::Cylinder(c) => c.surface_area(),
         }
     }
 
@@ -69,6 +74,7 @@ impl Geometry {
             Geometry::Mesh(m) => m.sample_position(u),
             Geometry::Sphere(s) => s.sample_position(u),
             Geometry::Disk(d) => d.sample_position(u),
+            Geometry::Cylinder(c) => c.sample_position(u),
         }
     }
 
@@ -107,6 +113,7 @@ impl Geometry {
             Geometry::Mesh(m) => m.local_geometry(hit.prim, hit.b),
             Geometry::Sphere(s) => s.local_geometry(ray.at(hit.t)),
             Geometry::Disk(d) => d.local_geometry(ray.at(hit.t)),
+            Geometry::Cylinder(c) => c.local_geometry(ray.at(hit.t)),
         };
         let sh_frame = Frame::from_normal(local.sh_n);
         SurfaceInteraction {
@@ -121,12 +128,25 @@ impl Geometry {
         }
     }
 
+    /// The hit distance in `(0, ray.t_max)` on an analytic shape; `None` for meshes, whose
+    /// triangles the acceleration structures intersect.
+    #[inline]
+    pub fn intersect_analytic(&self, ray: &Ray) -> Option<f32> {
+        match self {
+            Geometry::Sphere(s) => s.intersect(ray),
+            Geometry::Disk(d) => d.intersect(ray),
+            Geometry::Cylinder(c) => c.intersect(ray),
+            Geometry::Mesh(_) => None,
+        }
+    }
+
     /// The world-space bounding box `(min, max)`.
     pub fn bounds(&self) -> (Vec3, Vec3) {
         match self {
             Geometry::Mesh(m) => m.bounds(),
             Geometry::Sphere(s) => s.bounds(),
             Geometry::Disk(d) => d.bounds(),
+            Geometry::Cylinder(c) => c.bounds(),
         }
     }
 

@@ -1,18 +1,28 @@
 //! Building a [`Scene`] from a parsed Mitsuba scene tree, or from a bare OBJ file.
+//!
+//! Instancing (`shapegroup` + `instance`) is flattened at load: each instance adds its group's
+//! shapes to the scene, transformed into world space by the instance's `to_world`, as if the
+//! file had spelled them out. Both acceleration backends then see ordinary shapes. The
+//! trade-off is memory: `n` instances of a mesh cost `n` copies of its triangles (a mesh
+//! file is read and parsed once, its BSDF built once); Mitsuba instead shares one structure
+//! per group. Scenes with many instances of large meshes need correspondingly more memory.
 
 use super::{AreaLight, Scene, SceneBuilder};
 use crate::accel::{AccelBackend, AccelError};
 use crate::bsdfs::{Bsdf, Diffuse};
-use crate::emitters::{ConstantEmitter, EnvironmentMap, PointEmitter};
-use crate::geometry::{Disk, Geometry, Mesh, Sphere};
+use crate::emitters::{
+    ConstantEmitter, DirectionalEmitter, EnvironmentMap, PointEmitter, SpotEmitter, SpotFalloff,
+};
+use crate::geometry::{Cylinder, Disk, Geometry, Mesh, Sphere};
 use crate::image_io;
 use crate::materials::MaterialLoader;
 use crate::math::{Mat4, Spectrum, Vec3};
 use crate::textures::ConstantTexture;
 use skeltrace_scene::{
     load_mesh, mtl, obj, resolve, serialized, FileSource, Loc, Object, ObjectKind, Properties,
-    SceneError, Value,
+    SceneError, TriangleMesh, Value,
 };
+use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -36,9 +46,13 @@ pub const SUPPORTED_SHAPES: &[&str] = &[
     "cube",
     "sphere",
     "disk",
+    "cylinder",
+    "shapegroup",
+    "instance",
 ];
 /// Emitter plugins the loader builds (`area` only nested in a shape).
-pub const SUPPORTED_EMITTERS: &[&str] = &["area", "point", "constant", "envmap"];
+pub const SUPPORTED_EMITTERS: &[&str] =
+    &["area", "point", "spot", "directional", "constant", "envmap"];
 
 /// State of one scene assembly.
 struct Loader<'a> {
@@ -47,6 +61,9 @@ struct Loader<'a> {
     options: SceneOptions,
     materials: MaterialLoader,
     builder: SceneBuilder,
+    /// Mesh files read for shapes inside a `shapegroup`, by the shape's identity, so that
+    /// each instance reads none.
+    group_meshes: HashMap<usize, (Arc<Object>, TriangleMesh)>,
     warnings: Vec<String>,
 }
 
@@ -59,6 +76,7 @@ impl<'a> Loader<'a> {
             options,
             materials: MaterialLoader::new(base_dir, options.lenient),
             builder: SceneBuilder::new(),
+            group_meshes: HashMap::new(),
             warnings: Vec::new(),
         }
     }
@@ -82,7 +100,7 @@ impl Scene {
         let (mut sensor, mut integrator) = (None, None);
         for child in &root.children {
             match child.kind {
-                ObjectKind::Shape => loader.shape(child)?,
+                ObjectKind::Shape => loader.top_level_shape(child)?,
                 ObjectKind::Emitter => loader.emitter(child)?,
                 ObjectKind::Sensor if sensor.is_none() => sensor = Some(child.clone()),
                 ObjectKind::Integrator if integrator.is_none() => integrator = Some(child.clone()),
@@ -173,11 +191,98 @@ impl Loader<'_> {
         Ok(())
     }
 
-    fn shape(&mut self, obj: &Arc<Object>) -> Result<(), SceneError> {
+    /// A shape of the `<scene>`: a group is checked and kept for its instances, an instance
+    /// adds its group's shapes, anything else is added as is.
+    fn top_level_shape(&mut self, obj: &Arc<Object>) -> Result<(), SceneError> {
+        match obj.plugin.as_str() {
+            "shapegroup" => self.shape_group_members(obj).map(drop),
+            "instance" => self.instance(obj),
+            _ => self.shape(obj, &Mat4::IDENTITY, false),
+        }
+    }
+
+    /// The shapes of a `shapegroup`, after checking that it holds nothing else: no
+    /// properties, no emitters on its shapes (Mitsuba does not instance emitters), no nested
+    /// groups or instances.
+    fn shape_group_members(&mut self, group: &Arc<Object>) -> Result<Vec<Arc<Object>>, SceneError> {
+        self.check(group, &[])?;
+        let named = group.props.entries.iter().filter_map(|(_, v, _)| match v {
+            Value::Object(o) => Some(o),
+            _ => None,
+        });
+        let mut members = Vec::new();
+        for member in group.children.iter().chain(named) {
+            if member.kind != ObjectKind::Shape {
+                return Err(member.error(format!(
+                    "a shapegroup holds only shapes, not a <{}>",
+                    kind_tag(member.kind)
+                )));
+            }
+            if matches!(member.plugin.as_str(), "shapegroup" | "instance") {
+                return Err(member.error(format!(
+                    "a shapegroup cannot hold a '{}' (nested instancing is not supported, \
+                     as in Mitsuba)",
+                    member.plugin
+                )));
+            }
+            if let Some(e) = member.children_of(ObjectKind::Emitter).next() {
+                return Err(e.error(
+                    "a shape inside a shapegroup cannot carry an emitter (Mitsuba does not \
+                     instance emitters)",
+                ));
+            }
+            members.push(member.clone());
+        }
+        Ok(members)
+    }
+
+    /// An `instance`: the shapes of its referenced `shapegroup`, each mapped by the
+    /// instance's `to_world` after its own.
+    fn instance(&mut self, obj: &Arc<Object>) -> Result<(), SceneError> {
+        self.check(obj, &["to_world"])?;
+        let named = obj.props.entries.iter().filter_map(|(_, v, _)| match v {
+            Value::Object(o) => Some(o),
+            _ => None,
+        });
+        let referenced: Vec<_> = obj.children.iter().chain(named).collect();
+        let group = match referenced.as_slice() {
+            [g] if g.kind == ObjectKind::Shape && g.plugin == "shapegroup" => (*g).clone(),
+            [other] => {
+                return Err(obj.error(format!(
+                    "an instance must reference a shapegroup, not a <{}> of type '{}'",
+                    kind_tag(other.kind),
+                    other.plugin
+                )))
+            }
+            _ => {
+                return Err(obj.error(format!(
+                    "an instance must reference exactly one shapegroup (<ref id=\"...\"/>), \
+                     found {} nested objects",
+                    referenced.len()
+                )))
+            }
+        };
         let to_world = obj.transform("to_world")?;
+        for member in self.shape_group_members(&group)? {
+            self.shape(&member, &to_world, true)?;
+        }
+        Ok(())
+    }
+
+    /// Adds the shape `obj`, mapped by `parent` (an instance's `to_world`) after its own
+    /// `to_world`; `in_group` shapes read their mesh files once for all instances.
+    fn shape(
+        &mut self,
+        obj: &Arc<Object>,
+        parent: &Mat4,
+        in_group: bool,
+    ) -> Result<(), SceneError> {
+        let to_world = *parent * obj.transform("to_world")?;
         let flip = obj.bool_or("flip_normals", false)?;
         let geometry = match obj.plugin.as_str() {
-            "obj" | "ply" | "serialized" => Geometry::Mesh(self.mesh_file(obj, &to_world, flip)?),
+            "obj" | "ply" | "serialized" => {
+                Geometry::Mesh(self.mesh_file(obj, &to_world, flip, in_group)?)
+            }
             "rectangle" | "cube" => {
                 self.check(obj, &["to_world", "flip_normals"])?;
                 let mesh = if obj.plugin == "cube" {
@@ -189,9 +294,7 @@ impl Loader<'_> {
             }
             "sphere" => {
                 self.check(obj, &["to_world", "flip_normals", "center", "radius"])?;
-                let center = obj.vector("center")?.map_or(Vec3::ZERO, |c| {
-                    Vec3::new(c[0] as f32, c[1] as f32, c[2] as f32)
-                });
+                let center = point_or(obj, "center", Vec3::ZERO)?;
                 let radius = obj.float_or("radius", 1.0)?;
                 Geometry::Sphere(
                     Sphere::new(center, radius, &to_world, flip).map_err(|e| obj.error(e))?,
@@ -200,6 +303,15 @@ impl Loader<'_> {
             "disk" => {
                 self.check(obj, &["to_world", "flip_normals"])?;
                 Geometry::Disk(Disk::new(&to_world, flip).map_err(|e| obj.error(e))?)
+            }
+            "cylinder" => {
+                self.check(obj, &["to_world", "flip_normals", "p0", "p1", "radius"])?;
+                let p0 = point_or(obj, "p0", Vec3::ZERO)?;
+                let p1 = point_or(obj, "p1", Vec3::Z)?;
+                let radius = obj.float_or("radius", 1.0)?;
+                Geometry::Cylinder(
+                    Cylinder::new(p0, p1, radius, &to_world, flip).map_err(|e| obj.error(e))?,
+                )
             }
             other => {
                 let message = format!(
@@ -216,8 +328,15 @@ impl Loader<'_> {
         Ok(())
     }
 
-    /// The mesh of an `obj`, `ply` or `serialized` shape, in world space.
-    fn mesh_file(&mut self, obj: &Object, to_world: &Mat4, flip: bool) -> Result<Mesh, SceneError> {
+    /// The mesh of an `obj`, `ply` or `serialized` shape, in world space; with `in_group`,
+    /// the file is read once per shape object and kept for the next instance.
+    fn mesh_file(
+        &mut self,
+        obj: &Arc<Object>,
+        to_world: &Mat4,
+        flip: bool,
+        in_group: bool,
+    ) -> Result<Mesh, SceneError> {
         let mut known = vec!["filename", "to_world", "face_normals", "flip_normals"];
         match obj.plugin.as_str() {
             "obj" => known.push("flip_tex_coords"),
@@ -230,26 +349,17 @@ impl Loader<'_> {
             .ok_or_else(|| obj.error("missing required property 'filename'"))?;
         let path = resolve(self.base_dir, filename);
         let face_normals = obj.bool_or("face_normals", false)?;
-        let mut data = if obj.plugin == "serialized" {
-            let index = obj.int_or("shape_index", 0)?;
-            let index = usize::try_from(index)
-                .map_err(|_| obj.error(format!("shape_index must be >= 0, found {index}")))?;
-            let bytes = self
-                .source
-                .read(&path)
-                .map_err(|e| obj.error(e.to_string()))?;
-            serialized::parse(&bytes, &path, index)
-                .map_err(|e| obj.error(e.to_string()))?
-                .mesh
-        } else {
-            load_mesh(&path, self.source).map_err(|e| obj.error(e.to_string()))?
-        };
-        // The OBJ reader stores (u, 1 − v), Mitsuba's default `flip_tex_coords`.
-        if obj.plugin == "obj" && !obj.bool_or("flip_tex_coords", true)? {
-            for uv in data.uvs.iter_mut().flatten() {
-                uv.y = 1.0 - uv.y;
+        let key = Arc::as_ptr(obj) as usize;
+        let data = match self.group_meshes.get(&key) {
+            Some((_, data)) => data.clone(),
+            None => {
+                let data = self.read_mesh(obj, &path)?;
+                if in_group {
+                    self.group_meshes.insert(key, (obj.clone(), data.clone()));
+                }
+                data
             }
-        }
+        };
         let mesh = Mesh::new(data, to_world, face_normals, flip)
             .map_err(|e| obj.error(format!("{}: {e}", path.display())))?;
         if mesh.dropped_degenerate > 0 {
@@ -261,6 +371,32 @@ impl Loader<'_> {
             ));
         }
         Ok(mesh)
+    }
+
+    /// The triangles of the mesh file `path` of shape `obj`, texture coordinates flipped as
+    /// its `flip_tex_coords` asks.
+    fn read_mesh(&mut self, obj: &Object, path: &Path) -> Result<TriangleMesh, SceneError> {
+        let mut data = if obj.plugin == "serialized" {
+            let index = obj.int_or("shape_index", 0)?;
+            let index = usize::try_from(index)
+                .map_err(|_| obj.error(format!("shape_index must be >= 0, found {index}")))?;
+            let bytes = self
+                .source
+                .read(path)
+                .map_err(|e| obj.error(e.to_string()))?;
+            serialized::parse(&bytes, path, index)
+                .map_err(|e| obj.error(e.to_string()))?
+                .mesh
+        } else {
+            load_mesh(path, self.source).map_err(|e| obj.error(e.to_string()))?
+        };
+        // The OBJ reader stores (u, 1 − v), Mitsuba's default `flip_tex_coords`.
+        if obj.plugin == "obj" && !obj.bool_or("flip_tex_coords", true)? {
+            for uv in data.uvs.iter_mut().flatten() {
+                uv.y = 1.0 - uv.y;
+            }
+        }
+        Ok(data)
     }
 
     /// Unknown properties of a shape or emitter: Mitsuba's strictness, lenient-aware. Nested
@@ -328,6 +464,21 @@ impl Loader<'_> {
                 };
                 Arc::new(PointEmitter::new(position, Vec3::from(intensity)))
             }
+            "spot" => Arc::new(self.spot(obj)?),
+            "directional" => {
+                self.check(obj, &["irradiance", "direction", "to_world"])?;
+                let irradiance = obj.rgb("irradiance")?.unwrap_or([1.0; 3]);
+                let direction =
+                    match obj.vector("direction")? {
+                        Some(_) if obj.value("to_world").is_some() => return Err(obj.error(
+                            "only one of 'direction' and 'to_world' can be given, as in Mitsuba",
+                        )),
+                        Some(_) => point_or(obj, "direction", Vec3::Z)?,
+                        None => obj.transform("to_world")?.transform_vector3(Vec3::Z),
+                    };
+                let e = DirectionalEmitter::new(direction, Vec3::from(irradiance));
+                Arc::new(e.map_err(|e| obj.error(e))?)
+            }
             "constant" => {
                 self.check(obj, &["radiance"])?;
                 let radiance = obj.rgb("radiance")?.unwrap_or([1.0; 3]);
@@ -347,6 +498,35 @@ impl Loader<'_> {
             }
         };
         self.builder.add_emitter(emitter).map_err(|e| obj.error(e))
+    }
+
+    /// A `spot` emitter; a projected `texture` is unsupported (a warning and ignored when
+    /// lenient).
+    fn spot(&mut self, obj: &Object) -> Result<SpotEmitter, SceneError> {
+        self.check(
+            obj,
+            &[
+                "intensity",
+                "cutoff_angle",
+                "beam_width",
+                "to_world",
+                "texture",
+            ],
+        )?;
+        if obj.value("texture").is_some() {
+            let err =
+                obj.property_error("texture", "projected spot light textures are not supported");
+            if !self.options.lenient {
+                return Err(err);
+            }
+            self.warnings.push(format!("{err}; ignored"));
+        }
+        let intensity = obj.rgb("intensity")?.unwrap_or([1.0; 3]);
+        let cutoff = obj.float_or("cutoff_angle", 20.0)?;
+        let falloff =
+            SpotFalloff::new(cutoff, obj.float("beam_width")?).map_err(|e| obj.error(e))?;
+        SpotEmitter::new(&obj.transform("to_world")?, Vec3::from(intensity), falloff)
+            .map_err(|e| obj.error(e))
     }
 
     fn envmap(&mut self, obj: &Object) -> Result<EnvironmentMap, SceneError> {
@@ -427,6 +607,18 @@ impl Loader<'_> {
                 });
         Ok((bsdf, light))
     }
+}
+
+/// Point or vector property `name` of `obj`, `default` when unset.
+fn point_or(obj: &Object, name: &str, default: Vec3) -> Result<Vec3, SceneError> {
+    Ok(obj.vector(name)?.map_or(default, |p| {
+        Vec3::new(p[0] as f32, p[1] as f32, p[2] as f32)
+    }))
+}
+
+/// The XML tag of an object kind, for error messages.
+fn kind_tag(kind: ObjectKind) -> String {
+    format!("{kind:?}").to_lowercase()
 }
 
 /// Mitsuba's default BSDF: `diffuse` with reflectance 0.5, or 0 on a shape that emits (as
