@@ -3,7 +3,7 @@
 
 use super::*;
 use crate::chi2::{assert_chi2, Chi2Test, Pcg32};
-use crate::geometry::{Disk, Geometry, Mesh, Sphere};
+use crate::geometry::{Cylinder, Disk, Geometry, Mesh, Sphere};
 use crate::math::Mat4;
 use crate::sampler::Sampler;
 use crate::scene::{AreaLight, Scene, SceneBuilder};
@@ -97,6 +97,20 @@ fn area_emitter_inside_a_sphere_samples_by_area() {
     check_area(
         "inside sphere",
         Geometry::Sphere(s),
+        false,
+        Vec3::new(0.2, 0.1, 0.0),
+    );
+}
+
+#[test]
+fn area_emitter_on_a_cylinder_samples_by_area() {
+    // Seen from outside, a one-sided (outward) tube shows only its near side: the far side
+    // and the inside face away, so the area samples there carry no light.
+    let (p0, p1) = (Vec3::new(-1.0, 0.0, 1.3), Vec3::new(1.2, 0.3, 1.0));
+    let c = Cylinder::new(p0, p1, 0.6, &Mat4::IDENTITY, false).unwrap();
+    check_area(
+        "cylinder",
+        Geometry::Cylinder(c),
         false,
         Vec3::new(0.2, 0.1, 0.0),
     );
@@ -277,4 +291,81 @@ fn envmap_power_matches_its_integral() {
     let diff = (is.mean() - uni.mean()).abs();
     let se = (is.std_error().powi(2) + uni.std_error().powi(2)).sqrt();
     assert!(diff < 4.0 * se, "{} vs {} (se {se})", is.mean(), uni.mean());
+}
+
+#[test]
+fn spot_falloff_is_mitsubas_curve() {
+    let f = SpotFalloff::new(30.0, Some(10.0)).unwrap();
+    let mut rng = Pcg32::new(11);
+    let mut last = (0.0f32, 1.0f32);
+    let mut angles: Vec<f32> = (0..2000).map(|_| rng.next_1d() * 40.0).collect();
+    angles.sort_by(f32::total_cmp);
+    for deg in angles {
+        let got = f.eval(deg.to_radians().cos());
+        // Mitsuba's `falloff_curve`, in degrees.
+        let want = if deg < 10.0 {
+            1.0
+        } else if deg < 30.0 {
+            (30.0 - deg) / 20.0
+        } else {
+            0.0
+        };
+        assert!((got - want).abs() < 2e-3, "{deg}°: {got} vs {want}");
+        // Non-increasing away from the axis.
+        assert!(got <= last.1 + 1e-6, "{deg}°: {got} after {:?}", last);
+        last = (deg, got);
+    }
+    // Mitsuba's default beam width, 3/4 of the cutoff: full at 14.9°, falling at 15.1°.
+    let d = SpotFalloff::new(20.0, None).unwrap();
+    assert_eq!(d.eval(14.9f32.to_radians().cos()), 1.0);
+    assert!(d.eval(15.1f32.to_radians().cos()) < 1.0);
+    assert_eq!(d.eval(20.5f32.to_radians().cos()), 0.0);
+    for (cutoff, beam) in [(0.0, None), (-5.0, None), (190.0, None), (20.0, Some(25.0))] {
+        assert!(SpotFalloff::new(cutoff, beam).is_err(), "{cutoff} {beam:?}");
+    }
+}
+
+#[test]
+fn spot_light_shines_along_its_axis_with_the_inverse_square_law() {
+    // At (0, 0, 2), aimed down −z by a rotation about x.
+    let to_world = Mat4::from_translation(Vec3::new(0.0, 0.0, 2.0)) * Mat4::from_rotation_x(PI);
+    let falloff = SpotFalloff::new(30.0, Some(10.0)).unwrap();
+    let e = SpotEmitter::new(&to_world, Spectrum::new(4.0, 2.0, 1.0), falloff).unwrap();
+    let (ds, w) = e.sample_direction(Vec3::ZERO, Vec2::ZERO).unwrap();
+    assert!(ds.delta && ds.pdf == 1.0 && (ds.d - Vec3::Z).length() < 1e-6);
+    assert!((w - Spectrum::new(1.0, 0.5, 0.25)).abs().max_element() < 1e-6);
+    // 20° off the axis, halfway down the ramp, at distance 2 / cos 20°.
+    let theta = 20f32.to_radians();
+    let p = Vec3::new(2.0 * theta.tan(), 0.0, 0.0);
+    let (_, w) = e.sample_direction(p, Vec2::ZERO).unwrap();
+    let want = 4.0 * 0.5 * (theta.cos() / 2.0).powi(2);
+    assert!((w.x - want).abs() < 1e-3 * want, "{w} vs {want}");
+    // Outside the cone, behind the light, and never hit.
+    assert!(e
+        .sample_direction(Vec3::new(3.0, 0.0, 0.0), Vec2::ZERO)
+        .is_none());
+    assert!(e
+        .sample_direction(Vec3::new(0.0, 0.0, 3.0), Vec2::ZERO)
+        .is_none());
+    assert_eq!(e.eval(Vec3::Z, Vec3::Z), Spectrum::ZERO);
+    assert!(e.flags().delta && !e.flags().infinite);
+}
+
+#[test]
+fn directional_light_arrives_from_one_direction_at_full_irradiance() {
+    let e =
+        DirectionalEmitter::new(Vec3::new(0.0, -2.0, 0.0), Spectrum::new(3.0, 2.0, 1.0)).unwrap();
+    let mut rng = Pcg32::new(5);
+    for _ in 0..100 {
+        let p = Vec3::new(rng.next_1d(), rng.next_1d(), rng.next_1d()) * 100.0;
+        let (ds, w) = e.sample_direction(p, rng.next_2d()).unwrap();
+        assert!(ds.delta && ds.pdf == 1.0 && ds.dist.is_infinite());
+        assert!((ds.d - Vec3::Y).length() < 1e-6);
+        assert_eq!(w, Spectrum::new(3.0, 2.0, 1.0));
+        assert_eq!(e.pdf_direction(p, &ds), 0.0);
+    }
+    assert_eq!(e.eval(Vec3::Z, Vec3::Y), Spectrum::ZERO);
+    assert!(e.flags().delta && !e.flags().infinite);
+    assert!(DirectionalEmitter::new(Vec3::ZERO, Spectrum::ONE).is_err());
+    assert!(DirectionalEmitter::new(Vec3::new(f32::NAN, 1.0, 0.0), Spectrum::ONE).is_err());
 }

@@ -150,3 +150,155 @@ impl Cylinder {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::DVec3;
+    use proptest::prelude::*;
+
+    /// Mitsuba 3.9.1 (`scalar_rgb`) on the cylinder `p0 = (1, 0, 0)`, `p1 = (1, 2, 0.5)`,
+    /// `radius = 0.3`: `sample_position(0, (0.25, 0.1))` and the interaction of a ray that
+    /// hits that point along its normal.
+    #[test]
+    fn sampling_uv_and_normals_match_mitsuba() {
+        let c = Cylinder::new(
+            Vec3::X,
+            Vec3::new(1.0, 2.0, 0.5),
+            0.3,
+            &Mat4::IDENTITY,
+            false,
+        )
+        .unwrap();
+        assert!((c.surface_area() - 3.885_935_8).abs() < 1e-5);
+        let ps = c.sample_position(Vec2::new(0.25, 0.1));
+        let close = |a: Vec3, b: Vec3| (a - b).abs().max_element() < 2e-5;
+        assert!(
+            close(ps.p, Vec3::new(1.24271, 0.542768, -0.0460707)),
+            "{ps:?}"
+        );
+        assert!(
+            close(ps.n, Vec3::new(0.809017, 0.142559, -0.570235)),
+            "{ps:?}"
+        );
+        assert!((ps.uv - Vec2::new(0.1, 0.25)).abs().max_element() < 1e-5);
+        assert!((ps.pdf - 1.0 / 3.885_935_8).abs() < 1e-5);
+        let ray = Ray::new(ps.p + ps.n, -ps.n);
+        let t = c.intersect(&ray).unwrap();
+        assert!((t - 1.0).abs() < 1e-5);
+        let g = c.local_geometry(ray.at(t));
+        assert!(close(g.n, ps.n) && (g.uv - ps.uv).abs().max_element() < 1e-5);
+        let flipped = Cylinder::new(
+            Vec3::X,
+            Vec3::new(1.0, 2.0, 0.5),
+            0.3,
+            &Mat4::IDENTITY,
+            true,
+        );
+        let ps2 = flipped.unwrap().sample_position(Vec2::new(0.25, 0.1));
+        assert!(close(ps2.n, -ps.n) && close(ps2.p, ps.p));
+    }
+
+    #[test]
+    fn bad_parameters_are_refused() {
+        let m = Mat4::IDENTITY;
+        let err = |r: Result<Cylinder, String>| r.unwrap_err();
+        assert!(err(Cylinder::new(Vec3::ZERO, Vec3::Z, -1.0, &m, false)).contains("radius"));
+        assert!(err(Cylinder::new(Vec3::ZERO, Vec3::Z, 0.0, &m, false)).contains("radius"));
+        assert!(err(Cylinder::new(Vec3::Z, Vec3::Z, 1.0, &m, false)).contains("distinct"));
+        let across = Mat4::from_scale(Vec3::new(1.0, 2.0, 1.0));
+        assert!(err(Cylinder::new(Vec3::ZERO, Vec3::Z, 1.0, &across, false)).contains("uniform"));
+        // A scale along the axis only stretches the tube.
+        let along = Mat4::from_scale(Vec3::new(2.0, 2.0, 5.0));
+        let c = Cylinder::new(Vec3::ZERO, Vec3::Z, 1.0, &along, false).unwrap();
+        assert!((c.surface_area() - TAU * 2.0 * 5.0).abs() < 1e-4);
+    }
+
+    /// The implicit form of a world-space tube: squared distance to the axis line minus
+    /// `r²`, and the axial coordinate in `[0, 1]` between the end circles.
+    struct Implicit {
+        p0: DVec3,
+        axis: DVec3,
+        r: f64,
+    }
+
+    impl Implicit {
+        fn eval(&self, p: DVec3) -> (f64, f64) {
+            let q = p - self.p0;
+            let z = q.dot(self.axis) / self.axis.length_squared();
+            let radial = q - z * self.axis;
+            (radial.length_squared() - self.r * self.r, z)
+        }
+    }
+
+    fn vec3() -> impl Strategy<Value = Vec3> {
+        (-2.0f32..2.0, -2.0f32..2.0, -2.0f32..2.0).prop_map(|(x, y, z)| Vec3::new(x, y, z))
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(300))]
+
+        /// Against a brute-force march along the ray through the implicit form (with the
+        /// cylinder placed by `to_world`, mapped by hand): a hit lies on the tube between its
+        /// ends, nothing is crossed before it, and a clear crossing is never missed.
+        #[test]
+        fn intersection_agrees_with_the_implicit_form(
+            p0 in vec3(), p1 in vec3(), r in 0.1f32..1.0, o in vec3(), d in vec3(),
+            angle in 0.0f32..6.3, scale in 0.5f32..2.0, shift in vec3(),
+            t_max in prop_oneof![Just(f32::INFINITY), 0.5f32..6.0],
+        ) {
+            prop_assume!((p1 - p0).length() > 0.2 && d.length() > 0.1);
+            let m = Mat4::from_translation(shift)
+                * Mat4::from_axis_angle(Vec3::new(1.0, 2.0, -0.5).normalize(), angle)
+                * Mat4::from_scale(Vec3::splat(scale));
+            let c = Cylinder::new(p0, p1, r, &m, false).unwrap();
+            let (w0, w1) = (m.transform_point3(p0).as_dvec3(), m.transform_point3(p1).as_dvec3());
+            let tube = Implicit { p0: w0, axis: w1 - w0, r: (r * scale) as f64 };
+            let ray = Ray { o, d: d.normalize(), t_max };
+            let at = |t: f64| ray.o.as_dvec3() + t * ray.d.as_dvec3();
+            let end = (t_max as f64).min(12.0);
+            let steps = 6000;
+            let dt = end / steps as f64;
+            // The first clear crossing: the sign changes well inside the tube's length.
+            let first = (0..steps).find_map(|i| {
+                let (t0, t1) = (i as f64 * dt, (i + 1) as f64 * dt);
+                let ((f0, _), (f1, z)) = (tube.eval(at(t0)), tube.eval(at(t1)));
+                ((f0 < 0.0) != (f1 < 0.0) && (0.01..=0.99).contains(&z) && t0 > dt)
+                    .then_some(t1)
+            });
+            match c.intersect(&ray) {
+                Some(t) => {
+                    let t = t as f64;
+                    let (f, z) = tube.eval(at(t));
+                    prop_assert!(f.abs() < 1e-3 * (1.0 + tube.r), "f = {} at t = {}", f, t);
+                    prop_assert!((-1e-4..=1.0 + 1e-4).contains(&z), "z = {}", z);
+                    prop_assert!(t > 0.0 && t < t_max as f64);
+                    if let Some(tc) = first {
+                        prop_assert!(t <= tc + dt, "hit at {} after a crossing at {}", t, tc);
+                    }
+                }
+                None => prop_assert!(first.is_none(), "missed a crossing at {:?}", first),
+            }
+        }
+
+        /// Sampled points lie on the tube, with the texture coordinates `(u.y, u.x)` and the
+        /// outward normal that a ray hit there reports.
+        #[test]
+        fn samples_are_on_the_surface_with_their_uv(
+            p0 in vec3(), p1 in vec3(), r in 0.1f32..1.0, u in (0.0f32..1.0, 0.0f32..1.0),
+        ) {
+            prop_assume!((p1 - p0).length() > 0.2);
+            let c = Cylinder::new(p0, p1, r, &Mat4::IDENTITY, false).unwrap();
+            let ps = c.sample_position(Vec2::new(u.0, u.1));
+            let tube = Implicit { p0: p0.as_dvec3(), axis: (p1 - p0).as_dvec3(), r: r as f64 };
+            let (f, z) = tube.eval(ps.p.as_dvec3());
+            prop_assert!(f.abs() < 1e-4 && (z - u.0 as f64).abs() < 1e-4, "{} {}", f, z);
+            let uv = c.local_geometry(ps.p).uv;
+            let du = (uv.x - u.1).abs();
+            prop_assert!(du.min(1.0 - du) < 1e-4 && (uv.y - u.0).abs() < 1e-4, "{:?}", uv);
+            let q = ps.p - p0;
+            let radial = q - q.dot(p1 - p0) / (p1 - p0).length_squared() * (p1 - p0);
+            prop_assert!((radial.normalize() - ps.n).length() < 1e-3);
+        }
+    }
+}

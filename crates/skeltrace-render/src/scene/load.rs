@@ -690,3 +690,6 @@ pub(crate) fn look_at(origin: Vec3, target: Vec3, up: Vec3) -> Mat4 {
         origin.extend(1.0),
     )
 }
+
+#[cfg(test)]
+mod tests;
