@@ -150,11 +150,11 @@ fn unknown_plugins_list_what_is_supported() {
         "{err}"
     );
     let xml = r#"<scene version="3.0.0">
-    <emitter type="spot"/>
+    <emitter type="projector"/>
 </scene>"#;
     let err = error_of(xml, &MemorySource::new());
     assert!(
-        err.contains("builtin.xml:2") && err.contains("spot") && err.contains("envmap"),
+        err.contains("builtin.xml:2") && err.contains("projector") && err.contains("envmap"),
         "{err}"
     );
     // Lenient loading skips them with a warning.
@@ -165,7 +165,7 @@ fn unknown_plugins_list_what_is_supported() {
     };
     let scene = Scene::from_object(&root, Path::new(""), &MemorySource::new(), lenient).unwrap();
     assert!(
-        scene.warnings.iter().any(|w| w.contains("spot")),
+        scene.warnings.iter().any(|w| w.contains("projector")),
         "{:?}",
         scene.warnings
     );

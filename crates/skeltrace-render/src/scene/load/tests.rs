@@ -44,13 +44,14 @@ fn shapes(extra: &str) -> String {
 /// What a ray hit: the shape, the distance, the normal and the uv.
 type HitRecord = (u32, f32, Vec3, [f32; 2]);
 
-/// The closest hits of `n` seeded rays aimed at the origin's neighbourhood from all around.
-fn hits(scene: &Scene, n: usize) -> Vec<Option<HitRecord>> {
+/// The closest hits of `n` seeded rays from all around aimed at points of `bounds`.
+fn hits(scene: &Scene, bounds: (Vec3, Vec3), n: usize) -> Vec<Option<HitRecord>> {
     let mut rng = Pcg32::new(17);
+    let (lo, hi) = bounds;
     (0..n)
         .map(|_| {
-            let o = crate::emitters::uniform_sphere(rng.next_2d()) * 8.0;
-            let target = (Vec3::new(rng.next_1d(), rng.next_1d(), rng.next_1d()) - 0.5) * 2.5;
+            let o = (lo + hi) * 0.5 + crate::emitters::uniform_sphere(rng.next_2d()) * 8.0;
+            let target = lo + (hi - lo) * Vec3::new(rng.next_1d(), rng.next_1d(), rng.next_1d());
             let si = scene.intersect(&Ray::new(o, (target - o).normalize()))?;
             Some((si.shape, si.t, si.n, si.uv.to_array()))
         })
@@ -85,8 +86,8 @@ proptest! {
         let (ab, bb) = (a.bounds(), b.bounds());
         prop_assert!((ab.0 - bb.0).abs().max_element() < 1e-4);
         prop_assert!((ab.1 - bb.1).abs().max_element() < 1e-4);
-        let (ha, hb) = (hits(&a, 400), hits(&b, 400));
-        prop_assert!(ha.iter().filter(|h| h.is_some()).count() > 60);
+        let (ha, hb) = (hits(&a, bb, 400), hits(&b, bb, 400));
+        prop_assert!(ha.iter().filter(|h| h.is_some()).count() > 100);
         for (ga, gb) in ha.iter().zip(&hb) {
             match (ga, gb) {
                 (Some(p), Some(q)) => {
