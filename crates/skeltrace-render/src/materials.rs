@@ -88,10 +88,7 @@ impl MaterialLoader {
             "thindielectric" => Arc::new(ThinDielectric::from_object(obj, self)?),
             "blendbsdf" => Arc::new(BlendBsdf::from_object(obj, self)?),
             "mask" => Arc::new(Mask::from_object(obj, self)?),
-            "null" => {
-                self.check_properties(obj, &[])?;
-                Arc::new(null_bsdf())
-            }
+            "null" => Arc::new(null_bsdf(obj, self)?),
             "plastic" => Arc::new(Plastic::from_object(obj, self)?),
             "roughplastic" => Arc::new(RoughPlastic::from_object(obj, self)?),
             other => {
@@ -239,14 +236,21 @@ impl MaterialLoader {
     }
 }
 
-/// Mitsuba's `null` BSDF, a surface that is not there: rays pass straight through it with
-/// weight 1 (a delta event along `-wo`), it reflects nothing and lets everything through
-/// ([`Bsdf::null_transmission`] 1). It is a [`Mask`] of opacity 0; the masked BSDF (black
-/// diffuse) is never reached. As in Mitsuba, a null surface stops shadow rays and each
-/// crossing counts as a bounce toward `max_depth`.
-pub fn null_bsdf() -> Mask {
-    let black = || Arc::new(ConstantTexture(Vec3::ZERO));
-    Mask::new(black(), Arc::new(Diffuse::new(black())))
+/// Mitsuba's `null` BSDF (`obj`, which takes no properties), a surface that is not there:
+/// rays pass straight through it with weight 1 (a delta event along `-wo`), it reflects
+/// nothing and lets everything through ([`Bsdf::null_transmission`] 1). It is a [`Mask`] of
+/// opacity 0. Its masked BSDF is never reached; a smooth conductor is chosen because it has
+/// no lobe with a density, so that the mask's flags are a delta lobe only and the integrator
+/// does no next-event estimation there, as Mitsuba's. As in Mitsuba, a null surface stops
+/// shadow rays and each crossing counts as a bounce toward `max_depth`.
+fn null_bsdf(obj: &Object, loader: &mut MaterialLoader) -> Result<Mask, SceneError> {
+    loader.check_properties(obj, &[])?;
+    let never_reached = Object::synthetic(ObjectKind::Bsdf, "conductor", &obj.loc, Vec::new());
+    let nested = Conductor::from_object(&never_reached, loader)?;
+    Ok(Mask::new(
+        Arc::new(ConstantTexture(Vec3::ZERO)),
+        Arc::new(nested),
+    ))
 }
 
 /// The BSDFs nested in `obj`, in file order, each with its property name if it has one: Mitsuba
@@ -386,6 +390,33 @@ pub(crate) mod tests {
                 .max_element()
                 < 1e-6
         );
+    }
+
+    #[test]
+    fn null_surfaces_let_every_ray_through_untouched() {
+        let obj = Arc::new(object(ObjectKind::Bsdf, "null", vec![]));
+        let bsdf = MaterialLoader::new(".", false).bsdf(&obj).unwrap();
+        let flags = bsdf.flags();
+        assert!(flags.delta && !flags.smooth, "{flags:?}");
+        let mut rng = crate::chi2::Pcg32::new(9);
+        for _ in 0..200 {
+            use crate::sampler::Sampler;
+            let si = si_at(rng.next_2d());
+            let wo = crate::emitters::uniform_sphere(rng.next_2d());
+            let s = bsdf.sample(&si, wo, rng.next_1d(), rng.next_2d()).unwrap();
+            assert!(s.delta && (s.wi + wo).length() < 1e-6 && s.weight == Spectrum::ONE);
+            let wi = crate::emitters::uniform_sphere(rng.next_2d());
+            assert_eq!(bsdf.eval(&si, wo, wi), Spectrum::ZERO);
+            assert_eq!(bsdf.pdf(&si, wo, wi), 0.0);
+            assert_eq!(bsdf.null_transmission(&si, wo), Spectrum::ONE);
+        }
+        let with_prop = object(
+            ObjectKind::Bsdf,
+            "null",
+            vec![("opacity", Value::Float(1.0))],
+        );
+        let err = MaterialLoader::new(".", false).bsdf(&Arc::new(with_prop));
+        assert!(err.unwrap_err().to_string().contains("no properties"));
     }
 
     #[test]

@@ -465,20 +465,7 @@ impl Loader<'_> {
                 Arc::new(PointEmitter::new(position, Vec3::from(intensity)))
             }
             "spot" => Arc::new(self.spot(obj)?),
-            "directional" => {
-                self.check(obj, &["irradiance", "direction", "to_world"])?;
-                let irradiance = obj.rgb("irradiance")?.unwrap_or([1.0; 3]);
-                let direction =
-                    match obj.vector("direction")? {
-                        Some(_) if obj.value("to_world").is_some() => return Err(obj.error(
-                            "only one of 'direction' and 'to_world' can be given, as in Mitsuba",
-                        )),
-                        Some(_) => point_or(obj, "direction", Vec3::Z)?,
-                        None => obj.transform("to_world")?.transform_vector3(Vec3::Z),
-                    };
-                let e = DirectionalEmitter::new(direction, Vec3::from(irradiance));
-                Arc::new(e.map_err(|e| obj.error(e))?)
-            }
+            "directional" => Arc::new(self.directional(obj)?),
             "constant" => {
                 self.check(obj, &["radiance"])?;
                 let radiance = obj.rgb("radiance")?.unwrap_or([1.0; 3]);
@@ -527,6 +514,22 @@ impl Loader<'_> {
             SpotFalloff::new(cutoff, obj.float("beam_width")?).map_err(|e| obj.error(e))?;
         SpotEmitter::new(&obj.transform("to_world")?, Vec3::from(intensity), falloff)
             .map_err(|e| obj.error(e))
+    }
+
+    /// A `directional` emitter, aimed by `direction` or by `to_world` (not both, as in
+    /// Mitsuba).
+    fn directional(&mut self, obj: &Object) -> Result<DirectionalEmitter, SceneError> {
+        self.check(obj, &["irradiance", "direction", "to_world"])?;
+        let irradiance = obj.rgb("irradiance")?.unwrap_or([1.0; 3]);
+        let direction = if obj.value("direction").is_some() {
+            if obj.value("to_world").is_some() {
+                return Err(obj.error("only one of 'direction' and 'to_world' can be given"));
+            }
+            point_or(obj, "direction", Vec3::Z)?
+        } else {
+            obj.transform("to_world")?.transform_vector3(Vec3::Z)
+        };
+        DirectionalEmitter::new(direction, Vec3::from(irradiance)).map_err(|e| obj.error(e))
     }
 
     fn envmap(&mut self, obj: &Object) -> Result<EnvironmentMap, SceneError> {
@@ -618,7 +621,11 @@ fn point_or(obj: &Object, name: &str, default: Vec3) -> Result<Vec3, SceneError>
 
 /// The XML tag of an object kind, for error messages.
 fn kind_tag(kind: ObjectKind) -> String {
-    format!("{kind:?}").to_lowercase()
+    match kind {
+        ObjectKind::ReconstructionFilter => "rfilter".into(),
+        // Every other kind's tag is its name in lower case.
+        other => format!("{other:?}").to_lowercase(),
+    }
 }
 
 /// Mitsuba's default BSDF: `diffuse` with reflectance 0.5, or 0 on a shape that emits (as
