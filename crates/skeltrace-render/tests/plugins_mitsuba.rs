@@ -6,8 +6,8 @@
 //!
 //! Criterion: see `common/mod.rs`. Each test checks its power with the scene subtly wrong:
 //! the light's direction turned by a few degrees, the spot's beam width 3° wider, the null
-//! surfaces made thin dielectrics (which reflect a few percent), the tube's radius 11%
-//! larger, one instance lifted by 5 cm.
+//! surfaces made thin dielectrics (which reflect a few percent), the emitting tube's radius
+//! (so its power) 7% larger, one instance scaled 5% larger.
 
 mod common;
 
@@ -30,10 +30,10 @@ fn null_bsdf_agrees_with_mitsuba() {
 
 #[test]
 fn cylinder_agrees_with_mitsuba() {
-    assert_agrees_with_mitsuba("plugins", "cylinder", &[("radius", "0.5")]);
+    assert_agrees_with_mitsuba("plugins", "cylinder", &[("light_radius", "0.16")]);
 }
 
 #[test]
 fn instances_agree_with_mitsuba() {
-    assert_agrees_with_mitsuba("plugins", "instance", &[("offset", "0.05")]);
+    assert_agrees_with_mitsuba("plugins", "instance", &[("scale", "1.37")]);
 }

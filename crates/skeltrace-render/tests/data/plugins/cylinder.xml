@@ -3,6 +3,7 @@
      the cylinder), as the only light. -->
 <scene version="3.0.0">
 	<default name="radius" value="0.45"/>
+	<default name="light_radius" value="0.15"/>
 	<include filename="room.xml"/>
 	<shape type="cylinder">
 		<point name="p0" x="-1.6" y="0.45" z="0.6"/>
@@ -30,7 +31,7 @@
 	<shape type="cylinder">
 		<point name="p0" x="-2" y="3.2" z="3"/>
 		<point name="p1" x="2" y="3.2" z="3"/>
-		<float name="radius" value="0.15"/>
+		<float name="radius" value="$light_radius"/>
 		<emitter type="area">
 			<rgb name="radiance" value="6, 5.5, 5"/>
 		</emitter>

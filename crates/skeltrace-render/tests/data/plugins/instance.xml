@@ -1,7 +1,7 @@
 <!-- Instancing: a group of a cube, a sphere and a cylinder, instanced three times (rotated,
      scaled, translated), under a sky and a directional light. -->
 <scene version="3.0.0">
-	<default name="offset" value="0"/>
+	<default name="scale" value="1.3"/>
 	<include filename="room.xml"/>
 	<emitter type="constant">
 		<rgb name="radiance" value="0.5, 0.55, 0.6"/>
@@ -40,8 +40,8 @@
 		<ref id="group"/>
 		<transform name="to_world">
 			<rotate y="1" angle="70"/>
-			<scale value="1.3"/>
-			<translate x="0.2" y="$offset" z="-0.6"/>
+			<scale value="$scale"/>
+			<translate x="0.2" z="-0.6"/>
 		</transform>
 	</shape>
 	<shape type="instance">
