@@ -5,8 +5,9 @@
 //! As in Mitsuba, the cylinder's frame is `to_world · translate(p0) · to_frame(p1 − p0) ·
 //! scale(radius, radius, |p1 − p0|)`, where `to_frame` is the frame of
 //! [`Frame::from_normal`] (Mitsuba's `coordinate_system`); texture coordinates are
-//! `(φ / 2π, z / length)` in that frame, normals point away from the axis (toward it with
-//! `flip_normals`, or when `to_world` mirrors, as Mitsuba's cross-product normals do).
+//! `(φ / 2π, z / length)` in that frame (mirrored with it when `to_world` mirrors), and
+//! normals point away from the axis, toward it with `flip_normals` (whether or not
+//! `to_world` mirrors, as Mitsuba 3.9's).
 
 use super::{LocalGeometry, PositionSample};
 use crate::math::{Frame, Mat4, Ray, Vec2, Vec3};
@@ -18,7 +19,8 @@ use std::f32::consts::TAU;
 pub struct Cylinder {
     /// World position of the axis's start.
     origin: Vec3,
-    /// Columns: the world directions of the cylinder's local axes (orthonormal).
+    /// Columns: the world directions of the cylinder's local axes (orthonormal; a
+    /// reflection when `to_world` mirrors).
     rotation: Mat3,
     radius: f32,
     length: f32,
@@ -72,7 +74,7 @@ impl Cylinder {
             rotation,
             radius,
             length,
-            inward: flip_normals ^ (rotation.determinant() < 0.0),
+            inward: flip_normals,
         })
     }
 
@@ -197,6 +199,37 @@ mod tests {
         );
         let ps2 = flipped.unwrap().sample_position(Vec2::new(0.25, 0.1));
         assert!(close(ps2.n, -ps.n) && close(ps2.p, ps.p));
+    }
+
+    /// Mitsuba 3.9.1 on the default cylinder mirrored by `to_world = scale(s)`: the ray
+    /// from `(3, 0.2 |s.x|, z)` along `−x` hits at `(…, z)` with the outward normal
+    /// `(0.979796, 0.2, 0)` and the uv below, or misses.
+    #[test]
+    fn mirrored_cylinders_keep_outward_normals_and_mirror_their_uv() {
+        let cases = [
+            ([1.0, 1.0, -1.0], 0.5, None),
+            ([1.0, 1.0, -1.0], -0.5, Some([0.0320471, 0.5])),
+            ([1.0, -1.0, 1.0], 0.5, Some([0.967953, 0.5])),
+            ([1.0, -1.0, 1.0], -0.5, None),
+            ([-2.0, 2.0, 3.0], 0.5, Some([0.467953, 0.166667])),
+            ([-2.0, 2.0, 3.0], -0.5, None),
+        ];
+        for (scale, z, want) in cases {
+            let m = Mat4::from_scale(Vec3::from_array(scale));
+            let c = Cylinder::new(Vec3::ZERO, Vec3::Z, 1.0, &m, false).unwrap();
+            let ray = Ray::new(Vec3::new(3.0, 0.2 * scale[0].abs(), z), -Vec3::X);
+            let got = c.intersect(&ray).map(|t| c.local_geometry(ray.at(t)));
+            match (got, want) {
+                (Some(g), Some(uv)) => {
+                    let n = Vec3::new(0.979796, 0.2, 0.0);
+                    assert!((g.n - n).length() < 1e-5, "{scale:?} {z}: {g:?}");
+                    assert!((g.uv - Vec2::from_array(uv)).abs().max_element() < 1e-5);
+                    assert!((g.p.z - z).abs() < 1e-6, "{g:?}");
+                }
+                (None, None) => {}
+                other => panic!("{scale:?} {z}: {other:?}"),
+            }
+        }
     }
 
     #[test]
