@@ -7,8 +7,13 @@ prints the relative difference of the image means and its z-score (seed-to-seed 
 errors). A difference that appears only past some depth points at a BSDF whose energy is a
 little off, compounding per bounce; one at depth 2 points at direct lighting.
 
+Seeds --first-seed, --first-seed + 1, ... on both sides: a later run with a new first seed adds
+independent samples (the seed-to-seed spread of this scene's images is heavy-tailed, so a
+z-score from 8 seeds is weak evidence). Each side's seed-to-seed relative standard deviation
+is printed too: the two estimators should have the same variance as well as the same mean.
+
 Usage: scripts/mitsuba-depth-check.py SCENE [--depths 2,3,5,13] [--spp 512] [--seeds 8]
-                                      [-D name=value]...
+                                      [--first-seed 0] [-D name=value]...
 """
 
 import argparse
@@ -27,16 +32,14 @@ ROOT = pathlib.Path(__file__).resolve().parent.parent
 
 def mitsuba_means(scene, defines, spp, seeds):
     loaded = mi.load_file(scene, **defines, spp=str(spp))
-    return np.array(
-        [np.array(mi.render(loaded, spp=spp, seed=s))[:, :, :3].mean() for s in range(seeds)]
-    )
+    return np.array([np.array(mi.render(loaded, spp=spp, seed=s))[:, :, :3].mean() for s in seeds])
 
 
 def skeltrace_means(binary, scene, defines, spp, seeds):
     means = []
     with tempfile.TemporaryDirectory() as tmp:
         out = pathlib.Path(tmp) / "depth.exr"
-        for s in range(seeds):
+        for s in seeds:
             cmd = [str(binary), "render", scene, "-o", str(out), "--spp", str(spp)]
             cmd += ["--seed", str(s)]
             for k, v in defines.items():
@@ -54,6 +57,7 @@ def main():
     parser.add_argument("--depths", default="2,3,5,13")
     parser.add_argument("--spp", type=int, default=512)
     parser.add_argument("--seeds", type=int, default=8)
+    parser.add_argument("--first-seed", type=int, default=0)
     parser.add_argument("-D", action="append", default=[], metavar="NAME=VALUE")
     args = parser.parse_args()
     subprocess.run(
@@ -62,14 +66,17 @@ def main():
     binary = ROOT / "target" / "release" / "skeltrace"
     mi.set_variant("llvm_ad_rgb")
     base = dict(d.split("=", 1) for d in args.D)
+    seeds = range(args.first_seed, args.first_seed + args.seeds)
     for depth in args.depths.split(","):
         defines = dict(base, max_depth=depth)
-        m = mitsuba_means(args.scene, defines, args.spp, args.seeds)
-        o = skeltrace_means(binary, args.scene, defines, args.spp, args.seeds)
+        m = mitsuba_means(args.scene, defines, args.spp, seeds)
+        o = skeltrace_means(binary, args.scene, defines, args.spp, seeds)
         se = np.sqrt(m.var(ddof=1) / len(m) + o.var(ddof=1) / len(o))
         print(
             f"max_depth {depth:>3}: mitsuba {m.mean():.5f}  skeltrace {o.mean():.5f}  "
-            f"relative {o.mean() / m.mean() - 1:+.4f}  z {(o.mean() - m.mean()) / se:+.2f}",
+            f"relative {o.mean() / m.mean() - 1:+.4f} ± {se / m.mean():.4f}  "
+            f"z {(o.mean() - m.mean()) / se:+.2f}  seed sd mitsuba {m.std(ddof=1) / m.mean():.4f} "
+            f"skeltrace {o.std(ddof=1) / o.mean():.4f}",
             flush=True,
         )
 
