@@ -1,7 +1,8 @@
 //! Progressive rendering: passes of a few samples per pixel over tiles, in parallel.
 //!
 //! The image is reproducible: each camera sample draws from its own stream keyed by
-//! `(seed, pixel, sample index)` ([`IndependentSampler::for_sample`]), tiles are splatted
+//! `(seed, pixel, sample index)` ([`PixelSampling::for_sample`], with the pattern of the
+//! camera's `<sampler>`), tiles are splatted
 //! into their own [`ImageBlock`]s and merged in a fixed order, so the same seed and sample
 //! count give the same bits for any number of threads. Pixels are keyed and tiles cut in
 //! the full frame ([`FilmDesc::pixel_index`], [`FilmDesc::sample_tiles`]), so a crop window
@@ -9,13 +10,19 @@
 //! both), a crop equals that window of the full render bit for bit; without it, so do the
 //! pixels whose filter footprint stays in the window.
 //!
+//! The stratified samplers (`stratified`, `multijitter`, `ldsampler`) spread a pixel's
+//! samples over strata made for the whole sample count, so they need it in advance: an spp
+//! budget of `n` stratifies over `n` (rounded up as Mitsuba rounds it; the caller should ask
+//! for the rounded count, else the last strata are left out), and a time budget, whose count
+//! is unknown, falls back to `independent` samples ([`RenderSettings::sampling`]).
+//!
 //! [`FilmDesc::pixel_index`]: crate::film::FilmDesc::pixel_index
 //! [`FilmDesc::sample_tiles`]: crate::film::FilmDesc::sample_tiles
 
 use crate::film::{Film, ImageBlock, PixelRect};
 use crate::math::{Ray, Spectrum, Vec2};
 use crate::sampler::Sampler;
-use crate::samplers::IndependentSampler;
+use crate::samplers::{PixelSampling, SamplerKind};
 use crate::sensors::Camera;
 use rayon::prelude::*;
 use std::ops::{ControlFlow, Range};
@@ -52,6 +59,16 @@ impl RenderSettings {
             spp_per_pass: 1,
             seed: 0,
             tile_size: 32,
+        }
+    }
+
+    /// The sample pattern a render of `kind`'s sampler uses under this budget: `kind`
+    /// stratified over the spp budget, or `independent` under a time budget (the count that
+    /// stratification needs is then unknown).
+    pub fn sampling(&self, kind: SamplerKind) -> PixelSampling {
+        match self.budget {
+            RenderBudget::Spp(n) => PixelSampling::new(kind, n),
+            RenderBudget::Time(_) => PixelSampling::independent(),
         }
     }
 }
@@ -119,6 +136,7 @@ where
     let mut film = Film::new(camera.film);
     let tiles = camera.film.sample_tiles(settings.tile_size);
     let per_pass = settings.spp_per_pass.max(1);
+    let sampling = settings.sampling(camera.sampler.kind);
     let mut spp = 0;
     let mut cancelled = false;
     loop {
@@ -134,14 +152,12 @@ where
             .map(|&rect| {
                 let go = !cancel.load(Ordering::Relaxed);
                 go.then(|| {
-                    render_tile(
-                        camera,
-                        &film,
-                        rect,
-                        samples.clone(),
-                        settings.seed,
-                        radiance,
-                    )
+                    let streams = Streams {
+                        sampling,
+                        seed: settings.seed,
+                        samples: samples.clone(),
+                    };
+                    render_tile(camera, &film, rect, &streams, radiance)
                 })
             })
             .collect();
@@ -171,13 +187,19 @@ where
     }
 }
 
-/// Samples `samples` of every pixel of `rect` into a new block.
+/// Which samples a pass takes, and from which streams.
+struct Streams {
+    sampling: PixelSampling,
+    seed: u64,
+    samples: Range<u32>,
+}
+
+/// Takes the pass's samples of every pixel of `rect` into a new block.
 fn render_tile<F>(
     camera: &Camera,
     film: &Film,
     rect: PixelRect,
-    samples: Range<u32>,
-    seed: u64,
+    streams: &Streams,
     radiance: &F,
 ) -> ImageBlock
 where
@@ -190,8 +212,8 @@ where
     for y in rect.y0..rect.y0 + rect.height as i32 {
         for x in rect.x0..rect.x0 + rect.width as i32 {
             let pixel = camera.film.pixel_index(x, y);
-            for s in samples.clone() {
-                let mut sampler = IndependentSampler::for_sample(seed, pixel, s.into());
+            for s in streams.samples.clone() {
+                let mut sampler = streams.sampling.for_sample(streams.seed, pixel, s);
                 let p = Vec2::new(x as f32, y as f32) + sampler.next_2d();
                 // Mitsuba's aperture sample when the sensor has none to draw.
                 let aperture = if lens {

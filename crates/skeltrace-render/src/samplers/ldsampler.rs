@@ -1,0 +1,77 @@
+//! Mitsuba 3's `ldsampler`: a scrambled (0, 2)-sequence in base 2 (van der Corput and
+//! Sobol's second dimension), randomised per pixel and dimension by a random digital shift.
+//!
+//! A pixel's `n = 2^m` samples (Mitsuba rounds to a power of four) are the first `n` points
+//! of the sequence: a (0, m, 2)-net, so every elementary interval `[a/2^k, (a+1)/2^k) ×
+//! [b/2^(m−k), (b+1)/2^(m−k))` of area `1/n` holds one point of each 2D dimension, and each
+//! of the `n` strata of a 1D dimension one sample. The xor with uniform random bits (a
+//! digital shift) keeps these properties and makes every single sample uniform.
+
+/// Bits `b` as a number in `[0, 1)`: their top 24 bits, exactly representable.
+fn to_unit(b: u32) -> f32 {
+    (b >> 8) as f32 * (1.0 / (1u32 << 24) as f32)
+}
+
+/// The base-2 radical inverse of `index` as 32 fraction bits (the van der Corput sequence).
+fn van_der_corput(index: u32) -> u32 {
+    index.reverse_bits()
+}
+
+/// Sobol's second dimension as 32 fraction bits: the generator matrix of the Pascal
+/// triangle mod 2, whose column `j` is the previous one xor-ed with itself shifted right.
+fn sobol_2(mut index: u32) -> u32 {
+    let mut v = 1u32 << 31;
+    let mut out = 0;
+    while index != 0 {
+        if index & 1 == 1 {
+            out ^= v;
+        }
+        index >>= 1;
+        v ^= v >> 1;
+    }
+    out
+}
+
+/// Sample `index` of a 1D dimension with digital shift `scramble`.
+pub(crate) fn sample_1d(index: u32, scramble: u32) -> f32 {
+    to_unit(van_der_corput(index) ^ scramble)
+}
+
+/// Sample `index` of a 2D dimension with digital shifts `scramble`.
+pub(crate) fn sample_2d(index: u32, scramble: [u32; 2]) -> [f32; 2] {
+    [
+        to_unit(van_der_corput(index) ^ scramble[0]),
+        to_unit(sobol_2(index) ^ scramble[1]),
+    ]
+}
+
+/// Mitsuba's sample count for `n` requested: the smallest power of four `≥ n`, at least 4.
+pub(crate) fn round_count(n: u32) -> u32 {
+    let mut c = 4u32;
+    while c < n {
+        c = c.saturating_mul(4);
+    }
+    c
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The first points of Sobol's second dimension in natural (not Gray-code) order, from
+    /// its published direction numbers `m = 1, 3, 5, 15` (`v_k = m_k / 2^k`).
+    #[test]
+    fn sobol_2_starts_as_the_published_sequence() {
+        let got: Vec<f64> = (0..8).map(|i| f64::from(sobol_2(i)) / 2f64.powi(32)).collect();
+        assert_eq!(got, [0.0, 0.5, 0.75, 0.25, 0.625, 0.125, 0.375, 0.875]);
+    }
+
+    #[test]
+    fn counts_round_as_mitsuba() {
+        // mi.load_dict({'type': 'ldsampler', 'sample_count': n}).sample_count(), Mitsuba 3.9.
+        let mitsuba = [(1, 4), (2, 4), (4, 4), (5, 16), (9, 16), (16, 16), (17, 64)];
+        for (n, c) in mitsuba {
+            assert_eq!(round_count(n), c, "{n}");
+        }
+    }
+}
