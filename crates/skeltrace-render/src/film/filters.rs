@@ -1,4 +1,7 @@
 //! Reconstruction filters (`<rfilter>`), with Mitsuba 3's definitions and default radii.
+//!
+//! `mitchell`, `catmullrom` and `lanczos` have negative lobes: a pixel's weight sum can then
+//! come close to zero, which the film guards against ([`super::Film::develop`]).
 
 use skeltrace_scene::{Object, SceneError};
 
@@ -23,7 +26,26 @@ pub enum Filter {
         /// Standard deviation in pixels.
         stddev: f32,
     },
+    /// `mitchell` (Mitchell and Netravali's cubic, radius 2, parameters `B` and `C`, both ⅓
+    /// by default) and `catmullrom` (the same with `B = 0`, `C = ½`).
+    Mitchell {
+        /// The blur parameter `B`.
+        b: f32,
+        /// The ringing parameter `C`.
+        c: f32,
+    },
+    /// `lanczos`: the windowed sinc `sinc(x) · sinc(x / lobes)` of radius `lobes` (default 3).
+    Lanczos {
+        /// Lobes of the sinc kept on each side, and the radius in pixels.
+        lobes: u32,
+    },
 }
+
+/// The radius of Mitsuba's `mitchell` and `catmullrom` filters.
+const MITCHELL_RADIUS: f32 = 2.0;
+
+/// Below this offset Mitsuba's `lanczos` is 1 (`sinc(0)`), avoiding `0 / 0`.
+const LANCZOS_EPSILON: f32 = 1e-4;
 
 /// Mitsuba's epsilon added to the box filter's radius.
 const BOX_RADIUS_EPSILON: f32 = 1e-5;
@@ -36,7 +58,8 @@ impl Default for Filter {
 }
 
 impl Filter {
-    /// Reads an `<rfilter>` object (`box` and `tent` take `radius`, `gaussian` `stddev`).
+    /// Reads an `<rfilter>` object (`box` and `tent` take `radius`, `gaussian` `stddev`,
+    /// `mitchell` `B` and `C`, `lanczos` `lobes`; `catmullrom` takes none).
     pub fn from_object(obj: &Object) -> Result<Self, SceneError> {
         let positive = |name: &str, default: f32| -> Result<f32, SceneError> {
             let v = obj.float_or(name, default)?;
@@ -56,8 +79,33 @@ impl Filter {
             "gaussian" => Ok(Filter::Gaussian {
                 stddev: positive("stddev", 0.5)?,
             }),
+            "mitchell" => {
+                let finite = |name: &str, default: f32| -> Result<f32, SceneError> {
+                    let v = obj.float_or(name, default)?;
+                    if v.is_finite() {
+                        Ok(v)
+                    } else {
+                        Err(obj.property_error(name, "expected a finite number"))
+                    }
+                };
+                Ok(Filter::Mitchell {
+                    b: finite("B", 1.0 / 3.0)?,
+                    c: finite("C", 1.0 / 3.0)?,
+                })
+            }
+            "catmullrom" => Ok(Filter::Mitchell { b: 0.0, c: 0.5 }),
+            "lanczos" => {
+                let lobes = obj.int_or("lobes", 3)?;
+                // Beyond 64 lobes the film's blocks would be mostly border.
+                let lobes = u32::try_from(lobes)
+                    .ok()
+                    .filter(|n| (1..=64).contains(n))
+                    .ok_or_else(|| obj.property_error("lobes", "expected an integer in 1..=64"))?;
+                Ok(Filter::Lanczos { lobes })
+            }
             other => Err(obj.error(format!(
-                "unsupported reconstruction filter '{other}' (supported: box, tent, gaussian)"
+                "unsupported reconstruction filter '{other}' (supported: box, tent, gaussian, \
+                 mitchell, catmullrom, lanczos)"
             ))),
         }
     }
@@ -74,6 +122,8 @@ impl Filter {
         match *self {
             Filter::Box { radius } | Filter::Tent { radius } => radius,
             Filter::Gaussian { stddev } => 4.0 * stddev,
+            Filter::Mitchell { .. } => MITCHELL_RADIUS,
+            Filter::Lanczos { lobes } => lobes as f32,
         }
     }
 
@@ -94,6 +144,8 @@ impl Filter {
                 let bias = (alpha * (4.0 * stddev).powi(2)).exp();
                 ((alpha * x * x).exp() - bias).max(0.0)
             }
+            Filter::Mitchell { b, c } => mitchell(x.abs(), b, c),
+            Filter::Lanczos { lobes } => lanczos(x.abs(), lobes as f32),
         }
     }
 
@@ -103,28 +155,69 @@ impl Filter {
     }
 }
 
+/// Mitchell and Netravali's cubic at `x ≥ 0` (on Mitsuba's radius 2, hence unscaled).
+fn mitchell(x: f32, b: f32, c: f32) -> f32 {
+    let (x2, x3) = (x * x, x * x * x);
+    let v = if x < 1.0 {
+        (12.0 - 9.0 * b - 6.0 * c) * x3 + (-18.0 + 12.0 * b + 6.0 * c) * x2 + (6.0 - 2.0 * b)
+    } else if x < 2.0 {
+        (-b - 6.0 * c) * x3
+            + (6.0 * b + 30.0 * c) * x2
+            + (-12.0 * b - 48.0 * c) * x
+            + (8.0 * b + 24.0 * c)
+    } else {
+        0.0
+    };
+    v / 6.0
+}
+
+/// The Lanczos window `sinc(x) · sinc(x / a)` at `x ≥ 0`, zero beyond `a`.
+fn lanczos(x: f32, a: f32) -> f32 {
+    if x > a {
+        return 0.0;
+    }
+    if x < LANCZOS_EPSILON {
+        return 1.0;
+    }
+    let px = std::f32::consts::PI * x;
+    let pxa = px / a;
+    (px.sin() * pxa.sin()) / (px * pxa)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    fn all() -> [Filter; 5] {
+    fn all() -> [Filter; 9] {
         [
             Filter::default_box(),
             Filter::Box { radius: 1.5 },
             Filter::Tent { radius: 1.0 },
             Filter::Tent { radius: 2.5 },
             Filter::Gaussian { stddev: 0.5 },
+            Filter::Mitchell {
+                b: 1.0 / 3.0,
+                c: 1.0 / 3.0,
+            },
+            Filter::Mitchell { b: 0.0, c: 0.5 },
+            Filter::Lanczos { lobes: 3 },
+            Filter::Lanczos { lobes: 1 },
         ]
     }
 
+    /// Whether the filter has negative lobes.
+    fn rings(f: Filter) -> bool {
+        matches!(f, Filter::Mitchell { .. } | Filter::Lanczos { .. })
+    }
+
     #[test]
-    fn filters_are_even_nonnegative_and_vanish_beyond_their_radius() {
+    fn filters_are_even_and_vanish_beyond_their_radius() {
         for f in all() {
             let r = f.radius();
             for i in 0..=200 {
                 let x = 2.0 * r * i as f32 / 200.0;
                 assert_eq!(f.eval(x), f.eval(-x), "{f:?} at {x}");
-                assert!(f.eval(x) >= 0.0);
+                assert!(f.eval(x) >= 0.0 || rings(f), "{f:?} at {x}");
                 if x > r {
                     assert_eq!(f.eval(x), 0.0, "{f:?} at {x}");
                 }
@@ -155,6 +248,49 @@ mod tests {
         let expected = s * (2.0 * std::f64::consts::PI).sqrt() * erf_2sqrt2 - bias * 8.0 * s;
         let gauss = integral(Filter::Gaussian { stddev: s as f32 });
         assert!((gauss - expected).abs() < 1e-4, "{gauss} vs {expected}");
+        // Mitchell–Netravali cubics integrate to 1 for every B and C (their normalisation).
+        for (b, c) in [(1.0 / 3.0, 1.0 / 3.0), (0.0, 0.5), (1.0, 0.0), (0.2, 0.7)] {
+            let m = integral(Filter::Mitchell { b, c });
+            assert!((m - 1.0).abs() < 1e-4, "B {b} C {c}: {m}");
+        }
+    }
+
+    /// The Mitchell cubic is continuous with a continuous slope at its knots 0, 1 and 2 (so
+    /// are its published coefficients), and Lanczos is zero at the integers inside its radius.
+    #[test]
+    fn ringing_filters_are_smooth_and_interpolate_as_designed() {
+        for (b, c) in [(1.0 / 3.0, 1.0 / 3.0), (0.0, 0.5), (0.6, 0.1)] {
+            let f = Filter::Mitchell { b, c };
+            for knot in [1.0f32, 2.0] {
+                let h = 1e-3;
+                let (lo, at, hi) = (f.eval(knot - h), f.eval(knot), f.eval(knot + h));
+                assert!(
+                    (lo - at).abs() < 2e-3 && (hi - at).abs() < 2e-3,
+                    "{f:?} at {knot}"
+                );
+                let slope = |a: f32, b: f32| (b - a) / h;
+                assert!(
+                    (slope(lo, at) - slope(at, hi)).abs() < 1e-2,
+                    "{f:?} at {knot}"
+                );
+            }
+            let h = 1e-3;
+            assert!(
+                (f.eval(h) - f.eval(0.0)).abs() < 1e-5,
+                "{f:?}: not flat at 0"
+            );
+        }
+        // Catmull-Rom interpolates: 1 at 0, 0 at ±1.
+        let cr = Filter::Mitchell { b: 0.0, c: 0.5 };
+        assert!((cr.eval(0.0) - 1.0).abs() < 1e-6 && cr.eval(1.0).abs() < 1e-6);
+        for lobes in [1, 2, 3, 5] {
+            let f = Filter::Lanczos { lobes };
+            assert_eq!(f.eval(0.0), 1.0);
+            for k in 1..=lobes {
+                assert!(f.eval(k as f32).abs() < 1e-6, "{f:?} at {k}");
+            }
+            assert!(f.eval(1.5) < 0.0 || lobes == 1, "{f:?}: no negative lobe");
+        }
     }
 
     #[test]
@@ -162,5 +298,10 @@ mod tests {
         assert_eq!(Filter::default_box().border_size(), 1);
         assert_eq!(Filter::Tent { radius: 1.0 }.border_size(), 1);
         assert_eq!(Filter::Gaussian { stddev: 0.5 }.border_size(), 2);
+        // Mitsuba 3.9's `border_size()` of mitchell and of lanczos with 1, 2, 4 lobes.
+        assert_eq!(Filter::Mitchell { b: 0.0, c: 0.5 }.border_size(), 2);
+        for (lobes, border) in [(1, 1), (2, 2), (3, 3), (4, 4)] {
+            assert_eq!(Filter::Lanczos { lobes }.border_size(), border);
+        }
     }
 }

@@ -4,7 +4,9 @@
 //! pixel `(i, j)` covers `[i, i+1) × [j, j+1)` and its centre is `(i + ½, j + ½)`. A sample
 //! at `p` adds `w·L` and `w` to every pixel whose centre is within the filter's radius, with
 //! `w = f(cx − px)·f(cy − py)`; a pixel's value is `Σ w·L / Σ w` (Mitsuba normalises by the
-//! sum of the filter weights, so the filter's scale does not matter).
+//! sum of the filter weights, so the filter's scale does not matter). Filters with negative
+//! lobes can make `Σ w` nearly cancel; such a pixel is black rather than blown up (see
+//! [`Film::develop`]), which needs `Σ |w|` too.
 //!
 //! A crop window ([`FilmDesc::crop`]) keeps these full-frame coordinates: the film holds
 //! only the window's pixels, and only the samples taken in the window (and, with
@@ -277,8 +279,8 @@ pub struct ImageBlock {
     rect: PixelRect,
     border: u32,
     filter: Filter,
-    /// `(Σ w·r, Σ w·g, Σ w·b, Σ w)` per pixel of the bordered block, row-major.
-    data: Vec<[f32; 4]>,
+    /// `(Σ w·r, Σ w·g, Σ w·b, Σ w, Σ |w|)` per pixel of the bordered block, row-major.
+    data: Vec<[f32; CHANNELS]>,
 }
 
 impl ImageBlock {
@@ -290,7 +292,7 @@ impl ImageBlock {
             rect,
             border,
             filter,
-            data: vec![[0.0; 4]; (w * h) as usize],
+            data: vec![[0.0; CHANNELS]; (w * h) as usize],
         }
     }
 
@@ -329,6 +331,7 @@ impl ImageBlock {
                 cell[1] += w * l.y;
                 cell[2] += w * l.z;
                 cell[3] += w;
+                cell[4] += w.abs();
             }
         }
     }
@@ -341,8 +344,17 @@ impl ImageBlock {
 #[derive(Clone, Debug)]
 pub struct Film {
     desc: FilmDesc,
-    data: Vec<[f64; 4]>,
+    data: Vec<[f64; CHANNELS]>,
 }
+
+/// The sums kept per pixel: weighted RGB, the weight, and the weight's magnitude.
+const CHANNELS: usize = 5;
+
+/// The smallest `|Σ w| / Σ |w|` of a developed pixel: below it the weights nearly cancel
+/// (a filter with negative lobes and few samples), and `Σ w·L / Σ w` would amplify the
+/// radiance by more than a thousand, so the pixel is black instead. Nonnegative filters
+/// have a ratio of 1 wherever a sample landed.
+const MIN_WEIGHT_RATIO: f64 = 1e-3;
 
 impl Film {
     /// An empty film.
@@ -350,7 +362,7 @@ impl Film {
         let (w, h) = desc.image_size();
         Self {
             desc,
-            data: vec![[0.0; 4]; w as usize * h as usize],
+            data: vec![[0.0; CHANNELS]; w as usize * h as usize],
         }
     }
 
@@ -379,20 +391,21 @@ impl Film {
             }
             let index = (y - crop.y0) as usize * crop.width as usize + (x - crop.x0) as usize;
             let acc = &mut self.data[index];
-            for c in 0..4 {
+            for c in 0..CHANNELS {
                 acc[c] += f64::from(cell[c]);
             }
         }
     }
 
-    /// The image of the crop window: each pixel's weighted mean radiance (black where no
-    /// sample reached).
+    /// The image of the crop window: each pixel's weighted mean radiance `Σ w·L / Σ w`;
+    /// black where no sample reached, or where the weights nearly cancel or sum to a
+    /// negative number (`Σ w ≤ 10⁻³ · Σ |w|`, possible only with negative lobes).
     pub fn develop(&self) -> RgbImage {
         let data = self
             .data
             .iter()
-            .map(|&[r, g, b, w]| {
-                if w > 0.0 {
+            .map(|&[r, g, b, w, abs_w]| {
+                if w > MIN_WEIGHT_RATIO * abs_w && w > 0.0 {
                     [(r / w) as f32, (g / w) as f32, (b / w) as f32]
                 } else {
                     [0.0; 3]
@@ -429,8 +442,8 @@ mod tests {
     }
 
     /// Brute force: every pixel against every sample, with the filter's definition.
-    fn oracle(d: FilmDesc, splats: &[(Vec2, Spectrum)]) -> Vec<[f64; 4]> {
-        let mut out = vec![[0.0f64; 4]; (d.width * d.height) as usize];
+    fn oracle(d: FilmDesc, splats: &[(Vec2, Spectrum)]) -> Vec<[f64; CHANNELS]> {
+        let mut out = vec![[0.0f64; CHANNELS]; (d.width * d.height) as usize];
         for (j, row) in out.chunks_mut(d.width as usize).enumerate() {
             for (i, acc) in row.iter_mut().enumerate() {
                 for (p, l) in splats {
@@ -440,6 +453,7 @@ mod tests {
                     acc[1] += f64::from(w * l.y);
                     acc[2] += f64::from(w * l.z);
                     acc[3] += f64::from(w);
+                    acc[4] += f64::from(w.abs());
                 }
             }
         }
@@ -455,6 +469,11 @@ mod tests {
             Filter::Tent { radius: 1.0 },
             Filter::Gaussian { stddev: 0.5 },
             Filter::Tent { radius: 2.7 },
+            Filter::Mitchell {
+                b: 1.0 / 3.0,
+                c: 1.0 / 3.0,
+            },
+            Filter::Lanczos { lobes: 3 },
         ] {
             for tile in [1, 3, 8, 32] {
                 let d = desc(11, 7, filter);
@@ -470,7 +489,7 @@ mod tests {
                     film.merge(&block);
                 }
                 for (got, want) in film.data.iter().zip(oracle(d, &splats)) {
-                    for c in 0..4 {
+                    for c in 0..CHANNELS {
                         assert!((got[c] - want[c]).abs() < 1e-4, "{filter:?} tile {tile}");
                     }
                 }
@@ -499,6 +518,52 @@ mod tests {
             for (k, v) in px.iter().enumerate() {
                 assert!((v - c[k]).abs() <= c[k] * 1e-4);
             }
+        }
+    }
+
+    /// With negative lobes a pixel's weights can cancel: two samples whose Lanczos weights
+    /// are `+w` and `−w(1 − 10⁻⁵)` would give `Σ w·L / Σ w` of order 10⁵·L. Such a pixel is
+    /// black; the others stay bounded by the radiance times `1 / MIN_WEIGHT_RATIO`.
+    #[test]
+    fn cancelling_weights_do_not_blow_up() {
+        let f = Filter::Lanczos { lobes: 3 };
+        let negative = f.eval(1.5);
+        assert!(negative < 0.0);
+        // The offset in (0.5, 1) where the filter is -negative·(1 − 1e-5), by bisection.
+        let target = -negative * (1.0 - 1e-5);
+        let (mut lo, mut hi) = (0.5f32, 1.0f32);
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if f.eval(mid) > target {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        let d = desc(6, 5, f);
+        let mut film = Film::new(d);
+        let mut block = film.block(PixelRect {
+            x0: 0,
+            y0: 0,
+            width: 6,
+            height: 5,
+        });
+        // Both samples on the row of pixel (2, 2), centre (2.5, 2.5).
+        block.put(Vec2::new(2.5 + lo, 2.5), Spectrum::splat(1.0));
+        block.put(Vec2::new(2.5 - 1.5, 2.5), Spectrum::splat(3.0));
+        film.merge(&block);
+        let [_, _, _, w, abs_w] = film.data[2 * 6 + 2];
+        assert!(
+            w.abs() < 1e-3 * abs_w,
+            "the weights do not cancel: {w} of {abs_w}"
+        );
+        let img = film.develop();
+        assert_eq!(img.pixel(2, 2), [0.0; 3]);
+        for p in &img.data {
+            assert!(
+                p.iter().all(|v| v.abs() <= 3.0 / MIN_WEIGHT_RATIO as f32),
+                "{p:?}"
+            );
         }
     }
 

@@ -62,7 +62,9 @@ mod tests {
     /// its published direction numbers `m = 1, 3, 5, 15` (`v_k = m_k / 2^k`).
     #[test]
     fn sobol_2_starts_as_the_published_sequence() {
-        let got: Vec<f64> = (0..8).map(|i| f64::from(sobol_2(i)) / 2f64.powi(32)).collect();
+        let got: Vec<f64> = (0..8)
+            .map(|i| f64::from(sobol_2(i)) / 2f64.powi(32))
+            .collect();
         assert_eq!(got, [0.0, 0.5, 0.75, 0.25, 0.625, 0.125, 0.375, 0.875]);
     }
 

@@ -20,7 +20,12 @@ pub(crate) fn grid(n: u32) -> (u32, u32) {
 }
 
 /// Sample `index` of the `nx × ny` samples of 2D dimension `pattern`, with jitter `offset`.
-pub(crate) fn sample_2d(index: u32, (nx, ny): (u32, u32), pattern: u32, offset: [f32; 2]) -> [f32; 2] {
+pub(crate) fn sample_2d(
+    index: u32,
+    (nx, ny): (u32, u32),
+    pattern: u32,
+    offset: [f32; 2],
+) -> [f32; 2] {
     let n = nx * ny;
     let cell = permute(index, n, pattern);
     let (x, y) = (cell % nx, cell / nx);
@@ -42,7 +47,17 @@ mod tests {
     /// 'sample_count': n}).sample_count()`.
     #[test]
     fn grids_round_as_mitsuba() {
-        let mitsuba = [(1, 1), (2, 2), (3, 3), (4, 4), (5, 6), (8, 8), (9, 9), (10, 12), (17, 20)];
+        let mitsuba = [
+            (1, 1),
+            (2, 2),
+            (3, 3),
+            (4, 4),
+            (5, 6),
+            (8, 8),
+            (9, 9),
+            (10, 12),
+            (17, 20),
+        ];
         for (n, rounded) in mitsuba {
             let (nx, ny) = grid(n);
             assert_eq!(nx * ny, rounded, "{n}");

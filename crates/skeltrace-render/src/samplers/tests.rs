@@ -107,7 +107,10 @@ fn every_pixel_has_one_sample_per_stratum() {
 #[test]
 fn the_stratification_check_sees_unstratified_samples() {
     let independent = PixelSampling::independent();
-    for kind in [SamplerKind::Stratified { jitter: true }, SamplerKind::LowDiscrepancy] {
+    for kind in [
+        SamplerKind::Stratified { jitter: true },
+        SamplerKind::LowDiscrepancy,
+    ] {
         let n = 16;
         let s = PixelSampling::new(kind, n);
         let mixed: Vec<[f32; 2]> = (0..n)
@@ -116,7 +119,10 @@ fn the_stratification_check_sees_unstratified_samples() {
                 [sampler.next_1d(), 0.0]
             })
             .collect();
-        assert!(!one_per_cell(&mixed, n, 1), "{kind:?}: pixels 0 and 1 mixed");
+        assert!(
+            !one_per_cell(&mixed, n, 1),
+            "{kind:?}: pixels 0 and 1 mixed"
+        );
         let ind: Vec<[f32; 2]> = (0..n)
             .map(|i| [independent.for_sample(0, 0, i).next_1d(), 0.0])
             .collect();
@@ -255,11 +261,18 @@ fn stratified_variance_is_below_independent() {
         phi: 1.0,
     };
     for two_d in [true, false] {
-        let var = |kind| mean_and_variance(&estimates(PixelSampling::new(kind, 16), &f, 1500, two_d)).1;
+        let var =
+            |kind| mean_and_variance(&estimates(PixelSampling::new(kind, 16), &f, 1500, two_d)).1;
         let independent = var(SamplerKind::Independent);
-        for kind in STRATIFIED.into_iter().filter(|k| *k != SamplerKind::Stratified { jitter: false } && *k != SamplerKind::MultiJitter { jitter: false }) {
+        for kind in STRATIFIED.into_iter().filter(|k| {
+            *k != SamplerKind::Stratified { jitter: false }
+                && *k != SamplerKind::MultiJitter { jitter: false }
+        }) {
             let v = var(kind);
-            assert!(v < 0.25 * independent, "{kind:?} 2D {two_d}: {v} vs {independent}");
+            assert!(
+                v < 0.25 * independent,
+                "{kind:?} 2D {two_d}: {v} vs {independent}"
+            );
         }
     }
 }
@@ -271,9 +284,18 @@ fn sample_counts_round_as_mitsuba() {
     let ns = [1, 2, 3, 4, 5, 8, 9, 10, 17];
     let mitsuba = [
         (SamplerKind::Independent, [1, 2, 3, 4, 5, 8, 9, 10, 17]),
-        (SamplerKind::Stratified { jitter: true }, [1, 4, 4, 4, 9, 9, 9, 16, 25]),
-        (SamplerKind::MultiJitter { jitter: true }, [1, 2, 3, 4, 6, 8, 9, 12, 20]),
-        (SamplerKind::LowDiscrepancy, [4, 4, 4, 4, 16, 16, 16, 16, 64]),
+        (
+            SamplerKind::Stratified { jitter: true },
+            [1, 4, 4, 4, 9, 9, 9, 16, 25],
+        ),
+        (
+            SamplerKind::MultiJitter { jitter: true },
+            [1, 2, 3, 4, 6, 8, 9, 12, 20],
+        ),
+        (
+            SamplerKind::LowDiscrepancy,
+            [4, 4, 4, 4, 16, 16, 16, 16, 64],
+        ),
     ];
     for (kind, counts) in mitsuba {
         for (n, c) in ns.iter().zip(counts) {
@@ -281,7 +303,10 @@ fn sample_counts_round_as_mitsuba() {
         }
         for n in (1..2000).chain([MAX_STRATIFIED_COUNT - 1, MAX_STRATIFIED_COUNT]) {
             let c = kind.round_sample_count(n);
-            assert!(c >= n && c <= MAX_STRATIFIED_COUNT.max(n), "{kind:?} {n}: {c}");
+            assert!(
+                c >= n && c <= MAX_STRATIFIED_COUNT.max(n),
+                "{kind:?} {n}: {c}"
+            );
             assert_eq!(kind.round_sample_count(c), c, "{kind:?} {n}");
         }
     }
@@ -317,11 +342,17 @@ fn samplers_read_mitsubas_parameters() {
             seed: 7
         }
     );
-    assert!(w.len() == 1 && w[0].contains("s.xml:3") && w[0].contains("10 rounded up to 16"), "{w:?}");
+    assert!(
+        w.len() == 1 && w[0].contains("s.xml:3") && w[0].contains("10 rounded up to 16"),
+        "{w:?}"
+    );
     let (d, w) = sampler_xml(r#"<sampler type="multijitter"/>"#).unwrap();
     assert_eq!(d.kind, SamplerKind::MultiJitter { jitter: true });
     assert_eq!((d.sample_count, w.len()), (4, 0));
-    let (d, _) = sampler_xml(r#"<sampler type="ldsampler"><integer name="sample_count" value="64"/></sampler>"#).unwrap();
+    let (d, _) = sampler_xml(
+        r#"<sampler type="ldsampler"><integer name="sample_count" value="64"/></sampler>"#,
+    )
+    .unwrap();
     assert_eq!((d.kind, d.sample_count), (SamplerKind::LowDiscrepancy, 64));
 }
 
@@ -358,7 +389,12 @@ fn lenient_reading_replaces_unsupported_samplers() {
             seed: 3
         }
     );
-    assert!(w.len() == 1 && w[0].contains("s.xml:3") && w[0].contains("using independent"), "{w:?}");
+    assert!(
+        w.len() == 1 && w[0].contains("s.xml:3") && w[0].contains("using independent"),
+        "{w:?}"
+    );
     let bad = r#"<sampler type="orthogonal"><integer name="sample_count" value="0"/></sampler>"#;
-    assert!(sampler_read(bad, true).unwrap_err().contains("sample_count"));
+    assert!(sampler_read(bad, true)
+        .unwrap_err()
+        .contains("sample_count"));
 }
