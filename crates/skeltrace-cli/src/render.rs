@@ -10,6 +10,7 @@ use skeltrace_render::integrators::{self, Integrator, PathIntegrator};
 use skeltrace_render::render::{
     peak_memory_estimate, render, PassReport, RenderBudget, RenderSettings, Rendered,
 };
+use skeltrace_render::samplers::{SamplerKind, MAX_STRATIFIED_COUNT};
 use skeltrace_render::scene::{default_sensor, Scene, SceneOptions};
 use skeltrace_render::sensors::Camera;
 use skeltrace_render::{builtin, Ray};
@@ -114,8 +115,41 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     for warning in &loaded.scene.warnings {
         eprintln!("skeltrace: warning: {warning}");
     }
+    for warning in &loaded.camera_warnings {
+        eprintln!("skeltrace: warning: {warning}");
+    }
     let camera = loaded.camera;
-    let budget = budget.unwrap_or(RenderBudget::Spp(camera.sampler.sample_count));
+    let kind = camera.sampler.kind;
+    let requested = budget.unwrap_or(RenderBudget::Spp(camera.sampler.sample_count));
+    let budget = match requested {
+        RenderBudget::Spp(n) if n > MAX_STRATIFIED_COUNT && kind != SamplerKind::Independent => {
+            bail!(
+                "--spp {n}: the {} sampler takes at most {MAX_STRATIFIED_COUNT} samples per pixel",
+                kind.name()
+            )
+        }
+        RenderBudget::Spp(n) => {
+            let rounded = kind.round_sample_count(n);
+            if rounded != n {
+                eprintln!(
+                    "skeltrace: warning: the {} sampler rounds {n} samples per pixel up to \
+                     {rounded}, as Mitsuba does",
+                    kind.name()
+                );
+            }
+            RenderBudget::Spp(rounded)
+        }
+        RenderBudget::Time(_) => {
+            if kind != SamplerKind::Independent {
+                eprintln!(
+                    "skeltrace: warning: the {} sampler needs the sample count in advance; \
+                     --time renders with independent samples",
+                    kind.name()
+                );
+            }
+            requested
+        }
+    };
     let mut settings = RenderSettings::new(budget);
     settings.seed = args.seed.unwrap_or(camera.sampler.seed);
     check_memory(&args.scene, &camera, &settings)?;
@@ -175,6 +209,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         loaded: &loaded,
         rendered: &rendered,
         seed: settings.seed,
+        sampler: settings.sampling(kind).kind().name(),
+        requested_spp: match requested {
+            RenderBudget::Spp(n) if budget != requested => Some(n),
+            _ => None,
+        },
         threads: pool.current_num_threads(),
     };
     write_sidecar(&sidecar_path(&output), &sidecar.to_json())?;
@@ -276,13 +315,17 @@ struct Sidecar<'a> {
     loaded: &'a Loaded,
     rendered: &'a Rendered,
     seed: u64,
+    /// The sampler the samples came from (`independent` for a timed stratified render).
+    sampler: &'static str,
+    /// The samples per pixel asked for, when the sampler rounded them up.
+    requested_spp: Option<u32>,
     threads: usize,
 }
 
 impl Sidecar<'_> {
     fn to_json(&self) -> serde_json::Value {
         let film = self.loaded.camera.film;
-        serde_json::json!({
+        let mut json = serde_json::json!({
             "scene": self.args.scene,
             "defines": self.args.define.iter().map(|(k, v)| format!("{k}={v}")).collect::<Vec<_>>(),
             "spp": self.rendered.spp,
@@ -303,7 +346,12 @@ impl Sidecar<'_> {
             "threads": self.threads,
             "accel": self.loaded.scene.accel_backend().name(),
             "skeltrace": env!("CARGO_PKG_VERSION"),
-        })
+            "sampler": self.sampler,
+        });
+        if let Some(n) = self.requested_spp {
+            json["requested_spp"] = n.into();
+        }
+        json
     }
 }
 
@@ -320,6 +368,8 @@ fn write_sidecar(path: &Path, json: &serde_json::Value) -> anyhow::Result<()> {
 struct Loaded {
     scene: Scene,
     camera: Camera,
+    /// What reading the camera tolerated or changed (lenient sampler, rounded count).
+    camera_warnings: Vec<String>,
     integrator: Box<dyn Integrator>,
     /// The integrator's plugin name, for the sidecar.
     integrator_name: String,
@@ -351,9 +401,9 @@ fn load(
         let root = skeltrace_scene::load_file(path, defines)?;
         from_tree(&root, path, &FsSource, options)?
     };
-    let camera = match &built.sensor {
-        Some(sensor) => Camera::from_object(sensor)?,
-        None => Camera::from_object(&default_sensor(built.bounds(), path))?,
+    let (camera, camera_warnings) = match &built.sensor {
+        Some(sensor) => Camera::read(sensor, options.lenient)?,
+        None => Camera::read(&default_sensor(built.bounds(), path), options.lenient)?,
     };
     let (integrator, integrator_name, max_depth) = match &built.integrator {
         Some(obj) => (
@@ -370,6 +420,7 @@ fn load(
     Ok(Loaded {
         scene: built,
         camera,
+        camera_warnings,
         integrator,
         integrator_name,
         max_depth,

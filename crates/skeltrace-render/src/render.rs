@@ -235,8 +235,7 @@ mod tests {
     use super::*;
     use crate::film::{FilmDesc, Filter};
     use crate::math::{Mat4, Vec3};
-    use crate::samplers::Pcg32;
-    use crate::samplers::SamplerDesc;
+    use crate::samplers::{Pcg32, SamplerDesc};
     use crate::sensors::{PerspectiveSensor, Sensor, ThinLensSensor};
 
     fn camera(width: u32, height: u32, filter: Filter) -> Camera {
@@ -450,6 +449,85 @@ mod tests {
             (var / expected_var - 1.0).abs() < 0.15,
             "{var} vs {expected_var}"
         );
+    }
+
+    /// The stratified samplers' images also depend only on the seed: not on the thread
+    /// count (bits), nor on the split into passes and tiles (rounding).
+    #[test]
+    fn stratified_images_do_not_depend_on_threads_or_passes() {
+        let kinds = [
+            SamplerKind::Stratified { jitter: true },
+            SamplerKind::MultiJitter { jitter: true },
+            SamplerKind::LowDiscrepancy,
+        ];
+        for kind in kinds {
+            let mut cam = camera(
+                19,
+                13,
+                Filter::Mitchell {
+                    b: 1.0 / 3.0,
+                    c: 1.0 / 3.0,
+                },
+            );
+            cam.sampler.kind = kind;
+            let mut a = RenderSettings::new(RenderBudget::Spp(16));
+            a.tile_size = 5;
+            a.seed = 9;
+            let mut b = a;
+            b.spp_per_pass = 5;
+            b.tile_size = 16;
+            let one = run(&cam, &a, 1).film.develop();
+            assert_eq!(one, run(&cam, &a, 3).film.develop(), "{kind:?}");
+            for (pa, pb) in one.data.iter().zip(run(&cam, &b, 2).film.develop().data) {
+                for c in 0..3 {
+                    assert!(
+                        (pa[c] - pb[c]).abs() <= 1e-5 * pb[c].abs().max(1.0),
+                        "{kind:?}"
+                    );
+                }
+            }
+        }
+    }
+
+    /// The camera's sampler reaches the integrator: with a box filter, a pixel's value is the
+    /// mean of a smooth function of its second 2D draw, whose spread across pixels a
+    /// stratified sampler shrinks far below independent's; a time budget renders
+    /// independent samples.
+    #[test]
+    fn renders_use_the_cameras_sampler() {
+        let smooth = |_: &Ray, s: &mut dyn Sampler| {
+            let u = s.next_2d();
+            Spectrum::splat((u.x + 0.5 * u.y).exp())
+        };
+        let spread = |kind, budget| {
+            let mut cam = camera(32, 24, Filter::default_box());
+            cam.sampler.kind = kind;
+            let cancel = AtomicBool::new(false);
+            let mut settings = RenderSettings::new(budget);
+            settings.spp_per_pass = 16;
+            let img = render(&cam, &smooth, &settings, &cancel, &mut |_| {
+                ControlFlow::Break(())
+            })
+            .film
+            .develop();
+            let v: Vec<f64> = img.data.iter().map(|p| f64::from(p[0])).collect();
+            let mean = v.iter().sum::<f64>() / v.len() as f64;
+            v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / v.len() as f64
+        };
+        let independent = spread(SamplerKind::Independent, RenderBudget::Spp(16));
+        for kind in [
+            SamplerKind::Stratified { jitter: true },
+            SamplerKind::MultiJitter { jitter: true },
+            SamplerKind::LowDiscrepancy,
+        ] {
+            let v = spread(kind, RenderBudget::Spp(16));
+            assert!(v < 0.25 * independent, "{kind:?}: {v} vs {independent}");
+            let timed = spread(kind, RenderBudget::Time(Duration::ZERO));
+            assert!(
+                timed > 0.5 * independent,
+                "{kind:?} timed: {timed} vs {independent}"
+            );
+        }
     }
 
     #[test]

@@ -89,19 +89,27 @@ pub struct Camera {
 impl Camera {
     /// Reads a `<sensor>` and its nested film and sampler (Mitsuba's defaults when absent).
     pub fn from_object(sensor: &Object) -> Result<Self, SceneError> {
+        Self::read(sensor, false).map(|(camera, _)| camera)
+    }
+
+    /// [`from_object`](Self::from_object), with `lenient` as the scene loader's (an
+    /// unsupported sampler becomes `independent`, see [`SamplerDesc::read`]); also returns
+    /// the warnings to show (a lenient replacement, a rounded sample count).
+    pub fn read(sensor: &Object, lenient: bool) -> Result<(Self, Vec<String>), SceneError> {
         let film = match nested(sensor, ObjectKind::Film, "film") {
             Some(f) => FilmDesc::from_object(f)?,
             None => FilmDesc::default(),
         };
-        let sampler = match nested(sensor, ObjectKind::Sampler, "sampler") {
-            Some(s) => SamplerDesc::from_object(s)?,
-            None => SamplerDesc::default(),
+        let (sampler, warnings) = match nested(sensor, ObjectKind::Sampler, "sampler") {
+            Some(s) => SamplerDesc::read(s, lenient)?,
+            None => (SamplerDesc::default(), Vec::new()),
         };
-        Ok(Self {
+        let camera = Self {
             sensor: Sensor::from_object(sensor, &film)?,
             film,
             sampler,
-        })
+        };
+        Ok((camera, warnings))
     }
 }
 
