@@ -449,3 +449,91 @@ fn veach_ajar_agrees_with_mitsuba() {
     let scene = skeltrace_testdata::require_shared!("scenes/veach-ajar/scene.xml");
     assert_agrees_with_mitsuba("veach-ajar", scene.to_str().unwrap(), 256, 1.1);
 }
+
+/// A 4 × 4 scene with `sampler` as its `<sampler>`, written to `dir/s.xml`.
+fn sampler_scene(dir: &Path, sampler: &str) {
+    let xml = format!(
+        r#"<scene version="3.0.0">
+    <sensor type="perspective">
+        <float name="fov" value="40"/>
+        {sampler}
+        <film type="hdrfilm"><integer name="width" value="4"/><integer name="height" value="4"/>
+            <rfilter type="mitchell"/></film>
+    </sensor>
+    <emitter type="constant"/>
+</scene>
+"#
+    );
+    std::fs::write(dir.join("s.xml"), xml).unwrap();
+}
+
+fn sidecar(dir: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(dir.join("out.json")).unwrap()).unwrap()
+}
+
+/// A stratified sampler renders Mitsuba's rounded count, says so, and records both counts;
+/// under a time budget it falls back to independent samples with a warning.
+#[test]
+fn stratified_counts_are_rounded_and_timed_renders_fall_back() {
+    let dir = scratch("stratified");
+    sampler_scene(
+        &dir,
+        r#"<sampler type="stratified"><integer name="sample_count" value="5"/></sampler>"#,
+    );
+    let run = |args: &[&str]| {
+        let out = skeltrace(
+            &[&["render", "s.xml", "-o", "out.exr"], args].concat(),
+            &dir,
+        );
+        assert!(out.status.success(), "{}", stderr(&out));
+        (stderr(&out), sidecar(&dir))
+    };
+    let (msg, meta) = run(&[]);
+    assert!(
+        msg.contains("s.xml:4") && msg.contains("sample_count 5 rounded up to 9"),
+        "{msg}"
+    );
+    assert_eq!(
+        (meta["spp"].clone(), meta["sampler"].clone()),
+        (9.into(), "stratified".into())
+    );
+    assert!(meta.get("requested_spp").is_none());
+    let (msg, meta) = run(&["--spp", "10"]);
+    assert!(
+        msg.contains("rounds 10 samples per pixel up to 16"),
+        "{msg}"
+    );
+    assert_eq!(
+        (meta["spp"].clone(), meta["requested_spp"].clone()),
+        (16.into(), 10.into())
+    );
+    let (msg, meta) = run(&["--time", "0.01"]);
+    assert!(
+        msg.contains("--time renders with independent samples"),
+        "{msg}"
+    );
+    assert_eq!(meta["sampler"], "independent");
+}
+
+/// An unsupported sampler is a located error, or with `--lenient` a warning and independent.
+#[test]
+fn unsupported_samplers_fail_unless_lenient() {
+    let dir = scratch("orthogonal");
+    sampler_scene(&dir, r#"<sampler type="orthogonal"/>"#);
+    let out = skeltrace(&["render", "s.xml", "-o", "out.exr"], &dir);
+    let msg = stderr(&out);
+    assert!(!out.status.success());
+    assert!(
+        msg.contains("s.xml:4") && msg.contains("unsupported sampler 'orthogonal'"),
+        "{msg}"
+    );
+    assert!(!dir.join("out.exr").exists());
+    let out = skeltrace(&["render", "s.xml", "-o", "out.exr", "--lenient"], &dir);
+    let msg = stderr(&out);
+    assert!(out.status.success(), "{msg}");
+    assert!(
+        msg.contains("warning") && msg.contains("using independent"),
+        "{msg}"
+    );
+    assert_eq!(sidecar(&dir)["sampler"], "independent");
+}
