@@ -5,7 +5,12 @@
 //! of the sequence: a (0, m, 2)-net, so every elementary interval `[a/2^k, (a+1)/2^k) ×
 //! [b/2^(m−k), (b+1)/2^(m−k))` of area `1/n` holds one point of each 2D dimension, and each
 //! of the `n` strata of a 1D dimension one sample. The xor with uniform random bits (a
-//! digital shift) keeps these properties and makes every single sample uniform.
+//! digital shift) keeps these properties and makes every single sample uniform. Each
+//! dimension visits the points in its own random order (Kollig and Keller's padding, as
+//! Mitsuba): with one order for all, dimensions that differ only by their shift would be
+//! functions of each other within a pixel.
+
+use super::stratified::permute;
 
 /// Bits `b` as a number in `[0, 1)`: their top 24 bits, exactly representable.
 fn to_unit(b: u32) -> f32 {
@@ -32,13 +37,16 @@ fn sobol_2(mut index: u32) -> u32 {
     out
 }
 
-/// Sample `index` of a 1D dimension with digital shift `scramble`.
-pub(crate) fn sample_1d(index: u32, scramble: u32) -> f32 {
-    to_unit(van_der_corput(index) ^ scramble)
+/// Sample `index` of `n` of a 1D dimension whose order is `pattern`, with digital shift
+/// `scramble`.
+pub(crate) fn sample_1d(index: u32, n: u32, pattern: u32, scramble: u32) -> f32 {
+    to_unit(van_der_corput(permute(index, n, pattern)) ^ scramble)
 }
 
-/// Sample `index` of a 2D dimension with digital shifts `scramble`.
-pub(crate) fn sample_2d(index: u32, scramble: [u32; 2]) -> [f32; 2] {
+/// Sample `index` of `n` of a 2D dimension whose order is `pattern`, with digital shifts
+/// `scramble`.
+pub(crate) fn sample_2d(index: u32, n: u32, pattern: u32, scramble: [u32; 2]) -> [f32; 2] {
+    let index = permute(index, n, pattern);
     [
         to_unit(van_der_corput(index) ^ scramble[0]),
         to_unit(sobol_2(index) ^ scramble[1]),

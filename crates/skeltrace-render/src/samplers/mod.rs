@@ -234,8 +234,8 @@ pub struct PixelSampler {
 }
 
 impl PixelSampler {
-    /// The pattern (permutation seed or digital shift) of the next dimension, and a second
-    /// one for 2D dimensions; advances the dimension.
+    /// Two independent random words that select the next dimension's pattern (permutation
+    /// seed, digital shift); advances the dimension.
     fn next_pattern(&mut self) -> [u32; 2] {
         let h = mix64(self.pixel_key ^ mix64(u64::from(self.dimension)));
         self.dimension += 1;
@@ -262,8 +262,8 @@ impl Sampler for PixelSampler {
                 stratified::sample_1d(index, n, pattern, self.offset(jitter))
             }
             SamplerKind::LowDiscrepancy => {
-                let [scramble, _] = self.next_pattern();
-                ldsampler::sample_1d(index, scramble)
+                let [pattern, scramble] = self.next_pattern();
+                ldsampler::sample_1d(index, n, pattern, scramble)
             }
         }
     }
@@ -285,7 +285,11 @@ impl Sampler for PixelSampler {
                 let offset = [self.offset(jitter), self.offset(jitter)];
                 multijitter::sample_2d(index, multijitter::grid(n), pattern, offset)
             }
-            SamplerKind::LowDiscrepancy => ldsampler::sample_2d(index, self.next_pattern()),
+            SamplerKind::LowDiscrepancy => {
+                let [pattern, scramble_x] = self.next_pattern();
+                let scramble_y = mix64(u64::from(pattern) << 32 | u64::from(scramble_x)) as u32;
+                ldsampler::sample_2d(index, n, pattern, [scramble_x, scramble_y])
+            }
         };
         Vec2::new(x, y)
     }

@@ -398,3 +398,30 @@ fn lenient_reading_replaces_unsupported_samplers() {
         .unwrap_err()
         .contains("sample_count"));
 }
+
+/// Different dimensions of a sample are independent: a path's successive bounces must not
+/// reuse one pattern. The correlation of every pair of dimensions' first coordinates, over
+/// 4000 samples, is within 5 standard errors (`1/√4000`) of zero.
+#[test]
+fn dimensions_are_uncorrelated() {
+    for kind in STRATIFIED {
+        let sampling = PixelSampling::new(kind, 16);
+        let points: Vec<_> = (0..250).map(|p| pixel_points(sampling, 1, p)).collect();
+        for a in 0..DRAWS.len() {
+            for b in a + 1..DRAWS.len() {
+                let pairs: Vec<(f64, f64)> = points
+                    .iter()
+                    .flat_map(|px| px[a].iter().zip(&px[b]))
+                    .map(|(u, v)| (f64::from(u[0]) - 0.5, f64::from(v[0]) - 0.5))
+                    .collect();
+                let n = pairs.len() as f64;
+                // Uniform coordinates have variance 1/12.
+                let r = pairs.iter().map(|(u, v)| u * v).sum::<f64>() / n * 12.0;
+                assert!(
+                    r.abs() < 5.0 / n.sqrt(),
+                    "{kind:?}: dimensions {a}, {b}: r = {r}"
+                );
+            }
+        }
+    }
+}
