@@ -46,7 +46,7 @@ pub enum SamplerKind {
         /// Whether samples are jittered in their sub-cell (else at its centre).
         jitter: bool,
     },
-    /// `ldsampler`: a digitally shifted (0, 2)-sequence in base 2.
+    /// `ldsampler`: a scrambled (0, 2)-sequence in base 2.
     LowDiscrepancy,
 }
 
@@ -235,7 +235,7 @@ pub struct PixelSampler {
 
 impl PixelSampler {
     /// Two independent random words that select the next dimension's pattern (permutation
-    /// seed, digital shift); advances the dimension.
+    /// seed, scramble); advances the dimension.
     fn next_pattern(&mut self) -> [u32; 2] {
         let h = mix64(self.pixel_key ^ mix64(u64::from(self.dimension)));
         self.dimension += 1;
