@@ -293,6 +293,77 @@ mod tests {
         }
     }
 
+    /// The `<rfilter>` of a film given as XML, read.
+    fn read(rfilter: &str) -> Result<Filter, String> {
+        use skeltrace_scene::{load_str, MemorySource, ObjectKind};
+        let xml = format!(
+            "<scene version=\"3.0.0\">\n<film type=\"hdrfilm\">\n{rfilter}\n</film></scene>"
+        );
+        let root = load_str(
+            &xml,
+            std::path::Path::new("f.xml"),
+            &[],
+            &MemorySource::new(),
+        )
+        .map_err(|e| e.to_string())?;
+        let film = root.children_of(ObjectKind::Film).next().unwrap();
+        let rfilter = film
+            .children_of(ObjectKind::ReconstructionFilter)
+            .next()
+            .unwrap();
+        Filter::from_object(rfilter).map_err(|e| e.to_string())
+    }
+
+    #[test]
+    fn ringing_filters_read_mitsubas_parameters() {
+        let mitchell = read(
+            r#"<rfilter type="mitchell"><float name="B" value="0.5"/><float name="C" value="0.25"/></rfilter>"#,
+        );
+        assert_eq!(mitchell, Ok(Filter::Mitchell { b: 0.5, c: 0.25 }));
+        assert_eq!(
+            read(r#"<rfilter type="catmullrom"/>"#),
+            Ok(Filter::Mitchell { b: 0.0, c: 0.5 })
+        );
+        assert_eq!(
+            read(r#"<rfilter type="lanczos"/>"#),
+            Ok(Filter::Lanczos { lobes: 3 })
+        );
+        let lobes = read(r#"<rfilter type="lanczos"><integer name="lobes" value="2"/></rfilter>"#);
+        assert_eq!(lobes, Ok(Filter::Lanczos { lobes: 2 }));
+    }
+
+    /// Bad parameters are errors naming the file, the line, the property and what was
+    /// expected.
+    #[test]
+    fn bad_filter_parameters_are_located_errors() {
+        let cases = [
+            (
+                r#"<rfilter type="lanczos"><integer name="lobes" value="0"/></rfilter>"#,
+                "expected an integer in 1..=64",
+            ),
+            (
+                r#"<rfilter type="lanczos"><integer name="lobes" value="-2"/></rfilter>"#,
+                "lobes",
+            ),
+            (
+                r#"<rfilter type="lanczos"><float name="lobes" value="3"/></rfilter>"#,
+                "expected an integer",
+            ),
+            (
+                r#"<rfilter type="mitchell"><string name="B" value="soft"/></rfilter>"#,
+                "B",
+            ),
+            (
+                r#"<rfilter type="sinc"/>"#,
+                "supported: box, tent, gaussian, mitchell, catmullrom, lanczos",
+            ),
+        ];
+        for (xml, what) in cases {
+            let e = read(xml).unwrap_err();
+            assert!(e.contains("f.xml:3") && e.contains(what), "{xml}: {e}");
+        }
+    }
+
     #[test]
     fn border_sizes_are_mitsubas() {
         assert_eq!(Filter::default_box().border_size(), 1);
