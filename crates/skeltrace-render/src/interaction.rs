@@ -16,6 +16,13 @@ pub struct SurfaceInteraction {
     pub sh_frame: Frame,
     /// Texture coordinates.
     pub uv: Vec2,
+    /// Derivative of the position along `u` (Mitsuba's `si.dp_du`), world space, not
+    /// normalized; for meshes without texture coordinates (or with a degenerate uv
+    /// triangle), Mitsuba's stand-in: the first tangent of `coordinate_system` of the
+    /// triangle's unflipped face normal.
+    pub dp_du: Vec3,
+    /// Derivative of the position along `v` (Mitsuba's `si.dp_dv`), likewise.
+    pub dp_dv: Vec3,
     /// Direction toward the ray's origin, in the shading frame (Mitsuba's `si.wi`).
     pub wi: Vec3,
     /// Index of the shape hit in the scene's shape list.

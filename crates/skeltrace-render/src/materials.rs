@@ -323,6 +323,8 @@ pub(crate) mod tests {
             n: Vec3::Z,
             sh_frame: Frame::from_normal(Vec3::Z),
             uv,
+            dp_du: Vec3::X,
+            dp_dv: Vec3::Y,
             wi: Vec3::Z,
             shape: 0,
             prim: 0,

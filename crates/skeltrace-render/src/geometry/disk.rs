@@ -79,11 +79,19 @@ impl Disk {
             phi += TAU;
         }
         let r = local.truncate().length();
+        // At the centre the direction of u is taken along x, as Mitsuba does.
+        let radial = if r > 0.0 {
+            Vec3::new(local.x / r, local.y / r, 0.0)
+        } else {
+            Vec3::X
+        };
         LocalGeometry {
             p: transform_point(&self.to_world, Vec3::new(local.x, local.y, 0.0)),
             n: self.n,
             sh_n: self.n,
             uv: Vec2::new(r, phi / TAU),
+            dp_du: transform_vector(&self.to_world, radial),
+            dp_dv: transform_vector(&self.to_world, Vec3::new(-local.y, local.x, 0.0)) * TAU,
         }
     }
 }

@@ -3,7 +3,7 @@
 use super::transform::{transform_normal, transform_point};
 use super::{face_forward, LocalGeometry, PositionSample};
 use crate::emitters::AliasTable;
-use crate::math::{Mat4, Vec2, Vec3};
+use crate::math::{Frame, Mat4, Vec2, Vec3};
 use skeltrace_scene::TriangleMesh;
 
 /// A world-space triangle mesh with an area distribution for uniform point sampling.
@@ -272,13 +272,41 @@ impl Mesh {
             Some(uvs) => uvs[idx[0]] * b0 + uvs[idx[1]] * b.x + uvs[idx[2]] * b.y,
             None => b,
         };
+        let (dp_du, dp_dv) = self
+            .uvs
+            .as_ref()
+            .and_then(|uvs| uv_derivatives([p0, p1, p2], idx.map(|i| uvs[i])))
+            .unwrap_or_else(|| {
+                // Mitsuba's stand-in, built around the face normal before flip_normals.
+                let f = Frame::from_normal(n * sign);
+                (f.s, f.t)
+            });
         LocalGeometry {
             p,
             n: face_forward(n, sh_n),
             sh_n,
             uv,
+            dp_du,
+            dp_dv,
         }
     }
+}
+
+/// `(dp/du, dp/dv)` of the triangle `p` with texture coordinates `uv`: the solution of
+/// `p1 − p0 = dp_du·Δu₁ + dp_dv·Δv₁`, `p2 − p0 = dp_du·Δu₂ + dp_dv·Δv₂`; `None` when the uv
+/// triangle is degenerate (zero determinant), where Mitsuba keeps its stand-in frame.
+fn uv_derivatives(p: [Vec3; 3], uv: [Vec2; 3]) -> Option<(Vec3, Vec3)> {
+    let (duv0, duv1) = (uv[1] - uv[0], uv[2] - uv[0]);
+    let (dp0, dp1) = (p[1] - p[0], p[2] - p[0]);
+    let det = duv0.x * duv1.y - duv0.y * duv1.x;
+    if det == 0.0 {
+        return None;
+    }
+    let inv_det = 1.0 / det;
+    Some((
+        (duv1.y * dp0 - duv0.y * dp1) * inv_det,
+        (duv0.x * dp1 - duv1.x * dp0) * inv_det,
+    ))
 }
 
 fn triangle_area(positions: &[Vec3], t: &[u32; 3]) -> f32 {

@@ -122,6 +122,8 @@ impl Geometry {
             n: local.n,
             sh_frame,
             uv: local.uv,
+            dp_du: local.dp_du,
+            dp_dv: local.dp_dv,
             wi: sh_frame.to_local(-ray.d),
             shape,
             prim: hit.prim,
@@ -179,6 +181,9 @@ pub(crate) struct LocalGeometry {
     /// Shading normal.
     pub sh_n: Vec3,
     pub uv: Vec2,
+    /// Position derivatives along `u` and `v` (see [`SurfaceInteraction::dp_du`]).
+    pub dp_du: Vec3,
+    pub dp_dv: Vec3,
 }
 
 /// An area density at `p` (normal `n`) as a solid-angle density at `ref_p`.
@@ -198,5 +203,160 @@ pub(crate) fn face_forward(n: Vec3, sh_n: Vec3) -> Vec3 {
         -n
     } else {
         n
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::Mat4;
+    use glam::Quat;
+    use proptest::prelude::*;
+    use skeltrace_scene::TriangleMesh;
+
+    /// A rigid motion with uniform scale `s`, from an axis-angle rotation.
+    fn motion(axis: [f32; 3], angle: f32, s: f32, t: [f32; 3]) -> Mat4 {
+        let axis = Vec3::from_array(axis).normalize_or(Vec3::Z);
+        Mat4::from_scale_rotation_translation(
+            Vec3::splat(s),
+            Quat::from_axis_angle(axis, angle),
+            Vec3::from_array(t),
+        )
+    }
+
+    /// The local geometry of the analytic shape `g` at the point sampled from `u`, or of
+    /// the one-triangle mesh `g` at barycentrics `u`.
+    fn local_at(g: &Geometry, u: Vec2) -> LocalGeometry {
+        match g {
+            Geometry::Mesh(m) => m.local_geometry(0, u),
+            Geometry::Sphere(s) => s.local_geometry(s.sample_position(u).p),
+            Geometry::Disk(d) => d.local_geometry(d.sample_position(u).p),
+            Geometry::Cylinder(c) => c.local_geometry(c.sample_position(u).p),
+        }
+    }
+
+    /// Checks `p(b) − p(a) ≈ dp_du·Δu + dp_dv·Δv` (central: derivatives at the midpoint
+    /// sample) for two nearby points of `g`, relative to the step.
+    fn check_first_order(g: &Geometry, u: Vec2, step: Vec2) -> Result<(), TestCaseError> {
+        let (a, mid, b) = (local_at(g, u - step), local_at(g, u), local_at(g, u + step));
+        let duv = b.uv - a.uv;
+        // Across the seam of φ the texture coordinates jump: nothing to compare.
+        prop_assume!(duv.abs().max_element() < 0.25);
+        let predicted = mid.dp_du * duv.x + mid.dp_dv * duv.y;
+        let moved = b.p - a.p;
+        prop_assume!(moved.length() > 1e-4);
+        let err = (predicted - moved).length() / moved.length();
+        prop_assert!(
+            err < 2e-2,
+            "moved {moved}, predicted {predicted} (error {err})"
+        );
+        Ok(())
+    }
+
+    fn unit2() -> impl Strategy<Value = Vec2> {
+        (0.05f32..0.95, 0.05f32..0.95).prop_map(|(x, y)| Vec2::new(x, y))
+    }
+
+    fn step() -> impl Strategy<Value = Vec2> {
+        (-1f32..1.0, -1f32..1.0).prop_map(|(x, y)| Vec2::new(x, y) * 2e-3)
+    }
+
+    fn rigid() -> impl Strategy<Value = Mat4> {
+        (
+            prop::array::uniform3(-1f32..1.0),
+            0f32..6.3,
+            0.3f32..3.0,
+            prop::array::uniform3(-5f32..5.0),
+        )
+            .prop_map(|(axis, angle, s, t)| motion(axis, angle, s, t))
+    }
+
+    proptest! {
+        #[test]
+        fn sphere_dp_duv_are_derivatives(
+            m in rigid(), r in 0.2f32..3.0, flip: bool, u in unit2(), du in step()
+        ) {
+            let g = Geometry::Sphere(Sphere::new(Vec3::new(0.5, -1.0, 2.0), r, &m, flip).unwrap());
+            check_first_order(&g, u, du)?;
+        }
+
+        #[test]
+        fn disk_dp_duv_are_derivatives(m in rigid(), flip: bool, u in unit2(), du in step()) {
+            let g = Geometry::Disk(Disk::new(&m, flip).unwrap());
+            check_first_order(&g, u, du)?;
+        }
+
+        #[test]
+        fn cylinder_dp_duv_are_derivatives(
+            m in rigid(), r in 0.2f32..2.0, flip: bool, u in unit2(), du in step()
+        ) {
+            let c = Cylinder::new(Vec3::ZERO, Vec3::new(0.3, 1.5, -0.4), r, &m, flip).unwrap();
+            check_first_order(&Geometry::Cylinder(c), u, du)?;
+        }
+
+        #[test]
+        fn triangle_dp_duv_are_derivatives(
+            p in prop::array::uniform3(prop::array::uniform3(-3f32..3.0)),
+            uv in prop::array::uniform3(prop::array::uniform2(-2f32..2.0)),
+            flip: bool, b in (0.05f32..0.45, 0.05f32..0.45), db in step()
+        ) {
+            let positions = p.map(Vec3::from_array).to_vec();
+            let uvs = uv.map(Vec2::from_array);
+            let (duv0, duv1) = (uvs[1] - uvs[0], uvs[2] - uvs[0]);
+            prop_assume!((duv0.x * duv1.y - duv0.y * duv1.x).abs() > 0.05);
+            let (e0, e1) = (positions[1] - positions[0], positions[2] - positions[0]);
+            prop_assume!(e0.cross(e1).length() > 0.05);
+            let data = TriangleMesh {
+                positions,
+                normals: None,
+                uvs: Some(uvs.to_vec()),
+                indices: vec![[0, 1, 2]],
+                degenerate_dropped: 0,
+            };
+            let g = Geometry::Mesh(Mesh::new(data, &Mat4::IDENTITY, true, flip).unwrap());
+            check_first_order(&g, Vec2::new(b.0, b.1), db * 10.0)?;
+        }
+    }
+
+    /// Without texture coordinates (or with a degenerate uv triangle) Mitsuba 3.9.1 gives
+    /// `coordinate_system` of the face normal, before `flip_normals`.
+    #[test]
+    fn mesh_without_usable_uvs_uses_mitsubas_stand_in() {
+        let positions = vec![
+            Vec3::ZERO,
+            Vec3::new(2.0, 0.0, 1.0),
+            Vec3::new(0.0, 1.0, 0.0),
+        ];
+        let face_n = (positions[1] - positions[0])
+            .cross(positions[2] - positions[0])
+            .normalize();
+        let want = Frame::from_normal(face_n);
+        for (uvs, flip) in [
+            (None, false),
+            (None, true),
+            (Some(vec![Vec2::ZERO, Vec2::ONE, Vec2::splat(2.0)]), false),
+        ] {
+            let data = TriangleMesh {
+                positions: positions.clone(),
+                normals: None,
+                uvs,
+                indices: vec![[0, 1, 2]],
+                degenerate_dropped: 0,
+            };
+            let m = Mesh::new(data, &Mat4::IDENTITY, true, flip).unwrap();
+            let g = m.local_geometry(0, Vec2::new(0.2, 0.3));
+            assert!(
+                (g.dp_du - want.s).length() < 1e-6,
+                "{} vs {}",
+                g.dp_du,
+                want.s
+            );
+            assert!(
+                (g.dp_dv - want.t).length() < 1e-6,
+                "{} vs {}",
+                g.dp_dv,
+                want.t
+            );
+        }
     }
 }

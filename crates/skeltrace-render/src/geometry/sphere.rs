@@ -153,11 +153,25 @@ impl Sphere {
         }
         let theta = local.z.clamp(-1.0, 1.0).acos();
         let n = if self.flip_normals { -dir } else { dir };
+        // d/dφ and d/dθ of the point, scaled by the chain rule to u = φ/2π, v = θ/π; at a
+        // pole φ is taken as 0, as Mitsuba does.
+        let rd = local.truncate().length();
+        let (cos_phi, sin_phi) = if rd > 0.0 {
+            (local.x / rd, local.y / rd)
+        } else {
+            (1.0, 0.0)
+        };
+        let to_world = self.to_object.transpose();
+        let dp_du = to_world * Vec3::new(-local.y, local.x, 0.0) * (TAU * self.radius);
+        let dp_dv =
+            to_world * Vec3::new(local.z * cos_phi, local.z * sin_phi, -rd) * (PI * self.radius);
         LocalGeometry {
             p: self.center + dir * self.radius,
             n,
             sh_n: n,
             uv: Vec2::new(phi / TAU, theta / PI),
+            dp_du,
+            dp_dv,
         }
     }
 }
