@@ -32,6 +32,23 @@ pub struct SurfaceInteraction {
 }
 
 impl SurfaceInteraction {
+    /// An interaction on the plane `z = 0` (normal `+z`, `dp_du = x`, `dp_dv = y`) at
+    /// texture coordinates `uv`, for probing textures.
+    pub fn at_uv(uv: Vec2) -> Self {
+        Self {
+            p: Vec3::ZERO,
+            t: 1.0,
+            n: Vec3::Z,
+            sh_frame: Frame::from_normal(Vec3::Z),
+            uv,
+            dp_du: Vec3::X,
+            dp_dv: Vec3::Y,
+            wi: Vec3::Z,
+            shape: 0,
+            prim: 0,
+        }
+    }
+
     /// Local shading-frame coordinates of a world direction.
     #[inline]
     pub fn to_local(&self, v: Vec3) -> Vec3 {

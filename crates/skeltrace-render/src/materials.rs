@@ -9,8 +9,8 @@
 use crate::bsdfs::microfacet::{MicrofacetDistribution, MicrofacetType};
 use crate::bsdfs::roughplastic::CoatingTables;
 use crate::bsdfs::{
-    BlendBsdf, Bsdf, Conductor, Dielectric, Diffuse, Mask, Plastic, RoughConductor,
-    RoughDielectric, RoughPlastic, ThinDielectric, TwoSided,
+    BlendBsdf, Bsdf, BumpMap, Conductor, Dielectric, Diffuse, Mask, NormalMap, Plastic,
+    RoughConductor, RoughDielectric, RoughPlastic, ThinDielectric, TwoSided,
 };
 use crate::image_io::{self, RgbImage};
 use crate::math::{Spectrum, Vec3};
@@ -34,6 +34,8 @@ pub const SUPPORTED_BSDFS: &[&str] = &[
     "blendbsdf",
     "mask",
     "null",
+    "bumpmap",
+    "normalmap",
 ];
 
 /// The texture plugins the loader can build.
@@ -91,6 +93,8 @@ impl MaterialLoader {
             "null" => Arc::new(null_bsdf(obj, self)?),
             "plastic" => Arc::new(Plastic::from_object(obj, self)?),
             "roughplastic" => Arc::new(RoughPlastic::from_object(obj, self)?),
+            "bumpmap" => Arc::new(BumpMap::from_object(obj, self)?),
+            "normalmap" => Arc::new(NormalMap::from_object(obj, self)?),
             other => {
                 let message = format!(
                     "unsupported BSDF plugin '{other}' (supported: {})",
@@ -127,7 +131,9 @@ impl MaterialLoader {
         }
     }
 
-    fn texture_object(
+    /// The texture `obj` (a `<texture>` object), built once; `default` stands in for an
+    /// unsupported plugin with a lenient loader.
+    pub fn texture_object(
         &mut self,
         obj: &Arc<Object>,
         default: Spectrum,
@@ -257,19 +263,21 @@ fn null_bsdf(obj: &Object, loader: &mut MaterialLoader) -> Result<Mask, SceneErr
 /// takes a wrapper's nested BSDFs whether they are unnamed children (or `<ref>`s) or named
 /// properties.
 pub fn nested_bsdf_objects(obj: &Object) -> Vec<(Option<&str>, &Arc<Object>)> {
+    nested_objects(obj, ObjectKind::Bsdf)
+}
+
+/// The objects of `kind` nested in `obj`, named (with their property name) or not, in file
+/// order.
+pub fn nested_objects(obj: &Object, kind: ObjectKind) -> Vec<(Option<&str>, &Arc<Object>)> {
     let named = obj
         .props
         .entries
         .iter()
         .filter_map(|(name, value, loc)| match value {
-            Value::Object(o) if o.kind == ObjectKind::Bsdf => {
-                Some((loc.line, Some(name.as_str()), o))
-            }
+            Value::Object(o) if o.kind == kind => Some((loc.line, Some(name.as_str()), o)),
             _ => None,
         });
-    let unnamed = obj
-        .children_of(ObjectKind::Bsdf)
-        .map(|o| (o.loc.line, None, o));
+    let unnamed = obj.children_of(kind).map(|o| (o.loc.line, None, o));
     let mut all: Vec<_> = named.chain(unnamed).collect();
     all.sort_by_key(|(line, _, _)| *line);
     all.into_iter().map(|(_, name, o)| (name, o)).collect()
@@ -303,7 +311,7 @@ pub fn choice<T: Copy>(
 pub(crate) mod tests {
     use super::*;
     use crate::interaction::SurfaceInteraction;
-    use crate::math::{Frame, Vec2};
+    use crate::math::Vec2;
     use skeltrace_scene::Loc;
 
     /// A scene object built in code, as the XML parser would produce it.
@@ -317,18 +325,7 @@ pub(crate) mod tests {
 
     /// A surface interaction at texture coordinates `uv`.
     pub(crate) fn si_at(uv: Vec2) -> SurfaceInteraction {
-        SurfaceInteraction {
-            p: Vec3::ZERO,
-            t: 1.0,
-            n: Vec3::Z,
-            sh_frame: Frame::from_normal(Vec3::Z),
-            uv,
-            dp_du: Vec3::X,
-            dp_dv: Vec3::Y,
-            wi: Vec3::Z,
-            shape: 0,
-            prim: 0,
-        }
+        SurfaceInteraction::at_uv(uv)
     }
 
     #[test]

@@ -7,7 +7,8 @@
 //!
 //! Plugins (one file each, named as in Mitsuba): [`diffuse`], [`twosided`], [`conductor`],
 //! [`roughconductor`], [`dielectric`], [`roughdielectric`], [`thindielectric`], [`plastic`],
-//! [`roughplastic`], [`blendbsdf`], [`mask`]; shared models in [`fresnel`] and
+//! [`roughplastic`], [`blendbsdf`], [`mask`], [`bumpmap`], [`normalmap`] (sharing
+//! [`perturbed`]); shared models in [`fresnel`] and
 //! [`microfacet`]. [`crate::materials::MaterialLoader`] builds them from scene
 //! objects.
 
@@ -16,12 +17,15 @@ use crate::math::{Spectrum, Vec2, Vec3};
 use crate::textures::Texture;
 
 pub mod blendbsdf;
+pub mod bumpmap;
 pub mod conductor;
 pub mod dielectric;
 pub mod diffuse;
 pub mod fresnel;
 pub mod mask;
 pub mod microfacet;
+pub mod normalmap;
+pub mod perturbed;
 pub mod plastic;
 pub mod roughconductor;
 pub mod roughdielectric;
@@ -30,14 +34,18 @@ pub mod roughplastic;
 mod tests;
 #[cfg(test)]
 mod tests_ext;
+#[cfg(test)]
+mod tests_perturbed;
 pub mod thindielectric;
 pub mod twosided;
 
 pub use blendbsdf::BlendBsdf;
+pub use bumpmap::BumpMap;
 pub use conductor::Conductor;
 pub use dielectric::Dielectric;
 pub use diffuse::Diffuse;
 pub use mask::Mask;
+pub use normalmap::NormalMap;
 pub use plastic::Plastic;
 pub use roughconductor::RoughConductor;
 pub use roughdielectric::RoughDielectric;

@@ -299,7 +299,7 @@ pub(super) fn reference() -> serde_json::Value {
 }
 
 /// `a ≈ b` within relative `rel` per channel, plus `abs` absolute slack.
-fn close3(a: Vec3, b: Vec3, rel: f32, abs: f32) -> bool {
+pub(super) fn close3(a: Vec3, b: Vec3, rel: f32, abs: f32) -> bool {
     (a - b).abs().cmple(rel * a.abs().max(b.abs()) + abs).all()
 }
 

@@ -23,7 +23,7 @@ use super::{Texture, UvTransform};
 use crate::image_io::RgbImage;
 use crate::interaction::SurfaceInteraction;
 use crate::materials::{choice, MaterialLoader};
-use crate::math::{Spectrum, Vec2, Vec3};
+use crate::math::{luminance, Spectrum, Vec2, Vec3};
 use skeltrace_scene::{Object, SceneError};
 use std::sync::Arc;
 
@@ -167,6 +167,26 @@ impl BitmapTexture {
 impl Texture for BitmapTexture {
     fn eval(&self, si: &SurfaceInteraction) -> Spectrum {
         self.lookup(self.to_uv.apply(si.uv))
+    }
+
+    /// The derivative of the bilinear interpolation of the texels' luminances, as in
+    /// Mitsuba; zero for `nearest`, which is constant almost everywhere.
+    fn eval_1_grad(&self, si: &SurfaceInteraction) -> Option<Vec2> {
+        if self.filter == FilterType::Nearest {
+            return Some(Vec2::ZERO);
+        }
+        let res = Vec2::new(self.image.width as f32, self.image.height as f32);
+        let p = self.to_uv.apply(si.uv) * res - 0.5;
+        let p0 = p.floor();
+        let (w1, w0) = (p - p0, Vec2::ONE - (p - p0));
+        let (x, y) = (p0.x as i64, p0.y as i64);
+        let f = |dx, dy| luminance(self.texel(x + dx, y + dy));
+        let (f00, f10, f01, f11) = (f(0, 0), f(1, 0), f(0, 1), f(1, 1));
+        let df_xy = Vec2::new(
+            w0.y * (f10 - f00) + w1.y * (f11 - f01),
+            w0.x * (f01 - f00) + w1.x * (f11 - f10),
+        );
+        Some(self.to_uv.pull_back(res * df_xy))
     }
 
     fn mean(&self) -> Spectrum {

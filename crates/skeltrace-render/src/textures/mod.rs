@@ -25,6 +25,14 @@ pub trait Texture: Send + Sync + std::fmt::Debug {
         crate::math::luminance(self.eval(si))
     }
 
+    /// Gradient of [`eval_1`](Self::eval_1) with respect to `(u, v)` (Mitsuba's
+    /// `eval_1_grad`), what a bump map needs; `None` for a texture Mitsuba 3.9 gives no
+    /// gradient for (the checkerboard).
+    #[inline]
+    fn eval_1_grad(&self, _si: &SurfaceInteraction) -> Option<Vec2> {
+        None
+    }
+
     /// Mean value over the texture, for sampling weights.
     fn mean(&self) -> Spectrum;
 }
@@ -41,6 +49,16 @@ impl UvTransform {
     /// The map `(u, v) ↦ (m · (u, v, 0, 1)).xy`.
     pub fn new(m: Mat4) -> Self {
         Self(m)
+    }
+
+    /// A gradient with respect to the transformed coordinates, pulled back to the original
+    /// ones (the transpose of the map's linear part times `g`).
+    #[inline]
+    pub fn pull_back(&self, g: Vec2) -> Vec2 {
+        Vec2::new(
+            self.0.x_axis.x * g.x + self.0.x_axis.y * g.y,
+            self.0.y_axis.x * g.x + self.0.y_axis.y * g.y,
+        )
     }
 
     /// Transformed texture coordinates.
