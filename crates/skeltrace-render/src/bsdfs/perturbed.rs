@@ -56,7 +56,7 @@ impl Frames {
     }
 
     /// A `base` direction in our shading frame.
-    fn from_base(&self, si: &SurfaceInteraction, w: Vec3) -> Vec3 {
+    fn base_to_shading(&self, si: &SurfaceInteraction, w: Vec3) -> Vec3 {
         si.to_local(self.base.to_world(w))
     }
 }
@@ -202,7 +202,7 @@ impl<P: Perturbation> Bsdf for Perturbed<P> {
             return None;
         }
         s.weight *= self.shadow(&f, wi_base);
-        s.wi = f.from_base(si, wi_base);
+        s.wi = f.base_to_shading(si, wi_base);
         Some(s)
     }
 
