@@ -1,7 +1,8 @@
 """Reference values from Mitsuba 3.9 (scalar_rgb) for skeltrace's bumpmap and normalmap.
 
 Writes, in crates/skeltrace-render/src/bsdfs/testdata/:
-- height.png (32x32 grey) and normals.png (32x32 RGB): small smooth test textures;
+- height.png (32x32 grey) and normals.png (32x32 RGB): small smooth test textures, and
+  normals_flipy.png (the same normals with y negated, the render test's wrong variant);
 - mitsuba_bump_reference.json: for each wrapper configuration (a Mitsuba dict, which the
   Rust test turns into a scene object), eval and pdf at random surface points. Each point
   gives the surface frame (geometric = shading normal n, dp_du, dp_dv, uv) and both
@@ -9,11 +10,17 @@ Writes, in crates/skeltrace-render/src/bsdfs/testdata/:
   differs from skeltrace's. `wo` is the direction toward the viewer (Mitsuba's si.wi), `wi`
   the light direction (Mitsuba's wo).
 
-Usage: nice -n 10 python3 scripts/mitsuba_bump_reference.py
+With --renders, also renders the scenes of crates/skeltrace-render/tests/data/bump
+(`<name>.exr` and `<name>.json` beside each, as scripts/mitsuba_tiles.py describes) for
+tests/bump_mitsuba.rs, in the llvm_ad_rgb variant.
+
+Usage: nice -n 10 python3 scripts/mitsuba_bump_reference.py [--renders]
 """
 
 import json
 import os
+import pathlib
+import sys
 
 import drjit as dr
 import mitsuba as mi
@@ -39,8 +46,10 @@ def write_textures():
     nz = np.sqrt(np.maximum(1 - nx**2 - ny**2, 0.05))
     n = np.stack([nx, ny, nz], axis=-1)
     n /= np.linalg.norm(n, axis=-1, keepdims=True)
-    rgb = np.round(255 * (n + 1) / 2).astype(np.uint8)
-    mi.Bitmap(rgb, mi.Bitmap.PixelFormat.RGB).write(os.path.join(OUT, "normals.png"))
+    for name, sign in [("normals.png", 1), ("normals_flipy.png", -1)]:
+        m = n * np.array([1, sign, 1])
+        rgb = np.round(255 * (m + 1) / 2).astype(np.uint8)
+        mi.Bitmap(rgb, mi.Bitmap.PixelFormat.RGB).write(os.path.join(OUT, name))
 
 
 HEIGHT = {"type": "bitmap", "filename": "height.png", "raw": True}
@@ -155,11 +164,34 @@ def cases():
     return out
 
 
+def renders():
+    """References of the render test's scenes (a separate process: another variant)."""
+    import subprocess
+
+    code = (
+        "import mitsuba as mi, pathlib, sys\n"
+        "mi.set_variant('llvm_ad_rgb')\n"
+        "from mitsuba_tiles import render_seeds, write_reference\n"
+        "d = pathlib.Path(sys.argv[1])\n"
+        "for n in ['bumpmap', 'normalmap']:\n"
+        "    images, elapsed = render_seeds(mi.load_file(str(d / f'{n}.xml')), 256, 16)\n"
+        "    write_reference(d, n, images, 256, 8, elapsed, 'llvm_ad_rgb', {'scene': f'{n}.xml'})\n"
+    )
+    here = pathlib.Path(__file__).resolve().parent
+    data = here.parent / "crates/skeltrace-render/tests/data/bump"
+    env = dict(os.environ)
+    env.setdefault("DRJIT_LIBLLVM_PATH", "/usr/lib/x86_64-linux-gnu/libLLVM.so.19.1")
+    env["PYTHONPATH"] = str(here)
+    subprocess.run([sys.executable, "-c", code, str(data)], check=True, env=env)
+
+
 def main():
     write_textures()
     ref = {"mitsuba": mi.__version__, "cases": cases()}
     with open(os.path.join(OUT, "mitsuba_bump_reference.json"), "w") as f:
         json.dump(ref, f, indent=0)
+    if "--renders" in sys.argv[1:]:
+        renders()
 
 
 if __name__ == "__main__":
