@@ -282,6 +282,8 @@ mod tests {
 
         #[test]
         fn disk_dp_duv_are_derivatives(m in rigid(), flip: bool, u in unit2(), du in step()) {
+            // Near the centre the polar uv bends within a step: first order is not enough.
+            prop_assume!((u - 0.5).abs().max_element() > 0.1);
             let g = Geometry::Disk(Disk::new(&m, flip).unwrap());
             check_first_order(&g, u, du)?;
         }
