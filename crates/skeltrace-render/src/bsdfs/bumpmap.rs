@@ -12,8 +12,10 @@
 //! (and likewise in `v`, `n` the shading normal) and the bumped normal is their cross
 //! product, turned to the side of the geometric normal (Mitsuba 3.9). The first tangent of
 //! the bumped frame is Mitsuba 3.9's: its world-space `dp_du` made orthogonal to the bumped
-//! normal given in shading coordinates (checked against its anisotropic BSDFs). Mitsuba's checkerboard
-//! has no gradient, so it is refused, as Mitsuba does.
+//! normal given in shading coordinates (checked against its anisotropic BSDFs).
+//!
+//! Mitsuba's checkerboard has no gradient: Mitsuba 3.9.1 loads such a bump map and fails
+//! when it is first evaluated; skeltrace refuses it when the scene is loaded.
 //!
 //! ```xml
 //! <bsdf type="bumpmap">
