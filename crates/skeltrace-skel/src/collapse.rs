@@ -36,7 +36,7 @@
 use crate::complex::{axis_offsets, CubicalComplex, Face};
 use crate::dates::Dates;
 use rayon::prelude::*;
-use std::sync::atomic::{AtomicUsize, Ordering::Relaxed};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering::Relaxed};
 use std::sync::{Mutex, MutexGuard};
 
 /// `$body` with `$T` a constant equal to the direction `$t` (0, 1 or 2): code generic
@@ -84,11 +84,12 @@ pub trait EdgeGuard: Sync {
     /// was never a facet), must be kept rather than removed in `layer` (1-based).
     fn keep(&self, edge: Face, birth: u32, layer: u32) -> bool;
 
-    /// Starts loading what [`EdgeGuard::keep`] will read for `edge`, a little before it is
-    /// asked (a hint; the default does nothing). Called for the edges f of (edge, vertex)
-    /// pairs only: the edge g of a (square, edge) pair is born in the layer that removes it,
-    /// which a guard usually decides on without reading anything.
-    fn prefetch(&self, _edge: Face) {}
+    /// Starts loading what [`EdgeGuard::keep`] will read when asked about `edge`, `birth`
+    /// and `layer`, a little before it is asked (a hint; the default does nothing). Called
+    /// for the edges f of (edge, vertex) pairs only, once their birth is known: the edge g
+    /// of a (square, edge) pair is born in the layer that removes it, which a guard usually
+    /// decides on without reading anything.
+    fn prefetch(&self, _edge: Face, _birth: u32, _layer: u32) {}
 }
 
 /// Parameters of [`par_dir_collapse`] besides X and W.
@@ -159,6 +160,10 @@ const SLAB_PLANES: usize = 2;
 /// entry are usually far from the previous entry's, and waiting for each in turn would
 /// bound the collapse by memory latency.
 const PREFETCH_AHEAD: usize = 16;
+
+/// Chunks of L's marks of 2^9 grid points (about one x row at 512³ voxels) are cleared
+/// together when any of their faces is marked.
+const TOUCHED_CHUNK_BITS: u32 = 9;
 
 /// Number of sub-steps of a layer: 3 directions × 2 orientations × 3 dimensions.
 const SUB_STEPS: usize = 18;
@@ -275,6 +280,73 @@ impl Fresh {
     }
 }
 
+/// The rows of X (grid points one x line apart, as offsets from g's anchor) that
+/// [`Collapser::examine_pair`] reads after removing a pair (f, g) of one sub-step with one
+/// mask of g: the anchors of the facets of f and g, and of their cofaces, with x
+/// neighbours counted in the same row (they usually share its cache line). The rows
+/// depend on the sub-step: an upper pair reaches two strides below g along its
+/// direction, a lower one only one, so a fixed neighbourhood would miss lines or fetch
+/// lines never read.
+#[derive(Clone, Copy, Debug, Default)]
+struct PairRows {
+    offsets: [usize; PairRows::MAX],
+    len: usize,
+}
+
+impl PairRows {
+    /// More rows than any pair reads (at most 3 y by 3 z offsets, bounded in the tests).
+    const MAX: usize = 9;
+
+    /// The rows read for g of mask `g_mask` in `step`; none when `g_mask` cannot be the g
+    /// of the sub-step (it spans the sub-step's direction).
+    fn new(g_mask: u8, step: SubStep, strides: [usize; 3]) -> Self {
+        let mut rows = Self::default();
+        if g_mask & (1 << step.t) != 0 {
+            return rows;
+        }
+        let unit = |t: usize| std::array::from_fn::<i64, 3, _>(|a| i64::from(a == t));
+        let add = |p: [i64; 3], q: [i64; 3], sign: i64| std::array::from_fn(|a| p[a] + sign * q[a]);
+        let f_mask = g_mask | (1 << step.t);
+        let f_pos = if step.upper {
+            add([0; 3], unit(step.t), -1)
+        } else {
+            [0; 3]
+        };
+        let facets = |pos: [i64; 3], mask: u8| {
+            (0..3)
+                .filter(move |t| mask & (1 << t) != 0)
+                .flat_map(move |t| {
+                    let m = mask & !(1 << t);
+                    [(pos, m), (add(pos, unit(t), 1), m)]
+                })
+        };
+        let examined = facets(f_pos, f_mask)
+            .filter(|&(pos, m)| (pos, m) != ([0; 3], g_mask))
+            .chain(facets([0; 3], g_mask));
+        for (pos, mask) in examined {
+            rows.insert(pos, strides);
+            for t in (0..3).filter(|t| mask & (1 << t) == 0) {
+                rows.insert(add(pos, unit(t), -1), strides);
+            }
+        }
+        rows
+    }
+
+    /// Adds the row of the grid point at `pos` relative to g, unless already there.
+    fn insert(&mut self, pos: [i64; 3], strides: [usize; 3]) {
+        let offset = (pos[1] * strides[1] as i64 + pos[2] * strides[2] as i64) as usize;
+        if !self.offsets().contains(&offset) {
+            assert!(self.len < Self::MAX, "a pair reads more rows than expected");
+            self.offsets[self.len] = offset;
+            self.len += 1;
+        }
+    }
+
+    fn offsets(&self) -> &[usize] {
+        &self.offsets[..self.len]
+    }
+}
+
 struct Collapser<'a> {
     x: &'a CubicalComplex,
     w: &'a CubicalComplex,
@@ -282,11 +354,17 @@ struct Collapser<'a> {
     /// Border(X) is the set of their faces, so f ∈ L is read on f's cofaces (see
     /// [`Collapser::in_border_closure`]) instead of writing whole closures.
     tops: CubicalComplex,
+    /// Whether each chunk of 2^[`TOUCHED_CHUNK_BITS`] grid points of `tops` holds a mark:
+    /// clearing the marked chunks only costs less than a memset of the whole grid at each
+    /// layer, and less than keeping the list of marked faces (four bytes each).
+    touched: Vec<AtomicBool>,
     strides: [usize; 3],
     /// Sum of the strides of each set of axes (bit t for axis t).
     offsets: [usize; 8],
     /// Grid points per slab.
     slab: usize,
+    /// What the removal of a pair reads around it, by sub-step and mask of g.
+    rows: Vec<[PairRows; 8]>,
     options: &'a CollapseOptions<'a>,
     queues: Vec<Queue>,
     /// Entries in all queues, duplicates included.
@@ -307,11 +385,19 @@ impl<'a> Collapser<'a> {
         let faces_at_start = x.face_counts().iter().sum::<usize>() as u64;
         Self {
             tops: CubicalComplex::empty(x.shape()),
+            touched: (0..x.grid_len().div_ceil(1 << TOUCHED_CHUNK_BITS))
+                .map(|_| AtomicBool::new(false))
+                .collect(),
             x,
             w,
             strides,
             offsets,
             slab,
+            rows: (0..SUB_STEPS)
+                .map(|b| {
+                    std::array::from_fn(|g| PairRows::new(g as u8, SubStep::from_index(b), strides))
+                })
+                .collect(),
             options,
             queues: (0..SUB_STEPS).map(|_| Queue::new(slabs)).collect(),
             queued: AtomicUsize::new(0),
@@ -347,9 +433,7 @@ impl<'a> Collapser<'a> {
                 stats.removed_pairs += self.sub_step(b, stats.layers) as u64;
                 stats.peak_queue = stats.peak_queue.max(self.queued.load(Relaxed));
             }
-            // Clearing the whole grid of marks costs a memset of one byte per grid point,
-            // less than keeping the list of marked faces (four bytes each) to clear them.
-            self.tops.clear();
+            self.clear_border_marks();
             if let Some(progress) = self.options.progress {
                 let removed = 2 * stats.removed_pairs;
                 progress(removed as f64 / self.faces_at_start.max(1) as f64);
@@ -461,28 +545,68 @@ impl<'a> Collapser<'a> {
 
     /// Drops the queued faces that are no longer free and marks the f of every remaining
     /// free pair, which defines L. Returns the number of free faces outside W.
+    ///
+    /// One task per slab runs all the sub-steps' buckets of the slab, so that its grid
+    /// points are read from cache after the first bucket, and the slabs run in two phases
+    /// of one parity, as in [`Collapser::sub_step`]: a task marks faces f anchored in its
+    /// slab or one plane below, so while a phase runs each byte of L's marks is written by
+    /// one task only, with a plain load and store.
     fn build_border_closure(&self) -> usize {
-        (0..SUB_STEPS * self.slabs())
-            .into_par_iter()
-            .map(|i| {
-                let (b, k) = (i / self.slabs(), i % self.slabs());
-                let step = SubStep::from_index(b);
-                let mut bucket = self.queues[b].bucket(k);
-                let before = bucket.len();
-                bucket.retain(|&e| {
-                    let g = unpack(e);
-                    self.x.contains(g) && self.x.contains(self.coface(g, step))
-                });
-                self.queued.fetch_sub(before - bucket.len(), Relaxed);
-                for &e in bucket.iter() {
-                    self.tops.insert(self.coface(unpack(e), step));
-                }
-                bucket
-                    .iter()
-                    .filter(|&&e| !self.w.contains(unpack(e)))
-                    .count()
+        (0..2)
+            .map(|parity| {
+                (parity..self.slabs())
+                    .into_par_iter()
+                    .step_by(2)
+                    .map(|k| self.mark_border_of_slab(k))
+                    .sum::<usize>()
             })
             .sum()
+    }
+
+    /// [`Collapser::build_border_closure`] for the buckets of slab `k`.
+    fn mark_border_of_slab(&self, k: usize) -> usize {
+        let mut removable = 0;
+        for (b, queue) in self.queues.iter().enumerate() {
+            let step = SubStep::from_index(b);
+            let mut bucket = queue.bucket(k);
+            let before = bucket.len();
+            let mut kept = 0;
+            for i in 0..before {
+                if let Some(&ahead) = bucket.get(i + PREFETCH_AHEAD) {
+                    let g = unpack(ahead);
+                    self.x.prefetch(g.anchor);
+                    self.x.prefetch(self.coface(g, step).anchor);
+                }
+                let e = bucket[i];
+                let g = unpack(e);
+                let f = self.coface(g, step);
+                if self.x.contains(g) && self.x.contains(f) {
+                    self.tops.insert_unshared(f);
+                    self.touched[f.anchor >> TOUCHED_CHUNK_BITS].store(true, Relaxed);
+                    removable += usize::from(!self.w.contains(g));
+                    bucket[kept] = e;
+                    kept += 1;
+                }
+            }
+            bucket.truncate(kept);
+            self.queued.fetch_sub(before - kept, Relaxed);
+        }
+        removable
+    }
+
+    /// Clears L's marks at the end of a layer, in the chunks that hold some. After the
+    /// first layers the free faces are few and most of the grid holds none.
+    fn clear_border_marks(&mut self) {
+        let Self { tops, touched, .. } = self;
+        tops.cells_mut()
+            .par_chunks_mut(1 << TOUCHED_CHUNK_BITS)
+            .zip(touched.par_iter_mut())
+            .with_min_len(64)
+            .filter(|(_, touched)| touched.load(Relaxed))
+            .for_each(|(cells, touched)| {
+                cells.iter_mut().for_each(|c| *c.get_mut() = 0);
+                *touched.get_mut() = false;
+            });
     }
 
     /// One sub-step of `layer`: removes the free pairs of queue `b` that are in L and not
@@ -565,6 +689,9 @@ impl<'a> Collapser<'a> {
             if let Some(&ahead) = bucket.get(i + PREFETCH_AHEAD) {
                 self.prefetch_pair(unpack(ahead), step);
             }
+            if let Some(&nearer) = bucket.get(i + PREFETCH_AHEAD / 2) {
+                self.prefetch_guard(unpack(nearer), step, layer);
+            }
             let e = bucket[i];
             let g = unpack(e);
             let outcome = with_const_mask!(g.mask, G => self.try_remove(Face { anchor: g.anchor, mask: G }, step, layer));
@@ -581,18 +708,40 @@ impl<'a> Collapser<'a> {
     }
 
     /// Prefetches what [`Collapser::try_remove`] first reads of the pair of `g`: the bytes
-    /// of g and f in X, of g in W, of f in L's marks, and for an edge f guarded its birth
-    /// and what the guard reads.
+    /// of g and f in X, of g in W, of f and the faces containing it in L's marks (see
+    /// [`Collapser::in_border_closure`]: anchored lower along f's free axes, a row or a
+    /// plane away for y and z), and for an edge f guarded its birth and what the guard
+    /// reads.
     #[inline]
     fn prefetch_pair(&self, g: Face, step: SubStep) {
         let f = self.coface(g, step);
         self.x.prefetch(g.anchor);
         self.x.prefetch(f.anchor);
         self.w.prefetch(g.anchor);
-        self.tops.prefetch(f.anchor);
-        if let (Some(guard), Some(dates), 1) = (self.options.guard, self.options.dates, step.d) {
+        let rows = 6 & !f.mask;
+        let mut lower = rows;
+        loop {
+            self.tops
+                .prefetch(f.anchor.wrapping_sub(self.offsets[lower as usize]));
+            if lower == 0 {
+                break;
+            }
+            lower = (lower - 1) & rows;
+        }
+        if let (Some(dates), Some(_), 1) = (self.options.dates, self.options.guard, step.d) {
             dates.prefetch(f);
-            guard.prefetch(f);
+        }
+    }
+
+    /// Prefetches what the guard reads for the edge f of the pair of `g`, given its birth,
+    /// which [`Collapser::prefetch_pair`] loaded some entries earlier: a guard reads
+    /// nothing for most edges (see [`EdgeGuard::prefetch`]), and fetching their lines
+    /// anyway would take memory bandwidth from the loads that are needed.
+    #[inline]
+    fn prefetch_guard(&self, g: Face, step: SubStep, layer: u32) {
+        if let (Some(guard), Some(dates), 1) = (self.options.guard, self.options.dates, step.d) {
+            let f = self.coface(g, step);
+            guard.prefetch(f, dates.birth(f).map_or(layer, u32::from), layer);
         }
     }
 
@@ -673,11 +822,12 @@ impl<'a> Collapser<'a> {
         layer: u32,
         push: &mut impl FnMut(Face, usize),
     ) {
+        let b = SubStep::index(step.t, step.upper, step.d);
         // The same sub-step, its direction a constant.
         let step = SubStep { t: T, ..step };
         for (i, &e) in removed.iter().enumerate() {
             if let Some(&ahead) = removed.get(i + PREFETCH_AHEAD) {
-                self.prefetch_neighbourhood(unpack(ahead).anchor);
+                self.prefetch_neighbourhood(unpack(ahead), b);
             }
             let g = unpack(e);
             with_const_mask!(g.mask, G => self.examine_pair::<T, G>(g.anchor, step, layer, push));
@@ -730,15 +880,12 @@ impl<'a> Collapser<'a> {
         }
     }
 
-    /// Prefetches the grid points of X one row or plane away from `anchor`, where
-    /// [`Collapser::after_removals`] reads the faces and cofaces around a removed pair.
+    /// Prefetches the rows of X that [`Collapser::examine_pair`] reads around the removed
+    /// pair of `g` (see [`PairRows`]).
     #[inline]
-    fn prefetch_neighbourhood(&self, anchor: usize) {
-        let [_, sy, sz] = self.strides;
-        for dz in [0, sz, sz.wrapping_neg()] {
-            for dy in [0, sy, sy.wrapping_neg()] {
-                self.x.prefetch(anchor.wrapping_add(dz).wrapping_add(dy));
-            }
+    fn prefetch_neighbourhood(&self, g: Face, b: usize) {
+        for &offset in self.rows[b][g.mask as usize].offsets() {
+            self.x.prefetch(g.anchor.wrapping_add(offset));
         }
     }
 
@@ -792,6 +939,57 @@ enum Outcome {
 mod tests {
     use super::*;
     use proptest::prelude::*;
+    use std::collections::BTreeSet;
+
+    /// The rows read around a removed pair, from the complex's own face iterators: the
+    /// facets of f but g, the facets of g, and the cofaces of each.
+    fn rows_read(c: &CubicalComplex, g: Face, step: SubStep) -> BTreeSet<usize> {
+        let f_anchor = if step.upper {
+            g.anchor - c.stride(step.t)
+        } else {
+            g.anchor
+        };
+        let f = Face {
+            anchor: f_anchor,
+            mask: g.mask | (1 << step.t),
+        };
+        let examined = c
+            .facets_of(f)
+            .map(|(h, _, _)| h)
+            .filter(|&h| h != g)
+            .chain(c.facets_of(g).map(|(h, _, _)| h));
+        let [_, gy, gz] = c.corner(g);
+        let mut rows = BTreeSet::new();
+        for h in examined {
+            for anchor in std::iter::once(h.anchor).chain(c.cofaces_of(h).map(|(k, _, _)| k.anchor))
+            {
+                let [_, y, z] = c.corner(Face { anchor, mask: 0 });
+                let offset = (y - gy) * c.stride(1) as i64 + (z - gz) * c.stride(2) as i64;
+                rows.insert(offset as usize);
+            }
+        }
+        rows
+    }
+
+    #[test]
+    fn pair_rows_are_the_rows_the_examination_reads() {
+        let c = CubicalComplex::empty([7, 6, 5]);
+        let strides = [0, 1, 2].map(|t| c.stride(t));
+        for b in 0..SUB_STEPS {
+            let step = SubStep::from_index(b);
+            for mask in 0..8u8 {
+                let rows = PairRows::new(mask, step, strides);
+                let got: BTreeSet<usize> = rows.offsets().iter().copied().collect();
+                assert_eq!(got.len(), rows.offsets().len(), "repeated rows");
+                if mask & (1 << step.t) != 0 {
+                    assert!(got.is_empty());
+                } else if mask.count_ones() + 1 == step.d {
+                    let g = c.face_at([2, 2, 2], mask);
+                    assert_eq!(got, rows_read(&c, g, step), "sub-step {b}, mask {mask}");
+                }
+            }
+        }
+    }
 
     proptest! {
         /// A bucket with repeats, in any order, keeps the first copy of each face, in order,

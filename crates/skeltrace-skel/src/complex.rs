@@ -224,6 +224,20 @@ impl CubicalComplex {
         self.cells[face.anchor].fetch_or(1 << face.mask, Relaxed);
     }
 
+    /// Adds one face with a plain load and store, cheaper than the locked
+    /// read-modify-write of [`CubicalComplex::insert`]: the caller guarantees that no other
+    /// thread writes the byte of `face` meanwhile, or an update is lost.
+    #[inline]
+    pub(crate) fn insert_unshared(&self, face: Face) {
+        let cell = &self.cells[face.anchor];
+        cell.store(cell.load(Relaxed) | (1 << face.mask), Relaxed);
+    }
+
+    /// The presence bytes, one per grid point, for exclusive bulk updates.
+    pub(crate) fn cells_mut(&mut self) -> &mut [AtomicU8] {
+        &mut self.cells
+    }
+
     /// Removes one face; safe to call concurrently on distinct faces.
     #[inline]
     pub fn remove(&self, face: Face) {

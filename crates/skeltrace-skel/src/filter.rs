@@ -483,8 +483,11 @@ impl EdgeGuard for OnePassGuard<'_> {
         (layer as i64 - 1) - birth > dc + birth - d
     }
 
-    fn prefetch(&self, edge: Face) {
-        self.fields.prefetch(edge);
+    fn prefetch(&self, edge: Face, birth: u32, layer: u32) {
+        // `keep` reads the maps only for edges born before the layer (the lemma above).
+        if birth < layer {
+            self.fields.prefetch(edge);
+        }
     }
 }
 

@@ -58,6 +58,25 @@ fn fast_collapse_equals_the_literal_algorithm() {
     }
 }
 
+/// Larger grids, over many of the chunks in which the collapse clears the marks of L
+/// between layers, and thick enough for many layers: after the first layers only some
+/// chunks hold marks, and a mark left over from an earlier layer would enlarge L.
+#[test]
+fn fast_collapse_equals_the_literal_algorithm_on_larger_grids() {
+    let mut rng = Rng::new(19);
+    for i in 0..3 {
+        let v = blobby_volume([40 + 4 * i, 14, 12], 3, &mut rng);
+        let x0 = CubicalComplex::from_volume(&v);
+        let w = random_inhibitors(&x0, 0.002, &mut rng);
+        let (mut fast, mut wf, naive) = (x0.clone(), w.clone(), x0.clone());
+        let ran_fast = collapse(&mut fast, &mut wf, None);
+        let ran_naive = naive_par_dir_collapse(&naive, &w, None);
+        assert_eq!(face_set(&fast), face_set(&naive), "volume {i}");
+        assert_eq!(ran_fast, ran_naive, "layer count, volume {i}");
+        assert!(ran_fast >= 3, "volume {i} is too thin: {ran_fast} layers");
+    }
+}
+
 #[test]
 fn recorded_dates_equal_the_literal_definitions() {
     for (i, v) in small_volumes(24, 2).iter().enumerate() {
