@@ -182,6 +182,14 @@ impl SubStep {
         (t * 2 + upper as usize) * 3 + (3 - d as usize)
     }
 
+    /// 0 or 1, distinct for the masks of the faces g of this sub-step's pairs: a vertex
+    /// when f is an edge, the square normal to t when f is a cube, and when f is a square
+    /// the edge along either other axis (1 for the higher one).
+    #[inline]
+    fn g_slot(self, mask: u8) -> usize {
+        usize::from(self.d == 2 && mask == if self.t == 2 { 2 } else { 4 })
+    }
+
     #[inline]
     fn from_index(b: usize) -> Self {
         Self {
@@ -237,7 +245,10 @@ impl Queue {
     }
 }
 
-/// One bit per face of a slab, all clear between uses: deduplicates a bucket in linear time.
+/// One bit per face of a slab that one sub-step can queue, all clear between uses:
+/// deduplicates a bucket in linear time. A sub-step's faces g have one or two masks
+/// ([`SubStep::g_slot`]), so two bits per grid point suffice, a quarter of a bitmap of
+/// every face: the bitmap stays in cache beside the slab's grid points.
 struct SeenFaces {
     bits: Vec<u64>,
 }
@@ -245,23 +256,56 @@ struct SeenFaces {
 impl SeenFaces {
     fn new(slab: usize) -> Self {
         Self {
-            bits: vec![0; (slab * 8).div_ceil(64)],
+            bits: vec![0; (slab * 2).div_ceil(64)],
         }
     }
 
-    /// Drops the repeated entries of `bucket`, whose packed faces are `first` or above,
-    /// within a slab, keeping the first copy of each.
-    fn dedup(&mut self, bucket: &mut Vec<u32>, first: u32) {
+    /// Drops the repeated entries of `bucket`, faces g of `step` anchored in a slab from
+    /// `first`, keeping the first copy of each.
+    fn dedup(&mut self, bucket: &mut Vec<u32>, first: usize, step: SubStep) {
+        let bit_of = |e: u32| {
+            let g = unpack(e);
+            2 * (g.anchor - first) + step.g_slot(g.mask)
+        };
         bucket.retain(|&e| {
-            let i = (e - first) as usize;
+            let i = bit_of(e);
             let (word, bit) = (&mut self.bits[i / 64], 1u64 << (i % 64));
             let fresh = *word & bit == 0;
             *word |= bit;
             fresh
         });
         for &e in bucket.iter() {
-            self.bits[(e - first) as usize / 64] = 0;
+            self.bits[bit_of(e) / 64] = 0;
         }
+    }
+}
+
+/// Scratch of type `T` kept for each worker thread of the pool across sub-steps: rayon's
+/// `map_init` would build one for each split of every parallel loop, and a slab's bitmap
+/// ([`SeenFaces`], 130 KiB at 512³ voxels) would be allocated and zeroed several times per
+/// sub-step.
+struct PerThread<T> {
+    slots: Vec<Mutex<Option<T>>>,
+}
+
+impl<T> PerThread<T> {
+    /// Slots for the threads of the current pool, and one for any other thread.
+    fn new() -> Self {
+        Self {
+            slots: (0..=rayon::current_num_threads())
+                .map(|_| Mutex::new(None))
+                .collect(),
+        }
+    }
+
+    /// Runs `job` on this thread's scratch, made by `make` on first use.
+    fn with<R>(&self, make: impl FnOnce() -> T, job: impl FnOnce(&mut T) -> R) -> R {
+        let last = self.slots.len() - 1;
+        let i = rayon::current_thread_index().map_or(last, |i| i.min(last));
+        let mut slot = self.slots[i]
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
+        job(slot.get_or_insert_with(make))
     }
 }
 
@@ -367,6 +411,8 @@ struct Collapser<'a> {
     rows: Vec<[PairRows; 8]>,
     options: &'a CollapseOptions<'a>,
     queues: Vec<Queue>,
+    seen: PerThread<SeenFaces>,
+    fresh: PerThread<Fresh>,
     /// Entries in all queues, duplicates included.
     queued: AtomicUsize,
     faces_at_start: u64,
@@ -400,6 +446,8 @@ impl<'a> Collapser<'a> {
                 .collect(),
             options,
             queues: (0..SUB_STEPS).map(|_| Queue::new(slabs)).collect(),
+            seen: PerThread::new(),
+            fresh: PerThread::new(),
             queued: AtomicUsize::new(0),
             faces_at_start,
         }
@@ -626,20 +674,23 @@ impl<'a> Collapser<'a> {
             let phase: Vec<(usize, Vec<u32>)> = (parity..self.slabs())
                 .into_par_iter()
                 .step_by(2)
-                .map_init(
-                    || SeenFaces::new(self.slab),
-                    |seen, k| (k, self.try_remove_bucket(b, k, step, layer, seen)),
-                )
+                .map(|k| {
+                    let pairs = self.seen.with(
+                        || SeenFaces::new(self.slab),
+                        |seen| self.try_remove_bucket(b, k, step, layer, seen),
+                    );
+                    (k, pairs)
+                })
                 .filter(|(_, pairs)| !pairs.is_empty())
                 .collect();
             removed.extend(phase);
         }
         let count = removed.iter().map(|(_, pairs)| pairs.len()).sum();
-        removed
-            .par_iter()
-            .for_each_init(Fresh::new, |fresh, (k, pairs)| {
+        removed.par_iter().for_each(|(k, pairs)| {
+            self.fresh.with(Fresh::new, |fresh| {
                 self.after_removals(*k, pairs, step, layer, fresh)
-            });
+            })
+        });
         count
     }
 
@@ -657,13 +708,7 @@ impl<'a> Collapser<'a> {
     ) -> Vec<u32> {
         let mut bucket = self.queues[b].bucket(k);
         let before = bucket.len();
-        seen.dedup(
-            &mut bucket,
-            pack(Face {
-                anchor: k * self.slab,
-                mask: 0,
-            }),
-        );
+        seen.dedup(&mut bucket, k * self.slab, step);
         let (removed, kept) =
             with_const_axis!(step.t, T => self.try_remove_along::<T>(&mut bucket, step, layer));
         bucket.truncate(kept);
@@ -683,7 +728,7 @@ impl<'a> Collapser<'a> {
         layer: u32,
     ) -> (Vec<u32>, usize) {
         let step = SubStep { t: T, ..step };
-        let mut removed = Vec::new();
+        let mut removed = Vec::with_capacity(bucket.len());
         let mut kept = 0;
         for i in 0..bucket.len() {
             if let Some(&ahead) = bucket.get(i + PREFETCH_AHEAD) {
@@ -997,12 +1042,22 @@ mod tests {
         #[test]
         fn seen_faces_dedup_keeps_first_copies_in_order(
             slab in 1usize..200,
-            first in 0u32..1000,
-            picks in proptest::collection::vec(any::<u32>(), 0..400),
+            first in 0usize..1000,
+            b in 0..SUB_STEPS,
+            picks in proptest::collection::vec((any::<usize>(), any::<bool>()), 0..400),
         ) {
             let mut seen = SeenFaces::new(slab);
-            let span = (slab * 8) as u32;
-            let bucket: Vec<u32> = picks.iter().map(|p| first + p % span).collect();
+            let step = SubStep::from_index(b);
+            let masks: Vec<u8> = (0..8u8)
+                .filter(|m| m & (1 << step.t) == 0 && m.count_ones() + 1 == step.d)
+                .collect();
+            let bucket: Vec<u32> = picks
+                .iter()
+                .map(|&(p, second)| {
+                    let mask = masks[usize::from(second) % masks.len()];
+                    pack(Face { anchor: first + p % slab, mask })
+                })
+                .collect();
             let mut expected = Vec::new();
             for &e in &bucket {
                 if !expected.contains(&e) {
@@ -1011,7 +1066,7 @@ mod tests {
             }
             for _ in 0..2 {
                 let mut got = bucket.clone();
-                seen.dedup(&mut got, first);
+                seen.dedup(&mut got, first, step);
                 prop_assert_eq!(&got, &expected);
             }
             prop_assert!(seen.bits.iter().all(|&w| w == 0));

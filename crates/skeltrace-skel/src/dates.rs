@@ -9,11 +9,13 @@
 //! the pipeline can keep edges' dates (12 bytes per grid point) and tests can keep all.
 
 use crate::complex::{CubicalComplex, Face};
-use rayon::prelude::*;
 use std::sync::atomic::{AtomicU16, Ordering::Relaxed};
 
 /// The stored value of a date that is +∞ (the face is never removed, or never a facet).
-const INFINITE: u16 = u16::MAX;
+/// Dates are stored complemented (see [`stored`]), so that +∞ is 0 and a fresh zeroed
+/// array holds +∞ everywhere without a pass to fill it: its pages are first touched by
+/// the collapse, where it records dates, rather than once more beforehand.
+const INFINITE: u16 = 0;
 
 /// The largest layer a date can hold; later layers are stored as this value.
 pub const MAX_LAYER: u16 = u16::MAX - 1;
@@ -85,11 +87,8 @@ impl Dates {
             }
         }
         let n = selection.per_face() * complex.grid_len() * per_point;
+        // All +∞: INFINITE is 0.
         let dates: Vec<AtomicU16> = crate::memory::zeroed_vec(n);
-        dates
-            .par_iter()
-            .with_min_len(1 << 16)
-            .for_each(|d| d.store(INFINITE, Relaxed));
         Self {
             selection,
             slot,
@@ -148,10 +147,10 @@ impl Dates {
         if self.selection.contains(face.mask) {
             let date = &self.dates[self.index(face)];
             debug_assert!(
-                [INFINITE, clamp(layer)].contains(&date.load(Relaxed)),
+                [INFINITE, stored(layer)].contains(&date.load(Relaxed)),
                 "birth of {face:?} recorded in two layers"
             );
-            date.store(clamp(layer), Relaxed);
+            date.store(stored(layer), Relaxed);
         }
     }
 
@@ -159,7 +158,7 @@ impl Dates {
     #[inline]
     pub(crate) fn record_death(&self, face: Face, layer: u32) {
         if self.selection.deaths && self.selection.contains(face.mask) {
-            self.dates[self.index(face) + 1].store(clamp(layer), Relaxed);
+            self.dates[self.index(face) + 1].store(stored(layer), Relaxed);
         }
     }
 
@@ -195,12 +194,15 @@ impl std::fmt::Debug for Dates {
     }
 }
 
+/// The date of a stored value, `None` for +∞.
 #[inline]
-fn finite(date: u16) -> Option<u16> {
-    (date != INFINITE).then_some(date)
+fn finite(value: u16) -> Option<u16> {
+    (value != INFINITE).then_some(!value)
 }
 
+/// The stored value of the date `layer`, clamped at [`MAX_LAYER`]: its complement, never
+/// [`INFINITE`].
 #[inline]
-fn clamp(layer: u32) -> u16 {
-    layer.min(MAX_LAYER as u32) as u16
+fn stored(layer: u32) -> u16 {
+    !(layer.min(MAX_LAYER as u32) as u16)
 }
