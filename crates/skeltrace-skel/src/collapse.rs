@@ -477,6 +477,9 @@ impl<'a> Collapser<'a> {
                 break;
             }
             stats.layers += 1;
+            if let Some(dates) = self.options.dates {
+                dates.prepare_layer(stats.layers);
+            }
             for b in 0..SUB_STEPS {
                 stats.removed_pairs += self.sub_step(b, stats.layers) as u64;
                 stats.peak_queue = stats.peak_queue.max(self.queued.load(Relaxed));

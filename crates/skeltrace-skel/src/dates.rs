@@ -9,7 +9,9 @@
 //! the pipeline can keep edges' dates (12 bytes per grid point) and tests can keep all.
 
 use crate::complex::{CubicalComplex, Face};
-use std::sync::atomic::{AtomicU16, Ordering::Relaxed};
+use rayon::prelude::*;
+use std::sync::atomic::{AtomicU16, AtomicU8, Ordering::Relaxed};
+use std::sync::OnceLock;
 
 /// The stored value of a date that is +∞ (the face is never removed, or never a facet).
 /// Dates are stored complemented (see [`stored`]), so that +∞ is 0 and a fresh zeroed
@@ -58,26 +60,48 @@ impl DateSelection {
         self.deaths
     }
 
-    /// `u16` values kept per recorded face.
+    /// Dates kept per recorded face.
     fn per_face(self) -> usize {
         1 + self.deaths as usize
     }
 }
 
 /// Birth and death dates (Def. 7-8) of the selected faces of a complex, indexed like it.
+///
+/// Dates take one byte each while the collapse has run at most 254 layers, which covers
+/// objects up to about 500 voxels thick (a cube dies in the layer D1 of its voxel): half
+/// the memory, and half the cache lines, of two bytes. A collapse that goes on copies them
+/// into two bytes each, once, before its 255th layer.
 pub struct Dates {
     selection: DateSelection,
     /// Slot of each mask among a grid point's recorded faces (unused for unselected masks).
     slot: [u8; 8],
     per_point: usize,
     points: usize,
-    /// Birth then death of each recorded face, side by side: one cache line for both.
-    dates: Vec<AtomicU16>,
+    /// Birth then death of each recorded face, side by side (one cache line for both), in
+    /// one byte each, until a layer beyond `narrow_max`.
+    narrow: Vec<AtomicU8>,
+    /// The same in two bytes each, from the first layer beyond `narrow_max` on.
+    wide: OnceLock<Vec<AtomicU16>>,
+    /// The last layer whose dates `narrow` holds: [`NARROW_MAX`], lower in tests.
+    narrow_max: u32,
 }
+
+/// The last layer whose dates are kept in one byte.
+const NARROW_MAX: u32 = u8::MAX as u32 - 1;
 
 impl Dates {
     /// Dates for the faces of `selection` on the grid of `complex`, all +∞ until recorded.
     pub fn new(complex: &CubicalComplex, selection: DateSelection) -> Self {
+        Self::with_narrow_max(complex, selection, NARROW_MAX)
+    }
+
+    /// [`Dates::new`], widening after layer `narrow_max` (at most [`NARROW_MAX`]).
+    fn with_narrow_max(
+        complex: &CubicalComplex,
+        selection: DateSelection,
+        narrow_max: u32,
+    ) -> Self {
         let mut slot = [u8::MAX; 8];
         let mut per_point = 0;
         for mask in 0..8u8 {
@@ -87,14 +111,34 @@ impl Dates {
             }
         }
         let n = selection.per_face() * complex.grid_len() * per_point;
-        // All +∞: INFINITE is 0.
-        let dates: Vec<AtomicU16> = crate::memory::zeroed_vec(n);
         Self {
             selection,
             slot,
             per_point,
             points: complex.grid_len(),
-            dates,
+            // All +∞: INFINITE is 0.
+            narrow: crate::memory::zeroed_vec(n),
+            wide: OnceLock::new(),
+            narrow_max: narrow_max.min(NARROW_MAX),
+        }
+    }
+
+    /// Makes room for the dates of `layer` before it runs: past the layers that one byte
+    /// holds, copies the dates into two bytes each (once). Call while no other thread
+    /// reads or records dates.
+    pub(crate) fn prepare_layer(&self, layer: u32) {
+        if layer > self.narrow_max && self.wide.get().is_none() {
+            let wide: Vec<AtomicU16> = crate::memory::zeroed_vec(self.narrow.len());
+            wide.par_iter()
+                .zip(self.narrow.par_iter())
+                .with_min_len(1 << 16)
+                .for_each(|(w, n)| {
+                    if let Some(date) = finite_narrow(n.load(Relaxed)) {
+                        w.store(stored(date.into()), Relaxed);
+                    }
+                });
+            // No other thread touches the dates now, so the cell is still empty.
+            let _ = self.wide.set(wide);
         }
     }
 
@@ -108,23 +152,48 @@ impl Dates {
         self.points
     }
 
-    /// Bytes held by the two date arrays.
+    /// Bytes held by the date arrays.
     pub fn heap_bytes(&self) -> usize {
-        self.dates.len() * std::mem::size_of::<u16>()
+        self.narrow.len()
+            + self
+                .wide
+                .get()
+                .map_or(0, |w| w.len() * std::mem::size_of::<u16>())
+    }
+
+    /// The date stored at `i`, `None` for +∞.
+    #[inline]
+    fn load(&self, i: usize) -> Option<u16> {
+        match self.wide.get() {
+            Some(wide) => finite(wide[i].load(Relaxed)),
+            None => finite_narrow(self.narrow[i].load(Relaxed)).map(u16::from),
+        }
+    }
+
+    /// Stores the date `layer` at `i` (see [`Dates::prepare_layer`]).
+    #[inline]
+    fn store(&self, i: usize, layer: u32) {
+        match self.wide.get() {
+            Some(wide) => wide[i].store(stored(layer), Relaxed),
+            None => {
+                debug_assert!(layer <= self.narrow_max, "layer {layer} was not prepared");
+                self.narrow[i].store(stored_narrow(layer), Relaxed);
+            }
+        }
     }
 
     /// Birth_X(f) (Def. 8): the number of layers after which `face` is a facet or gone;
     /// `None` for +∞ (it stays in X without ever being a facet). Faces that are facets of X
     /// have birth 0. Panics if the face's mask is not recorded (a programming error).
     pub fn birth(&self, face: Face) -> Option<u16> {
-        finite(self.dates[self.index(face)].load(Relaxed))
+        self.load(self.index(face))
     }
 
     /// Death_X(f) (Def. 7): the 1-based layer that removes `face`; `None` for +∞ (never
     /// removed). Panics if the face's mask or deaths are not recorded (a programming error).
     pub fn death(&self, face: Face) -> Option<u16> {
         assert!(self.selection.deaths, "deaths are not recorded");
-        finite(self.dates[self.index(face) + 1].load(Relaxed))
+        self.load(self.index(face) + 1)
     }
 
     /// Lifespan_X(f) (Def. 9): Death − Birth, `None` for +∞ (Death is +∞).
@@ -145,12 +214,12 @@ impl Dates {
     #[inline]
     pub(crate) fn record_birth(&self, face: Face, layer: u32) {
         if self.selection.contains(face.mask) {
-            let date = &self.dates[self.index(face)];
+            let i = self.index(face);
             debug_assert!(
-                [INFINITE, stored(layer)].contains(&date.load(Relaxed)),
+                [None, Some(clamp(layer))].contains(&self.load(i)),
                 "birth of {face:?} recorded in two layers"
             );
-            date.store(stored(layer), Relaxed);
+            self.store(i, layer);
         }
     }
 
@@ -158,7 +227,7 @@ impl Dates {
     #[inline]
     pub(crate) fn record_death(&self, face: Face, layer: u32) {
         if self.selection.deaths && self.selection.contains(face.mask) {
-            self.dates[self.index(face) + 1].store(stored(layer), Relaxed);
+            self.store(self.index(face) + 1, layer);
         }
     }
 
@@ -166,11 +235,15 @@ impl Dates {
     #[inline]
     pub(crate) fn prefetch(&self, face: Face) {
         if self.selection.contains(face.mask) {
-            crate::memory::prefetch(self.dates.as_ptr().wrapping_add(self.index(face)));
+            let i = self.index(face);
+            match self.wide.get() {
+                Some(wide) => crate::memory::prefetch(wide.as_ptr().wrapping_add(i)),
+                None => crate::memory::prefetch(self.narrow.as_ptr().wrapping_add(i)),
+            }
         }
     }
 
-    /// Index of the birth of `face` in `dates`; its death, if recorded, follows.
+    /// Index of the birth of `face` in the date arrays; its death, if recorded, follows.
     #[inline]
     fn index(&self, face: Face) -> usize {
         assert!(
@@ -200,9 +273,79 @@ fn finite(value: u16) -> Option<u16> {
     (value != INFINITE).then_some(!value)
 }
 
+/// The date `layer` clamped at [`MAX_LAYER`].
+#[inline]
+fn clamp(layer: u32) -> u16 {
+    layer.min(MAX_LAYER as u32) as u16
+}
+
 /// The stored value of the date `layer`, clamped at [`MAX_LAYER`]: its complement, never
 /// [`INFINITE`].
 #[inline]
 fn stored(layer: u32) -> u16 {
-    !(layer.min(MAX_LAYER as u32) as u16)
+    !clamp(layer)
+}
+
+/// The date of a stored byte, `None` for +∞ (0, as in two bytes).
+#[inline]
+fn finite_narrow(value: u8) -> Option<u8> {
+    (value != 0).then_some(!value)
+}
+
+/// The stored byte of a date `layer` ≤ [`NARROW_MAX`]: its complement, never 0.
+#[inline]
+fn stored_narrow(layer: u32) -> u8 {
+    !(layer as u8)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::collapse::{par_dir_collapse, CollapseOptions};
+    use crate::shapes;
+
+    /// Dates widened to two bytes after a few layers equal those kept in one byte (which
+    /// the crate's tests check against the literal definitions), for every face.
+    #[test]
+    fn widened_dates_equal_narrow_dates() {
+        let v = shapes::smooth_noise([20, 18, 16], 5, 0.6);
+        let x0 = CubicalComplex::from_volume(&v);
+        let run = |dates: &Dates| {
+            let (mut x, mut w) = (x0.clone(), CubicalComplex::empty(v.shape()));
+            let options = CollapseOptions {
+                dates: Some(dates),
+                ..Default::default()
+            };
+            par_dir_collapse(&mut x, &mut w, &options).layers
+        };
+        let narrow = Dates::new(&x0, DateSelection::ALL);
+        let layers = run(&narrow);
+        assert!(narrow.wide.get().is_none());
+        for narrow_max in [0, 1, 2, layers - 1] {
+            let widened = Dates::with_narrow_max(&x0, DateSelection::ALL, narrow_max);
+            assert_eq!(run(&widened), layers);
+            assert!(widened.wide.get().is_some(), "{layers} layers");
+            assert_eq!(widened.heap_bytes(), 3 * narrow.heap_bytes());
+            for face in x0.faces() {
+                assert_eq!(
+                    (widened.birth(face), widened.death(face)),
+                    (narrow.birth(face), narrow.death(face)),
+                    "{face:?}, widened after layer {narrow_max}"
+                );
+            }
+        }
+    }
+
+    /// Both encodings give back every date they can hold, and +∞.
+    #[test]
+    fn stored_dates_read_back() {
+        for layer in 0..=NARROW_MAX {
+            assert_eq!(finite_narrow(stored_narrow(layer)), Some(layer as u8));
+        }
+        assert_eq!(finite_narrow(0), None);
+        for layer in [0, 1, 254, 255, 256, u32::from(MAX_LAYER), u32::MAX] {
+            assert_eq!(finite(stored(layer)), Some(clamp(layer)));
+        }
+        assert_eq!(finite(INFINITE), None);
+    }
 }

@@ -147,7 +147,8 @@ const MAPS_BYTES_PER_VOXEL: u64 = 8;
 /// n, the peaks of [`Variant::Paper`] are its free collapse (X, W and the edges' births and
 /// deaths: 14 p, plus the collapse's own memory) and the maps' computation beside the dates
 /// (12 p plus the maps); [`Variant::OnePass`] stays below (X, W, births: 8 p, plus the maps'
-/// results, 4 n, plus the collapse).
+/// results, 4 n, plus the collapse). Dates are counted at two bytes each, the case of a
+/// collapse beyond 254 layers ([`Dates`]); below, they take half that.
 pub fn peak_memory_estimate(shape: [usize; 3]) -> u64 {
     let p: u64 = shape.iter().map(|&n| n as u64 + 3).product();
     let n: u64 = shape.iter().map(|&n| n as u64).product();
