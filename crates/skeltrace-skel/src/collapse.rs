@@ -220,6 +220,50 @@ enum Cofaces {
     Many,
 }
 
+/// Where the cofaces of the eight faces anchored at one grid point are, bit-parallel over
+/// their masks (bit m for the face of mask m): what [`Collapser::cofaces`] counts face by
+/// face, from the byte of the point and those one stride below along x, y and z, for the
+/// scan of the whole grid, where branching on every face would cost more than the reads.
+struct CofaceCounts {
+    /// `sides[2 t + upper]`: bit m set iff the face of mask m (without t) has its coface
+    /// along t on that side, anchored at the point (lower) or one stride below (upper).
+    sides: [u8; 6],
+}
+
+impl CofaceCounts {
+    fn new(here: u8, below: [u8; 3]) -> Self {
+        // The masks without bit t; the coface of such a mask m along t is bit m + 2^t.
+        const WITHOUT: [u8; 3] = [0x55, 0x33, 0x0f];
+        Self {
+            sides: std::array::from_fn(|i| {
+                let t = i / 2;
+                let byte = if i % 2 == 0 { here } else { below[t] };
+                (byte >> (1 << t)) & WITHOUT[t]
+            }),
+        }
+    }
+
+    /// The present faces (of `here`) with no coface, and with exactly one.
+    fn facets_and_free(&self, here: u8) -> (u8, u8) {
+        let (mut one, mut more) = (0u8, 0u8);
+        for &side in &self.sides {
+            more |= one & side;
+            one ^= side;
+        }
+        (here & !(one | more), here & one & !more)
+    }
+
+    /// The sub-step of the free pair of the face of mask `m`, which has one coface.
+    fn sub_step_of(&self, m: u8) -> usize {
+        let i = self
+            .sides
+            .iter()
+            .position(|side| side & (1 << m) != 0)
+            .expect("a free face has a coface");
+        SubStep::index(i / 2, i % 2 == 1, m.count_ones() + 1)
+    }
+}
+
 /// The free faces waiting for one sub-step, in buckets of [`SLAB_PLANES`] z planes by
 /// anchor. A sub-step sorts and runs each bucket on its own, and the faces that its pairs
 /// free land in the buckets of the neighbouring slabs, so no step of a layer sorts or
@@ -572,17 +616,23 @@ impl<'a> Collapser<'a> {
         (0..self.slabs()).into_par_iter().for_each(|k| {
             let mut found = vec![Vec::new(); SUB_STEPS];
             for anchor in this.slab_range(k) {
-                let bits = this.x.bits(anchor);
-                for mask in (0..8u8).filter(|m| bits & (1 << m) != 0) {
+                let here = this.x.bits(anchor);
+                if here == 0 {
+                    continue;
+                }
+                // A present face is anchored inside the padding: the points below exist.
+                let below = this.strides.map(|stride| this.x.bits(anchor - stride));
+                let counts = CofaceCounts::new(here, below);
+                let (facets, free) = counts.facets_and_free(here);
+                let mut faces = facets | free;
+                while faces != 0 {
+                    let mask = faces.trailing_zeros() as u8;
+                    faces &= faces - 1;
                     let face = Face { anchor, mask };
-                    match this.cofaces(face) {
-                        Cofaces::None => {
-                            if let Some(dates) = this.options.dates {
-                                dates.record_birth(face, 0);
-                            }
-                        }
-                        Cofaces::One(b) => found[b].push(pack(face)),
-                        Cofaces::Many => {}
+                    if free & (1 << mask) != 0 {
+                        found[counts.sub_step_of(mask)].push(pack(face));
+                    } else if let Some(dates) = this.options.dates {
+                        dates.record_birth(face, 0);
                     }
                 }
             }
@@ -1017,6 +1067,40 @@ mod tests {
             }
         }
         rows
+    }
+
+    proptest! {
+        /// The bit-parallel counts agree with the complex's own facet and free-face tests
+        /// on every face of a random grid of bytes (not a complex: counting needs none).
+        #[test]
+        fn coface_counts_agree_with_facets_and_free_faces(
+            bytes in proptest::collection::vec(any::<u8>(), 5 * 5 * 5),
+        ) {
+            let c = CubicalComplex::empty([3, 3, 3]);
+            for (i, &byte) in bytes.iter().enumerate() {
+                let corner = [i % 5, i / 5 % 5, i / 25].map(|v| v as i64);
+                for mask in (0..8u8).filter(|m| byte & (1 << m) != 0) {
+                    c.insert(c.face_at(corner, mask));
+                }
+            }
+            let strides = [0, 1, 2].map(|t| c.stride(t));
+            for corner in (0..27).map(|i| [1 + i % 3, 1 + i / 3 % 3, 1 + i / 9].map(|v| v as i64)) {
+                let anchor = c.face_at(corner, 0).anchor;
+                let here = c.bits(anchor);
+                let counts = CofaceCounts::new(here, strides.map(|s| c.bits(anchor - s)));
+                let (facets, free) = counts.facets_and_free(here);
+                for mask in 0..8u8 {
+                    let face = Face { anchor, mask };
+                    prop_assert_eq!(facets & (1 << mask) != 0, c.is_facet(face));
+                    let expected = c
+                        .free_coface(face)
+                        .filter(|_| c.contains(face))
+                        .map(|(f, t, upper)| SubStep::index(t, upper, f.dim()));
+                    let got = (free & (1 << mask) != 0).then(|| counts.sub_step_of(mask));
+                    prop_assert_eq!(got, expected, "{:?}", face);
+                }
+            }
+        }
     }
 
     #[test]
