@@ -147,7 +147,8 @@ const MAPS_BYTES_PER_VOXEL: u64 = 8;
 /// n, the peaks of [`Variant::Paper`] are its free collapse (X, W and the edges' births and
 /// deaths: 14 p, plus the collapse's own memory) and the maps' computation beside the dates
 /// (12 p plus the maps); [`Variant::OnePass`] stays below (X, W, births: 8 p, plus the maps'
-/// results, 4 n, plus the collapse).
+/// results, 4 n, plus the collapse). Dates are counted at two bytes each, the case of a
+/// collapse beyond 254 layers ([`Dates`]); below, they take half that.
 pub fn peak_memory_estimate(shape: [usize; 3]) -> u64 {
     let p: u64 = shape.iter().map(|&n| n as u64 + 3).product();
     let n: u64 = shape.iter().map(|&n| n as u64).product();
@@ -483,8 +484,11 @@ impl EdgeGuard for OnePassGuard<'_> {
         (layer as i64 - 1) - birth > dc + birth - d
     }
 
-    fn prefetch(&self, edge: Face) {
-        self.fields.prefetch(edge);
+    fn prefetch(&self, edge: Face, birth: u32, layer: u32) {
+        // `keep` reads the maps only for edges born before the layer (the lemma above).
+        if birth < layer {
+            self.fields.prefetch(edge);
+        }
     }
 }
 
