@@ -16,6 +16,13 @@ pub struct SurfaceInteraction {
     pub sh_frame: Frame,
     /// Texture coordinates.
     pub uv: Vec2,
+    /// Derivative of the position along `u` (Mitsuba's `si.dp_du`), world space, not
+    /// normalized; for meshes without texture coordinates (or with a degenerate uv
+    /// triangle), Mitsuba's stand-in: the first tangent of `coordinate_system` of the
+    /// triangle's unflipped face normal.
+    pub dp_du: Vec3,
+    /// Derivative of the position along `v` (Mitsuba's `si.dp_dv`), likewise.
+    pub dp_dv: Vec3,
     /// Direction toward the ray's origin, in the shading frame (Mitsuba's `si.wi`).
     pub wi: Vec3,
     /// Index of the shape hit in the scene's shape list.
@@ -25,6 +32,23 @@ pub struct SurfaceInteraction {
 }
 
 impl SurfaceInteraction {
+    /// An interaction on the plane `z = 0` (normal `+z`, `dp_du = x`, `dp_dv = y`) at
+    /// texture coordinates `uv`, for probing textures.
+    pub fn at_uv(uv: Vec2) -> Self {
+        Self {
+            p: Vec3::ZERO,
+            t: 1.0,
+            n: Vec3::Z,
+            sh_frame: Frame::from_normal(Vec3::Z),
+            uv,
+            dp_du: Vec3::X,
+            dp_dv: Vec3::Y,
+            wi: Vec3::Z,
+            shape: 0,
+            prim: 0,
+        }
+    }
+
     /// Local shading-frame coordinates of a world direction.
     #[inline]
     pub fn to_local(&self, v: Vec3) -> Vec3 {

@@ -36,7 +36,7 @@
 use crate::complex::{axis_offsets, CubicalComplex, Face};
 use crate::dates::Dates;
 use rayon::prelude::*;
-use std::sync::atomic::{AtomicUsize, Ordering::Relaxed};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering::Relaxed};
 use std::sync::{Mutex, MutexGuard};
 
 /// `$body` with `$T` a constant equal to the direction `$t` (0, 1 or 2): code generic
@@ -84,11 +84,12 @@ pub trait EdgeGuard: Sync {
     /// was never a facet), must be kept rather than removed in `layer` (1-based).
     fn keep(&self, edge: Face, birth: u32, layer: u32) -> bool;
 
-    /// Starts loading what [`EdgeGuard::keep`] will read for `edge`, a little before it is
-    /// asked (a hint; the default does nothing). Called for the edges f of (edge, vertex)
-    /// pairs only: the edge g of a (square, edge) pair is born in the layer that removes it,
-    /// which a guard usually decides on without reading anything.
-    fn prefetch(&self, _edge: Face) {}
+    /// Starts loading what [`EdgeGuard::keep`] will read when asked about `edge`, `birth`
+    /// and `layer`, a little before it is asked (a hint; the default does nothing). Called
+    /// for the edges f of (edge, vertex) pairs only, once their birth is known: the edge g
+    /// of a (square, edge) pair is born in the layer that removes it, which a guard usually
+    /// decides on without reading anything.
+    fn prefetch(&self, _edge: Face, _birth: u32, _layer: u32) {}
 }
 
 /// Parameters of [`par_dir_collapse`] besides X and W.
@@ -160,6 +161,10 @@ const SLAB_PLANES: usize = 2;
 /// bound the collapse by memory latency.
 const PREFETCH_AHEAD: usize = 16;
 
+/// Chunks of L's marks of 2^9 grid points (about one x row at 512³ voxels) are cleared
+/// together when any of their faces is marked.
+const TOUCHED_CHUNK_BITS: u32 = 9;
+
 /// Number of sub-steps of a layer: 3 directions × 2 orientations × 3 dimensions.
 const SUB_STEPS: usize = 18;
 
@@ -175,6 +180,14 @@ impl SubStep {
     #[inline]
     fn index(t: usize, upper: bool, d: u32) -> usize {
         (t * 2 + upper as usize) * 3 + (3 - d as usize)
+    }
+
+    /// 0 or 1, distinct for the masks of the faces g of this sub-step's pairs: a vertex
+    /// when f is an edge, the square normal to t when f is a cube, and when f is a square
+    /// the edge along either other axis (1 for the higher one).
+    #[inline]
+    fn g_slot(self, mask: u8) -> usize {
+        usize::from(self.d == 2 && mask == if self.t == 2 { 2 } else { 4 })
     }
 
     #[inline]
@@ -207,6 +220,50 @@ enum Cofaces {
     Many,
 }
 
+/// Where the cofaces of the eight faces anchored at one grid point are, bit-parallel over
+/// their masks (bit m for the face of mask m): what [`Collapser::cofaces`] counts face by
+/// face, from the byte of the point and those one stride below along x, y and z, for the
+/// scan of the whole grid, where branching on every face would cost more than the reads.
+struct CofaceCounts {
+    /// `sides[2 t + upper]`: bit m set iff the face of mask m (without t) has its coface
+    /// along t on that side, anchored at the point (lower) or one stride below (upper).
+    sides: [u8; 6],
+}
+
+impl CofaceCounts {
+    fn new(here: u8, below: [u8; 3]) -> Self {
+        // The masks without bit t; the coface of such a mask m along t is bit m + 2^t.
+        const WITHOUT: [u8; 3] = [0x55, 0x33, 0x0f];
+        Self {
+            sides: std::array::from_fn(|i| {
+                let t = i / 2;
+                let byte = if i % 2 == 0 { here } else { below[t] };
+                (byte >> (1 << t)) & WITHOUT[t]
+            }),
+        }
+    }
+
+    /// The present faces (of `here`) with no coface, and with exactly one.
+    fn facets_and_free(&self, here: u8) -> (u8, u8) {
+        let (mut one, mut more) = (0u8, 0u8);
+        for &side in &self.sides {
+            more |= one & side;
+            one ^= side;
+        }
+        (here & !(one | more), here & one & !more)
+    }
+
+    /// The sub-step of the free pair of the face of mask `m`, which has one coface.
+    fn sub_step_of(&self, m: u8) -> usize {
+        let i = self
+            .sides
+            .iter()
+            .position(|side| side & (1 << m) != 0)
+            .expect("a free face has a coface");
+        SubStep::index(i / 2, i % 2 == 1, m.count_ones() + 1)
+    }
+}
+
 /// The free faces waiting for one sub-step, in buckets of [`SLAB_PLANES`] z planes by
 /// anchor. A sub-step sorts and runs each bucket on its own, and the faces that its pairs
 /// free land in the buckets of the neighbouring slabs, so no step of a layer sorts or
@@ -232,7 +289,10 @@ impl Queue {
     }
 }
 
-/// One bit per face of a slab, all clear between uses: deduplicates a bucket in linear time.
+/// One bit per face of a slab that one sub-step can queue, all clear between uses:
+/// deduplicates a bucket in linear time. A sub-step's faces g have one or two masks
+/// ([`SubStep::g_slot`]), so two bits per grid point suffice, a quarter of a bitmap of
+/// every face: the bitmap stays in cache beside the slab's grid points.
 struct SeenFaces {
     bits: Vec<u64>,
 }
@@ -240,23 +300,56 @@ struct SeenFaces {
 impl SeenFaces {
     fn new(slab: usize) -> Self {
         Self {
-            bits: vec![0; (slab * 8).div_ceil(64)],
+            bits: vec![0; (slab * 2).div_ceil(64)],
         }
     }
 
-    /// Drops the repeated entries of `bucket`, whose packed faces are `first` or above,
-    /// within a slab, keeping the first copy of each.
-    fn dedup(&mut self, bucket: &mut Vec<u32>, first: u32) {
+    /// Drops the repeated entries of `bucket`, faces g of `step` anchored in a slab from
+    /// `first`, keeping the first copy of each.
+    fn dedup(&mut self, bucket: &mut Vec<u32>, first: usize, step: SubStep) {
+        let bit_of = |e: u32| {
+            let g = unpack(e);
+            2 * (g.anchor - first) + step.g_slot(g.mask)
+        };
         bucket.retain(|&e| {
-            let i = (e - first) as usize;
+            let i = bit_of(e);
             let (word, bit) = (&mut self.bits[i / 64], 1u64 << (i % 64));
             let fresh = *word & bit == 0;
             *word |= bit;
             fresh
         });
         for &e in bucket.iter() {
-            self.bits[(e - first) as usize / 64] = 0;
+            self.bits[bit_of(e) / 64] = 0;
         }
+    }
+}
+
+/// Scratch of type `T` kept for each worker thread of the pool across sub-steps: rayon's
+/// `map_init` would build one for each split of every parallel loop, and a slab's bitmap
+/// ([`SeenFaces`], 130 KiB at 512³ voxels) would be allocated and zeroed several times per
+/// sub-step.
+struct PerThread<T> {
+    slots: Vec<Mutex<Option<T>>>,
+}
+
+impl<T> PerThread<T> {
+    /// Slots for the threads of the current pool, and one for any other thread.
+    fn new() -> Self {
+        Self {
+            slots: (0..=rayon::current_num_threads())
+                .map(|_| Mutex::new(None))
+                .collect(),
+        }
+    }
+
+    /// Runs `job` on this thread's scratch, made by `make` on first use.
+    fn with<R>(&self, make: impl FnOnce() -> T, job: impl FnOnce(&mut T) -> R) -> R {
+        let last = self.slots.len() - 1;
+        let i = rayon::current_thread_index().map_or(last, |i| i.min(last));
+        let mut slot = self.slots[i]
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
+        job(slot.get_or_insert_with(make))
     }
 }
 
@@ -275,6 +368,73 @@ impl Fresh {
     }
 }
 
+/// The rows of X (grid points one x line apart, as offsets from g's anchor) that
+/// [`Collapser::examine_pair`] reads after removing a pair (f, g) of one sub-step with one
+/// mask of g: the anchors of the facets of f and g, and of their cofaces, with x
+/// neighbours counted in the same row (they usually share its cache line). The rows
+/// depend on the sub-step: an upper pair reaches two strides below g along its
+/// direction, a lower one only one, so a fixed neighbourhood would miss lines or fetch
+/// lines never read.
+#[derive(Clone, Copy, Debug, Default)]
+struct PairRows {
+    offsets: [usize; PairRows::MAX],
+    len: usize,
+}
+
+impl PairRows {
+    /// More rows than any pair reads (at most 3 y by 3 z offsets, bounded in the tests).
+    const MAX: usize = 9;
+
+    /// The rows read for g of mask `g_mask` in `step`; none when `g_mask` cannot be the g
+    /// of the sub-step (it spans the sub-step's direction).
+    fn new(g_mask: u8, step: SubStep, strides: [usize; 3]) -> Self {
+        let mut rows = Self::default();
+        if g_mask & (1 << step.t) != 0 {
+            return rows;
+        }
+        let unit = |t: usize| std::array::from_fn::<i64, 3, _>(|a| i64::from(a == t));
+        let add = |p: [i64; 3], q: [i64; 3], sign: i64| std::array::from_fn(|a| p[a] + sign * q[a]);
+        let f_mask = g_mask | (1 << step.t);
+        let f_pos = if step.upper {
+            add([0; 3], unit(step.t), -1)
+        } else {
+            [0; 3]
+        };
+        let facets = |pos: [i64; 3], mask: u8| {
+            (0..3)
+                .filter(move |t| mask & (1 << t) != 0)
+                .flat_map(move |t| {
+                    let m = mask & !(1 << t);
+                    [(pos, m), (add(pos, unit(t), 1), m)]
+                })
+        };
+        let examined = facets(f_pos, f_mask)
+            .filter(|&(pos, m)| (pos, m) != ([0; 3], g_mask))
+            .chain(facets([0; 3], g_mask));
+        for (pos, mask) in examined {
+            rows.insert(pos, strides);
+            for t in (0..3).filter(|t| mask & (1 << t) == 0) {
+                rows.insert(add(pos, unit(t), -1), strides);
+            }
+        }
+        rows
+    }
+
+    /// Adds the row of the grid point at `pos` relative to g, unless already there.
+    fn insert(&mut self, pos: [i64; 3], strides: [usize; 3]) {
+        let offset = (pos[1] * strides[1] as i64 + pos[2] * strides[2] as i64) as usize;
+        if !self.offsets().contains(&offset) {
+            assert!(self.len < Self::MAX, "a pair reads more rows than expected");
+            self.offsets[self.len] = offset;
+            self.len += 1;
+        }
+    }
+
+    fn offsets(&self) -> &[usize] {
+        &self.offsets[..self.len]
+    }
+}
+
 struct Collapser<'a> {
     x: &'a CubicalComplex,
     w: &'a CubicalComplex,
@@ -282,13 +442,21 @@ struct Collapser<'a> {
     /// Border(X) is the set of their faces, so f ∈ L is read on f's cofaces (see
     /// [`Collapser::in_border_closure`]) instead of writing whole closures.
     tops: CubicalComplex,
+    /// Whether each chunk of 2^[`TOUCHED_CHUNK_BITS`] grid points of `tops` holds a mark:
+    /// clearing the marked chunks only costs less than a memset of the whole grid at each
+    /// layer, and less than keeping the list of marked faces (four bytes each).
+    touched: Vec<AtomicBool>,
     strides: [usize; 3],
     /// Sum of the strides of each set of axes (bit t for axis t).
     offsets: [usize; 8],
     /// Grid points per slab.
     slab: usize,
+    /// What the removal of a pair reads around it, by sub-step and mask of g.
+    rows: Vec<[PairRows; 8]>,
     options: &'a CollapseOptions<'a>,
     queues: Vec<Queue>,
+    seen: PerThread<SeenFaces>,
+    fresh: PerThread<Fresh>,
     /// Entries in all queues, duplicates included.
     queued: AtomicUsize,
     faces_at_start: u64,
@@ -307,13 +475,23 @@ impl<'a> Collapser<'a> {
         let faces_at_start = x.face_counts().iter().sum::<usize>() as u64;
         Self {
             tops: CubicalComplex::empty(x.shape()),
+            touched: (0..x.grid_len().div_ceil(1 << TOUCHED_CHUNK_BITS))
+                .map(|_| AtomicBool::new(false))
+                .collect(),
             x,
             w,
             strides,
             offsets,
             slab,
+            rows: (0..SUB_STEPS)
+                .map(|b| {
+                    std::array::from_fn(|g| PairRows::new(g as u8, SubStep::from_index(b), strides))
+                })
+                .collect(),
             options,
             queues: (0..SUB_STEPS).map(|_| Queue::new(slabs)).collect(),
+            seen: PerThread::new(),
+            fresh: PerThread::new(),
             queued: AtomicUsize::new(0),
             faces_at_start,
         }
@@ -343,13 +521,14 @@ impl<'a> Collapser<'a> {
                 break;
             }
             stats.layers += 1;
+            if let Some(dates) = self.options.dates {
+                dates.prepare_layer(stats.layers);
+            }
             for b in 0..SUB_STEPS {
                 stats.removed_pairs += self.sub_step(b, stats.layers) as u64;
                 stats.peak_queue = stats.peak_queue.max(self.queued.load(Relaxed));
             }
-            // Clearing the whole grid of marks costs a memset of one byte per grid point,
-            // less than keeping the list of marked faces (four bytes each) to clear them.
-            self.tops.clear();
+            self.clear_border_marks();
             if let Some(progress) = self.options.progress {
                 let removed = 2 * stats.removed_pairs;
                 progress(removed as f64 / self.faces_at_start.max(1) as f64);
@@ -437,17 +616,23 @@ impl<'a> Collapser<'a> {
         (0..self.slabs()).into_par_iter().for_each(|k| {
             let mut found = vec![Vec::new(); SUB_STEPS];
             for anchor in this.slab_range(k) {
-                let bits = this.x.bits(anchor);
-                for mask in (0..8u8).filter(|m| bits & (1 << m) != 0) {
+                let here = this.x.bits(anchor);
+                if here == 0 {
+                    continue;
+                }
+                // A present face is anchored inside the padding: the points below exist.
+                let below = this.strides.map(|stride| this.x.bits(anchor - stride));
+                let counts = CofaceCounts::new(here, below);
+                let (facets, free) = counts.facets_and_free(here);
+                let mut faces = facets | free;
+                while faces != 0 {
+                    let mask = faces.trailing_zeros() as u8;
+                    faces &= faces - 1;
                     let face = Face { anchor, mask };
-                    match this.cofaces(face) {
-                        Cofaces::None => {
-                            if let Some(dates) = this.options.dates {
-                                dates.record_birth(face, 0);
-                            }
-                        }
-                        Cofaces::One(b) => found[b].push(pack(face)),
-                        Cofaces::Many => {}
+                    if free & (1 << mask) != 0 {
+                        found[counts.sub_step_of(mask)].push(pack(face));
+                    } else if let Some(dates) = this.options.dates {
+                        dates.record_birth(face, 0);
                     }
                 }
             }
@@ -461,28 +646,68 @@ impl<'a> Collapser<'a> {
 
     /// Drops the queued faces that are no longer free and marks the f of every remaining
     /// free pair, which defines L. Returns the number of free faces outside W.
+    ///
+    /// One task per slab runs all the sub-steps' buckets of the slab, so that its grid
+    /// points are read from cache after the first bucket, and the slabs run in two phases
+    /// of one parity, as in [`Collapser::sub_step`]: a task marks faces f anchored in its
+    /// slab or one plane below, so while a phase runs each byte of L's marks is written by
+    /// one task only, with a plain load and store.
     fn build_border_closure(&self) -> usize {
-        (0..SUB_STEPS * self.slabs())
-            .into_par_iter()
-            .map(|i| {
-                let (b, k) = (i / self.slabs(), i % self.slabs());
-                let step = SubStep::from_index(b);
-                let mut bucket = self.queues[b].bucket(k);
-                let before = bucket.len();
-                bucket.retain(|&e| {
-                    let g = unpack(e);
-                    self.x.contains(g) && self.x.contains(self.coface(g, step))
-                });
-                self.queued.fetch_sub(before - bucket.len(), Relaxed);
-                for &e in bucket.iter() {
-                    self.tops.insert(self.coface(unpack(e), step));
-                }
-                bucket
-                    .iter()
-                    .filter(|&&e| !self.w.contains(unpack(e)))
-                    .count()
+        (0..2)
+            .map(|parity| {
+                (parity..self.slabs())
+                    .into_par_iter()
+                    .step_by(2)
+                    .map(|k| self.mark_border_of_slab(k))
+                    .sum::<usize>()
             })
             .sum()
+    }
+
+    /// [`Collapser::build_border_closure`] for the buckets of slab `k`.
+    fn mark_border_of_slab(&self, k: usize) -> usize {
+        let mut removable = 0;
+        for (b, queue) in self.queues.iter().enumerate() {
+            let step = SubStep::from_index(b);
+            let mut bucket = queue.bucket(k);
+            let before = bucket.len();
+            let mut kept = 0;
+            for i in 0..before {
+                if let Some(&ahead) = bucket.get(i + PREFETCH_AHEAD) {
+                    let g = unpack(ahead);
+                    self.x.prefetch(g.anchor);
+                    self.x.prefetch(self.coface(g, step).anchor);
+                }
+                let e = bucket[i];
+                let g = unpack(e);
+                let f = self.coface(g, step);
+                if self.x.contains(g) && self.x.contains(f) {
+                    self.tops.insert_unshared(f);
+                    self.touched[f.anchor >> TOUCHED_CHUNK_BITS].store(true, Relaxed);
+                    removable += usize::from(!self.w.contains(g));
+                    bucket[kept] = e;
+                    kept += 1;
+                }
+            }
+            bucket.truncate(kept);
+            self.queued.fetch_sub(before - kept, Relaxed);
+        }
+        removable
+    }
+
+    /// Clears L's marks at the end of a layer, in the chunks that hold some. After the
+    /// first layers the free faces are few and most of the grid holds none.
+    fn clear_border_marks(&mut self) {
+        let Self { tops, touched, .. } = self;
+        tops.cells_mut()
+            .par_chunks_mut(1 << TOUCHED_CHUNK_BITS)
+            .zip(touched.par_iter_mut())
+            .with_min_len(64)
+            .filter(|(_, touched)| touched.load(Relaxed))
+            .for_each(|(cells, touched)| {
+                cells.iter_mut().for_each(|c| *c.get_mut() = 0);
+                *touched.get_mut() = false;
+            });
     }
 
     /// One sub-step of `layer`: removes the free pairs of queue `b` that are in L and not
@@ -502,20 +727,23 @@ impl<'a> Collapser<'a> {
             let phase: Vec<(usize, Vec<u32>)> = (parity..self.slabs())
                 .into_par_iter()
                 .step_by(2)
-                .map_init(
-                    || SeenFaces::new(self.slab),
-                    |seen, k| (k, self.try_remove_bucket(b, k, step, layer, seen)),
-                )
+                .map(|k| {
+                    let pairs = self.seen.with(
+                        || SeenFaces::new(self.slab),
+                        |seen| self.try_remove_bucket(b, k, step, layer, seen),
+                    );
+                    (k, pairs)
+                })
                 .filter(|(_, pairs)| !pairs.is_empty())
                 .collect();
             removed.extend(phase);
         }
         let count = removed.iter().map(|(_, pairs)| pairs.len()).sum();
-        removed
-            .par_iter()
-            .for_each_init(Fresh::new, |fresh, (k, pairs)| {
+        removed.par_iter().for_each(|(k, pairs)| {
+            self.fresh.with(Fresh::new, |fresh| {
                 self.after_removals(*k, pairs, step, layer, fresh)
-            });
+            })
+        });
         count
     }
 
@@ -533,13 +761,7 @@ impl<'a> Collapser<'a> {
     ) -> Vec<u32> {
         let mut bucket = self.queues[b].bucket(k);
         let before = bucket.len();
-        seen.dedup(
-            &mut bucket,
-            pack(Face {
-                anchor: k * self.slab,
-                mask: 0,
-            }),
-        );
+        seen.dedup(&mut bucket, k * self.slab, step);
         let (removed, kept) =
             with_const_axis!(step.t, T => self.try_remove_along::<T>(&mut bucket, step, layer));
         bucket.truncate(kept);
@@ -559,11 +781,14 @@ impl<'a> Collapser<'a> {
         layer: u32,
     ) -> (Vec<u32>, usize) {
         let step = SubStep { t: T, ..step };
-        let mut removed = Vec::new();
+        let mut removed = Vec::with_capacity(bucket.len());
         let mut kept = 0;
         for i in 0..bucket.len() {
             if let Some(&ahead) = bucket.get(i + PREFETCH_AHEAD) {
                 self.prefetch_pair(unpack(ahead), step);
+            }
+            if let Some(&nearer) = bucket.get(i + PREFETCH_AHEAD / 2) {
+                self.prefetch_guard(unpack(nearer), step, layer);
             }
             let e = bucket[i];
             let g = unpack(e);
@@ -581,18 +806,40 @@ impl<'a> Collapser<'a> {
     }
 
     /// Prefetches what [`Collapser::try_remove`] first reads of the pair of `g`: the bytes
-    /// of g and f in X, of g in W, of f in L's marks, and for an edge f guarded its birth
-    /// and what the guard reads.
+    /// of g and f in X, of g in W, of f and the faces containing it in L's marks (see
+    /// [`Collapser::in_border_closure`]: anchored lower along f's free axes, a row or a
+    /// plane away for y and z), and for an edge f guarded its birth and what the guard
+    /// reads.
     #[inline]
     fn prefetch_pair(&self, g: Face, step: SubStep) {
         let f = self.coface(g, step);
         self.x.prefetch(g.anchor);
         self.x.prefetch(f.anchor);
         self.w.prefetch(g.anchor);
-        self.tops.prefetch(f.anchor);
-        if let (Some(guard), Some(dates), 1) = (self.options.guard, self.options.dates, step.d) {
+        let rows = 6 & !f.mask;
+        let mut lower = rows;
+        loop {
+            self.tops
+                .prefetch(f.anchor.wrapping_sub(self.offsets[lower as usize]));
+            if lower == 0 {
+                break;
+            }
+            lower = (lower - 1) & rows;
+        }
+        if let (Some(dates), Some(_), 1) = (self.options.dates, self.options.guard, step.d) {
             dates.prefetch(f);
-            guard.prefetch(f);
+        }
+    }
+
+    /// Prefetches what the guard reads for the edge f of the pair of `g`, given its birth,
+    /// which [`Collapser::prefetch_pair`] loaded some entries earlier: a guard reads
+    /// nothing for most edges (see [`EdgeGuard::prefetch`]), and fetching their lines
+    /// anyway would take memory bandwidth from the loads that are needed.
+    #[inline]
+    fn prefetch_guard(&self, g: Face, step: SubStep, layer: u32) {
+        if let (Some(guard), Some(dates), 1) = (self.options.guard, self.options.dates, step.d) {
+            let f = self.coface(g, step);
+            guard.prefetch(f, dates.birth(f).map_or(layer, u32::from), layer);
         }
     }
 
@@ -673,11 +920,12 @@ impl<'a> Collapser<'a> {
         layer: u32,
         push: &mut impl FnMut(Face, usize),
     ) {
+        let b = SubStep::index(step.t, step.upper, step.d);
         // The same sub-step, its direction a constant.
         let step = SubStep { t: T, ..step };
         for (i, &e) in removed.iter().enumerate() {
             if let Some(&ahead) = removed.get(i + PREFETCH_AHEAD) {
-                self.prefetch_neighbourhood(unpack(ahead).anchor);
+                self.prefetch_neighbourhood(unpack(ahead), b);
             }
             let g = unpack(e);
             with_const_mask!(g.mask, G => self.examine_pair::<T, G>(g.anchor, step, layer, push));
@@ -730,15 +978,12 @@ impl<'a> Collapser<'a> {
         }
     }
 
-    /// Prefetches the grid points of X one row or plane away from `anchor`, where
-    /// [`Collapser::after_removals`] reads the faces and cofaces around a removed pair.
+    /// Prefetches the rows of X that [`Collapser::examine_pair`] reads around the removed
+    /// pair of `g` (see [`PairRows`]).
     #[inline]
-    fn prefetch_neighbourhood(&self, anchor: usize) {
-        let [_, sy, sz] = self.strides;
-        for dz in [0, sz, sz.wrapping_neg()] {
-            for dy in [0, sy, sy.wrapping_neg()] {
-                self.x.prefetch(anchor.wrapping_add(dz).wrapping_add(dy));
-            }
+    fn prefetch_neighbourhood(&self, g: Face, b: usize) {
+        for &offset in self.rows[b][g.mask as usize].offsets() {
+            self.x.prefetch(g.anchor.wrapping_add(offset));
         }
     }
 
@@ -792,6 +1037,91 @@ enum Outcome {
 mod tests {
     use super::*;
     use proptest::prelude::*;
+    use std::collections::BTreeSet;
+
+    /// The rows read around a removed pair, from the complex's own face iterators: the
+    /// facets of f but g, the facets of g, and the cofaces of each.
+    fn rows_read(c: &CubicalComplex, g: Face, step: SubStep) -> BTreeSet<usize> {
+        let f_anchor = if step.upper {
+            g.anchor - c.stride(step.t)
+        } else {
+            g.anchor
+        };
+        let f = Face {
+            anchor: f_anchor,
+            mask: g.mask | (1 << step.t),
+        };
+        let examined = c
+            .facets_of(f)
+            .map(|(h, _, _)| h)
+            .filter(|&h| h != g)
+            .chain(c.facets_of(g).map(|(h, _, _)| h));
+        let [_, gy, gz] = c.corner(g);
+        let mut rows = BTreeSet::new();
+        for h in examined {
+            for anchor in std::iter::once(h.anchor).chain(c.cofaces_of(h).map(|(k, _, _)| k.anchor))
+            {
+                let [_, y, z] = c.corner(Face { anchor, mask: 0 });
+                let offset = (y - gy) * c.stride(1) as i64 + (z - gz) * c.stride(2) as i64;
+                rows.insert(offset as usize);
+            }
+        }
+        rows
+    }
+
+    proptest! {
+        /// The bit-parallel counts agree with the complex's own facet and free-face tests
+        /// on every face of a random grid of bytes (not a complex: counting needs none).
+        #[test]
+        fn coface_counts_agree_with_facets_and_free_faces(
+            bytes in proptest::collection::vec(any::<u8>(), 5 * 5 * 5),
+        ) {
+            let c = CubicalComplex::empty([3, 3, 3]);
+            for (i, &byte) in bytes.iter().enumerate() {
+                let corner = [i % 5, i / 5 % 5, i / 25].map(|v| v as i64);
+                for mask in (0..8u8).filter(|m| byte & (1 << m) != 0) {
+                    c.insert(c.face_at(corner, mask));
+                }
+            }
+            let strides = [0, 1, 2].map(|t| c.stride(t));
+            for corner in (0..27).map(|i| [1 + i % 3, 1 + i / 3 % 3, 1 + i / 9].map(|v| v as i64)) {
+                let anchor = c.face_at(corner, 0).anchor;
+                let here = c.bits(anchor);
+                let counts = CofaceCounts::new(here, strides.map(|s| c.bits(anchor - s)));
+                let (facets, free) = counts.facets_and_free(here);
+                for mask in 0..8u8 {
+                    let face = Face { anchor, mask };
+                    prop_assert_eq!(facets & (1 << mask) != 0, c.is_facet(face));
+                    let expected = c
+                        .free_coface(face)
+                        .filter(|_| c.contains(face))
+                        .map(|(f, t, upper)| SubStep::index(t, upper, f.dim()));
+                    let got = (free & (1 << mask) != 0).then(|| counts.sub_step_of(mask));
+                    prop_assert_eq!(got, expected, "{:?}", face);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn pair_rows_are_the_rows_the_examination_reads() {
+        let c = CubicalComplex::empty([7, 6, 5]);
+        let strides = [0, 1, 2].map(|t| c.stride(t));
+        for b in 0..SUB_STEPS {
+            let step = SubStep::from_index(b);
+            for mask in 0..8u8 {
+                let rows = PairRows::new(mask, step, strides);
+                let got: BTreeSet<usize> = rows.offsets().iter().copied().collect();
+                assert_eq!(got.len(), rows.offsets().len(), "repeated rows");
+                if mask & (1 << step.t) != 0 {
+                    assert!(got.is_empty());
+                } else if mask.count_ones() + 1 == step.d {
+                    let g = c.face_at([2, 2, 2], mask);
+                    assert_eq!(got, rows_read(&c, g, step), "sub-step {b}, mask {mask}");
+                }
+            }
+        }
+    }
 
     proptest! {
         /// A bucket with repeats, in any order, keeps the first copy of each face, in order,
@@ -799,12 +1129,22 @@ mod tests {
         #[test]
         fn seen_faces_dedup_keeps_first_copies_in_order(
             slab in 1usize..200,
-            first in 0u32..1000,
-            picks in proptest::collection::vec(any::<u32>(), 0..400),
+            first in 0usize..1000,
+            b in 0..SUB_STEPS,
+            picks in proptest::collection::vec((any::<usize>(), any::<bool>()), 0..400),
         ) {
             let mut seen = SeenFaces::new(slab);
-            let span = (slab * 8) as u32;
-            let bucket: Vec<u32> = picks.iter().map(|p| first + p % span).collect();
+            let step = SubStep::from_index(b);
+            let masks: Vec<u8> = (0..8u8)
+                .filter(|m| m & (1 << step.t) == 0 && m.count_ones() + 1 == step.d)
+                .collect();
+            let bucket: Vec<u32> = picks
+                .iter()
+                .map(|&(p, second)| {
+                    let mask = masks[usize::from(second) % masks.len()];
+                    pack(Face { anchor: first + p % slab, mask })
+                })
+                .collect();
             let mut expected = Vec::new();
             for &e in &bucket {
                 if !expected.contains(&e) {
@@ -813,7 +1153,7 @@ mod tests {
             }
             for _ in 0..2 {
                 let mut got = bucket.clone();
-                seen.dedup(&mut got, first);
+                seen.dedup(&mut got, first, step);
                 prop_assert_eq!(&got, &expected);
             }
             prop_assert!(seen.bits.iter().all(|&w| w == 0));
