@@ -1,7 +1,8 @@
 //! Progressive rendering: passes of a few samples per pixel over tiles, in parallel.
 //!
 //! The image is reproducible: each camera sample draws from its own stream keyed by
-//! `(seed, pixel, sample index)` ([`IndependentSampler::for_sample`]), tiles are splatted
+//! `(seed, pixel, sample index)` ([`PixelSampling::for_sample`], with the pattern of the
+//! camera's `<sampler>`), tiles are splatted
 //! into their own [`ImageBlock`]s and merged in a fixed order, so the same seed and sample
 //! count give the same bits for any number of threads. Pixels are keyed and tiles cut in
 //! the full frame ([`FilmDesc::pixel_index`], [`FilmDesc::sample_tiles`]), so a crop window
@@ -9,13 +10,19 @@
 //! both), a crop equals that window of the full render bit for bit; without it, so do the
 //! pixels whose filter footprint stays in the window.
 //!
+//! The stratified samplers (`stratified`, `multijitter`, `ldsampler`) spread a pixel's
+//! samples over strata made for the whole sample count, so they need it in advance: an spp
+//! budget of `n` stratifies over `n` (rounded up as Mitsuba rounds it; the caller should ask
+//! for the rounded count, else the last strata are left out), and a time budget, whose count
+//! is unknown, falls back to `independent` samples ([`RenderSettings::sampling`]).
+//!
 //! [`FilmDesc::pixel_index`]: crate::film::FilmDesc::pixel_index
 //! [`FilmDesc::sample_tiles`]: crate::film::FilmDesc::sample_tiles
 
 use crate::film::{Film, ImageBlock, PixelRect};
 use crate::math::{Ray, Spectrum, Vec2};
 use crate::sampler::Sampler;
-use crate::samplers::IndependentSampler;
+use crate::samplers::{PixelSampling, SamplerKind};
 use crate::sensors::Camera;
 use rayon::prelude::*;
 use std::ops::{ControlFlow, Range};
@@ -54,6 +61,16 @@ impl RenderSettings {
             tile_size: 32,
         }
     }
+
+    /// The sample pattern a render of `kind`'s sampler uses under this budget: `kind`
+    /// stratified over the spp budget, or `independent` under a time budget (the count that
+    /// stratification needs is then unknown).
+    pub fn sampling(&self, kind: SamplerKind) -> PixelSampling {
+        match self.budget {
+            RenderBudget::Spp(n) => PixelSampling::new(kind, n),
+            RenderBudget::Time(_) => PixelSampling::independent(),
+        }
+    }
 }
 
 /// The state after a pass, given to the pass callback.
@@ -81,8 +98,8 @@ pub struct Rendered {
 }
 
 /// Bytes that [`render`] allocates for `camera`'s image (its crop window), plus the developed image and one
-/// encoded copy of it that writing it out needs: the film's `f64` sums (32 B per pixel), one
-/// pass of tile blocks with their filter borders (`f32` sums, 16 B per pixel), and 12 + 12 B
+/// encoded copy of it that writing it out needs: the film's `f64` sums (40 B per pixel), one
+/// pass of tile blocks with their filter borders (`f32` sums, 20 B per pixel), and 12 + 12 B
 /// per pixel for the RGB image and its copy. The scene is not counted. Callers compare it
 /// with the memory available before rendering, since the allocations happen at once.
 pub fn peak_memory_estimate(camera: &Camera, settings: &RenderSettings) -> u64 {
@@ -95,7 +112,7 @@ pub fn peak_memory_estimate(camera: &Camera, settings: &RenderSettings) -> u64 {
         .map(|r| (u64::from(r.width) + 2 * border) * (u64::from(r.height) + 2 * border))
         .sum();
     let pixels = u64::from(width) * u64::from(height);
-    pixels * (32 + 12 + 12) + blocks * 16
+    pixels * (40 + 12 + 12) + blocks * 20
 }
 
 /// Renders `camera`'s image with `radiance`, the estimate of the radiance arriving along a
@@ -119,6 +136,7 @@ where
     let mut film = Film::new(camera.film);
     let tiles = camera.film.sample_tiles(settings.tile_size);
     let per_pass = settings.spp_per_pass.max(1);
+    let sampling = settings.sampling(camera.sampler.kind);
     let mut spp = 0;
     let mut cancelled = false;
     loop {
@@ -134,14 +152,12 @@ where
             .map(|&rect| {
                 let go = !cancel.load(Ordering::Relaxed);
                 go.then(|| {
-                    render_tile(
-                        camera,
-                        &film,
-                        rect,
-                        samples.clone(),
-                        settings.seed,
-                        radiance,
-                    )
+                    let streams = Streams {
+                        sampling,
+                        seed: settings.seed,
+                        samples: samples.clone(),
+                    };
+                    render_tile(camera, &film, rect, &streams, radiance)
                 })
             })
             .collect();
@@ -171,13 +187,19 @@ where
     }
 }
 
-/// Samples `samples` of every pixel of `rect` into a new block.
+/// Which samples a pass takes, and from which streams.
+struct Streams {
+    sampling: PixelSampling,
+    seed: u64,
+    samples: Range<u32>,
+}
+
+/// Takes the pass's samples of every pixel of `rect` into a new block.
 fn render_tile<F>(
     camera: &Camera,
     film: &Film,
     rect: PixelRect,
-    samples: Range<u32>,
-    seed: u64,
+    streams: &Streams,
     radiance: &F,
 ) -> ImageBlock
 where
@@ -190,8 +212,8 @@ where
     for y in rect.y0..rect.y0 + rect.height as i32 {
         for x in rect.x0..rect.x0 + rect.width as i32 {
             let pixel = camera.film.pixel_index(x, y);
-            for s in samples.clone() {
-                let mut sampler = IndependentSampler::for_sample(seed, pixel, s.into());
+            for s in streams.samples.clone() {
+                let mut sampler = streams.sampling.for_sample(streams.seed, pixel, s);
                 let p = Vec2::new(x as f32, y as f32) + sampler.next_2d();
                 // Mitsuba's aperture sample when the sensor has none to draw.
                 let aperture = if lens {
@@ -213,8 +235,7 @@ mod tests {
     use super::*;
     use crate::film::{FilmDesc, Filter};
     use crate::math::{Mat4, Vec3};
-    use crate::samplers::Pcg32;
-    use crate::samplers::SamplerDesc;
+    use crate::samplers::{Pcg32, SamplerDesc};
     use crate::sensors::{PerspectiveSensor, Sensor, ThinLensSensor};
 
     fn camera(width: u32, height: u32, filter: Filter) -> Camera {
@@ -428,6 +449,85 @@ mod tests {
             (var / expected_var - 1.0).abs() < 0.15,
             "{var} vs {expected_var}"
         );
+    }
+
+    /// The stratified samplers' images also depend only on the seed: not on the thread
+    /// count (bits), nor on the split into passes and tiles (rounding).
+    #[test]
+    fn stratified_images_do_not_depend_on_threads_or_passes() {
+        let kinds = [
+            SamplerKind::Stratified { jitter: true },
+            SamplerKind::MultiJitter { jitter: true },
+            SamplerKind::LowDiscrepancy,
+        ];
+        for kind in kinds {
+            let mut cam = camera(
+                19,
+                13,
+                Filter::Mitchell {
+                    b: 1.0 / 3.0,
+                    c: 1.0 / 3.0,
+                },
+            );
+            cam.sampler.kind = kind;
+            let mut a = RenderSettings::new(RenderBudget::Spp(16));
+            a.tile_size = 5;
+            a.seed = 9;
+            let mut b = a;
+            b.spp_per_pass = 5;
+            b.tile_size = 16;
+            let one = run(&cam, &a, 1).film.develop();
+            assert_eq!(one, run(&cam, &a, 3).film.develop(), "{kind:?}");
+            for (pa, pb) in one.data.iter().zip(run(&cam, &b, 2).film.develop().data) {
+                for c in 0..3 {
+                    assert!(
+                        (pa[c] - pb[c]).abs() <= 1e-5 * pb[c].abs().max(1.0),
+                        "{kind:?}"
+                    );
+                }
+            }
+        }
+    }
+
+    /// The camera's sampler reaches the integrator: with a box filter, a pixel's value is the
+    /// mean of a smooth function of its second 2D draw, whose spread across pixels a
+    /// stratified sampler shrinks far below independent's; a time budget renders
+    /// independent samples.
+    #[test]
+    fn renders_use_the_cameras_sampler() {
+        let smooth = |_: &Ray, s: &mut dyn Sampler| {
+            let u = s.next_2d();
+            Spectrum::splat((u.x + 0.5 * u.y).exp())
+        };
+        let spread = |kind, budget| {
+            let mut cam = camera(32, 24, Filter::default_box());
+            cam.sampler.kind = kind;
+            let cancel = AtomicBool::new(false);
+            let mut settings = RenderSettings::new(budget);
+            settings.spp_per_pass = 16;
+            let img = render(&cam, &smooth, &settings, &cancel, &mut |_| {
+                ControlFlow::Break(())
+            })
+            .film
+            .develop();
+            let v: Vec<f64> = img.data.iter().map(|p| f64::from(p[0])).collect();
+            let mean = v.iter().sum::<f64>() / v.len() as f64;
+            v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / v.len() as f64
+        };
+        let independent = spread(SamplerKind::Independent, RenderBudget::Spp(16));
+        for kind in [
+            SamplerKind::Stratified { jitter: true },
+            SamplerKind::MultiJitter { jitter: true },
+            SamplerKind::LowDiscrepancy,
+        ] {
+            let v = spread(kind, RenderBudget::Spp(16));
+            assert!(v < 0.25 * independent, "{kind:?}: {v} vs {independent}");
+            let timed = spread(kind, RenderBudget::Time(Duration::ZERO));
+            assert!(
+                timed > 0.5 * independent,
+                "{kind:?} timed: {timed} vs {independent}"
+            );
+        }
     }
 
     #[test]
