@@ -1,5 +1,6 @@
 //! `skeltrace compare`: error metrics of an image against a reference.
 
+use crate::output::print_line;
 use anyhow::bail;
 use skeltrace_render::image_io::{read_rgb, RgbImage};
 use skeltrace_render::metrics;
@@ -31,9 +32,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         );
     }
     let (a, b) = (&image.data, &reference.data);
-    println!("mse {:.9e}", metrics::mse(a, b)?);
-    println!("relmse {:.9e}", metrics::rel_mse(a, b)?);
-    println!("srgb8_mse {:.6}", metrics::srgb8_mse(a, b)?);
+    print_line(&format!("mse {:.9e}", metrics::mse(a, b)?))?;
+    print_line(&format!("relmse {:.9e}", metrics::rel_mse(a, b)?))?;
+    print_line(&format!("srgb8_mse {:.6}", metrics::srgb8_mse(a, b)?))?;
     Ok(())
 }
 

@@ -36,6 +36,10 @@ fn main() {
         Command::Compare(args) => compare::run(args),
     };
     if let Err(err) = result {
+        if output::is_broken_pipe(&err) {
+            // The reader of our output has gone (`| head`): nothing left to tell anyone.
+            std::process::exit(0);
+        }
         eprintln!("skeltrace: error: {err:#}");
         std::process::exit(1);
     }

@@ -1,7 +1,27 @@
-//! Checks on output paths shared by the subcommands.
+//! What the subcommands share about their outputs: checks on output paths, and printing
+//! to standard output.
 
 use anyhow::bail;
+use std::io::Write;
 use std::path::Path;
+
+/// Prints `line` and a newline on standard output. Unlike `println!`, a closed pipe
+/// (`skeltrace compare a b | head -1`) is an error the caller can pass up, not a panic;
+/// [`is_broken_pipe`] tells `main` to end quietly then, as other Unix tools do.
+pub fn print_line(line: &str) -> std::io::Result<()> {
+    let mut out = std::io::stdout().lock();
+    writeln!(out, "{line}")?;
+    out.flush()
+}
+
+/// Whether `err` comes from writing to a pipe whose reader has gone.
+pub fn is_broken_pipe(err: &anyhow::Error) -> bool {
+    err.chain().any(|cause| {
+        cause
+            .downcast_ref::<std::io::Error>()
+            .is_some_and(|e| e.kind() == std::io::ErrorKind::BrokenPipe)
+    })
+}
 
 /// The output's directory must exist: checked before computing, the write checks the rest.
 pub fn check_output_dir(output: &Path) -> anyhow::Result<()> {

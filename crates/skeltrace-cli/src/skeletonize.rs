@@ -4,7 +4,7 @@
 //! pipeline, writes the skeleton in the format of OUTPUT's extension and prints a one-line
 //! summary. Nothing is written when anything fails.
 
-use crate::output::check_output_dir;
+use crate::output::{check_output_dir, print_line};
 use anyhow::{bail, Context};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use skeltrace_io::{Dtype, Order, RawSpec, ReadOptions, SkeletonFormat, SkeletonRecord};
@@ -77,10 +77,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         },
     )?;
     if !args.quiet {
-        println!(
-            "{}",
-            summary(&graph, &skeleton, started.elapsed(), &args.output)
-        );
+        print_line(&summary(&graph, &skeleton, started.elapsed(), &args.output))?;
     }
     Ok(())
 }

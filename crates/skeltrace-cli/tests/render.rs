@@ -271,6 +271,26 @@ fn checkpoints_are_written_every_k_spp() {
     );
 }
 
+/// `skeltrace compare a b | head -1`: when the reader has gone, the metrics cannot be
+/// printed, and the process ends quietly with status 0 instead of panicking in `println!`.
+#[test]
+fn compare_into_a_closed_pipe_ends_quietly() {
+    let dir = scratch("closed-pipe");
+    render_tiny(&dir, "a.exr", &["--spp", "1"]);
+    let (reader, writer) = std::io::pipe().unwrap();
+    // The reader is closed before the process starts, so its first write fails.
+    drop(reader);
+    let out = Command::new(env!("CARGO_BIN_EXE_skeltrace"))
+        .args(["compare", "a.exr", "a.exr"])
+        .current_dir(&dir)
+        .stdout(writer)
+        .stderr(std::process::Stdio::piped())
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{:?}: {}", out.status, stderr(&out));
+    assert!(stderr(&out).is_empty(), "{}", stderr(&out));
+}
+
 #[test]
 fn compare_prints_the_three_metrics_and_refuses_size_mismatches() {
     let dir = scratch("compare");
