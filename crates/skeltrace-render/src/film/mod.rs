@@ -281,6 +281,8 @@ pub struct ImageBlock {
     filter: Filter,
     /// `(Σ w·r, Σ w·g, Σ w·b, Σ w, Σ |w|)` per pixel of the bordered block, row-major.
     data: Vec<[f32; CHANNELS]>,
+    /// Scratch for [`ImageBlock::put`]: one sample's filter weights along x.
+    weights_x: Vec<f32>,
 }
 
 impl ImageBlock {
@@ -293,6 +295,7 @@ impl ImageBlock {
             border,
             filter,
             data: vec![[0.0; CHANNELS]; (w * h) as usize],
+            weights_x: Vec::new(),
         }
     }
 
@@ -318,14 +321,19 @@ impl ImageBlock {
         let y_lo = ((p.y - 0.5 - r).ceil() as i32).max(by);
         let x_hi = ((p.x - 0.5 + r).floor() as i32).min(bx + stride - 1);
         let y_hi = ((p.y - 0.5 + r).floor() as i32).min(by + rows - 1);
+        // The filter is separable: its weights along x are the same on every row.
+        let filter = self.filter;
+        self.weights_x.clear();
+        let eval_x = |x: i32| filter.eval(x as f32 + 0.5 - p.x);
+        self.weights_x.extend((x_lo..=x_hi).map(eval_x));
         for y in y_lo..=y_hi {
             let wy = self.filter.eval(y as f32 + 0.5 - p.y);
             if wy == 0.0 {
                 continue;
             }
             let row = ((y - by) * stride - bx) as isize;
-            for x in x_lo..=x_hi {
-                let w = wy * self.filter.eval(x as f32 + 0.5 - p.x);
+            for (&wx, x) in self.weights_x.iter().zip(x_lo..) {
+                let w = wy * wx;
                 let cell = &mut self.data[(row + x as isize) as usize];
                 cell[0] += w * l.x;
                 cell[1] += w * l.y;
