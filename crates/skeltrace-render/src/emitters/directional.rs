@@ -8,8 +8,8 @@
 //! point inside the scene). It is not an environment ([`EmitterFlags::infinite`] is false),
 //! so a scene may have one alongside an `envmap` or `constant` emitter.
 
-use super::{DirectionSample, Emitter, EmitterFlags};
-use crate::math::{Spectrum, Vec2, Vec3};
+use super::{DeltaEmitter, DirectionSample};
+use crate::math::{Spectrum, Vec3};
 
 /// A distant directional light.
 #[derive(Debug)]
@@ -34,28 +34,13 @@ impl DirectionalEmitter {
     }
 }
 
-impl Emitter for DirectionalEmitter {
-    fn sample_direction(&self, ref_p: Vec3, _u: Vec2) -> Option<(DirectionSample, Spectrum)> {
+impl DeltaEmitter for DirectionalEmitter {
+    fn sample_toward(&self, ref_p: Vec3) -> Option<(DirectionSample, Spectrum)> {
         let d = -self.direction;
         let ds = DirectionSample {
             delta: true,
             ..DirectionSample::at_infinity(ref_p, d, 1.0)
         };
         Some((ds, self.irradiance))
-    }
-
-    fn pdf_direction(&self, _ref_p: Vec3, _ds: &DirectionSample) -> f32 {
-        0.0
-    }
-
-    fn eval(&self, _n: Vec3, _wo: Vec3) -> Spectrum {
-        Spectrum::ZERO
-    }
-
-    fn flags(&self) -> EmitterFlags {
-        EmitterFlags {
-            delta: true,
-            infinite: false,
-        }
     }
 }

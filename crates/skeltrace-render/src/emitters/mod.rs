@@ -83,6 +83,57 @@ pub trait Emitter: Send + Sync + std::fmt::Debug {
     fn flags(&self) -> EmitterFlags;
 }
 
+/// A light that only next-event estimation reaches (Mitsuba's delta emitters: `point`,
+/// `spot`, `directional`): one direction from each point, no density, never hit by a ray.
+/// Its [`Emitter`] methods follow from [`DeltaEmitter::sample_toward`].
+pub trait DeltaEmitter: Send + Sync + std::fmt::Debug {
+    /// The direction from `ref_p` toward the light and the radiance weight arriving along
+    /// it, visibility not tested; `None` when no light arrives.
+    fn sample_toward(&self, ref_p: Vec3) -> Option<(DirectionSample, Spectrum)>;
+}
+
+impl<T: DeltaEmitter> Emitter for T {
+    fn sample_direction(&self, ref_p: Vec3, _u: Vec2) -> Option<(DirectionSample, Spectrum)> {
+        self.sample_toward(ref_p)
+    }
+
+    fn pdf_direction(&self, _ref_p: Vec3, _ds: &DirectionSample) -> f32 {
+        0.0
+    }
+
+    fn eval(&self, _n: Vec3, _wo: Vec3) -> Spectrum {
+        Spectrum::ZERO
+    }
+
+    fn flags(&self) -> EmitterFlags {
+        EmitterFlags {
+            delta: true,
+            infinite: false,
+        }
+    }
+}
+
+/// The delta sample from `ref_p` toward a light at `position`, and the squared distance
+/// (for the inverse-square law); `None` at the light itself.
+pub(crate) fn toward_position(position: Vec3, ref_p: Vec3) -> Option<(DirectionSample, f32)> {
+    let to = position - ref_p;
+    let dist2 = to.length_squared();
+    if dist2 == 0.0 {
+        return None;
+    }
+    let dist = dist2.sqrt();
+    let d = to / dist;
+    let ds = DirectionSample {
+        p: position,
+        n: -d,
+        d,
+        dist,
+        pdf: 1.0,
+        delta: true,
+    };
+    Some((ds, dist2))
+}
+
 /// A uniformly distributed direction on the unit sphere.
 #[inline]
 pub(crate) fn uniform_sphere(u: Vec2) -> Vec3 {

@@ -7,8 +7,8 @@
 //! Like the point light, a Dirac delta in position: next-event estimation reaches it with
 //! density 1 and rays never hit it. Mitsuba's projected `texture` is not supported.
 
-use super::{DirectionSample, Emitter, EmitterFlags};
-use crate::math::{Mat4, Spectrum, Vec2, Vec3};
+use super::{toward_position, DeltaEmitter, DirectionSample};
+use crate::math::{Mat4, Spectrum, Vec3};
 
 /// A spot light.
 #[derive(Debug)]
@@ -88,43 +88,14 @@ impl SpotFalloff {
     }
 }
 
-impl Emitter for SpotEmitter {
-    fn sample_direction(&self, ref_p: Vec3, _u: Vec2) -> Option<(DirectionSample, Spectrum)> {
-        let to = self.position - ref_p;
-        let dist2 = to.length_squared();
-        if dist2 == 0.0 {
-            return None;
-        }
-        let dist = dist2.sqrt();
-        let d = to / dist;
-        let local = (self.to_local * -d).normalize_or_zero();
+impl DeltaEmitter for SpotEmitter {
+    fn sample_toward(&self, ref_p: Vec3) -> Option<(DirectionSample, Spectrum)> {
+        let (ds, dist2) = toward_position(self.position, ref_p)?;
+        let local = (self.to_local * -ds.d).normalize_or_zero();
         let falloff = self.falloff.eval(local.z);
         if falloff == 0.0 {
             return None;
         }
-        let ds = DirectionSample {
-            p: self.position,
-            n: -d,
-            d,
-            dist,
-            pdf: 1.0,
-            delta: true,
-        };
         Some((ds, self.intensity * (falloff / dist2)))
-    }
-
-    fn pdf_direction(&self, _ref_p: Vec3, _ds: &DirectionSample) -> f32 {
-        0.0
-    }
-
-    fn eval(&self, _n: Vec3, _wo: Vec3) -> Spectrum {
-        Spectrum::ZERO
-    }
-
-    fn flags(&self) -> EmitterFlags {
-        EmitterFlags {
-            delta: true,
-            infinite: false,
-        }
     }
 }
