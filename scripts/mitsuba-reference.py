@@ -23,7 +23,7 @@ import sys
 os.environ.setdefault("DRJIT_LIBLLVM_PATH", "/usr/lib/x86_64-linux-gnu/libLLVM.so.19.1")
 
 import mitsuba as mi  # noqa: E402
-from mitsuba_tiles import render_seeds, write_reference  # noqa: E402
+from mitsuba_tiles import add_reference_args, render_seeds, write_reference  # noqa: E402
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 SCENES = pathlib.Path(os.environ.get("SKELTRACE_SHARED", ROOT.parent / "shared")) / "scenes"
@@ -66,8 +66,7 @@ def main():
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
     parser.add_argument("scenes", nargs="*", default=list(CONFIG), choices=list(CONFIG))
-    parser.add_argument("--variant", default="llvm_ad_rgb", choices=["llvm_ad_rgb", "scalar_rgb"])
-    parser.add_argument("--seeds", type=int, default=16)
+    add_reference_args(parser)
     args = parser.parse_args()
     mi.set_variant(args.variant)
     for name in args.scenes or list(CONFIG):

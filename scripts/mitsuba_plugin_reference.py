@@ -19,7 +19,7 @@ import sys
 os.environ.setdefault("DRJIT_LIBLLVM_PATH", "/usr/lib/x86_64-linux-gnu/libLLVM.so.19.1")
 
 import mitsuba as mi  # noqa: E402
-from mitsuba_tiles import render_seeds, write_reference  # noqa: E402
+from mitsuba_tiles import add_reference_args, scene_reference  # noqa: E402
 
 DATA = pathlib.Path(__file__).resolve().parent.parent / "crates/skeltrace-render/tests/data/plugins"
 SCENES = ["directional", "spot", "null", "cylinder", "instance"]
@@ -27,18 +27,11 @@ SPP = 256
 TILE = 8
 
 
-def reference(name, seeds, variant):
-    scene = mi.load_file(str(DATA / f"{name}.xml"))
-    images, elapsed = render_seeds(scene, SPP, seeds)
-    write_reference(DATA, name, images, SPP, TILE, elapsed, variant, {"scene": f"{name}.xml"})
-
-
 def main():
     parser = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
-    parser.add_argument("--variant", default="llvm_ad_rgb", choices=["llvm_ad_rgb", "scalar_rgb"])
-    parser.add_argument("--seeds", type=int, default=16)
+    add_reference_args(parser)
     parser.add_argument("scenes", nargs="*", help=f"some of {', '.join(SCENES)} (default all)")
     args = parser.parse_args()
     unknown = set(args.scenes) - set(SCENES)
@@ -46,7 +39,7 @@ def main():
         parser.error(f"unknown scenes {sorted(unknown)} (known: {', '.join(SCENES)})")
     mi.set_variant(args.variant)
     for name in args.scenes or SCENES:
-        reference(name, args.seeds, args.variant)
+        scene_reference(DATA, name, SPP, TILE, args.seeds, args.variant)
     return 0
 
 

@@ -23,9 +23,11 @@ os.environ.setdefault("DRJIT_LIBLLVM_PATH", "/usr/lib/x86_64-linux-gnu/libLLVM.s
 
 import mitsuba as mi  # noqa: E402
 import numpy as np  # noqa: E402
-from mitsuba_tiles import render_seeds, write_reference  # noqa: E402
+from mitsuba_tiles import add_reference_args, scene_reference  # noqa: E402
 
-DATA = pathlib.Path(__file__).resolve().parent.parent / "crates/skeltrace-render/tests/data/samplers"
+DATA = (
+    pathlib.Path(__file__).resolve().parent.parent / "crates/skeltrace-render/tests/data/samplers"
+)
 SPP = 256
 TILE = 8
 FILTERS = [
@@ -49,13 +51,15 @@ def filter_values():
         n = int((r + 0.5) / STEP)
         # Offset by 0.01 so that the grid misses the knots and zeros; plus 0 itself.
         xs = [i * STEP + 0.01 for i in range(-n, n + 1)] + [0.0]
-        out.append({
-            "filter": desc,
-            "radius": r,
-            "border_size": f.border_size(),
-            "x": xs,
-            "value": [float(v) for v in np.array(f.eval(mi.Float(xs)))],
-        })
+        out.append(
+            {
+                "filter": desc,
+                "radius": r,
+                "border_size": f.border_size(),
+                "x": xs,
+                "value": [float(v) for v in np.array(f.eval(mi.Float(xs)))],
+            }
+        )
     path = DATA / "filters.json"
     path.write_text(json.dumps({"mitsuba": mi.__version__, "filters": out}, indent=1) + "\n")
 
@@ -64,15 +68,11 @@ def main():
     parser = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
-    parser.add_argument("--variant", default="llvm_ad_rgb", choices=["llvm_ad_rgb", "scalar_rgb"])
-    parser.add_argument("--seeds", type=int, default=16)
+    add_reference_args(parser)
     args = parser.parse_args()
     mi.set_variant(args.variant)
     filter_values()
-    scene = mi.load_file(str(DATA / "mitchell.xml"))
-    images, elapsed = render_seeds(scene, SPP, args.seeds)
-    write_reference(DATA, "mitchell", images, SPP, TILE, elapsed, args.variant,
-                    {"scene": "mitchell.xml"})
+    scene_reference(DATA, "mitchell", SPP, TILE, args.seeds, args.variant)
     return 0
 
 

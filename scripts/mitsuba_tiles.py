@@ -1,6 +1,6 @@
 """Tile statistics of Mitsuba 3 reference renders, shared by the scripts that write the
-references of skeltrace's agreement tests (scripts/mitsuba-reference.py,
-scripts/mitsuba_sensor_reference.py).
+references of skeltrace's agreement tests (scripts/mitsuba-reference.py and the
+mitsuba_*_reference.py scripts).
 
 A reference is a mean image (`<name>.exr`, linear RGB, float32) and `<name>.json`: the
 settings, and for every tile of `tile x tile` pixels (row-major, partial tiles at the edges
@@ -67,3 +67,17 @@ def write_reference(out, name, images, spp, tile, elapsed, variant, settings):
         f"{name}: {w}x{h}, {seeds} x {spp} spp in {elapsed:.1f} s, "
         f"median relative stderr {np.median(stderr / np.maximum(mean, 1e-6)):.4f}"
     )
+
+
+def add_reference_args(parser):
+    """The options every reference script takes: the Mitsuba variant and the seed count."""
+    parser.add_argument("--variant", default="llvm_ad_rgb", choices=["llvm_ad_rgb", "scalar_rgb"])
+    parser.add_argument("--seeds", type=int, default=16)
+
+
+def scene_reference(data, name, spp, tile, seeds, variant):
+    """Renders the scene `data/<name>.xml` with `seeds` seeds and writes its reference
+    beside it."""
+    scene = mi.load_file(str(data / f"{name}.xml"))
+    images, elapsed = render_seeds(scene, spp, seeds)
+    write_reference(data, name, images, spp, tile, elapsed, variant, {"scene": f"{name}.xml"})
