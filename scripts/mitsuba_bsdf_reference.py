@@ -164,16 +164,19 @@ DELTA_EXT = [
 ]
 
 
-def to_mitsuba(d):
-    """Our JSON dict -> Mitsuba load_dict dict (colours as rgb, texture files in OUT)."""
+def to_mitsuba(d, to_uv=None):
+    """Our JSON dict -> Mitsuba load_dict dict (colours as rgb, texture files in OUT); a
+    `to_uv` entry, a marker in our JSON, becomes the transform `to_uv` when one is given."""
     out = {}
     for k, v in d.items():
         if isinstance(v, dict):
-            out[k] = to_mitsuba(v)
+            out[k] = to_mitsuba(v, to_uv)
         elif isinstance(v, list):
             out[k] = {"type": "rgb", "value": v}
         elif k == "filename":
             out[k] = os.path.join(OUT, v)
+        elif k == "to_uv" and to_uv is not None:
+            out[k] = to_uv
         else:
             out[k] = v
     return out

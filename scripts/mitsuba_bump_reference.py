@@ -25,6 +25,7 @@ import sys
 import drjit as dr
 import mitsuba as mi
 import numpy as np
+from mitsuba_bsdf_reference import to_mitsuba
 
 mi.set_variant("scalar_rgb")
 OUT = os.path.join(
@@ -84,25 +85,12 @@ CONFIGS = [
 ]
 
 
-def to_mitsuba(d):
-    """Our JSON dict -> Mitsuba load_dict dict (colours as rgb, texture files in OUT)."""
-    out = {}
-    for k, v in d.items():
-        if isinstance(v, dict):
-            out[k] = to_mitsuba(v)
-        elif isinstance(v, list):
-            out[k] = {"type": "rgb", "value": v}
-        elif k == "filename":
-            out[k] = os.path.join(OUT, v)
-        elif k == "to_uv":
-            out[k] = (
-                mi.ScalarTransform4f().translate([0.3, -0.2, 0])
-                @ mi.ScalarTransform4f().rotate([0, 0, 1], 30)
-                @ mi.ScalarTransform4f().scale([2, 3, 1])
-            )
-        else:
-            out[k] = v
-    return out
+# The uv transform of the configurations whose JSON has a "to_uv" entry.
+TO_UV = (
+    mi.ScalarTransform4f().translate([0.3, -0.2, 0])
+    @ mi.ScalarTransform4f().rotate([0, 0, 1], 30)
+    @ mi.ScalarTransform4f().scale([2, 3, 1])
+)
 
 
 def unit(v):
@@ -140,7 +128,7 @@ def cases():
     out = []
     ctx = mi.BSDFContext()
     for d in CONFIGS:
-        bsdf = mi.load_dict(to_mitsuba(d))
+        bsdf = mi.load_dict(to_mitsuba(d, TO_UV))
         points = []
         for _ in range(40):
             dp_du, dp_dv, n, uv, wo, wi = random_point()
