@@ -7,7 +7,7 @@
 //!
 //! ```text
 //! cargo run --release -p skeltrace-render [--features embree] --example trace_speed \
-//!     [--accel obvhs|embree] [SCENE.xml] [RAYS]
+//!     [--accel wide|obvhs|embree] [SCENE.xml] [RAYS]
 //! ```
 //!
 //! The backend defaults to Embree when built in, obvhs otherwise.
@@ -52,7 +52,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut args: Vec<String> = std::env::args().skip(1).collect();
     let mut accel = None;
     if let Some(i) = args.iter().position(|a| a == "--accel") {
-        let name = args.get(i + 1).ok_or("--accel needs obvhs or embree")?;
+        let name = args
+            .get(i + 1)
+            .ok_or("--accel needs wide, obvhs or embree")?;
         accel = Some(name.parse::<AccelBackend>()?);
         args.drain(i..i + 2);
     }

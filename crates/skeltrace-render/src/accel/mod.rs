@@ -1,7 +1,7 @@
-//! Ray–scene intersection behind a small trait, so that backends can be swapped: obvhs's
-//! compressed wide BVH ([`ObvhsAccel`]), and Intel Embree 3 (`EmbreeAccel`, with the cargo
-//! feature `embree`), chosen by [`AccelBackend`]; and the robust ray offsets every backend
-//! relies on.
+//! Ray–scene intersection behind a small trait, so that backends can be swapped: our own
+//! eight-wide BVH ([`WideAccel`]), obvhs's compressed wide BVH ([`ObvhsAccel`]), and Intel
+//! Embree 3 (`EmbreeAccel`, with the cargo feature `embree`), chosen by [`AccelBackend`];
+//! and the robust ray offsets every backend relies on.
 
 mod analytic;
 #[cfg(feature = "embree")]
@@ -10,11 +10,13 @@ mod obvhs;
 #[cfg(test)]
 pub(crate) mod test_scenes;
 mod triangle;
+mod wide;
 
 #[cfg(feature = "embree")]
 pub use self::embree::EmbreeAccel;
 pub use self::obvhs::ObvhsAccel;
 pub use triangle::WatertightRay;
+pub use wide::WideAccel;
 
 use crate::geometry::{Geometry, PrimitiveHit};
 use crate::interaction::SurfaceInteraction;
@@ -47,6 +49,8 @@ pub enum AccelBackend {
     Obvhs,
     /// `EmbreeAccel`, in builds with the cargo feature `embree`.
     Embree,
+    /// [`WideAccel`], always available.
+    Wide,
 }
 
 impl Default for AccelBackend {
@@ -66,6 +70,7 @@ impl AccelBackend {
         match self {
             AccelBackend::Obvhs => "obvhs",
             AccelBackend::Embree => "embree",
+            AccelBackend::Wide => "wide",
         }
     }
 
@@ -73,6 +78,7 @@ impl AccelBackend {
     pub fn build(self, shapes: &[Arc<Geometry>]) -> Result<Box<dyn Accel>, AccelError> {
         match self {
             AccelBackend::Obvhs => Ok(Box::new(ObvhsAccel::new(shapes))),
+            AccelBackend::Wide => Ok(Box::new(WideAccel::new(shapes)?)),
             #[cfg(feature = "embree")]
             AccelBackend::Embree => Ok(Box::new(EmbreeAccel::new(shapes)?)),
             #[cfg(not(feature = "embree"))]
@@ -88,8 +94,9 @@ impl std::str::FromStr for AccelBackend {
         match s {
             "obvhs" => Ok(AccelBackend::Obvhs),
             "embree" => Ok(AccelBackend::Embree),
+            "wide" => Ok(AccelBackend::Wide),
             _ => Err(format!(
-                "unknown acceleration backend '{s}' (expected obvhs or embree)"
+                "unknown acceleration backend '{s}' (expected wide, obvhs or embree)"
             )),
         }
     }
@@ -104,6 +111,30 @@ pub enum AccelError {
     /// Embree reported an error.
     #[error("Embree: {0}")]
     Embree(String),
+    /// The scene has more triangles than the backend's structure can address.
+    #[error("{count} triangles, more than the {max} the wide BVH can hold")]
+    TooManyTriangles {
+        /// The scene's triangle count.
+        count: usize,
+        /// The backend's limit.
+        max: usize,
+    },
+}
+
+/// Every triangle of every mesh among `shapes`, with its `(shape index, triangle index
+/// within the shape)`.
+pub(crate) fn mesh_triangles(shapes: &[Arc<Geometry>]) -> (Vec<[Vec3; 3]>, Vec<(u32, u32)>) {
+    let mut triangles = Vec::new();
+    let mut ids = Vec::new();
+    for (s, g) in shapes.iter().enumerate() {
+        if let Geometry::Mesh(m) = g.as_ref() {
+            for i in 0..m.triangle_count() {
+                triangles.push(m.triangle(i));
+                ids.push((s as u32, i as u32));
+            }
+        }
+    }
+    (triangles, ids)
 }
 
 /// Relative size of ray-origin offsets, Mitsuba's `math::RayEpsilon` (1500 ulp at 1).

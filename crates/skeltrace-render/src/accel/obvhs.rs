@@ -5,7 +5,7 @@
 
 use super::analytic::AnalyticList;
 use super::triangle::WatertightRay;
-use super::{Accel, Hit};
+use super::{mesh_triangles, Accel, Hit};
 use crate::geometry::{Geometry, PrimitiveHit};
 use crate::math::{Ray, Vec2, Vec3};
 use obvhs::cwbvh::{builder::build_cwbvh_from_tris, CwBvh};
@@ -29,16 +29,7 @@ pub struct ObvhsAccel {
 impl ObvhsAccel {
     /// Builds the structure over `shapes`, indexed as in the scene.
     pub fn new(shapes: &[Arc<Geometry>]) -> Self {
-        let mut tris = Vec::new();
-        let mut ids = Vec::new();
-        for (s, g) in shapes.iter().enumerate() {
-            if let Geometry::Mesh(m) = g.as_ref() {
-                for i in 0..m.triangle_count() {
-                    tris.push(m.triangle(i));
-                    ids.push((s as u32, i as u32));
-                }
-            }
-        }
+        let (tris, ids) = mesh_triangles(shapes);
         let analytic = AnalyticList::new(shapes);
         if tris.len() < 2 {
             return Self {

@@ -48,9 +48,16 @@ impl Axis {
 
 /// `γ(n) = n ε / (1 − n ε)`, Higham's bound on `n` rounding errors.
 #[inline]
-fn gamma(n: f32) -> f32 {
+pub(crate) fn gamma(n: f32) -> f32 {
     let e = f32::EPSILON * 0.5;
     n * e / (1.0 - n * e)
+}
+
+/// The edge function `ax by − ay bx` in double precision, rounded to `f32`: exact where the
+/// single-precision one gave zero.
+#[inline]
+pub(crate) fn edge_f64(ax: f32, ay: f32, bx: f32, by: f32) -> f32 {
+    (ax as f64 * by as f64 - ay as f64 * bx as f64) as f32
 }
 
 impl WatertightRay {
@@ -72,6 +79,26 @@ impl WatertightRay {
         }
     }
 
+    /// Which axes of a point become the permuted `x`, `y` and `z` (so that the permuted `p`
+    /// is `(p[a[0]], p[a[1]], p[a[2]])`), for tests that permute their own data layout.
+    pub(crate) fn axes(&self) -> [usize; 3] {
+        match self.kz {
+            Axis::X => [1, 2, 0],
+            Axis::Y => [2, 0, 1],
+            Axis::Z => [0, 1, 2],
+        }
+    }
+
+    /// The permuted origin.
+    pub(crate) fn origin(&self) -> Vec3 {
+        self.o
+    }
+
+    /// The shear: `x += shear.x z`, `y += shear.y z`, then `z *= shear.z`.
+    pub(crate) fn shear(&self) -> Vec3 {
+        self.shear
+    }
+
     /// `p` (already permuted) relative to the origin, sheared so that the ray is `+z`.
     #[inline(always)]
     fn transform(&self, p: Vec3) -> Vec3 {
@@ -91,7 +118,7 @@ impl WatertightRay {
         let mut e2 = p0.x * p1.y - p0.y * p1.x;
         if e0 == 0.0 || e1 == 0.0 || e2 == 0.0 {
             // Edge functions exactly zero: recompute in double precision.
-            let ef = |a: Vec3, b: Vec3| (a.x as f64 * b.y as f64 - a.y as f64 * b.x as f64) as f32;
+            let ef = |a: Vec3, b: Vec3| edge_f64(a.x, a.y, b.x, b.y);
             e0 = ef(p1, p2);
             e1 = ef(p2, p0);
             e2 = ef(p0, p1);

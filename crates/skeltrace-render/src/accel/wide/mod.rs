@@ -1,0 +1,126 @@
+//! Our own backend: an eight-wide BVH traversed one ray at a time with eight-lane box and
+//! triangle tests, as Embree's BVH8 and pbrt-v4 do it. Built by binned SAH and collapsed
+//! into nodes of eight children ([`build`]); leaves hold triangles in packs of eight, tested
+//! with the watertight test of [`WatertightRay`](super::WatertightRay) on every lane
+//! ([`pack`]), so hits are those of the scalar test bit for bit; boxes are tested with Ize's
+//! robust slab test ([`traverse`]). The analytic shapes stay in a list, as for the other
+//! backends.
+
+mod build;
+mod lanes;
+mod pack;
+mod traverse;
+
+use super::analytic::AnalyticList;
+use super::{mesh_triangles, Accel, AccelError, Hit};
+use crate::geometry::{Geometry, PrimitiveHit};
+use crate::math::Ray;
+use lanes::LANES;
+use pack::TrianglePack;
+use std::sync::Arc;
+use traverse::Node;
+
+/// A child of a wide node: another node (its index), or a leaf (a run of packs, high bit
+/// set, the count less one in the next four bits, the first pack in the low 27).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct ChildRef(u32);
+
+impl ChildRef {
+    const LEAF: u32 = 1 << 31;
+    const FIRST_BITS: u32 = 27;
+    /// An unused child slot; its box is empty, so no ray visits it.
+    const EMPTY: ChildRef = ChildRef(u32::MAX);
+
+    fn node(index: usize) -> Self {
+        debug_assert!(index < Self::LEAF as usize);
+        Self(index as u32)
+    }
+
+    fn leaf(first: usize, count: usize) -> Self {
+        debug_assert!(first < 1 << Self::FIRST_BITS && (1..=16).contains(&count));
+        Self(Self::LEAF | ((count as u32 - 1) << Self::FIRST_BITS) | first as u32)
+    }
+
+    /// The first pack and the pack count, if a leaf.
+    #[inline(always)]
+    fn leaf_packs(self) -> Option<(usize, usize)> {
+        (self.0 & Self::LEAF != 0).then(|| {
+            let first = self.0 & ((1 << Self::FIRST_BITS) - 1);
+            let count = ((self.0 >> Self::FIRST_BITS) & 15) + 1;
+            (first as usize, count as usize)
+        })
+    }
+}
+
+/// The most triangles a [`WideBvh`] can address (27 bits of pack index).
+const MAX_TRIANGLES: usize = LANES << ChildRef::FIRST_BITS;
+
+/// The eight-wide BVH over a scene's triangles.
+pub(crate) struct WideBvh {
+    /// Depth-first: a node's children come after it.
+    nodes: Vec<Node>,
+    packs: Vec<TrianglePack>,
+    /// `(shape, triangle within shape)` of each lane of each pack (`u32::MAX` for unused
+    /// lanes).
+    ids: Vec<(u32, u32)>,
+    /// `None` for a scene without triangles.
+    root: Option<ChildRef>,
+}
+
+/// The wide BVH over all triangles plus a list of analytic shapes.
+pub struct WideAccel {
+    bvh: WideBvh,
+    analytic: AnalyticList,
+}
+
+impl WideAccel {
+    /// Builds the structure over `shapes`, indexed as in the scene; fails only for more
+    /// triangles than the node layout addresses (a billion).
+    pub fn new(shapes: &[Arc<Geometry>]) -> Result<Self, AccelError> {
+        let (triangles, ids) = mesh_triangles(shapes);
+        if triangles.len() > MAX_TRIANGLES {
+            return Err(AccelError::TooManyTriangles {
+                count: triangles.len(),
+                max: MAX_TRIANGLES,
+            });
+        }
+        Ok(Self {
+            bvh: build::build(&triangles, &ids),
+            analytic: AnalyticList::new(shapes),
+        })
+    }
+
+    /// Whether the triangles can be hit at all: a ray with a NaN or infinite origin or
+    /// direction hits nothing, as with Embree (and it would visit every node).
+    #[inline]
+    fn traceable(ray: &Ray) -> bool {
+        ray.o.is_finite() && ray.d.is_finite()
+    }
+}
+
+impl Accel for WideAccel {
+    fn closest_hit(&self, ray: &Ray) -> Option<Hit> {
+        let triangle = Self::traceable(ray)
+            .then(|| self.bvh.closest_hit(ray))
+            .flatten()
+            .map(|h| {
+                let (shape, prim) = self.bvh.ids[h.index];
+                Hit {
+                    shape,
+                    prim: PrimitiveHit {
+                        t: h.t,
+                        prim,
+                        b: h.b,
+                    },
+                }
+            });
+        self.analytic.closest_hit_before(ray, triangle)
+    }
+
+    fn occluded(&self, ray: &Ray) -> bool {
+        (Self::traceable(ray) && self.bvh.occluded(ray)) || self.analytic.occluded(ray)
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,248 @@
+//! Leaves' triangles in packs of eight, structure of arrays, and the watertight test of
+//! [`WatertightRay::intersect`] on all eight at once: the same operations in the same order
+//! on each lane, so each lane gives the scalar test's `t` and barycentrics bit for bit.
+
+use super::lanes::{F8, LANES, M8};
+use crate::accel::triangle::{edge_f64, gamma, WatertightRay};
+use crate::math::{Ray, Vec3};
+
+/// Up to eight triangles: `v[k][a]` holds coordinate `a` of vertex `k` of each lane. Unused
+/// lanes are NaN, which every test rejects.
+#[derive(Clone, Copy, Debug)]
+#[repr(C, align(32))]
+pub(crate) struct TrianglePack {
+    v: [[F8; 3]; 3],
+}
+
+impl TrianglePack {
+    /// The pack of `tris` (at most [`LANES`]).
+    pub fn new(tris: &[[Vec3; 3]]) -> Self {
+        assert!(tris.len() <= LANES, "{} triangles in a pack", tris.len());
+        let mut v = [[[f32::NAN; LANES]; 3]; 3];
+        for (lane, tri) in tris.iter().enumerate() {
+            for (k, p) in tri.iter().enumerate() {
+                for a in 0..3 {
+                    v[k][a][lane] = p[a];
+                }
+            }
+        }
+        Self {
+            v: v.map(|vk| vk.map(F8::from_array)),
+        }
+    }
+
+    /// Vertex `k` of lane `lane` (NaN for an unused lane).
+    #[cfg(test)]
+    pub fn vertex(&self, lane: usize, k: usize) -> Vec3 {
+        Vec3::new(
+            self.v[k][0].lane(lane),
+            self.v[k][1].lane(lane),
+            self.v[k][2].lane(lane),
+        )
+    }
+}
+
+/// The hits of a ray on a pack: which lanes, and each lane's `t` and barycentrics `(b1, b2)`
+/// (meaningful where the lane is set).
+pub(crate) struct PackHits {
+    pub mask: M8,
+    pub t: F8,
+    pub b1: F8,
+    pub b2: F8,
+}
+
+/// A [`WatertightRay`] with its origin and shear in every lane.
+pub(crate) struct PackRay {
+    axes: [usize; 3],
+    o: [F8; 3],
+    shear: [F8; 3],
+}
+
+impl PackRay {
+    /// Prepares `ray`, with [`WatertightRay::new`]'s permutation and shear.
+    #[inline]
+    pub fn new(ray: &Ray) -> Self {
+        let wr = WatertightRay::new(ray);
+        let (o, s) = (wr.origin(), wr.shear());
+        Self {
+            axes: wr.axes(),
+            o: [F8::splat(o.x), F8::splat(o.y), F8::splat(o.z)],
+            shear: [F8::splat(s.x), F8::splat(s.y), F8::splat(s.z)],
+        }
+    }
+
+    /// Vertex `k` of every lane, permuted, relative to the origin and sheared in `x`, `y`.
+    #[inline(always)]
+    fn transform(&self, pack: &TrianglePack, k: usize) -> [F8; 3] {
+        let [ax, ay, az] = self.axes;
+        let v = &pack.v[k];
+        let qx = v[ax] - self.o[0];
+        let qy = v[ay] - self.o[1];
+        let qz = v[az] - self.o[2];
+        [qx + self.shear[0] * qz, qy + self.shear[1] * qz, qz]
+    }
+
+    /// The hits on `pack` with `t` in `(0, t_max)`: [`WatertightRay::intersect`] per lane.
+    #[inline(always)]
+    pub fn intersect(&self, pack: &TrianglePack, t_max: f32) -> PackHits {
+        let (p0, p1, p2) = (
+            self.transform(pack, 0),
+            self.transform(pack, 1),
+            self.transform(pack, 2),
+        );
+        let edge = |a: &[F8; 3], b: &[F8; 3]| a[0] * b[1] - a[1] * b[0];
+        let (mut e0, mut e1, mut e2) = (edge(&p1, &p2), edge(&p2, &p0), edge(&p0, &p1));
+        let zero = F8::splat(0.0);
+        let exact = e0.eq(zero) | e1.eq(zero) | e2.eq(zero);
+        if exact.any() {
+            // Edge functions exactly zero: recompute those lanes in double precision (rare,
+            // so lane by lane).
+            let p = [p0, p1, p2].map(|p| [p[0].to_array(), p[1].to_array()]);
+            let mut e = [e0, e1, e2].map(F8::to_array);
+            for i in exact.lanes() {
+                let ef =
+                    |a: usize, b: usize| edge_f64(p[a][0][i], p[a][1][i], p[b][0][i], p[b][1][i]);
+                e[0][i] = ef(1, 2);
+                e[1][i] = ef(2, 0);
+                e[2][i] = ef(0, 1);
+            }
+            [e0, e1, e2] = e.map(F8::from_array);
+        }
+        let negative = e0.lt(zero) | e1.lt(zero) | e2.lt(zero);
+        let positive = e0.gt(zero) | e1.gt(zero) | e2.gt(zero);
+        let det = e0 + e1 + e2;
+        let mut miss = (negative & positive) | det.eq(zero);
+        let sz = self.shear[2];
+        let (z0, z1, z2) = (p0[2] * sz, p1[2] * sz, p2[2] * sz);
+        let t_scaled = e0 * z0 + e1 * z1 + e2 * z2;
+        let t_max = F8::splat(t_max);
+        let bound = t_max * det;
+        miss = miss
+            | (det.lt(zero) & (t_scaled.ge(zero) | t_scaled.lt(bound)))
+            | (det.gt(zero) & (t_scaled.le(zero) | t_scaled.gt(bound)));
+        let inv_det = F8::splat(1.0) / det;
+        let t = t_scaled * inv_det;
+        miss = miss | t.ge(t_max) | t.is_nan();
+        // Reject hits that are not certainly in front of the origin (pbrt-v4's bound).
+        let max3 = |a: F8, b: F8, c: F8| a.abs().max_or(b.abs()).max_or(c.abs());
+        let max_z = max3(z0, z1, z2);
+        let max_x = max3(p0[0], p1[0], p2[0]);
+        let max_y = max3(p0[1], p1[1], p2[1]);
+        let delta_z = F8::splat(gamma(3.0)) * max_z;
+        let delta_x = F8::splat(gamma(5.0)) * (max_x + max_z);
+        let delta_y = F8::splat(gamma(5.0)) * (max_y + max_z);
+        let delta_e = F8::splat(2.0)
+            * (F8::splat(gamma(2.0)) * max_x * max_y + delta_y * max_x + delta_x * max_y);
+        let max_e = max3(e0, e1, e2);
+        let delta_t = F8::splat(3.0)
+            * (F8::splat(gamma(3.0)) * max_e * max_z + delta_e * max_z + delta_z * max_e)
+            * inv_det.abs();
+        miss = miss | t.le(delta_t);
+        PackHits {
+            mask: !miss,
+            t,
+            b1: e1 * inv_det,
+            b2: e2 * inv_det,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// Points in `[-2, 2]³`, half of them on a grid of quarters, so that edge functions are
+    /// sometimes exactly zero (the double-precision path).
+    fn point() -> impl Strategy<Value = Vec3> {
+        prop_oneof![
+            prop::array::uniform3(-2.0f32..2.0).prop_map(Vec3::from),
+            prop::array::uniform3(-8i32..8).prop_map(|a| Vec3::from(a.map(|x| x as f32 * 0.25))),
+        ]
+    }
+
+    fn triangle() -> impl Strategy<Value = [Vec3; 3]> {
+        prop_oneof![
+            [point(), point(), point()],
+            // Degenerate: two equal vertices.
+            (point(), point()).prop_map(|(a, b)| [a, b, a]),
+        ]
+    }
+
+    /// Rays from a random origin toward a random point of triangle `aim` of the pack (or
+    /// anywhere), with direction components sometimes exactly zero, and random `t_max`.
+    fn case() -> impl Strategy<Value = (Vec<[Vec3; 3]>, Ray)> {
+        (
+            prop::collection::vec(triangle(), 1..=LANES),
+            point(),
+            (0.0f32..1.0, 0.0f32..1.0, 0usize..LANES),
+            point(),
+            0usize..4,
+            prop_oneof![Just(f32::INFINITY), 0.0f32..6.0],
+        )
+            .prop_map(|(tris, o, (u, v, aim), elsewhere, zero_axis, t_max)| {
+                let [a, b, c] = tris[aim % tris.len()];
+                let (u, v) = if u + v > 1.0 {
+                    (1.0 - u, 1.0 - v)
+                } else {
+                    (u, v)
+                };
+                let target = if zero_axis == 3 {
+                    elsewhere
+                } else {
+                    a + u * (b - a) + v * (c - a)
+                };
+                let mut d = target - o;
+                if zero_axis < 2 {
+                    d[zero_axis] = 0.0;
+                }
+                (
+                    tris,
+                    Ray {
+                        o,
+                        d: d.normalize_or(Vec3::Z),
+                        t_max,
+                    },
+                )
+            })
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(2000))]
+
+        /// Each lane gives [`WatertightRay::intersect`]'s result bit for bit; padding lanes
+        /// never hit.
+        #[test]
+        fn lanes_equal_the_scalar_test((tris, ray) in case()) {
+            let pack = TrianglePack::new(&tris);
+            let hits = PackRay::new(&ray).intersect(&pack, ray.t_max);
+            let wr = WatertightRay::new(&ray);
+            for lane in 0..LANES {
+                let got = hits.mask.lanes().any(|l| l == lane).then(|| {
+                    (hits.t.lane(lane).to_bits(), hits.b1.lane(lane).to_bits(), hits.b2.lane(lane).to_bits())
+                });
+                let want = tris.get(lane).and_then(|t| wr.intersect(t, ray.t_max))
+                    .map(|(t, b)| (t.to_bits(), b.x.to_bits(), b.y.to_bits()));
+                prop_assert_eq!(got, want, "lane {}", lane);
+            }
+        }
+
+        /// A ray through an edge shared by two triangles (lying on either side of it as seen
+        /// along the ray) hits at least one of them.
+        #[test]
+        fn shared_edges_have_no_gaps(o in point(), s in 0.0f32..1.0, far in point(), near in point(), others in prop::collection::vec(triangle(), 0..6)) {
+            let (p, q) = (Vec3::new(-1.0, -1.0, 0.3), Vec3::new(1.0, 1.2, -0.2));
+            let origin = o + Vec3::new(0.0, 0.0, 5.0);
+            let d = p + s * (q - p) - origin;
+            let ray = Ray::new(origin, d.normalize());
+            let t1 = [p, q, far + Vec3::new(3.0, -3.0, 0.0)];
+            let t2 = [q, p, near + Vec3::new(-3.0, 3.0, 0.0)];
+            let side = |x: Vec3| (q - p).cross(x - p).dot(ray.d);
+            prop_assume!(side(t1[2]) * side(t2[2]) < 0.0);
+            let mut tris = others;
+            tris.splice(0..0, [t1, t2]);
+            let hits = PackRay::new(&ray).intersect(&TrianglePack::new(&tris), f32::INFINITY);
+            prop_assert!(hits.mask.bits() & 0b11 != 0);
+        }
+    }
+}

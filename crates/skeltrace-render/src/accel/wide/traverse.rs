@@ -1,0 +1,394 @@
+//! Single-ray traversal of the eight-wide BVH: an explicit stack, the eight child boxes of a
+//! node tested at once, children visited nearest first (closest hit) and boxes culled
+//! against the shrinking `t_max`.
+
+use super::lanes::{F8, LANES, M8};
+use super::pack::PackRay;
+use super::{ChildRef, WideBvh};
+use crate::math::{Ray, Vec2};
+
+/// `1 + 2γ(3)`: the far slab distances grown by the rounding error of `(b − o) · (1/d)`, so
+/// that no box the exact ray touches is missed (Ize 2013, "Robust BVH Ray Traversal").
+const ROBUST_FAR: f32 = 1.0 + 2.0 * (3.0 * f32::EPSILON * 0.5) / (1.0 - 3.0 * f32::EPSILON * 0.5);
+
+/// An interior node: the boxes of up to eight children, structure of arrays (`bounds[a]` is
+/// the lower bound of axis `a` of each child, `bounds[3 + a]` the upper one; empty slots
+/// hold the empty box `+∞..−∞`), and the children.
+#[derive(Clone, Copy, Debug)]
+#[repr(C, align(64))]
+pub(crate) struct Node {
+    pub bounds: [F8; 6],
+    pub children: [ChildRef; LANES],
+}
+
+/// A ray prepared for box tests: origin and inverse direction in every lane, and which
+/// bound of each axis it meets first.
+pub(crate) struct BoxRay {
+    o: [F8; 3],
+    inv_d: [F8; 3],
+    /// Index into [`Node::bounds`] of the near plane of each axis; the far one is `3 − …`.
+    near: [usize; 3],
+}
+
+impl BoxRay {
+    /// Prepares `ray`. A zero direction component gives an infinite inverse; the slab test
+    /// then ignores the NaN of `0 · ∞` (origin on the plane), which keeps the box.
+    #[inline]
+    pub fn new(ray: &Ray) -> Self {
+        let inv = ray.d.recip();
+        let near = |a: usize| if inv[a].is_sign_negative() { 3 + a } else { a };
+        Self {
+            o: [F8::splat(ray.o.x), F8::splat(ray.o.y), F8::splat(ray.o.z)],
+            inv_d: [F8::splat(inv.x), F8::splat(inv.y), F8::splat(inv.z)],
+            near: [near(0), near(1), near(2)],
+        }
+    }
+
+    /// The children of `node` whose box the ray meets with `t` in `[0, t_max]`, and each
+    /// child's entry distance.
+    #[inline(always)]
+    pub fn intersect(&self, node: &Node, t_max: f32) -> (M8, F8) {
+        let mut t_near = F8::splat(0.0);
+        let mut t_far = F8::splat(t_max);
+        for a in 0..3 {
+            let near = self.near[a];
+            let far = (near + 3) % 6;
+            let tn = (node.bounds[near] - self.o[a]) * self.inv_d[a];
+            let tf = (node.bounds[far] - self.o[a]) * self.inv_d[a];
+            // NaN (0 · ∞) gives the running value: the plane does not constrain the ray.
+            t_near = tn.max_or(t_near);
+            t_far = tf.min_or(t_far);
+        }
+        (t_near.le(t_far * F8::splat(ROBUST_FAR)), t_near)
+    }
+}
+
+/// The traversal stack: entries pack a child's entry distance (its bits, in the high half:
+/// distances are never negative, so they order like the floats) and its reference, so that
+/// sorting by distance sorts the integers. A fixed array (borrowed, so that it is built in
+/// place), spilling to the heap only for trees deeper than any real scene's.
+struct Stack<'a> {
+    items: &'a mut [u64; STACK_SIZE],
+    len: usize,
+    spill: Vec<u64>,
+}
+
+/// Entries held without spilling.
+const STACK_SIZE: usize = 64;
+
+impl<'a> Stack<'a> {
+    #[inline(always)]
+    fn new(items: &'a mut [u64; STACK_SIZE]) -> Self {
+        Self {
+            items,
+            len: 0,
+            spill: Vec::new(),
+        }
+    }
+
+    #[inline(always)]
+    fn push(&mut self, entry: u64) {
+        match self.items.get_mut(self.len) {
+            Some(slot) => {
+                *slot = entry;
+                self.len += 1;
+            }
+            None => self.spill.push(entry),
+        }
+    }
+
+    #[inline(always)]
+    fn pop(&mut self) -> Option<u64> {
+        if !self.spill.is_empty() {
+            return self.spill.pop();
+        }
+        self.len = self.len.checked_sub(1)?;
+        Some(self.items[self.len])
+    }
+}
+
+/// A stack entry for `child` entered at distance `t`.
+#[inline(always)]
+fn entry(t: f32, child: ChildRef) -> u64 {
+    (u64::from(t.to_bits()) << 32) | u64::from(child.0)
+}
+
+/// Insertion sort, largest first: at most eight entries, mostly two or three.
+#[inline(always)]
+fn sort_descending(entries: &mut [u64]) {
+    for i in 1..entries.len() {
+        let e = entries[i];
+        let mut j = i;
+        while j > 0 && entries[j - 1] < e {
+            entries[j] = entries[j - 1];
+            j -= 1;
+        }
+        entries[j] = e;
+    }
+}
+
+/// The closest triangle hit: its index (pack · 8 + lane) in [`WideBvh::ids`]' order, `t`
+/// and barycentrics.
+pub(crate) struct TriangleHit {
+    pub index: usize,
+    pub t: f32,
+    pub b: Vec2,
+}
+
+impl WideBvh {
+    /// Walks the nodes whose boxes `ray` meets before the current `t_max`, calling
+    /// `leaf(first pack, pack count, t_max)` on each leaf, which may shrink `t_max` and
+    /// returns whether to stop. With `NEAREST_FIRST`, the children of a node are visited in
+    /// order of entry distance and popped entries beyond `t_max` skipped.
+    #[inline(always)]
+    fn traverse<const NEAREST_FIRST: bool>(
+        &self,
+        ray: &Ray,
+        mut leaf: impl FnMut(usize, usize, &mut f32) -> bool,
+    ) {
+        let Some(root) = self.root else { return };
+        let boxes = BoxRay::new(ray);
+        let mut t_max = ray.t_max;
+        let mut items = [0; STACK_SIZE];
+        let mut stack = Stack::new(&mut items);
+        let mut current = root;
+        loop {
+            if let Some((first, count)) = current.leaf_packs() {
+                if leaf(first, count, &mut t_max) {
+                    return;
+                }
+            } else {
+                let node = &self.nodes[current.0 as usize];
+                let (hit, t_near) = boxes.intersect(node, t_max);
+                let t_near = t_near.to_array();
+                let mut entries = [0u64; LANES];
+                let mut k = 0;
+                for i in hit.lanes() {
+                    entries[k] = entry(t_near[i], node.children[i]);
+                    k += 1;
+                }
+                if k > 0 {
+                    if NEAREST_FIRST {
+                        sort_descending(&mut entries[..k]);
+                    }
+                    for &e in &entries[..k - 1] {
+                        stack.push(e);
+                    }
+                    current = ChildRef(entries[k - 1] as u32);
+                    continue;
+                }
+            }
+            current = loop {
+                let Some(e) = stack.pop() else { return };
+                if !NEAREST_FIRST || f32::from_bits((e >> 32) as u32) <= t_max {
+                    break ChildRef(e as u32);
+                }
+            };
+        }
+    }
+
+    /// The closest triangle hit with `t` in `(0, ray.t_max)`.
+    #[inline]
+    pub fn closest_hit(&self, ray: &Ray) -> Option<TriangleHit> {
+        let tri = PackRay::new(ray);
+        let mut best = None;
+        self.traverse::<true>(ray, |first, count, t_max| {
+            for p in first..first + count {
+                let hits = tri.intersect(&self.packs[p], *t_max);
+                if let Some((lane, t)) = hits.t.min_lane(hits.mask) {
+                    *t_max = t;
+                    best = Some(TriangleHit {
+                        index: p * LANES + lane,
+                        t,
+                        b: Vec2::new(hits.b1.lane(lane), hits.b2.lane(lane)),
+                    });
+                }
+            }
+            false
+        });
+        best
+    }
+
+    /// Whether any triangle is hit with `t` in `(0, ray.t_max)`.
+    #[inline]
+    pub fn occluded(&self, ray: &Ray) -> bool {
+        let tri = PackRay::new(ray);
+        let mut hit = false;
+        self.traverse::<false>(ray, |first, count, t_max| {
+            hit = (first..first + count).any(|p| tri.intersect(&self.packs[p], *t_max).mask.any());
+            hit
+        });
+        hit
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::accel::triangle::gamma;
+    use crate::math::Vec3;
+    use proptest::prelude::*;
+
+    /// pbrt-v4's scalar robust slab test (`Bounds3::IntersectP`): `t` in `[0, t_max]`.
+    fn scalar_slab(lo: Vec3, hi: Vec3, ray: &Ray) -> bool {
+        let (mut t0, mut t1) = (0.0f32, ray.t_max);
+        for a in 0..3 {
+            let inv = 1.0 / ray.d[a];
+            let mut t_near = (lo[a] - ray.o[a]) * inv;
+            let mut t_far = (hi[a] - ray.o[a]) * inv;
+            if t_near > t_far {
+                std::mem::swap(&mut t_near, &mut t_far);
+            }
+            t_far *= 1.0 + 2.0 * gamma(3.0);
+            t0 = if t_near > t0 { t_near } else { t0 };
+            t1 = if t_far < t1 { t_far } else { t1 };
+            if t0 > t1 {
+                return false;
+            }
+        }
+        true
+    }
+
+    /// The exact entry and exit distances in double precision (`None` if the ray's line
+    /// misses the box), clipped to `[0, t_max]`.
+    fn exact_slab(lo: Vec3, hi: Vec3, ray: &Ray) -> Option<(f64, f64)> {
+        let (mut t0, mut t1) = (0.0f64, f64::from(ray.t_max));
+        for a in 0..3 {
+            let (o, d) = (f64::from(ray.o[a]), f64::from(ray.d[a]));
+            let (l, h) = (f64::from(lo[a]), f64::from(hi[a]));
+            if d == 0.0 {
+                if o < l || o > h {
+                    return None;
+                }
+                continue;
+            }
+            let (a, b) = ((l - o) / d, (h - o) / d);
+            t0 = t0.max(a.min(b));
+            t1 = t1.min(a.max(b));
+        }
+        Some((t0, t1))
+    }
+
+    /// Coordinates on a coarse grid half the time, so that origins lie on box planes.
+    fn coord() -> impl Strategy<Value = f32> {
+        prop_oneof![-3.0f32..3.0, (-6i32..6).prop_map(|x| x as f32 * 0.5)]
+    }
+
+    fn vec3() -> impl Strategy<Value = Vec3> {
+        prop::array::uniform3(coord()).prop_map(Vec3::from)
+    }
+
+    /// A box from two corners, flat along an axis one time in four.
+    fn aabb() -> impl Strategy<Value = (Vec3, Vec3)> {
+        (vec3(), vec3(), 0usize..12).prop_map(|(a, b, flat)| {
+            let (lo, mut hi) = (a.min(b), a.max(b));
+            if flat < 3 {
+                hi[flat] = lo[flat];
+            }
+            (lo, hi)
+        })
+    }
+
+    /// Directions with components that are sometimes zeros of either sign.
+    fn direction() -> impl Strategy<Value = Vec3> {
+        (vec3(), prop::array::uniform3(0usize..6)).prop_map(|(d, zero)| {
+            let d = Vec3::from(std::array::from_fn(|a| match zero[a] {
+                0 => 0.0,
+                1 => -0.0,
+                _ => d[a],
+            }));
+            if d == Vec3::ZERO {
+                Vec3::X
+            } else {
+                d
+            }
+        })
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(3000))]
+
+        /// The eight-lane test keeps every box the scalar robust test keeps, and drops every
+        /// box the exact test misses by a margin.
+        #[test]
+        fn boxes_agree_with_scalar_robust_test(
+            boxes in prop::array::uniform8(aabb()),
+            o in vec3(),
+            d in direction(),
+            t_max in prop_oneof![Just(f32::INFINITY), 0.0f32..8.0],
+        ) {
+            let ray = Ray { o, d, t_max };
+            let mut bounds = [[0.0; LANES]; 6];
+            for (lane, (lo, hi)) in boxes.iter().enumerate() {
+                for a in 0..3 {
+                    bounds[a][lane] = lo[a];
+                    bounds[3 + a][lane] = hi[a];
+                }
+            }
+            let node = Node { bounds: bounds.map(F8::from_array), children: [ChildRef(0); LANES] };
+            let (hit, _) = BoxRay::new(&ray).intersect(&node, t_max);
+            for (lane, &(lo, hi)) in boxes.iter().enumerate() {
+                let got = hit.bits() & (1 << lane) != 0;
+                if scalar_slab(lo, hi, &ray) {
+                    prop_assert!(got, "lane {} {:?} missed", lane, (lo, hi));
+                }
+                let far_miss = exact_slab(lo, hi, &ray).is_none_or(|(t0, t1)| t0 > t1 + 1e-3 * (1.0 + t1.abs()));
+                if far_miss {
+                    prop_assert!(!got, "lane {} {:?} hit", lane, (lo, hi));
+                }
+            }
+        }
+    }
+
+    /// Empty child slots are never entered, whatever the ray.
+    #[test]
+    fn empty_slots_are_never_hit() {
+        let (inf, neg_inf) = ([f32::INFINITY; LANES], [f32::NEG_INFINITY; LANES]);
+        let node = Node {
+            bounds: [inf, inf, inf, neg_inf, neg_inf, neg_inf].map(F8::from_array),
+            children: [ChildRef::EMPTY; LANES],
+        };
+        for d in [
+            Vec3::X,
+            -Vec3::Z,
+            Vec3::new(0.0, -0.0, 1.0),
+            Vec3::new(1.0, -2.0, 3.0),
+        ] {
+            for o in [Vec3::ZERO, Vec3::splat(-1e30), Vec3::new(3.0, -4.0, 0.0)] {
+                let ray = Ray {
+                    o,
+                    d,
+                    t_max: f32::INFINITY,
+                };
+                assert_eq!(
+                    BoxRay::new(&ray).intersect(&node, f32::INFINITY).0.bits(),
+                    0
+                );
+            }
+        }
+    }
+
+    /// Entries come back last in, first out, also beyond the fixed array.
+    #[test]
+    fn stack_spills_and_pops_in_order() {
+        let mut items = [0; STACK_SIZE];
+        let mut stack = Stack::new(&mut items);
+        let n = 3 * STACK_SIZE as u64;
+        (0..n).for_each(|e| stack.push(e));
+        let popped: Vec<u64> = std::iter::from_fn(|| stack.pop()).collect();
+        assert_eq!(popped, (0..n).rev().collect::<Vec<_>>());
+    }
+
+    /// Entries sort by distance, then by reference.
+    #[test]
+    fn entries_sort_by_distance() {
+        let (a, b, c) = (
+            entry(0.5, ChildRef(7)),
+            entry(2.0, ChildRef(1)),
+            entry(0.0, ChildRef(9)),
+        );
+        let mut v = [a, b, c, entry(0.5, ChildRef(3))];
+        sort_descending(&mut v);
+        assert_eq!(v, [b, a, entry(0.5, ChildRef(3)), c]);
+    }
+}
