@@ -10,7 +10,7 @@
 //!     [--accel wide|obvhs|embree] [SCENE.xml] [RAYS]
 //! ```
 //!
-//! The backend defaults to Embree when built in, obvhs otherwise.
+//! The backend defaults to `AccelBackend::default()` (wide).
 
 use rayon::prelude::*;
 use skeltrace_render::accel::AccelBackend;

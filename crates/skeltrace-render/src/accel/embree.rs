@@ -248,19 +248,8 @@ mod tests {
     use super::*;
     use crate::accel::test_scenes::{self, brute_force, random_rays, random_scene};
     use crate::accel::{AccelBackend, WatertightRay};
-    use crate::builtin;
     use crate::geometry::Sphere;
-    use crate::image_io::RgbImage;
-    use crate::integrators;
     use crate::math::Mat4;
-    use crate::render::{render, RenderBudget, RenderSettings};
-    use crate::sampler::Sampler;
-    use crate::scene::{Scene, SceneOptions};
-    use crate::sensors::Camera;
-    use skeltrace_scene::load_str;
-    use std::ops::ControlFlow;
-    use std::path::Path;
-    use std::sync::atomic::AtomicBool;
 
     fn embree(shapes: &[Arc<Geometry>]) -> EmbreeAccel {
         EmbreeAccel::new(shapes).unwrap()
@@ -339,53 +328,8 @@ mod tests {
         assert!(only_analytic.occluded(&ray));
     }
 
-    /// The built-in Cornell box at 32², 8 spp, max_depth 8, with `backend`.
-    fn cornell(backend: AccelBackend) -> RgbImage {
-        let (xml, source) = builtin::scene("cornell").unwrap();
-        let defines: Vec<(String, String)> = [("resx", "32"), ("resy", "32"), ("max_depth", "8")]
-            .iter()
-            .map(|(k, v)| (k.to_string(), v.to_string()))
-            .collect();
-        let root = load_str(xml, Path::new(builtin::PATH), &defines, &source).unwrap();
-        let options = SceneOptions {
-            accel: Some(backend),
-            ..Default::default()
-        };
-        let scene = Scene::from_object(&root, Path::new(""), &source, options).unwrap();
-        assert_eq!(scene.accel_backend(), backend);
-        let camera = Camera::from_object(scene.sensor.as_ref().unwrap()).unwrap();
-        let integrator = integrators::from_scene(&scene).unwrap();
-        let radiance = |ray: &Ray, sampler: &mut dyn Sampler| integrator.li(&scene, *ray, sampler);
-        let settings = RenderSettings::new(RenderBudget::Spp(8));
-        let cancel = AtomicBool::new(false);
-        render(&camera, &radiance, &settings, &cancel, &mut |_| {
-            ControlFlow::Continue(())
-        })
-        .film
-        .develop()
-    }
-
-    /// With the same sample streams, paths that meet the same primitives give the same
-    /// radiance up to rounding; only the rare path that grazes an edge differently may
-    /// diverge, and the image means agree.
     #[test]
     fn cornell_box_renders_the_same_with_both_backends() {
-        let (a, b) = (cornell(AccelBackend::Obvhs), cornell(AccelBackend::Embree));
-        let luminance = |p: [f32; 3]| f64::from(p[0] + p[1] + p[2]);
-        let mut same = 0;
-        for (pa, pb) in a.data.iter().zip(&b.data) {
-            let (la, lb) = (luminance(*pa), luminance(*pb));
-            if (la - lb).abs() <= 1e-3 * (la + lb).max(1e-3) {
-                same += 1;
-            }
-        }
-        let n = a.data.len();
-        assert!(
-            same as f64 >= 0.98 * n as f64,
-            "only {same} of {n} pixels agree"
-        );
-        let mean = |img: &RgbImage| img.data.iter().map(|p| luminance(*p)).sum::<f64>() / n as f64;
-        let (ma, mb) = (mean(&a), mean(&b));
-        assert!((ma - mb).abs() <= 0.01 * ma, "image means {ma} vs {mb}");
+        test_scenes::assert_renders_alike(AccelBackend::Obvhs, AccelBackend::Embree);
     }
 }

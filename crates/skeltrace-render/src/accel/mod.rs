@@ -54,13 +54,10 @@ pub enum AccelBackend {
 }
 
 impl Default for AccelBackend {
-    /// Embree when the build has it (it is the faster one), obvhs otherwise.
+    /// [`WideAccel`], the fastest (faster than Debian's Embree 3 on single rays: measured
+    /// with the trace_speed example and `skeltrace render`, see `accel/wide`).
     fn default() -> Self {
-        if cfg!(feature = "embree") {
-            AccelBackend::Embree
-        } else {
-            AccelBackend::Obvhs
-        }
+        AccelBackend::Wide
     }
 }
 

@@ -1,10 +1,20 @@
 //! What the backends' tests share: a seeded random scene of every shape kind, random rays
-//! through it, and a brute-force oracle that tests every primitive.
+//! through it, a brute-force oracle that tests every primitive, and a render comparison.
 
-use super::{Accel, Hit, WatertightRay};
+use super::{Accel, AccelBackend, Hit, WatertightRay};
+use crate::builtin;
 use crate::geometry::{Cylinder, Disk, Geometry, Mesh, PrimitiveHit, Sphere};
+use crate::image_io::RgbImage;
+use crate::integrators;
 use crate::math::{Mat4, Ray, Vec2, Vec3};
-use skeltrace_scene::TriangleMesh;
+use crate::render::{render, RenderBudget, RenderSettings};
+use crate::sampler::Sampler;
+use crate::scene::{Scene, SceneOptions};
+use crate::sensors::Camera;
+use skeltrace_scene::{load_str, TriangleMesh};
+use std::ops::ControlFlow;
+use std::path::Path;
+use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
 /// Deterministic pseudo-random numbers in `[0, 1)` for reproducible scenes.
@@ -139,4 +149,54 @@ pub(crate) fn assert_matches_brute_force(build: impl Fn(&[Arc<Geometry>]) -> Box
         }
         assert_eq!(accel.occluded(&ray), want.is_some(), "{ray:?}");
     }
+}
+
+/// The built-in Cornell box at 32², 8 spp, max_depth 8, with `backend`.
+fn cornell(backend: AccelBackend) -> RgbImage {
+    let (xml, source) = builtin::scene("cornell").unwrap();
+    let defines: Vec<(String, String)> = [("resx", "32"), ("resy", "32"), ("max_depth", "8")]
+        .iter()
+        .map(|(k, v)| (k.to_string(), v.to_string()))
+        .collect();
+    let root = load_str(xml, Path::new(builtin::PATH), &defines, &source).unwrap();
+    let options = SceneOptions {
+        accel: Some(backend),
+        ..Default::default()
+    };
+    let scene = Scene::from_object(&root, Path::new(""), &source, options).unwrap();
+    assert_eq!(scene.accel_backend(), backend);
+    let camera = Camera::from_object(scene.sensor.as_ref().unwrap()).unwrap();
+    let integrator = integrators::from_scene(&scene).unwrap();
+    let radiance = |ray: &Ray, sampler: &mut dyn Sampler| integrator.li(&scene, *ray, sampler);
+    let settings = RenderSettings::new(RenderBudget::Spp(8));
+    let cancel = AtomicBool::new(false);
+    render(&camera, &radiance, &settings, &cancel, &mut |_| {
+        ControlFlow::Continue(())
+    })
+    .film
+    .develop()
+}
+
+/// Checks that the Cornell box renders the same with backends `a` and `b`: with the same
+/// sample streams, paths that meet the same primitives give the same radiance up to
+/// rounding; only the rare path that grazes an edge differently (a tie between the two
+/// triangles of a shared edge) may diverge, and the image means agree.
+pub(crate) fn assert_renders_alike(a: AccelBackend, b: AccelBackend) {
+    let (a, b) = (cornell(a), cornell(b));
+    let luminance = |p: [f32; 3]| f64::from(p[0] + p[1] + p[2]);
+    let mut same = 0;
+    for (pa, pb) in a.data.iter().zip(&b.data) {
+        let (la, lb) = (luminance(*pa), luminance(*pb));
+        if (la - lb).abs() <= 1e-3 * (la + lb).max(1e-3) {
+            same += 1;
+        }
+    }
+    let n = a.data.len();
+    assert!(
+        same as f64 >= 0.98 * n as f64,
+        "only {same} of {n} pixels agree"
+    );
+    let mean = |img: &RgbImage| img.data.iter().map(|p| luminance(*p)).sum::<f64>() / n as f64;
+    let (ma, mb) = (mean(&a), mean(&b));
+    assert!((ma - mb).abs() <= 0.01 * ma, "image means {ma} vs {mb}");
 }

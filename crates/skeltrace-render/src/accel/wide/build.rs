@@ -13,9 +13,15 @@ use rayon::prelude::*;
 
 /// Centroid bins per axis.
 const BINS: usize = 32;
-/// Cost of a binary interior node relative to one pack test. An eight-wide node replaces
-/// about three binary levels, and one box test costs about a third of a triangle pack test.
-const NODE_COST: f32 = 0.15;
+/// Cost of a binary interior node relative to testing one block of triangles (an
+/// eight-wide node replaces about three binary levels). Measured with trace_speed (one thread, Mrays/s primary /
+/// secondary / shadow): Veach Ajar 6.0 / 4.5 / 11.0 at 0.3, 5.0–5.7 / 3.7–4.9 / 10.6 at 0.15,
+/// 5.8 / 5.0 / 7.6 at 0.6.
+const NODE_COST: f32 = 0.3;
+/// The SAH counts triangles in blocks of this many: with blocks of a whole pack (8) the
+/// leaves are fuller but larger, which costs shadow rays (Cornell box 15 → 21 Mrays/s,
+/// Veach Ajar 8.3 → 11.0 with blocks of 4; 1 or 2 are slower on both).
+const SAH_BLOCK: usize = 4;
 /// Largest leaf (triangles): two packs.
 pub(crate) const MAX_LEAF: usize = 2 * LANES;
 /// Below this depth of the binary tree, splits are at the object median of the widest
@@ -98,10 +104,11 @@ impl BinaryNode {
     }
 }
 
-/// Packs needed for `n` triangles: the SAH counts triangles by packs, as they are tested.
+/// The SAH's cost of testing `n` triangles: the number of blocks of [`SAH_BLOCK`] (see
+/// there) they fill.
 #[inline]
-fn packs(n: usize) -> f32 {
-    n.div_ceil(LANES) as f32
+fn blocks(n: usize) -> f32 {
+    n.div_ceil(SAH_BLOCK) as f32
 }
 
 /// The boxes and centroids of a range of triangles.
@@ -173,7 +180,7 @@ impl Binning {
 }
 
 /// The best SAH split of a range: the axis, the first bin of the right side, and the cost
-/// relative to one pack test over the node's whole area.
+/// relative to one block test over the node's whole area.
 struct Split {
     axis: usize,
     bin: usize,
@@ -247,7 +254,7 @@ impl Builder<'_> {
             for b in (1..BINS).rev() {
                 bounds = bounds.union(bins.bounds[a][b]);
                 count += bins.count[a][b];
-                right_cost[b] = bounds.half_area() * packs(count);
+                right_cost[b] = bounds.half_area() * blocks(count);
             }
             let (mut bounds, mut count) = (Aabb::EMPTY, 0);
             for (b, &right) in right_cost.iter().enumerate().skip(1) {
@@ -256,7 +263,7 @@ impl Builder<'_> {
                 if count == 0 || count == order.len() {
                     continue;
                 }
-                let cost = NODE_COST + (bounds.half_area() * packs(count) + right) / area;
+                let cost = NODE_COST + (bounds.half_area() * blocks(count) + right) / area;
                 if best.as_ref().is_none_or(|s| cost < s.cost) {
                     best = Some(Split {
                         axis: a,
@@ -299,7 +306,7 @@ impl Builder<'_> {
             self.median_split(order, &range)
         } else {
             match self.best_split(order, &range, &binning) {
-                Some(s) if n > MAX_LEAF || s.cost < packs(n) => partition(order, |i| {
+                Some(s) if n > MAX_LEAF || s.cost < blocks(n) => partition(order, |i| {
                     binning.bin(self.centroids[i as usize], s.axis) < s.bin
                 }),
                 // All centroids equal: any halving is as good as another.

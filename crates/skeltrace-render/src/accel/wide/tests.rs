@@ -3,7 +3,7 @@
 use super::build::{build, build_with_depth, Aabb, MAX_LEAF};
 use super::*;
 use crate::accel::test_scenes::{self, brute_force, lcg, random_rays, random_scene};
-use crate::accel::WatertightRay;
+use crate::accel::{AccelBackend, WatertightRay};
 use crate::geometry::Sphere;
 use crate::math::{Mat4, Vec2, Vec3};
 use std::collections::HashMap;
@@ -188,4 +188,9 @@ fn built_bvh_invariants_hold() {
         &triangles[..1],
         &ids[..1],
     );
+}
+
+#[test]
+fn cornell_box_renders_like_obvhs() {
+    test_scenes::assert_renders_alike(AccelBackend::Obvhs, AccelBackend::Wide);
 }

@@ -26,8 +26,10 @@ pub(crate) struct Node {
 pub(crate) struct BoxRay {
     o: [F8; 3],
     inv_d: [F8; 3],
-    /// Index into [`Node::bounds`] of the near plane of each axis; the far one is `3 − …`.
+    /// Index into [`Node::bounds`] of the near plane of each axis.
     near: [usize; 3],
+    /// The far planes' indices.
+    far: [usize; 3],
 }
 
 impl BoxRay {
@@ -41,6 +43,7 @@ impl BoxRay {
             o: [F8::splat(ray.o.x), F8::splat(ray.o.y), F8::splat(ray.o.z)],
             inv_d: [F8::splat(inv.x), F8::splat(inv.y), F8::splat(inv.z)],
             near: [near(0), near(1), near(2)],
+            far: [(near(0) + 3) % 6, (near(1) + 3) % 6, (near(2) + 3) % 6],
         }
     }
 
@@ -52,7 +55,7 @@ impl BoxRay {
         let mut t_far = F8::splat(t_max);
         for a in 0..3 {
             let near = self.near[a];
-            let far = (near + 3) % 6;
+            let far = self.far[a];
             let tn = (node.bounds[near] - self.o[a]) * self.inv_d[a];
             let tf = (node.bounds[far] - self.o[a]) * self.inv_d[a];
             // NaN (0 · ∞) gives the running value: the plane does not constrain the ray.
@@ -74,7 +77,7 @@ struct Stack<'a> {
 }
 
 /// Entries held without spilling.
-const STACK_SIZE: usize = 64;
+const STACK_SIZE: usize = 32;
 
 impl<'a> Stack<'a> {
     #[inline(always)]
