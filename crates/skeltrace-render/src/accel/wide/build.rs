@@ -11,8 +11,12 @@ use super::{ChildRef, WideBvh};
 use crate::math::Vec3;
 use rayon::prelude::*;
 
-/// Centroid bins per axis.
+/// Centroid bins per axis, at most: a node of `n` triangles uses `n` bins (at least
+/// [`MIN_BINS`]), so that the small nodes, which are most of them, sweep fewer empty bins
+/// (Veach Ajar: load and build 0.75 s → 0.73 s; Embree takes 0.63 s).
 const BINS: usize = 32;
+/// Centroid bins per axis, at least.
+const MIN_BINS: usize = 4;
 /// Cost of a binary interior node relative to testing one block of triangles (an
 /// eight-wide node replaces about three binary levels). Measured with trace_speed (one thread, Mrays/s primary /
 /// secondary / shadow): Veach Ajar 6.0 / 4.5 / 11.0 at 0.3, 5.0–5.7 / 3.7–4.9 / 10.6 at 0.15,
@@ -156,26 +160,29 @@ impl Bins {
 struct Binning {
     lo: Vec3,
     scale: Vec3,
+    /// Bins in use, at most [`BINS`].
+    count: usize,
 }
 
 impl Binning {
-    /// Bins spanning `centroids`; axes of zero extent get scale 0 (one bin).
-    fn new(centroids: Aabb) -> Self {
+    /// `count` bins spanning `centroids`; axes of zero extent get scale 0 (one bin).
+    fn new(centroids: Aabb, count: usize) -> Self {
         let extent = centroids.hi - centroids.lo;
         let scale = Vec3::select(
             extent.cmpgt(Vec3::ZERO),
-            Vec3::splat(BINS as f32 * (1.0 - 1e-6)) / extent,
+            Vec3::splat(count as f32 * (1.0 - 1e-6)) / extent,
             Vec3::ZERO,
         );
         Self {
             lo: centroids.lo,
             scale,
+            count,
         }
     }
 
     #[inline]
     fn bin(&self, c: Vec3, axis: usize) -> usize {
-        (((c[axis] - self.lo[axis]) * self.scale[axis]) as usize).min(BINS - 1)
+        (((c[axis] - self.lo[axis]) * self.scale[axis]) as usize).min(self.count - 1)
     }
 }
 
@@ -251,13 +258,13 @@ impl Builder<'_> {
             // Right-side costs of each split position, swept from the right.
             let mut right_cost = [0.0f32; BINS];
             let (mut bounds, mut count) = (Aabb::EMPTY, 0);
-            for b in (1..BINS).rev() {
+            for b in (1..binning.count).rev() {
                 bounds = bounds.union(bins.bounds[a][b]);
                 count += bins.count[a][b];
                 right_cost[b] = bounds.half_area() * blocks(count);
             }
             let (mut bounds, mut count) = (Aabb::EMPTY, 0);
-            for (b, &right) in right_cost.iter().enumerate().skip(1) {
+            for (b, &right) in right_cost.iter().enumerate().take(binning.count).skip(1) {
                 bounds = bounds.union(bins.bounds[a][b - 1]);
                 count += bins.count[a][b - 1];
                 if count == 0 || count == order.len() {
@@ -298,7 +305,7 @@ impl Builder<'_> {
         if n <= 1 {
             return leaf;
         }
-        let binning = Binning::new(range.centroids);
+        let binning = Binning::new(range.centroids, n.clamp(MIN_BINS, BINS));
         let mid = if depth >= self.max_sah_depth {
             if n <= MAX_LEAF {
                 return leaf;
