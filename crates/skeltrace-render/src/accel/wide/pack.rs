@@ -42,8 +42,8 @@ impl TrianglePack {
     }
 }
 
-/// The hits of a ray on a pack: which lanes, and each lane's `t` and barycentrics `(b1, b2)`
-/// (meaningful where the lane is set).
+/// The hits of a ray on a pack: which lanes (at least one), and each lane's `t` and
+/// barycentrics `(b1, b2)` (meaningful where the lane is set).
 pub(crate) struct PackHits {
     pub mask: M8,
     pub t: F8,
@@ -82,9 +82,14 @@ impl PackRay {
         [qx + self.shear[0] * qz, qy + self.shear[1] * qz, qz]
     }
 
-    /// The hits on `pack` with `t` in `(0, t_max)`: [`WatertightRay::intersect`] per lane.
+    /// The hits on `pack` with `t` in `(0, t_max)`: [`WatertightRay::intersect`] per lane;
+    /// `None` if no lane is hit. The test stops as soon as every lane has failed (after the
+    /// edge functions, after the range of `t`), as the scalar test does: most packs a ray
+    /// reaches are missed (trace_speed, one thread, best of 3, Mrays/s primary / secondary /
+    /// shadow: Veach Ajar 6.10 / 4.46 / 11.1 → 6.35 / 4.97 / 10.9, Cornell box 10.8 / 12.1 /
+    /// 21.4 → 11.0 / 12.3 / 22.8).
     #[inline(always)]
-    pub fn intersect(&self, pack: &TrianglePack, t_max: f32) -> PackHits {
+    pub fn intersect(&self, pack: &TrianglePack, t_max: f32) -> Option<PackHits> {
         let (p0, p1, p2) = (
             self.transform(pack, 0),
             self.transform(pack, 1),
@@ -112,6 +117,9 @@ impl PackRay {
         let positive = e0.gt(zero) | e1.gt(zero) | e2.gt(zero);
         let det = e0 + e1 + e2;
         let mut miss = (negative & positive) | det.eq(zero);
+        if !(!miss).any() {
+            return None;
+        }
         let sz = self.shear[2];
         let (z0, z1, z2) = (p0[2] * sz, p1[2] * sz, p2[2] * sz);
         let t_scaled = e0 * z0 + e1 * z1 + e2 * z2;
@@ -123,6 +131,9 @@ impl PackRay {
         let inv_det = F8::splat(1.0) / det;
         let t = t_scaled * inv_det;
         miss = miss | t.ge(t_max) | t.is_nan();
+        if !(!miss).any() {
+            return None;
+        }
         // Reject hits that are not certainly in front of the origin (pbrt-v4's bound).
         let max3 = |a: F8, b: F8, c: F8| a.abs().max_or(b.abs()).max_or(c.abs());
         let max_z = max3(z0, z1, z2);
@@ -137,13 +148,13 @@ impl PackRay {
         let delta_t = F8::splat(3.0)
             * (F8::splat(gamma(3.0)) * max_e * max_z + delta_e * max_z + delta_z * max_e)
             * inv_det.abs();
-        miss = miss | t.le(delta_t);
-        PackHits {
-            mask: !miss,
+        let mask = !(miss | t.le(delta_t));
+        mask.any().then(|| PackHits {
+            mask,
             t,
             b1: e1 * inv_det,
             b2: e2 * inv_det,
-        }
+        })
     }
 }
 
@@ -218,8 +229,8 @@ mod tests {
             let hits = PackRay::new(&ray).intersect(&pack, ray.t_max);
             let wr = WatertightRay::new(&ray);
             for lane in 0..LANES {
-                let got = hits.mask.lanes().any(|l| l == lane).then(|| {
-                    (hits.t.lane(lane).to_bits(), hits.b1.lane(lane).to_bits(), hits.b2.lane(lane).to_bits())
+                let got = hits.as_ref().filter(|h| h.mask.lanes().any(|l| l == lane)).map(|h| {
+                    (h.t.lane(lane).to_bits(), h.b1.lane(lane).to_bits(), h.b2.lane(lane).to_bits())
                 });
                 let want = tris.get(lane).and_then(|t| wr.intersect(t, ray.t_max))
                     .map(|(t, b)| (t.to_bits(), b.x.to_bits(), b.y.to_bits()));
@@ -242,7 +253,7 @@ mod tests {
             let mut tris = others;
             tris.splice(0..0, [t1, t2]);
             let hits = PackRay::new(&ray).intersect(&TrianglePack::new(&tris), f32::INFINITY);
-            prop_assert!(hits.mask.bits() & 0b11 != 0);
+            prop_assert!(hits.is_some_and(|h| h.mask.bits() & 0b11 != 0));
         }
     }
 }

@@ -197,7 +197,9 @@ impl WideBvh {
         let mut best = None;
         self.traverse::<true>(ray, |first, count, t_max| {
             for p in first..first + count {
-                let hits = tri.intersect(&self.packs[p], *t_max);
+                let Some(hits) = tri.intersect(&self.packs[p], *t_max) else {
+                    continue;
+                };
                 if let Some((lane, t)) = hits.t.min_lane(hits.mask) {
                     *t_max = t;
                     best = Some(TriangleHit {
@@ -218,7 +220,7 @@ impl WideBvh {
         let tri = PackRay::new(ray);
         let mut hit = false;
         self.traverse::<false>(ray, |first, count, t_max| {
-            hit = (first..first + count).any(|p| tri.intersect(&self.packs[p], *t_max).mask.any());
+            hit = (first..first + count).any(|p| tri.intersect(&self.packs[p], *t_max).is_some());
             hit
         });
         hit
