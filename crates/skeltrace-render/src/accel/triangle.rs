@@ -48,7 +48,7 @@ impl Axis {
 
 /// `γ(n) = n ε / (1 − n ε)`, Higham's bound on `n` rounding errors.
 #[inline]
-pub(crate) fn gamma(n: f32) -> f32 {
+pub(crate) const fn gamma(n: f32) -> f32 {
     let e = f32::EPSILON * 0.5;
     n * e / (1.0 - n * e)
 }

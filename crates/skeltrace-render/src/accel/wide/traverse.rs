@@ -5,11 +5,12 @@
 use super::lanes::{F8, LANES, M8};
 use super::pack::PackRay;
 use super::{ChildRef, WideBvh};
+use crate::accel::triangle::gamma;
 use crate::math::{Ray, Vec2};
 
 /// `1 + 2γ(3)`: the far slab distances grown by the rounding error of `(b − o) · (1/d)`, so
 /// that no box the exact ray touches is missed (Ize 2013, "Robust BVH Ray Traversal").
-const ROBUST_FAR: f32 = 1.0 + 2.0 * (3.0 * f32::EPSILON * 0.5) / (1.0 - 3.0 * f32::EPSILON * 0.5);
+const ROBUST_FAR: f32 = 1.0 + 2.0 * gamma(3.0);
 
 /// An interior node: the boxes of up to eight children, structure of arrays (`bounds[a]` is
 /// the lower bound of axis `a` of each child, `bounds[3 + a]` the upper one; empty slots
@@ -230,7 +231,6 @@ impl WideBvh {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::accel::triangle::gamma;
     use crate::math::Vec3;
     use proptest::prelude::*;
 
