@@ -5,6 +5,12 @@
 //! ([`pack`]), so hits are those of the scalar test bit for bit; boxes are tested with Ize's
 //! robust slab test ([`traverse`]). The analytic shapes stay in a list, as for the other
 //! backends.
+//!
+//! Measured single-thread with the trace_speed example (best of 3, interleaved, Mrays/s
+//! primary / secondary / shadow; Embree 3.13.5 robust, high quality, in brackets): Cornell
+//! box 10.9 / 12.3 / 22.7 (8.2 / 9.5 / 11.6), Veach Ajar 6.2 / 4.8 / 11.0 (6.0 / 5.0 / 5.7);
+//! load and build of Veach Ajar 0.69 s (0.57 s). `skeltrace render` at 256², 16 spp, depth
+//! 8, one thread: Cornell box 1.03 s (1.24 s), Veach Ajar 1.95 s (2.01 s).
 
 mod build;
 mod lanes;
