@@ -118,17 +118,34 @@ pub fn read_rgb_with(path: &Path, raw: bool) -> Result<RgbImage, ImageError> {
         image::ColorType::Rgb32F | image::ColorType::Rgba32F
     );
     let decode = !raw && !linear_file;
-    let buf = img.to_rgb32f();
-    let (width, height) = buf.dimensions();
-    let data = buf
-        .pixels()
-        .map(|p| if decode { p.0.map(srgb_to_linear) } else { p.0 })
-        .collect();
+    let (width, height) = (img.width(), img.height());
+    let color = img.color();
+    let data = if decode && color.bytes_per_pixel() == color.channel_count() {
+        // 8-bit channels take one of 256 values: decode through a table rather than a
+        // `powf` per channel, which dominated the loading of textured scenes.
+        let table = srgb_table();
+        img.to_rgb8()
+            .pixels()
+            .map(|p| p.0.map(|v| table[usize::from(v)]))
+            .collect()
+    } else {
+        let buf = img.to_rgb32f();
+        let decoded = |p: &image::Rgb<f32>| if decode { p.0.map(srgb_to_linear) } else { p.0 };
+        buf.pixels().map(decoded).collect()
+    };
     Ok(RgbImage {
         width,
         height,
         data,
     })
+}
+
+/// The linear value of every 8-bit sRGB code: `srgb_to_linear` of the float that the
+/// decoder's own 8-bit to float conversion gives, so that the table changes no bit.
+fn srgb_table() -> [f32; 256] {
+    let codes = image::RgbImage::from_fn(256, 1, |x, _| image::Rgb([x as u8; 3]));
+    let floats = image::DynamicImage::ImageRgb8(codes).to_rgb32f();
+    std::array::from_fn(|i| srgb_to_linear(floats.get_pixel(i as u32, 0).0[0]))
 }
 
 /// Writes linear float RGB to an OpenEXR file, atomically.
@@ -266,6 +283,31 @@ mod tests {
         // The two branches meet continuously.
         let k = 0.04045;
         assert!((k / 12.92 - ((k + 0.055) / 1.055f32).powf(2.4)).abs() < 1e-6);
+    }
+
+    /// Every 8-bit code read through the table equals `srgb_to_linear` of its float value,
+    /// in every 8-bit layout (grey, grey + alpha, RGB, RGBA).
+    #[test]
+    fn eight_bit_decoding_matches_the_transfer_function() {
+        let dir = scratch_dir("lut");
+        let grey = image::DynamicImage::ImageLuma8(image::GrayImage::from_fn(16, 16, |x, y| {
+            image::Luma([(16 * y + x) as u8])
+        }));
+        let layouts = [
+            image::DynamicImage::ImageLumaA8(grey.to_luma_alpha8()),
+            image::DynamicImage::ImageRgb8(grey.to_rgb8()),
+            image::DynamicImage::ImageRgba8(grey.to_rgba8()),
+            grey,
+        ];
+        for (k, img) in layouts.into_iter().enumerate() {
+            let path = dir.join(format!("codes{k}.png"));
+            img.save(&path).unwrap();
+            let back = read_rgb(&path).unwrap();
+            for (code, px) in back.data.iter().enumerate() {
+                let want = srgb_to_linear(code as f32 / 255.0);
+                assert_eq!(*px, [want; 3], "code {code} of layout {k}");
+            }
+        }
     }
 
     proptest! {
