@@ -352,36 +352,51 @@ fn partition(v: &mut [u32], left: impl Fn(u32) -> bool) -> usize {
     mid
 }
 
-/// Collapses the binary tree into eight-wide nodes and packs, in depth-first order.
+/// Collapses the binary tree into eight-wide nodes, in depth-first order, and lays the
+/// leaves' triangles out in lanes, a leaf's triangles in consecutive lanes.
 struct Collapser<'a> {
     triangles: &'a [[Vec3; 3]],
     ids: &'a [(u32, u32)],
     order: &'a [u32],
     bvh: WideBvh,
+    /// The triangle of each lane so far (NaN for padding), packed at the end.
+    lanes: Vec<[Vec3; 3]>,
 }
 
 impl Collapser<'_> {
-    /// The reference to `node`'s contents: its packs if a leaf, else a new wide node.
+    /// The reference to `node`'s contents: its lanes if a leaf, else a new wide node.
     fn child(&mut self, node: &BinaryNode) -> ChildRef {
         match node {
             BinaryNode::Leaf { start, count, .. } => {
-                let first = self.bvh.packs.len();
-                for chunk in self.order[*start..start + count].chunks(LANES) {
-                    let tris: Vec<[Vec3; 3]> =
-                        chunk.iter().map(|&i| self.triangles[i as usize]).collect();
-                    self.bvh.packs.push(TrianglePack::new(&tris));
-                    let mut ids = [(u32::MAX, u32::MAX); LANES];
-                    for (id, &i) in ids.iter_mut().zip(chunk) {
-                        *id = self.ids[i as usize];
-                    }
-                    self.bvh.ids.extend(ids);
+                let first = self.place(*count);
+                for &i in &self.order[*start..start + count] {
+                    self.lanes.push(self.triangles[i as usize]);
+                    self.bvh.ids.push(self.ids[i as usize]);
                 }
-                ChildRef::leaf(first, self.bvh.packs.len() - first)
+                ChildRef::leaf(first, *count)
             }
             BinaryNode::Inner { children, .. } => {
                 ChildRef::node(self.node(children.iter().collect()))
             }
         }
+    }
+
+    /// The first lane for a leaf of `count` triangles: the next free lane, unless the leaf
+    /// would then span more packs than it must, in which case the current pack is padded.
+    /// Small leaves thus share packs (Veach Ajar and a 1.2-million-triangle mesh: packs 48 %
+    /// full → 94 %, half the memory; rays/s unchanged), and at least half of all lanes hold
+    /// triangles (a pack closed early is followed by one fuller than the rest of it).
+    fn place(&mut self, count: usize) -> usize {
+        let offset = self.lanes.len() % LANES;
+        if offset != 0 && (offset + count).div_ceil(LANES) > count.div_ceil(LANES) {
+            let padding = LANES - offset;
+            self.lanes
+                .extend(std::iter::repeat_n([Vec3::NAN; 3], padding));
+            self.bvh
+                .ids
+                .extend(std::iter::repeat_n((u32::MAX, u32::MAX), padding));
+        }
+        self.lanes.len()
     }
 
     /// A wide node over `children`, after opening the largest interior ones until there
@@ -414,7 +429,10 @@ impl Collapser<'_> {
             bounds: bounds.map(F8::from_array),
             children: refs,
         });
-        for (lane, c) in children.into_iter().enumerate() {
+        // Leaves first, so that sibling leaves lie in the same packs.
+        let is_leaf = |c: &&BinaryNode| matches!(c, BinaryNode::Leaf { .. });
+        let (leaves, inner): (Vec<_>, Vec<_>) = children.into_iter().partition(is_leaf);
+        for (lane, c) in leaves.into_iter().chain(inner).enumerate() {
             let b = c.bounds();
             for a in 0..3 {
                 bounds[a][lane] = b.lo[a];
@@ -461,18 +479,27 @@ pub(crate) fn build_with_depth(
     };
     let tree = builder.build(&mut order, 0, 0);
     bvh.nodes.reserve(triangles.len() / LANES);
-    bvh.packs.reserve(triangles.len() / (LANES / 2));
+    bvh.ids.reserve(2 * triangles.len());
     let mut collapser = Collapser {
         triangles,
         ids,
         order: &order,
         bvh,
+        lanes: Vec::with_capacity(2 * triangles.len()),
     };
     // The root is always a node, so that rays missing the scene's box stop at once.
     let root = collapser.node(match &tree {
         BinaryNode::Inner { children, .. } => children.iter().collect(),
         leaf => vec![leaf],
     });
-    collapser.bvh.root = Some(ChildRef::node(root));
-    collapser.bvh
+    let Collapser {
+        mut bvh, mut lanes, ..
+    } = collapser;
+    bvh.root = Some(ChildRef::node(root));
+    let padding = lanes.len().next_multiple_of(LANES) - lanes.len();
+    lanes.extend(std::iter::repeat_n([Vec3::NAN; 3], padding));
+    bvh.ids
+        .extend(std::iter::repeat_n((u32::MAX, u32::MAX), padding));
+    bvh.packs = lanes.chunks(LANES).map(TrianglePack::new).collect();
+    bvh
 }

@@ -40,6 +40,13 @@ impl std::fmt::Debug for F8 {
 }
 
 impl M8 {
+    /// Lanes `lo..hi` set.
+    #[inline(always)]
+    pub fn range(lo: usize, hi: usize) -> Self {
+        let index = F8::from_array([0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0]);
+        index.ge(F8::splat(lo as f32)) & index.lt(F8::splat(hi as f32))
+    }
+
     /// Whether any lane is set.
     #[inline(always)]
     pub fn any(self) -> bool {
@@ -434,6 +441,9 @@ mod tests {
             prop_assert_eq!((m & n).bits(), m.bits() & n.bits());
             prop_assert_eq!((m | n).bits(), m.bits() | n.bits());
             prop_assert_eq!((!m).bits(), !m.bits() & 0xff);
+            let (lo, hi) = (a[0].abs() as usize % 9, b[0].abs() as usize % 9);
+            let range = (lo..hi).map(|i| 1 << i).sum::<u32>();
+            prop_assert_eq!(M8::range(lo, hi).bits(), range);
             prop_assert_eq!(m.lanes().collect::<Vec<_>>(), (0..LANES).filter(|&i| a[i] < b[i]).collect::<Vec<_>>());
             // The smallest set lane, the lowest index among equals (set lanes are not NaN).
             let want = (0..LANES)

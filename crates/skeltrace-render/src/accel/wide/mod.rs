@@ -21,13 +21,13 @@ use super::analytic::AnalyticList;
 use super::{mesh_triangles, Accel, AccelError, Hit};
 use crate::geometry::{Geometry, PrimitiveHit};
 use crate::math::Ray;
-use lanes::LANES;
 use pack::TrianglePack;
 use std::sync::Arc;
 use traverse::Node;
 
-/// A child of a wide node: another node (its index), or a leaf (a run of packs, high bit
-/// set, the count less one in the next four bits, the first pack in the low 27).
+/// A child of a wide node: another node (its index), or a leaf (high bit set): a run of
+/// consecutive triangle lanes (lane `8 p + l` is lane `l` of pack `p`), the count less one
+/// in the next four bits, the first lane in the low 27.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) struct ChildRef(u32);
 
@@ -43,13 +43,14 @@ impl ChildRef {
     }
 
     fn leaf(first: usize, count: usize) -> Self {
+        debug_assert!(count <= build::MAX_LEAF);
         debug_assert!(first < 1 << Self::FIRST_BITS && (1..=16).contains(&count));
         Self(Self::LEAF | ((count as u32 - 1) << Self::FIRST_BITS) | first as u32)
     }
 
-    /// The first pack and the pack count, if a leaf.
+    /// The first lane and the lane count, if a leaf.
     #[inline(always)]
-    fn leaf_packs(self) -> Option<(usize, usize)> {
+    fn leaf_lanes(self) -> Option<(usize, usize)> {
         (self.0 & Self::LEAF != 0).then(|| {
             let first = self.0 & ((1 << Self::FIRST_BITS) - 1);
             let count = ((self.0 >> Self::FIRST_BITS) & 15) + 1;
@@ -58,16 +59,16 @@ impl ChildRef {
     }
 }
 
-/// The most triangles a [`WideBvh`] can address (27 bits of pack index).
-const MAX_TRIANGLES: usize = LANES << ChildRef::FIRST_BITS;
+/// The most triangles a [`WideBvh`] can address: 27 bits of lane index, at least half of
+/// the lanes holding triangles.
+const MAX_TRIANGLES: usize = 1 << (ChildRef::FIRST_BITS - 1);
 
 /// The eight-wide BVH over a scene's triangles.
 pub(crate) struct WideBvh {
     /// Depth-first: a node's children come after it.
     nodes: Vec<Node>,
     packs: Vec<TrianglePack>,
-    /// `(shape, triangle within shape)` of each lane of each pack (`u32::MAX` for unused
-    /// lanes).
+    /// `(shape, triangle within shape)` of each lane (`u32::MAX` for padding).
     ids: Vec<(u32, u32)>,
     /// `None` for a scene without triangles.
     root: Option<ChildRef>,
@@ -81,7 +82,7 @@ pub struct WideAccel {
 
 impl WideAccel {
     /// Builds the structure over `shapes`, indexed as in the scene; fails only for more
-    /// triangles than the node layout addresses (a billion).
+    /// triangles than the node layout addresses (67 million).
     pub fn new(shapes: &[Arc<Geometry>]) -> Result<Self, AccelError> {
         let (triangles, ids) = mesh_triangles(shapes);
         if triangles.len() > MAX_TRIANGLES {

@@ -82,14 +82,14 @@ impl PackRay {
         [qx + self.shear[0] * qz, qy + self.shear[1] * qz, qz]
     }
 
-    /// The hits on `pack` with `t` in `(0, t_max)`: [`WatertightRay::intersect`] per lane;
-    /// `None` if no lane is hit. The test stops as soon as every lane has failed (after the
+    /// The hits on the `lanes` of `pack` with `t` in `(0, t_max)`:
+    /// [`WatertightRay::intersect`] per lane; `None` if no lane is hit. The test stops as soon as every lane has failed (after the
     /// edge functions, after the range of `t`), as the scalar test does: most packs a ray
     /// reaches are missed (trace_speed, one thread, best of 3, Mrays/s primary / secondary /
     /// shadow: Veach Ajar 6.10 / 4.46 / 11.1 → 6.35 / 4.97 / 10.9, Cornell box 10.8 / 12.1 /
     /// 21.4 → 11.0 / 12.3 / 22.8).
     #[inline(always)]
-    pub fn intersect(&self, pack: &TrianglePack, t_max: f32) -> Option<PackHits> {
+    pub fn intersect(&self, pack: &TrianglePack, lanes: M8, t_max: f32) -> Option<PackHits> {
         let (p0, p1, p2) = (
             self.transform(pack, 0),
             self.transform(pack, 1),
@@ -116,7 +116,7 @@ impl PackRay {
         let negative = e0.lt(zero) | e1.lt(zero) | e2.lt(zero);
         let positive = e0.gt(zero) | e1.gt(zero) | e2.gt(zero);
         let det = e0 + e1 + e2;
-        let mut miss = (negative & positive) | det.eq(zero);
+        let mut miss = !lanes | (negative & positive) | det.eq(zero);
         if !(!miss).any() {
             return None;
         }
@@ -222,17 +222,18 @@ mod tests {
         #![proptest_config(ProptestConfig::with_cases(2000))]
 
         /// Each lane gives [`WatertightRay::intersect`]'s result bit for bit; padding lanes
-        /// never hit.
+        /// and lanes outside the range asked for never hit.
         #[test]
-        fn lanes_equal_the_scalar_test((tris, ray) in case()) {
+        fn lanes_equal_the_scalar_test((tris, ray) in case(), lo in 0usize..3, hi in 6usize..=LANES) {
             let pack = TrianglePack::new(&tris);
-            let hits = PackRay::new(&ray).intersect(&pack, ray.t_max);
+            let hits = PackRay::new(&ray).intersect(&pack, M8::range(lo, hi), ray.t_max);
             let wr = WatertightRay::new(&ray);
             for lane in 0..LANES {
                 let got = hits.as_ref().filter(|h| h.mask.lanes().any(|l| l == lane)).map(|h| {
                     (h.t.lane(lane).to_bits(), h.b1.lane(lane).to_bits(), h.b2.lane(lane).to_bits())
                 });
-                let want = tris.get(lane).and_then(|t| wr.intersect(t, ray.t_max))
+                let want = tris.get(lane).filter(|_| (lo..hi).contains(&lane))
+                    .and_then(|t| wr.intersect(t, ray.t_max))
                     .map(|(t, b)| (t.to_bits(), b.x.to_bits(), b.y.to_bits()));
                 prop_assert_eq!(got, want, "lane {}", lane);
             }
@@ -252,7 +253,8 @@ mod tests {
             prop_assume!(side(t1[2]) * side(t2[2]) < 0.0);
             let mut tris = others;
             tris.splice(0..0, [t1, t2]);
-            let hits = PackRay::new(&ray).intersect(&TrianglePack::new(&tris), f32::INFINITY);
+            let pack = TrianglePack::new(&tris);
+            let hits = PackRay::new(&ray).intersect(&pack, M8::range(0, LANES), f32::INFINITY);
             prop_assert!(hits.is_some_and(|h| h.mask.bits() & 0b11 != 0));
         }
     }

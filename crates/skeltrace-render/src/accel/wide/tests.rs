@@ -1,6 +1,7 @@
 //! The wide backend against the brute-force oracle, and the invariants of the built BVH.
 
 use super::build::{build, build_with_depth, Aabb, MAX_LEAF};
+use super::lanes::LANES;
 use super::*;
 use crate::accel::test_scenes::{self, brute_force, lcg, random_rays, random_scene};
 use crate::accel::{AccelBackend, WatertightRay};
@@ -105,8 +106,9 @@ fn clustered_triangles(seed: u64, n: usize) -> (Vec<[Vec3; 3]>, Vec<(u32, u32)>)
 
 /// Walks `bvh` and checks: each node is reached once, after its parent in memory; empty
 /// slots have empty boxes; every child box contains its child's boxes or triangles; leaves
-/// have at most `MAX_LEAF` triangles; every triangle is in exactly one leaf lane, with its
-/// vertices and id; unused lanes are NaN with no id. Returns the depth in wide nodes.
+/// have at most `MAX_LEAF` triangles, in as few packs as they need; every triangle is in
+/// exactly one leaf lane, with its vertices and id; the other lanes are NaN with no id, and
+/// at least half of all lanes hold triangles. Returns the depth in wide nodes.
 fn check_invariants(bvh: &WideBvh, triangles: &[[Vec3; 3]], ids: &[(u32, u32)]) -> usize {
     let index: HashMap<(u32, u32), usize> =
         ids.iter().enumerate().map(|(i, &id)| (id, i)).collect();
@@ -116,9 +118,10 @@ fn check_invariants(bvh: &WideBvh, triangles: &[[Vec3; 3]], ids: &[(u32, u32)]) 
         lo: Vec3::from(std::array::from_fn(|a| node.bounds[a].lane(lane))),
         hi: Vec3::from(std::array::from_fn(|a| node.bounds[3 + a].lane(lane))),
     };
+    let vertices = |lane: usize| [0, 1, 2].map(|k| bvh.packs[lane / LANES].vertex(lane % LANES, k));
     let mut depth = 0;
     let root = bvh.root.expect("a root");
-    assert!(root.leaf_packs().is_none(), "the root is a node");
+    assert!(root.leaf_lanes().is_none(), "the root is a node");
     let mut todo = vec![(root, 1)];
     while let Some((r, d)) = todo.pop() {
         depth = depth.max(d);
@@ -132,22 +135,17 @@ fn check_invariants(bvh: &WideBvh, triangles: &[[Vec3; 3]], ids: &[(u32, u32)]) 
                 assert!(b.lo.cmpgt(b.hi).all(), "empty slot with a box {b:?}");
                 continue;
             }
-            match child.leaf_packs() {
+            match child.leaf_lanes() {
                 Some((first, count)) => {
-                    assert!(count * LANES <= MAX_LEAF.next_multiple_of(LANES));
-                    for p in first..first + count {
-                        for l in 0..LANES {
-                            let id = bvh.ids[p * LANES + l];
-                            let v = [0, 1, 2].map(|k| bvh.packs[p].vertex(l, k));
-                            if id == (u32::MAX, u32::MAX) {
-                                assert!(v.iter().all(|p| p.is_nan()), "padding lane {v:?}");
-                                continue;
-                            }
-                            let i = index[&id];
-                            seen[i] += 1;
-                            assert_eq!(v, triangles[i]);
-                            assert!(b.contains(Aabb::of_triangle(&v)), "{b:?} {v:?}");
-                        }
+                    assert!(count <= MAX_LEAF);
+                    let packs = (first % LANES + count).div_ceil(LANES);
+                    assert_eq!(packs, count.div_ceil(LANES), "leaf spans {packs} packs");
+                    for l in first..first + count {
+                        let i = index[&bvh.ids[l]];
+                        seen[i] += 1;
+                        let v = vertices(l);
+                        assert_eq!(v, triangles[i]);
+                        assert!(b.contains(Aabb::of_triangle(&v)), "{b:?} {v:?}");
                     }
                 }
                 None => {
@@ -166,6 +164,19 @@ fn check_invariants(bvh: &WideBvh, triangles: &[[Vec3; 3]], ids: &[(u32, u32)]) 
     assert!(
         seen.iter().all(|&s| s == 1),
         "triangles not in exactly one leaf"
+    );
+    assert_eq!(bvh.ids.len(), LANES * bvh.packs.len());
+    let padding: Vec<usize> = (0..bvh.ids.len())
+        .filter(|&l| bvh.ids[l].0 == u32::MAX)
+        .collect();
+    assert!(padding
+        .iter()
+        .all(|&l| vertices(l).iter().all(|p| p.is_nan())));
+    assert_eq!(bvh.ids.len() - padding.len(), triangles.len());
+    assert!(
+        2 * triangles.len() + LANES >= bvh.ids.len(),
+        "{} lanes",
+        bvh.ids.len()
     );
     depth
 }

@@ -141,14 +141,14 @@ pub(crate) struct TriangleHit {
 
 impl WideBvh {
     /// Walks the nodes whose boxes `ray` meets before the current `t_max`, calling
-    /// `leaf(first pack, pack count, t_max)` on each leaf, which may shrink `t_max` and
+    /// `leaf(pack, lanes, t_max)` on each pack of each leaf it reaches, which may shrink `t_max` and
     /// returns whether to stop. With `NEAREST_FIRST`, the children of a node are visited in
     /// order of entry distance and popped entries beyond `t_max` skipped.
     #[inline(always)]
     fn traverse<const NEAREST_FIRST: bool>(
         &self,
         ray: &Ray,
-        mut leaf: impl FnMut(usize, usize, &mut f32) -> bool,
+        mut leaf: impl FnMut(usize, M8, &mut f32) -> bool,
     ) {
         let Some(root) = self.root else { return };
         let boxes = BoxRay::new(ray);
@@ -157,9 +157,14 @@ impl WideBvh {
         let mut stack = Stack::new(&mut items);
         let mut current = root;
         loop {
-            if let Some((first, count)) = current.leaf_packs() {
-                if leaf(first, count, &mut t_max) {
-                    return;
+            if let Some((first, count)) = current.leaf_lanes() {
+                let end = first + count;
+                for p in first / LANES..end.div_ceil(LANES) {
+                    let base = p * LANES;
+                    let lanes = M8::range(first.saturating_sub(base), (end - base).min(LANES));
+                    if leaf(p, lanes, &mut t_max) {
+                        return;
+                    }
                 }
             } else {
                 let node = &self.nodes[current.0 as usize];
@@ -196,19 +201,17 @@ impl WideBvh {
     pub fn closest_hit(&self, ray: &Ray) -> Option<TriangleHit> {
         let tri = PackRay::new(ray);
         let mut best = None;
-        self.traverse::<true>(ray, |first, count, t_max| {
-            for p in first..first + count {
-                let Some(hits) = tri.intersect(&self.packs[p], *t_max) else {
-                    continue;
-                };
-                if let Some((lane, t)) = hits.t.min_lane(hits.mask) {
-                    *t_max = t;
-                    best = Some(TriangleHit {
-                        index: p * LANES + lane,
-                        t,
-                        b: Vec2::new(hits.b1.lane(lane), hits.b2.lane(lane)),
-                    });
-                }
+        self.traverse::<true>(ray, |p, lanes, t_max| {
+            let Some(hits) = tri.intersect(&self.packs[p], lanes, *t_max) else {
+                return false;
+            };
+            if let Some((lane, t)) = hits.t.min_lane(hits.mask) {
+                *t_max = t;
+                best = Some(TriangleHit {
+                    index: p * LANES + lane,
+                    t,
+                    b: Vec2::new(hits.b1.lane(lane), hits.b2.lane(lane)),
+                });
             }
             false
         });
@@ -220,8 +223,8 @@ impl WideBvh {
     pub fn occluded(&self, ray: &Ray) -> bool {
         let tri = PackRay::new(ray);
         let mut hit = false;
-        self.traverse::<false>(ray, |first, count, t_max| {
-            hit = (first..first + count).any(|p| tri.intersect(&self.packs[p], *t_max).is_some());
+        self.traverse::<false>(ray, |p, lanes, t_max| {
+            hit = tri.intersect(&self.packs[p], lanes, *t_max).is_some();
             hit
         });
         hit
