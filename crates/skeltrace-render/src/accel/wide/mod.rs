@@ -8,9 +8,10 @@
 //!
 //! Measured single-thread with the trace_speed example (best of 3, interleaved, Mrays/s
 //! primary / secondary / shadow; Embree 3.13.5 robust, high quality, in brackets): Cornell
-//! box 10.9 / 12.3 / 22.7 (8.2 / 9.5 / 11.6), Veach Ajar 6.2 / 4.8 / 11.0 (6.0 / 5.0 / 5.7);
-//! load and build of Veach Ajar 0.69 s (0.57 s). `skeltrace render` at 256², 16 spp, depth
-//! 8, one thread: Cornell box 1.03 s (1.24 s), Veach Ajar 1.95 s (2.01 s).
+//! box 10.6 / 11.8 / 21.5 (8.4 / 9.5 / 11.9), Veach Ajar 6.4 / 4.6 / 10.8 (6.1 / 5.0 / 5.7),
+//! load and build 0.51 s (0.42 s); `skeltrace render` at 256², 16 spp, depth 8, one thread:
+//! Cornell box 1.03 s (1.24 s), Veach Ajar 2.03 s (2.06 s). On the 1.2-million-triangle mesh
+//! of `scripts/make-bench-scene` Embree is ahead: 2.5 / 2.1 / 4.6 (3.0 / 3.0 / 4.7).
 
 mod build;
 mod lanes;
