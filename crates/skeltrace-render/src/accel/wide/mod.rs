@@ -1,0 +1,134 @@
+//! Our own backend: an eight-wide BVH traversed one ray at a time with eight-lane box and
+//! triangle tests, as Embree's BVH8 and pbrt-v4 do it. Built by binned SAH and collapsed
+//! into nodes of eight children ([`build`]); leaves hold triangles in packs of eight, tested
+//! with the watertight test of [`WatertightRay`](super::WatertightRay) on every lane
+//! ([`pack`]), so hits are those of the scalar test bit for bit; boxes are tested with Ize's
+//! robust slab test ([`traverse`]). The analytic shapes stay in a list, as for the other
+//! backends.
+//!
+//! Measured single-thread with the trace_speed example (best of 3, interleaved, Mrays/s
+//! primary / secondary / shadow; Embree 3.13.5 robust, high quality, in brackets): Cornell
+//! box 10.6 / 11.8 / 21.5 (8.4 / 9.5 / 11.9), Veach Ajar 6.4 / 4.6 / 10.8 (6.1 / 5.0 / 5.7),
+//! load and build 0.51 s (0.42 s); `skeltrace render` at 256², 16 spp, depth 8, one thread:
+//! Cornell box 1.03 s (1.24 s), Veach Ajar 2.03 s (2.06 s). On the 1.2-million-triangle mesh
+//! of `scripts/make-bench-scene` Embree is ahead: 2.5 / 2.1 / 4.6 (3.0 / 3.0 / 4.7).
+
+mod build;
+mod lanes;
+mod pack;
+mod traverse;
+
+use super::analytic::AnalyticList;
+use super::{mesh_triangles, Accel, AccelError, Hit};
+use crate::geometry::{Geometry, PrimitiveHit};
+use crate::math::Ray;
+use pack::TrianglePack;
+use std::sync::Arc;
+use traverse::Node;
+
+/// A child of a wide node: another node (its index), or a leaf (high bit set): a run of
+/// consecutive triangle lanes (lane `8 p + l` is lane `l` of pack `p`), the count less one
+/// in the next four bits, the first lane in the low 27.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct ChildRef(u32);
+
+impl ChildRef {
+    const LEAF: u32 = 1 << 31;
+    const FIRST_BITS: u32 = 27;
+    /// An unused child slot; its box is empty, so no ray visits it.
+    const EMPTY: ChildRef = ChildRef(u32::MAX);
+
+    fn node(index: usize) -> Self {
+        debug_assert!(index < Self::LEAF as usize);
+        Self(index as u32)
+    }
+
+    fn leaf(first: usize, count: usize) -> Self {
+        debug_assert!(count <= build::MAX_LEAF);
+        debug_assert!(first < 1 << Self::FIRST_BITS && (1..=16).contains(&count));
+        Self(Self::LEAF | ((count as u32 - 1) << Self::FIRST_BITS) | first as u32)
+    }
+
+    /// The first lane and the lane count, if a leaf.
+    #[inline(always)]
+    fn leaf_lanes(self) -> Option<(usize, usize)> {
+        (self.0 & Self::LEAF != 0).then(|| {
+            let first = self.0 & ((1 << Self::FIRST_BITS) - 1);
+            let count = ((self.0 >> Self::FIRST_BITS) & 15) + 1;
+            (first as usize, count as usize)
+        })
+    }
+}
+
+/// The most triangles a [`WideBvh`] can address: 27 bits of lane index, at least half of
+/// the lanes holding triangles.
+const MAX_TRIANGLES: usize = 1 << (ChildRef::FIRST_BITS - 1);
+
+/// The eight-wide BVH over a scene's triangles.
+pub(crate) struct WideBvh {
+    /// Depth-first: a node's children come after it.
+    nodes: Vec<Node>,
+    packs: Vec<TrianglePack>,
+    /// `(shape, triangle within shape)` of each lane (`u32::MAX` for padding).
+    ids: Vec<(u32, u32)>,
+    /// `None` for a scene without triangles.
+    root: Option<ChildRef>,
+}
+
+/// The wide BVH over all triangles plus a list of analytic shapes.
+pub struct WideAccel {
+    bvh: WideBvh,
+    analytic: AnalyticList,
+}
+
+impl WideAccel {
+    /// Builds the structure over `shapes`, indexed as in the scene; fails only for more
+    /// triangles than the node layout addresses (67 million).
+    pub fn new(shapes: &[Arc<Geometry>]) -> Result<Self, AccelError> {
+        let (triangles, ids) = mesh_triangles(shapes);
+        if triangles.len() > MAX_TRIANGLES {
+            return Err(AccelError::TooManyTriangles {
+                count: triangles.len(),
+                max: MAX_TRIANGLES,
+            });
+        }
+        Ok(Self {
+            bvh: build::build(&triangles, &ids),
+            analytic: AnalyticList::new(shapes),
+        })
+    }
+
+    /// Whether the triangles can be hit at all: a ray with a NaN or infinite origin or
+    /// direction hits nothing, as with Embree (and it would visit every node).
+    #[inline]
+    fn traceable(ray: &Ray) -> bool {
+        ray.o.is_finite() && ray.d.is_finite()
+    }
+}
+
+impl Accel for WideAccel {
+    fn closest_hit(&self, ray: &Ray) -> Option<Hit> {
+        let triangle = Self::traceable(ray)
+            .then(|| self.bvh.closest_hit(ray))
+            .flatten()
+            .map(|h| {
+                let (shape, prim) = self.bvh.ids[h.index];
+                Hit {
+                    shape,
+                    prim: PrimitiveHit {
+                        t: h.t,
+                        prim,
+                        b: h.b,
+                    },
+                }
+            });
+        self.analytic.closest_hit_before(ray, triangle)
+    }
+
+    fn occluded(&self, ray: &Ray) -> bool {
+        (Self::traceable(ray) && self.bvh.occluded(ray)) || self.analytic.occluded(ray)
+    }
+}
+
+#[cfg(test)]
+mod tests;
