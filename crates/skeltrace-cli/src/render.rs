@@ -55,8 +55,8 @@ pub struct Args {
     /// failing.
     #[arg(long)]
     lenient: bool,
-    /// Acceleration structure: obvhs, or embree in builds with the `embree` feature
-    /// (default: embree when built in, obvhs otherwise).
+    /// Acceleration structure: wide (skeltrace's own SIMD BVH, the default), obvhs, or embree
+    /// in builds with the `embree` feature.
     #[arg(long, value_name = "BACKEND")]
     accel: Option<AccelBackend>,
 }
