@@ -73,6 +73,20 @@ pub fn cos_theta(w: Vec3) -> f32 {
     w.z
 }
 
+/// `(sin a, cos a)` for `|a| <= π/4`, by minimax polynomials (degree 7 for the sine, 8 for
+/// the cosine, fitted to this interval for this crate): within 1.5 ulp of the exact values
+/// (the test checks it on a dense sweep of the interval), without the range reduction and
+/// the call of the C library's `sincosf`, at every diffuse sample.
+#[inline]
+pub fn sin_cos_quarter(a: f32) -> (f32, f32) {
+    const S: [f32; 3] = [-0.166_666_55, 0.008_332_161, -0.000_195_152_96];
+    const C: [f32; 3] = [0.041_666_646, -0.001_388_736_8, 2.443_846e-5];
+    let a2 = a * a;
+    let sin = a + a * a2 * (S[0] + a2 * (S[1] + a2 * S[2]));
+    let cos = 1.0 - 0.5 * a2 + a2 * a2 * (C[0] + a2 * (C[1] + a2 * C[2]));
+    (sin, cos)
+}
+
 /// Luminance of a linear sRGB colour (Rec. 709 weights).
 #[inline]
 pub fn luminance(c: Spectrum) -> f32 {
@@ -82,6 +96,31 @@ pub fn luminance(c: Spectrum) -> f32 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The distance from `approx` to `exact` in units of the last place of `exact` (as
+    /// `f32`; the spacing at the smallest normal number below it).
+    fn ulps(approx: f32, exact: f64) -> f64 {
+        let e = (exact.abs() as f32).max(f32::MIN_POSITIVE);
+        let ulp = (f32::from_bits(e.to_bits() + 1) - e) as f64;
+        (approx as f64 - exact).abs() / ulp
+    }
+
+    #[test]
+    fn sin_cos_quarter_is_within_one_and_a_half_ulp() {
+        // Every 64th float of (0, π/4], both signs: 16 million arguments.
+        let end = std::f32::consts::FRAC_PI_4.to_bits();
+        let (mut worst_sin, mut worst_cos) = (0f64, 0f64);
+        for bits in (1..=end).step_by(64).chain([end]) {
+            for a in [f32::from_bits(bits), -f32::from_bits(bits)] {
+                let (s, c) = sin_cos_quarter(a);
+                worst_sin = worst_sin.max(ulps(s, (a as f64).sin()));
+                worst_cos = worst_cos.max(ulps(c, (a as f64).cos()));
+            }
+        }
+        assert!(worst_sin <= 1.5, "sin is {worst_sin} ulp off");
+        assert!(worst_cos <= 1.5, "cos is {worst_cos} ulp off");
+        assert_eq!(sin_cos_quarter(0.0), (0.0, 1.0));
+    }
 
     #[test]
     fn frames_are_orthonormal_and_invertible() {

@@ -117,6 +117,7 @@ impl SceneBuilder {
                 (lo.min(a), hi.max(b))
             });
         Scene {
+            emitter_pmf: 1.0 / self.emitters.len() as f32,
             accel,
             backend,
             shapes: self.shapes,
@@ -135,6 +136,9 @@ pub struct Scene {
     shapes: Vec<Shape>,
     emitters: Vec<Arc<dyn Emitter>>,
     environment: Option<u32>,
+    /// Probability of choosing any one emitter: uniform, as Mitsuba (kept rather than
+    /// divided out at every emitter sample).
+    emitter_pmf: f32,
     accel: Box<dyn Accel>,
     backend: AccelBackend,
     bounds: (Vec3, Vec3),
@@ -204,12 +208,6 @@ impl Scene {
         &self.shapes[si.shape as usize]
     }
 
-    /// Probability of choosing any one emitter: uniform, as Mitsuba.
-    #[inline]
-    fn emitter_pmf(&self) -> f32 {
-        1.0 / self.emitters.len() as f32
-    }
-
     /// Next-event estimation from `si`: chooses an emitter uniformly (reusing `u.x`) and
     /// samples a direction toward it, without testing visibility (the caller traces
     /// [`SurfaceInteraction::shadow_ray`] when the contribution is worth it). Returns the
@@ -227,7 +225,7 @@ impl Scene {
         let index = (scaled as usize).min(n - 1);
         let u = Vec2::new((scaled - index as f32).min(1.0 - f32::EPSILON), u.y);
         let (mut ds, weight) = self.emitters[index].sample_direction(si.p, u)?;
-        ds.pdf *= self.emitter_pmf();
+        ds.pdf *= self.emitter_pmf;
         Some((ds, weight * n as f32))
     }
 
@@ -239,7 +237,7 @@ impl Scene {
         ds: &DirectionSample,
         emitter: &dyn Emitter,
     ) -> f32 {
-        emitter.pdf_direction(ref_p, ds) * self.emitter_pmf()
+        emitter.pdf_direction(ref_p, ds) * self.emitter_pmf
     }
 }
 

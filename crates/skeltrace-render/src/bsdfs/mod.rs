@@ -13,7 +13,7 @@
 //! objects.
 
 use crate::interaction::SurfaceInteraction;
-use crate::math::{Spectrum, Vec2, Vec3};
+use crate::math::{sin_cos_quarter, Spectrum, Vec2, Vec3};
 use crate::textures::Texture;
 
 pub mod blendbsdf;
@@ -151,22 +151,25 @@ pub fn reflect_about(w: Vec3, m: Vec3) -> Vec3 {
 }
 
 /// Shirley–Chiu concentric map from the unit square to the unit disk (Mitsuba's
-/// `square_to_uniform_disk_concentric`).
+/// `square_to_uniform_disk_concentric`). The angle is `(π/4)·(y/x)` in the sectors where
+/// `|x| > |y|`, else `π/2 − (π/4)·(x/y)`, whose sine and cosine are the cosine and sine of
+/// `(π/4)·(x/y)`: both sectors need [`sin_cos_quarter`] of one angle in `[−π/4, π/4]`, and
+/// the sector is chosen by selects rather than a branch that would go either way at random.
+#[inline]
 pub fn square_to_uniform_disk_concentric(u: Vec2) -> Vec2 {
     let (x, y) = (2.0 * u.x - 1.0, 2.0 * u.y - 1.0);
     if x == 0.0 && y == 0.0 {
         return Vec2::ZERO;
     }
-    let quarter = std::f32::consts::FRAC_PI_4;
-    let (r, phi) = if x.abs() > y.abs() {
-        (x, quarter * (y / x))
-    } else {
-        (y, 2.0 * quarter - quarter * (x / y))
-    };
-    Vec2::new(r * phi.cos(), r * phi.sin())
+    let wide = x.abs() > y.abs();
+    let (r, other) = if wide { (x, y) } else { (y, x) };
+    let (sin, cos) = sin_cos_quarter(std::f32::consts::FRAC_PI_4 * (other / r));
+    let (cx, cy) = if wide { (cos, sin) } else { (sin, cos) };
+    Vec2::new(r * cx, r * cy)
 }
 
 /// Cosine-weighted direction on the upper hemisphere (Malley's method on the concentric disk).
+#[inline]
 pub fn square_to_cosine_hemisphere(u: Vec2) -> Vec3 {
     let p = square_to_uniform_disk_concentric(u);
     let z = (1.0 - p.length_squared()).max(0.0).sqrt();

@@ -195,6 +195,33 @@ fn cosine_hemisphere_warp_is_a_cosine_distribution() {
     );
 }
 
+/// The concentric map with polynomial sine and cosine lands within 3·10⁻⁷ of the exact map
+/// (angle `(π/4)(y/x)` or `π/2 − (π/4)(x/y)`, evaluated in `f64`) over a 1025² grid of the
+/// square that includes its edges, diagonals and centre.
+#[test]
+fn concentric_disk_map_matches_the_trigonometric_formula() {
+    let n = 1024;
+    for i in 0..=n {
+        for j in 0..=n {
+            let u = Vec2::new(i as f32 / n as f32, j as f32 / n as f32);
+            let (x, y) = (2.0 * u.x as f64 - 1.0, 2.0 * u.y as f64 - 1.0);
+            let (r, phi) = if x == 0.0 && y == 0.0 {
+                (0.0, 0.0)
+            } else if x.abs() > y.abs() {
+                (x, std::f64::consts::FRAC_PI_4 * (y / x))
+            } else {
+                (
+                    y,
+                    std::f64::consts::FRAC_PI_2 - std::f64::consts::FRAC_PI_4 * (x / y),
+                )
+            };
+            let p = square_to_uniform_disk_concentric(u);
+            let err = (p.x as f64 - r * phi.cos()).hypot(p.y as f64 - r * phi.sin());
+            assert!(err < 3e-7, "u = {u}: {p} is {err} from the exact point");
+        }
+    }
+}
+
 #[test]
 fn twosided_mirrors_the_lower_side() {
     let front = Arc::new(Diffuse::new(Arc::new(ConstantTexture(Vec3::new(

@@ -39,7 +39,9 @@ impl Emitter for AreaEmitter {
         let ps = self.shape.sample_direction(ref_p, u)?;
         let to = ps.p - ref_p;
         let dist = to.length();
-        let d = to / dist;
+        // Reciprocals, then products: two divisions where `to / dist` and
+        // `radiance / pdf` take six, on the path from the sample to the shadow ray.
+        let d = to * dist.recip();
         if !self.emits_toward(ps.n, -d) {
             return None;
         }
@@ -51,7 +53,7 @@ impl Emitter for AreaEmitter {
             pdf: ps.pdf,
             delta: false,
         };
-        Some((ds, self.radiance / ps.pdf))
+        Some((ds, self.radiance * ps.pdf.recip()))
     }
 
     fn pdf_direction(&self, ref_p: Vec3, ds: &DirectionSample) -> f32 {

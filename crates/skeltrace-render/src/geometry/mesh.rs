@@ -25,6 +25,9 @@ pub struct Mesh {
     /// Triangles by area, for uniform sampling.
     area_pmf: AliasTable,
     area: f32,
+    /// `1 / area`, the density of every area sample: one division at construction instead of
+    /// one per sample.
+    inv_area: f32,
     /// Zero-area triangles removed, by the file parser or at construction.
     pub dropped_degenerate: usize,
 }
@@ -108,6 +111,7 @@ impl Mesh {
             face_normals,
             flat_shading,
             area: area_pmf.total() as f32,
+            inv_area: 1.0 / area_pmf.total() as f32,
             area_pmf,
         })
     }
@@ -240,7 +244,7 @@ impl Mesh {
             p: g.p,
             n: g.sh_n,
             uv: g.uv,
-            pdf: 1.0 / self.area,
+            pdf: self.inv_area,
         }
     }
 

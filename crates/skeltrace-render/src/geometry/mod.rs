@@ -186,13 +186,16 @@ pub(crate) struct LocalGeometry {
     pub dp_dv: Vec3,
 }
 
-/// An area density at `p` (normal `n`) as a solid-angle density at `ref_p`.
+/// An area density at `p` (normal `n`) as a solid-angle density at `ref_p`:
+/// `pdf_area · dist² / cos θ` with `cos θ = |n·to| / dist`, computed as
+/// `pdf_area · dist² · dist / |n·to|`, one division instead of two (it runs at every emitter
+/// sample).
 #[inline]
 fn area_to_solid_angle(pdf_area: f32, ref_p: Vec3, p: Vec3, n: Vec3) -> Option<f32> {
     let to = p - ref_p;
     let dist2 = to.length_squared();
-    let cos = n.dot(to).abs() / dist2.sqrt();
-    (cos > 0.0 && dist2 > 0.0).then(|| pdf_area * dist2 / cos)
+    let n_to = n.dot(to).abs();
+    (n_to > 0.0 && dist2 > 0.0).then(|| pdf_area * dist2 * dist2.sqrt() / n_to)
 }
 
 /// Orients the geometric normal `n` to the side of the shading normal `sh_n`, as the shared
