@@ -19,20 +19,22 @@ use super::{Bsdf, BsdfFlags, BsdfSample};
 use crate::interaction::SurfaceInteraction;
 use crate::materials::MaterialLoader;
 use crate::math::{Spectrum, Vec2, Vec3};
-use crate::textures::Texture;
+use crate::textures::{Texture, TextureParam};
 use skeltrace_scene::{Object, SceneError};
 use std::sync::Arc;
 
 /// A Lambertian reflector.
 #[derive(Debug)]
 pub struct Diffuse {
-    reflectance: Arc<dyn Texture>,
+    reflectance: TextureParam,
 }
 
 impl Diffuse {
     /// A diffuse BSDF with the given albedo.
     pub fn new(reflectance: Arc<dyn Texture>) -> Self {
-        Self { reflectance }
+        Self {
+            reflectance: TextureParam::new(reflectance),
+        }
     }
 
     /// Builds the BSDF from its scene object.

@@ -28,4 +28,8 @@ impl Texture for ConstantTexture {
     fn mean(&self) -> Spectrum {
         self.0
     }
+
+    fn constant(&self) -> Option<Spectrum> {
+        Some(self.0)
+    }
 }

@@ -3,6 +3,7 @@
 use crate::interaction::SurfaceInteraction;
 use crate::math::{Mat4, Spectrum, Vec2};
 use glam::Vec4;
+use std::sync::Arc;
 
 pub mod bitmap;
 pub mod checkerboard;
@@ -35,6 +36,43 @@ pub trait Texture: Send + Sync + std::fmt::Debug {
 
     /// Mean value over the texture, for sampling weights.
     fn mean(&self) -> Spectrum;
+
+    /// The texture's value if it is the same everywhere, so that [`TextureParam`] can read it
+    /// without a virtual call; `None` (the default) for textures that vary.
+    #[inline]
+    fn constant(&self) -> Option<Spectrum> {
+        None
+    }
+}
+
+/// A BSDF's spectral texture parameter, with a constant value held inline: most materials
+/// have constant colours, and reading one here costs a branch instead of a virtual call at
+/// every sample and evaluation.
+#[derive(Clone, Debug)]
+pub enum TextureParam {
+    /// A texture that is the same everywhere ([`Texture::constant`]).
+    Constant(Spectrum),
+    /// Any other texture.
+    Varying(Arc<dyn Texture>),
+}
+
+impl TextureParam {
+    /// Holds `texture` inline if it is constant.
+    pub fn new(texture: Arc<dyn Texture>) -> Self {
+        match texture.constant() {
+            Some(value) => Self::Constant(value),
+            None => Self::Varying(texture),
+        }
+    }
+
+    /// The value at `si`, as [`Texture::eval`].
+    #[inline]
+    pub fn eval(&self, si: &SurfaceInteraction) -> Spectrum {
+        match self {
+            Self::Constant(value) => *value,
+            Self::Varying(texture) => texture.eval(si),
+        }
+    }
 }
 
 /// The `to_uv` transform of Mitsuba's textures: an affine map of texture coordinates, given
@@ -66,5 +104,38 @@ impl UvTransform {
     pub fn apply(&self, uv: Vec2) -> Vec2 {
         let p = self.0 * Vec4::new(uv.x, uv.y, 0.0, 1.0);
         Vec2::new(p.x, p.y)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::Vec3;
+    use proptest::prelude::*;
+
+    proptest! {
+        /// A parameter evaluates to what its texture does, at any uv; constants are held
+        /// inline, the checkerboard (which varies) is not.
+        #[test]
+        fn texture_params_evaluate_as_their_textures(
+            c0 in prop::array::uniform3(0f32..2.0),
+            c1 in prop::array::uniform3(0f32..2.0),
+            uv in prop::array::uniform2(-3f32..3.0),
+        ) {
+            let si = SurfaceInteraction::at_uv(Vec2::from_array(uv));
+            let (c0, c1) = (Vec3::from_array(c0), Vec3::from_array(c1));
+            let constant: Arc<dyn Texture> = Arc::new(ConstantTexture(c0));
+            let param = TextureParam::new(constant.clone());
+            prop_assert!(matches!(param, TextureParam::Constant(_)));
+            prop_assert_eq!(param.eval(&si), constant.eval(&si));
+            let board: Arc<dyn Texture> = Arc::new(Checkerboard::new(
+                constant,
+                Arc::new(ConstantTexture(c1)),
+                UvTransform::IDENTITY,
+            ));
+            let param = TextureParam::new(board.clone());
+            prop_assert!(matches!(param, TextureParam::Varying(_)));
+            prop_assert_eq!(param.eval(&si), board.eval(&si));
+        }
     }
 }
