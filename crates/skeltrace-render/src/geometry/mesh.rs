@@ -15,13 +15,8 @@ pub struct Mesh {
     uvs: Option<Vec<Vec2>>,
     indices: Vec<[u32; 3]>,
     flip_normals: bool,
-    /// Unit geometric normal of each triangle, `flip_normals` applied: computed once here
-    /// rather than at every hit and every emitter sample.
-    face_normals: Vec<Vec3>,
-    /// Whether the three vertex normals of each triangle are the same unit vector (faces of
-    /// `rectangle`, `cube`, flat-shaded files): the shading normal is then that vector,
-    /// without interpolating and normalising at every hit.
-    flat_shading: Vec<bool>,
+    /// What every hit on a triangle shares, one record per triangle.
+    faces: Vec<Face>,
     /// Triangles by area, for uniform sampling.
     area_pmf: AliasTable,
     area: f32,
@@ -83,24 +78,18 @@ impl Mesh {
             .map(|t| triangle_area(&positions, t))
             .collect();
         let area_pmf = AliasTable::new(&areas);
-        let sign = if flip_normals { -1.0 } else { 1.0 };
-        let face_normals = indices
+        let faces = indices
             .iter()
             .map(|t| {
-                let [p0, p1, p2] = t.map(|i| positions[i as usize]);
-                sign * (p1 - p0).cross(p2 - p0).normalize()
+                Face::new(
+                    t,
+                    &positions,
+                    normals.as_deref(),
+                    uvs.as_deref(),
+                    flip_normals,
+                )
             })
             .collect();
-        let flat_shading = match &normals {
-            Some(ns) => indices
-                .iter()
-                .map(|t| {
-                    let [a, b, c] = t.map(|i| ns[i as usize]);
-                    a == b && a == c && a != Vec3::ZERO
-                })
-                .collect(),
-            None => vec![false; indices.len()],
-        };
         Ok(Self {
             dropped_degenerate: degenerate_dropped + total - indices.len(),
             positions,
@@ -108,8 +97,7 @@ impl Mesh {
             uvs,
             indices,
             flip_normals,
-            face_normals,
-            flat_shading,
+            faces,
             area: area_pmf.total() as f32,
             inv_area: 1.0 / area_pmf.total() as f32,
             area_pmf,
@@ -257,9 +245,10 @@ impl Mesh {
         let [p0, p1, p2] = idx.map(|i| self.positions[i]);
         let p = p0 * b0 + p1 * b.x + p2 * b.y;
         let sign = if self.flip_normals { -1.0 } else { 1.0 };
-        let n = self.face_normals[prim as usize];
+        let face = &self.faces[prim as usize];
+        let n = face.n;
         let sh_n = match &self.normals {
-            Some(ns) if self.flat_shading[prim as usize] => ns[idx[0]] * sign,
+            Some(ns) if face.flat => ns[idx[0]] * sign,
             Some(ns) => {
                 let s = ns[idx[0]] * b0 + ns[idx[1]] * b.x + ns[idx[2]] * b.y;
                 // A degenerate interpolated normal falls back to the face normal.
@@ -276,22 +265,60 @@ impl Mesh {
             Some(uvs) => uvs[idx[0]] * b0 + uvs[idx[1]] * b.x + uvs[idx[2]] * b.y,
             None => b,
         };
-        let (dp_du, dp_dv) = self
-            .uvs
-            .as_ref()
-            .and_then(|uvs| uv_derivatives([p0, p1, p2], idx.map(|i| uvs[i])))
-            .unwrap_or_else(|| {
-                // Mitsuba's stand-in, built around the face normal before flip_normals.
-                let f = Frame::from_normal(n * sign);
-                (f.s, f.t)
-            });
         LocalGeometry {
             p,
             n: face_forward(n, sh_n),
             sh_n,
             uv,
+            dp_du: face.dp_du,
+            dp_dv: face.dp_dv,
+        }
+    }
+}
+
+/// The parts of a triangle's local geometry that do not depend on the point: computed once
+/// at construction rather than at every hit, and kept together, one record per triangle.
+#[derive(Clone, Copy, Debug)]
+struct Face {
+    /// Unit geometric normal, `flip_normals` applied.
+    n: Vec3,
+    /// Position derivatives (see [`LocalGeometry::dp_du`]).
+    dp_du: Vec3,
+    dp_dv: Vec3,
+    /// Whether the three vertex normals are the same unit vector (faces of `rectangle`,
+    /// `cube`, flat-shaded files): the shading normal is then that vector, without
+    /// interpolating and normalising at every hit.
+    flat: bool,
+}
+
+impl Face {
+    fn new(
+        t: &[u32; 3],
+        positions: &[Vec3],
+        normals: Option<&[Vec3]>,
+        uvs: Option<&[Vec2]>,
+        flip_normals: bool,
+    ) -> Self {
+        let sign = if flip_normals { -1.0 } else { 1.0 };
+        let idx = t.map(|i| i as usize);
+        let p = idx.map(|i| positions[i]);
+        let n = sign * (p[1] - p[0]).cross(p[2] - p[0]).normalize();
+        let (dp_du, dp_dv) = uvs
+            .and_then(|uvs| uv_derivatives(p, idx.map(|i| uvs[i])))
+            .unwrap_or_else(|| {
+                // Mitsuba's stand-in, built around the face normal before flip_normals.
+                let f = Frame::from_normal(n * sign);
+                (f.s, f.t)
+            });
+        let flat = normals.is_some_and(|ns| {
+            let [a, b, c] = idx.map(|i| ns[i]);
+            a == b && a == c && a != Vec3::ZERO
+        });
+        Self {
+            n,
             dp_du,
             dp_dv,
+            flat,
         }
     }
 }
@@ -489,7 +516,7 @@ mod tests {
             for prim in 0..cube.triangle_count() {
                 let ns = cube.normals.as_ref().unwrap();
                 let idx = cube.indices[prim].map(|i| i as usize);
-                proptest::prop_assert!(cube.flat_shading[prim]);
+                proptest::prop_assert!(cube.faces[prim].flat);
                 let sign = if flip { -1.0 } else { 1.0 };
                 let b0 = 1.0 - b.x - b.y;
                 let interpolated = (ns[idx[0]] * b0 + ns[idx[1]] * b.x + ns[idx[2]] * b.y)
@@ -512,7 +539,10 @@ mod tests {
             false,
         )
         .unwrap();
-        assert_eq!(curved.flat_shading, [false, true]);
+        assert_eq!(
+            curved.faces.iter().map(|f| f.flat).collect::<Vec<_>>(),
+            [false, true]
+        );
         let g = curved.local_geometry(0, Vec2::new(0.5, 0.25));
         let expected = (Vec3::Z * 0.25 + Vec3::X * 0.5 + Vec3::Z * 0.25).normalize();
         assert!((g.sh_n - expected).length() < 1e-6);
