@@ -50,19 +50,32 @@ pub enum WrapMode {
 impl WrapMode {
     /// Maps texel index `i` into `0..n`.
     fn wrap(self, i: i64, n: i64) -> usize {
-        let i = match self {
-            WrapMode::Repeat => i.rem_euclid(n),
+        self.wrap_pair(i, n).0
+    }
+
+    /// Maps the neighbouring texel indices `i` and `i + 1` into `0..n`, with at most one
+    /// integer division (none inside the image), where wrapping each would take one apiece:
+    /// bilinear lookups need four texels, and the divisions were most of their cost.
+    fn wrap_pair(self, i: i64, n: i64) -> (usize, usize) {
+        /// `j` and `j + 1` for `j` in `0..period`, the latter wrapped to 0 at `period`.
+        fn periodic(i: i64, period: i64) -> (i64, i64) {
+            let j = if (0..period).contains(&i) {
+                i
+            } else {
+                i.rem_euclid(period)
+            };
+            (j, if j + 1 == period { 0 } else { j + 1 })
+        }
+        let (a, b) = match self {
+            WrapMode::Repeat => periodic(i, n),
             WrapMode::Mirror => {
-                let j = i.rem_euclid(2 * n);
-                if j >= n {
-                    2 * n - j - 1
-                } else {
-                    j
-                }
+                let fold = |j: i64| if j >= n { 2 * n - j - 1 } else { j };
+                let (j0, j1) = periodic(i, 2 * n);
+                (fold(j0), fold(j1))
             }
-            WrapMode::Clamp => i.clamp(0, n - 1),
+            WrapMode::Clamp => (i.clamp(0, n - 1), (i + 1).clamp(0, n - 1)),
         };
-        i as usize
+        (a as usize, b as usize)
     }
 }
 
@@ -142,6 +155,15 @@ impl BitmapTexture {
         Vec3::from_array(self.image.pixel(x, y))
     }
 
+    /// The texels at `(x, y)`, `(x + 1, y)`, `(x, y + 1)` and `(x + 1, y + 1)`, wrapped.
+    fn texel_quad(&self, x: i64, y: i64) -> [Vec3; 4] {
+        let (w, h) = (self.image.width as i64, self.image.height as i64);
+        let (x0, x1) = self.wrap.wrap_pair(x, w);
+        let (y0, y1) = self.wrap.wrap_pair(y, h);
+        let t = |x: usize, y: usize| Vec3::from_array(self.image.pixel(x as u32, y as u32));
+        [t(x0, y0), t(x1, y0), t(x0, y1), t(x1, y1)]
+    }
+
     /// The filtered value at texture coordinates `uv` (after `to_uv`).
     fn lookup(&self, uv: Vec2) -> Vec3 {
         let res = Vec2::new(self.image.width as f32, self.image.height as f32);
@@ -155,9 +177,9 @@ impl BitmapTexture {
                 let p = uv * res - 0.5;
                 let p0 = p.floor();
                 let f = p - p0;
-                let (x, y) = (p0.x as i64, p0.y as i64);
-                let top = self.texel(x, y).lerp(self.texel(x + 1, y), f.x);
-                let bottom = self.texel(x, y + 1).lerp(self.texel(x + 1, y + 1), f.x);
+                let [t00, t10, t01, t11] = self.texel_quad(p0.x as i64, p0.y as i64);
+                let top = t00.lerp(t10, f.x);
+                let bottom = t01.lerp(t11, f.x);
                 top.lerp(bottom, f.y)
             }
         }
@@ -179,9 +201,7 @@ impl Texture for BitmapTexture {
         let p = self.to_uv.apply(si.uv) * res - 0.5;
         let p0 = p.floor();
         let (w1, w0) = (p - p0, Vec2::ONE - (p - p0));
-        let (x, y) = (p0.x as i64, p0.y as i64);
-        let f = |dx, dy| luminance(self.texel(x + dx, y + dy));
-        let (f00, f10, f01, f11) = (f(0, 0), f(1, 0), f(0, 1), f(1, 1));
+        let [f00, f10, f01, f11] = self.texel_quad(p0.x as i64, p0.y as i64).map(luminance);
         let df_xy = Vec2::new(
             w0.y * (f10 - f00) + w1.y * (f11 - f01),
             w0.x * (f01 - f00) + w1.x * (f11 - f10),
@@ -222,6 +242,22 @@ mod tests {
             }
             prop_assert_eq!(WrapMode::Repeat.wrap(i, n), WrapMode::Repeat.wrap(i + n, n));
             prop_assert_eq!(WrapMode::Mirror.wrap(i, n), WrapMode::Mirror.wrap(-1 - i, n));
+        }
+
+        /// Both indices of a pair wrap as the direct formulas (one `rem_euclid` each) do.
+        #[test]
+        fn wrap_pairs_wrap_each_index(i in -60i64..60, n in 1i64..9) {
+            let direct = |mode, i: i64| match mode {
+                WrapMode::Repeat => i.rem_euclid(n),
+                WrapMode::Mirror => {
+                    let j = i.rem_euclid(2 * n);
+                    if j >= n { 2 * n - j - 1 } else { j }
+                }
+                WrapMode::Clamp => i.clamp(0, n - 1),
+            } as usize;
+            for mode in [WrapMode::Repeat, WrapMode::Mirror, WrapMode::Clamp] {
+                prop_assert_eq!(mode.wrap_pair(i, n), (direct(mode, i), direct(mode, i + 1)));
+            }
         }
 
         #[test]
