@@ -87,6 +87,25 @@ pub fn sin_cos_quarter(a: f32) -> (f32, f32) {
     (sin, cos)
 }
 
+/// `(sin 2πt, cos 2πt)`: `t` is reduced exactly to `t − q/4` within `[−⅛, ⅛]` for the
+/// nearest integer `q`, that remainder's angle goes to [`sin_cos_quarter`], and the quarter
+/// turns `q` swap and negate the pair. Within 2·10⁻⁷ of the exact values (tested), closer
+/// than `(2π·t).sin_cos()` in `f32`, whose rounding of `2π·t` alone costs up to 2.4·10⁻⁷.
+/// For `|t| < 2²²`.
+#[inline]
+pub fn sin_cos_turns(t: f32) -> (f32, f32) {
+    let q = (4.0 * t).round();
+    // Exact: `t` and `q/4` are within a factor of two of each other (Sterbenz) or `q = 0`.
+    let rest = t - 0.25 * q;
+    let (s, c) = sin_cos_quarter(std::f32::consts::TAU * rest);
+    match (q as i32) & 3 {
+        0 => (s, c),
+        1 => (c, -s),
+        2 => (-s, -c),
+        _ => (-c, s),
+    }
+}
+
 /// Luminance of a linear sRGB colour (Rec. 709 weights).
 #[inline]
 pub fn luminance(c: Spectrum) -> f32 {
@@ -120,6 +139,24 @@ mod tests {
         assert!(worst_sin <= 1.5, "sin is {worst_sin} ulp off");
         assert!(worst_cos <= 1.5, "cos is {worst_cos} ulp off");
         assert_eq!(sin_cos_quarter(0.0), (0.0, 1.0));
+    }
+
+    #[test]
+    fn sin_cos_turns_is_within_two_tenths_of_a_millionth() {
+        // A million turns over [-1, 2], and the quarter turns themselves.
+        let n = 1 << 20;
+        let quarters = (-4..=8).map(|q| q as f32 * 0.25);
+        for t in (0..=n)
+            .map(|i| -1.0 + 3.0 * i as f32 / n as f32)
+            .chain(quarters)
+        {
+            let (s, c) = sin_cos_turns(t);
+            let angle = std::f64::consts::TAU * t as f64;
+            let err = (s as f64 - angle.sin())
+                .abs()
+                .max((c as f64 - angle.cos()).abs());
+            assert!(err <= 2e-7, "t = {t}: ({s}, {c}) is {err} off");
+        }
     }
 
     #[test]

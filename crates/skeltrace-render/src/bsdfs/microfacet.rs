@@ -11,7 +11,7 @@
 
 use crate::interaction::SurfaceInteraction;
 use crate::materials::MaterialLoader;
-use crate::math::{Vec2, Vec3};
+use crate::math::{sin_cos_turns, Vec2, Vec3};
 use crate::textures::Texture;
 use skeltrace_scene::{Object, SceneError, Value};
 use std::f64::consts::PI;
@@ -156,8 +156,8 @@ impl MicrofacetDistribution {
             MicrofacetType::Beckmann => (-(1.0 - u1).ln()).sqrt(),
             MicrofacetType::Ggx => (u1 / (1.0 - u1)).sqrt(),
         };
-        let phi = 2.0 * std::f32::consts::PI * u.y;
-        Vec2::new(r * phi.cos(), r * phi.sin())
+        let (sin_phi, cos_phi) = sin_cos_turns(u.y);
+        Vec2::new(r * cos_phi, r * sin_phi)
     }
 
     fn sample_visible_normal(&self, w: Vec3, u: Vec2) -> Vec3 {
@@ -175,8 +175,8 @@ impl MicrofacetDistribution {
                 };
                 let t2 = wh.cross(t1);
                 let r = u.x.sqrt();
-                let phi = 2.0 * std::f32::consts::PI * u.y;
-                let (p1, mut p2) = (r * phi.cos(), r * phi.sin());
+                let (sin_phi, cos_phi) = sin_cos_turns(u.y);
+                let (p1, mut p2) = (r * cos_phi, r * sin_phi);
                 let s = 0.5 * (1.0 + wh.z);
                 p2 = (1.0 - s) * (1.0 - p1 * p1).max(0.0).sqrt() + s * p2;
                 let n = p1 * t1 + p2 * t2 + (1.0 - p1 * p1 - p2 * p2).max(0.0).sqrt() * wh;
