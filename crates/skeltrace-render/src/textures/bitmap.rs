@@ -82,7 +82,9 @@ impl WrapMode {
 /// A texture looked up in an RGB image.
 #[derive(Debug)]
 pub struct BitmapTexture {
-    image: Arc<RgbImage>,
+    texels: Texels,
+    width: u32,
+    height: u32,
     filter: FilterType,
     wrap: WrapMode,
     to_uv: UvTransform,
@@ -103,7 +105,9 @@ impl BitmapTexture {
             .fold(Vec3::ZERO, |acc, p| acc + Vec3::from_array(*p));
         let mean = sum / image.data.len().max(1) as f32;
         Self {
-            image,
+            width: image.width,
+            height: image.height,
+            texels: Texels::new(image),
             filter,
             wrap,
             to_uv,
@@ -149,24 +153,25 @@ impl BitmapTexture {
     }
 
     fn texel(&self, x: i64, y: i64) -> Vec3 {
-        let (w, h) = (self.image.width as i64, self.image.height as i64);
-        let x = self.wrap.wrap(x, w) as u32;
-        let y = self.wrap.wrap(y, h) as u32;
-        Vec3::from_array(self.image.pixel(x, y))
+        let (w, h) = (self.width as i64, self.height as i64);
+        let x = self.wrap.wrap(x, w);
+        let y = self.wrap.wrap(y, h);
+        self.texels.get(y * self.width as usize + x)
     }
 
     /// The texels at `(x, y)`, `(x + 1, y)`, `(x, y + 1)` and `(x + 1, y + 1)`, wrapped.
     fn texel_quad(&self, x: i64, y: i64) -> [Vec3; 4] {
-        let (w, h) = (self.image.width as i64, self.image.height as i64);
+        let (w, h) = (self.width as i64, self.height as i64);
         let (x0, x1) = self.wrap.wrap_pair(x, w);
         let (y0, y1) = self.wrap.wrap_pair(y, h);
-        let t = |x: usize, y: usize| Vec3::from_array(self.image.pixel(x as u32, y as u32));
-        [t(x0, y0), t(x1, y0), t(x0, y1), t(x1, y1)]
+        let (row0, row1) = (y0 * self.width as usize, y1 * self.width as usize);
+        let t = |i: usize| self.texels.get(i);
+        [t(row0 + x0), t(row0 + x1), t(row1 + x0), t(row1 + x1)]
     }
 
     /// The filtered value at texture coordinates `uv` (after `to_uv`).
     fn lookup(&self, uv: Vec2) -> Vec3 {
-        let res = Vec2::new(self.image.width as f32, self.image.height as f32);
+        let res = Vec2::new(self.width as f32, self.height as f32);
         match self.filter {
             FilterType::Nearest => {
                 let p = (uv * res).floor();
@@ -186,6 +191,72 @@ impl BitmapTexture {
     }
 }
 
+/// A texture's texels, in row-major order.
+#[derive(Debug)]
+enum Texels {
+    /// At most 256 distinct channel values (every 8-bit image): a byte per channel into
+    /// one palette, a quarter of the memory of `f32` texels. Lookups land at random places
+    /// of large images, so their cost is cache misses, which this cuts; the values, and so
+    /// the images rendered, are the same bit for bit.
+    Paletted {
+        palette: Box<[f32; 256]>,
+        codes: Vec<[u8; 3]>,
+    },
+    /// Anything else (HDR and 16-bit images), as loaded.
+    Full(Arc<RgbImage>),
+}
+
+impl Texels {
+    fn new(image: Arc<RgbImage>) -> Self {
+        paletted(&image.data).unwrap_or(Texels::Full(image))
+    }
+
+    /// Texel `i` in row-major order.
+    #[inline]
+    fn get(&self, i: usize) -> Vec3 {
+        match self {
+            Texels::Paletted { palette, codes } => {
+                let [r, g, b] = codes[i].map(|c| palette[usize::from(c)]);
+                Vec3::new(r, g, b)
+            }
+            Texels::Full(image) => Vec3::from_array(image.data[i]),
+        }
+    }
+}
+
+/// [`Texels::Paletted`] of `data`: its distinct channel values (as bit patterns) and each
+/// texel's indices into them; `None` beyond 256 values. An open-addressing table of the values seen keeps this
+/// to a few nanoseconds per channel.
+fn paletted(data: &[[f32; 3]]) -> Option<Texels> {
+    const SLOTS: usize = 1024;
+    const EMPTY: u16 = u16::MAX;
+    let (mut keys, mut slot_codes) = ([0u32; SLOTS], [EMPTY; SLOTS]);
+    let mut palette = Box::new([0f32; 256]);
+    let mut count = 0u16;
+    let mut codes = Vec::with_capacity(data.len());
+    for texel in data {
+        let mut texel_codes = [0u8; 3];
+        for (v, code) in texel.iter().zip(&mut texel_codes) {
+            let bits = v.to_bits();
+            let mut slot = (bits.wrapping_mul(0x9E37_79B1) >> 22) as usize;
+            while slot_codes[slot] != EMPTY && keys[slot] != bits {
+                slot = (slot + 1) % SLOTS;
+            }
+            if slot_codes[slot] == EMPTY {
+                if count == 256 {
+                    return None;
+                }
+                palette[usize::from(count)] = *v;
+                (keys[slot], slot_codes[slot]) = (bits, count);
+                count += 1;
+            }
+            *code = slot_codes[slot] as u8;
+        }
+        codes.push(texel_codes);
+    }
+    Some(Texels::Paletted { palette, codes })
+}
+
 impl Texture for BitmapTexture {
     fn eval(&self, si: &SurfaceInteraction) -> Spectrum {
         self.lookup(self.to_uv.apply(si.uv))
@@ -197,7 +268,7 @@ impl Texture for BitmapTexture {
         if self.filter == FilterType::Nearest {
             return Some(Vec2::ZERO);
         }
-        let res = Vec2::new(self.image.width as f32, self.image.height as f32);
+        let res = Vec2::new(self.width as f32, self.height as f32);
         let p = self.to_uv.apply(si.uv) * res - 0.5;
         let p0 = p.floor();
         let (w1, w0) = (p - p0, Vec2::ONE - (p - p0));
@@ -274,6 +345,33 @@ mod tests {
             let lo = img.data.iter().fold(Vec3::INFINITY, |a, p| a.min(Vec3::from_array(*p)));
             let hi = img.data.iter().fold(Vec3::NEG_INFINITY, |a, p| a.max(Vec3::from_array(*p)));
             prop_assert!(v.cmpge(lo - 1e-4).all() && v.cmple(hi + 1e-4).all());
+        }
+    }
+
+    proptest! {
+        /// Images with at most 256 distinct channel values are held as palettes and look up
+        /// the same values, bit for bit, as the `f32` texels; the 257th value keeps them
+        /// `f32`.
+        #[test]
+        fn paletted_texels_are_the_image_values(
+            w in 1u32..40, h in 1u32..40, distinct in 1usize..=257, seed: u64,
+        ) {
+            let values: Vec<f32> = (0..distinct).map(|i| (i as f32 * 0.37).sin() * 3.0).collect();
+            let pick = |i: u64| values[(i.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ seed) as usize % distinct];
+            let mut data: Vec<[f32; 3]> = (0..u64::from(w * h))
+                .map(|i| std::array::from_fn(|c| pick(3 * i + c as u64)))
+                .collect();
+            // Every value present, so that 257 really is too many.
+            for (i, v) in values.iter().enumerate().take(data.len() * 3) {
+                data[i / 3][i % 3] = *v;
+            }
+            let present = data.iter().flatten().map(|v| v.to_bits()).collect::<std::collections::HashSet<_>>().len();
+            let img = Arc::new(RgbImage { width: w, height: h, data });
+            let texels = Texels::new(img.clone());
+            prop_assert_eq!(matches!(texels, Texels::Paletted { .. }), present <= 256);
+            for (i, p) in img.data.iter().enumerate() {
+                prop_assert_eq!(texels.get(i).to_array().map(f32::to_bits), p.map(f32::to_bits));
+            }
         }
     }
 
