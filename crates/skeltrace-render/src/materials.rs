@@ -82,7 +82,7 @@ impl MaterialLoader {
         }
         let bsdf: Arc<dyn Bsdf> = match obj.plugin.as_str() {
             "diffuse" => Arc::new(Diffuse::from_object(obj, self)?),
-            "twosided" => Arc::new(TwoSided::from_object(obj, self)?),
+            "twosided" => TwoSided::from_object(obj, self)?,
             "conductor" => Arc::new(Conductor::from_object(obj, self)?),
             "roughconductor" => Arc::new(RoughConductor::from_object(obj, self)?),
             "dielectric" => Arc::new(Dielectric::from_object(obj, self)?),

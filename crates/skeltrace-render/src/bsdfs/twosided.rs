@@ -14,7 +14,7 @@
 //! </bsdf>
 //! ```
 
-use super::{Bsdf, BsdfFlags, BsdfSample};
+use super::{Bsdf, BsdfFlags, BsdfSample, Diffuse};
 use crate::interaction::SurfaceInteraction;
 use crate::materials::{nested_bsdf_objects, MaterialLoader};
 use crate::math::{Spectrum, Vec2, Vec3};
@@ -32,11 +32,14 @@ fn transmits(obj: &Object) -> bool {
         || (obj.plugin == "blendbsdf" && nested_bsdf_objects(obj).iter().any(|(_, o)| transmits(o)))
 }
 
-/// Mirrors a one-sided BSDF to both faces.
+/// Mirrors a one-sided BSDF to both faces. Generic over the wrapped BSDF's type: the
+/// loader gives a lone nested `diffuse` (what most scenes wrap) a `TwoSided<Diffuse>`, whose
+/// calls into it are static and inlined rather than a second virtual call per sample,
+/// evaluation and density.
 #[derive(Debug)]
-pub struct TwoSided {
-    front: Arc<dyn Bsdf>,
-    back: Arc<dyn Bsdf>,
+pub struct TwoSided<B: Bsdf + ?Sized = dyn Bsdf> {
+    front: Arc<B>,
+    back: Arc<B>,
     /// The lobes of both sides, gathered once: the integrator asks at every bounce.
     flags: BsdfFlags,
 }
@@ -47,9 +50,9 @@ fn flip(w: Vec3) -> Vec3 {
     Vec3::new(w.x, w.y, -w.z)
 }
 
-impl TwoSided {
+impl<B: Bsdf + ?Sized> TwoSided<B> {
     /// Uses `front` above the surface and `back` (mirrored) below it.
-    pub fn new(front: Arc<dyn Bsdf>, back: Arc<dyn Bsdf>) -> Self {
+    pub fn new(front: Arc<B>, back: Arc<B>) -> Self {
         let (f, b) = (front.flags(), back.flags());
         let flags = BsdfFlags {
             delta: f.delta || b.delta,
@@ -58,8 +61,23 @@ impl TwoSided {
         Self { front, back, flags }
     }
 
+    /// The BSDF facing `wo`, and whether directions must be mirrored for it.
+    #[inline]
+    fn side(&self, wo: Vec3) -> (&B, bool) {
+        if wo.z < 0.0 {
+            (&*self.back, true)
+        } else {
+            (&*self.front, false)
+        }
+    }
+}
+
+impl TwoSided {
     /// Builds the adapter from its scene object and its one or two nested BSDFs.
-    pub fn from_object(obj: &Object, loader: &mut MaterialLoader) -> Result<Self, SceneError> {
+    pub fn from_object(
+        obj: &Object,
+        loader: &mut MaterialLoader,
+    ) -> Result<Arc<dyn Bsdf>, SceneError> {
         loader.check_properties(obj, &[])?;
         let nested: Vec<_> = obj.children_of(ObjectKind::Bsdf).cloned().collect();
         if let Some(t) = nested.iter().find(|b| transmits(b)) {
@@ -69,6 +87,10 @@ impl TwoSided {
             )));
         }
         let (front, back) = match nested.as_slice() {
+            [one] if one.plugin == "diffuse" => {
+                let diffuse = Arc::new(Diffuse::from_object(one, loader)?);
+                return Ok(Arc::new(TwoSided::new(diffuse.clone(), diffuse)));
+            }
             [one] => {
                 let b = loader.bsdf(one)?;
                 (b.clone(), b)
@@ -81,20 +103,11 @@ impl TwoSided {
                 )))
             }
         };
-        Ok(Self::new(front, back))
-    }
-
-    /// The BSDF facing `wo`, and whether directions must be mirrored for it.
-    fn side(&self, wo: Vec3) -> (&dyn Bsdf, bool) {
-        if wo.z < 0.0 {
-            (&*self.back, true)
-        } else {
-            (&*self.front, false)
-        }
+        Ok(Arc::new(Self::new(front, back)))
     }
 }
 
-impl Bsdf for TwoSided {
+impl<B: Bsdf + ?Sized> Bsdf for TwoSided<B> {
     fn sample(&self, si: &SurfaceInteraction, wo: Vec3, u1: f32, u2: Vec2) -> Option<BsdfSample> {
         let (bsdf, mirrored) = self.side(wo);
         if !mirrored {
