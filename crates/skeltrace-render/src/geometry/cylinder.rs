@@ -151,6 +151,7 @@ impl Cylinder {
             uv: Vec2::new(phi / TAU, local.z / self.length),
             dp_du: self.rotation * Vec3::new(-on_surface.y, on_surface.x, 0.0) * TAU,
             dp_dv: self.rotation * Vec3::new(0.0, 0.0, self.length),
+            sh_frame: None,
         }
     }
 }

@@ -92,6 +92,7 @@ impl Disk {
             uv: Vec2::new(r, phi / TAU),
             dp_du: transform_vector(&self.to_world, radial),
             dp_dv: transform_vector(&self.to_world, Vec3::new(-local.y, local.x, 0.0)) * TAU,
+            sh_frame: None,
         }
     }
 }

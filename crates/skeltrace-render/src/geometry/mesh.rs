@@ -247,9 +247,9 @@ impl Mesh {
         let sign = if self.flip_normals { -1.0 } else { 1.0 };
         let face = &self.faces[prim as usize];
         let n = face.n;
-        let sh_n = match &self.normals {
-            Some(ns) if face.flat => ns[idx[0]] * sign,
-            Some(ns) => {
+        let sh_n = match (&face.sh_frame, &self.normals) {
+            (Some(frame), _) => frame.n,
+            (None, Some(ns)) => {
                 let s = ns[idx[0]] * b0 + ns[idx[1]] * b.x + ns[idx[2]] * b.y;
                 // A degenerate interpolated normal falls back to the face normal.
                 let s = s.normalize_or_zero() * sign;
@@ -259,7 +259,7 @@ impl Mesh {
                     s
                 }
             }
-            None => n,
+            (None, None) => n,
         };
         let uv = match &self.uvs {
             Some(uvs) => uvs[idx[0]] * b0 + uvs[idx[1]] * b.x + uvs[idx[2]] * b.y,
@@ -272,6 +272,7 @@ impl Mesh {
             uv,
             dp_du: face.dp_du,
             dp_dv: face.dp_dv,
+            sh_frame: face.sh_frame,
         }
     }
 }
@@ -285,10 +286,11 @@ struct Face {
     /// Position derivatives (see [`LocalGeometry::dp_du`]).
     dp_du: Vec3,
     dp_dv: Vec3,
-    /// Whether the three vertex normals are the same unit vector (faces of `rectangle`,
-    /// `cube`, flat-shaded files): the shading normal is then that vector, without
-    /// interpolating and normalising at every hit.
-    flat: bool,
+    /// The shading frame, when the shading normal is the same all over the triangle: the
+    /// three vertex normals are one unit vector (faces of `rectangle`, `cube`, flat-shaded
+    /// files), or there are none and it is the face normal. Hits then neither interpolate and
+    /// normalise the normal nor build the frame (a division on the way to the next ray).
+    sh_frame: Option<Frame>,
 }
 
 impl Face {
@@ -310,15 +312,18 @@ impl Face {
                 let f = Frame::from_normal(n * sign);
                 (f.s, f.t)
             });
-        let flat = normals.is_some_and(|ns| {
-            let [a, b, c] = idx.map(|i| ns[i]);
-            a == b && a == c && a != Vec3::ZERO
-        });
+        let sh_n = match normals {
+            Some(ns) => {
+                let [a, b, c] = idx.map(|i| ns[i]);
+                (a == b && a == c && a != Vec3::ZERO).then_some(a * sign)
+            }
+            None => Some(n),
+        };
         Self {
             n,
             dp_du,
             dp_dv,
-            flat,
+            sh_frame: sh_n.map(Frame::from_normal),
         }
     }
 }
@@ -516,7 +521,7 @@ mod tests {
             for prim in 0..cube.triangle_count() {
                 let ns = cube.normals.as_ref().unwrap();
                 let idx = cube.indices[prim].map(|i| i as usize);
-                proptest::prop_assert!(cube.faces[prim].flat);
+                proptest::prop_assert!(cube.faces[prim].sh_frame.is_some());
                 let sign = if flip { -1.0 } else { 1.0 };
                 let b0 = 1.0 - b.x - b.y;
                 let interpolated = (ns[idx[0]] * b0 + ns[idx[1]] * b.x + ns[idx[2]] * b.y)
@@ -540,7 +545,11 @@ mod tests {
         )
         .unwrap();
         assert_eq!(
-            curved.faces.iter().map(|f| f.flat).collect::<Vec<_>>(),
+            curved
+                .faces
+                .iter()
+                .map(|f| f.sh_frame.is_some())
+                .collect::<Vec<_>>(),
             [false, true]
         );
         let g = curved.local_geometry(0, Vec2::new(0.5, 0.25));

@@ -115,7 +115,9 @@ impl Geometry {
             Geometry::Disk(d) => d.local_geometry(ray.at(hit.t)),
             Geometry::Cylinder(c) => c.local_geometry(ray.at(hit.t)),
         };
-        let sh_frame = Frame::from_normal(local.sh_n);
+        let sh_frame = local
+            .sh_frame
+            .unwrap_or_else(|| Frame::from_normal(local.sh_n));
         SurfaceInteraction {
             p: local.p,
             t: hit.t,
@@ -184,6 +186,8 @@ pub(crate) struct LocalGeometry {
     /// Position derivatives along `u` and `v` (see [`SurfaceInteraction::dp_du`]).
     pub dp_du: Vec3,
     pub dp_dv: Vec3,
+    /// `Frame::from_normal(sh_n)`, when the shape has it at hand (flat mesh faces).
+    pub sh_frame: Option<Frame>,
 }
 
 /// An area density at `p` (normal `n`) as a solid-angle density at `ref_p`:

@@ -172,6 +172,7 @@ impl Sphere {
             uv: Vec2::new(phi / TAU, theta / PI),
             dp_du,
             dp_dv,
+            sh_frame: None,
         }
     }
 }
