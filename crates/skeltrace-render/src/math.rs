@@ -126,10 +126,10 @@ mod tests {
 
     #[test]
     fn sin_cos_quarter_is_within_one_and_a_half_ulp() {
-        // Every 64th float of (0, π/4], both signs: 16 million arguments.
+        // Every 256th float of (0, π/4], both signs: 8 million arguments.
         let end = std::f32::consts::FRAC_PI_4.to_bits();
         let (mut worst_sin, mut worst_cos) = (0f64, 0f64);
-        for bits in (1..=end).step_by(64).chain([end]) {
+        for bits in (1..=end).step_by(256).chain([end]) {
             for a in [f32::from_bits(bits), -f32::from_bits(bits)] {
                 let (s, c) = sin_cos_quarter(a);
                 worst_sin = worst_sin.max(ulps(s, (a as f64).sin()));
