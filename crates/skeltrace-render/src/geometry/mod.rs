@@ -115,7 +115,9 @@ impl Geometry {
             Geometry::Disk(d) => d.local_geometry(ray.at(hit.t)),
             Geometry::Cylinder(c) => c.local_geometry(ray.at(hit.t)),
         };
-        let sh_frame = Frame::from_normal(local.sh_n);
+        let sh_frame = local
+            .sh_frame
+            .unwrap_or_else(|| Frame::from_normal(local.sh_n));
         SurfaceInteraction {
             p: local.p,
             t: hit.t,
@@ -184,15 +186,20 @@ pub(crate) struct LocalGeometry {
     /// Position derivatives along `u` and `v` (see [`SurfaceInteraction::dp_du`]).
     pub dp_du: Vec3,
     pub dp_dv: Vec3,
+    /// `Frame::from_normal(sh_n)`, when the shape has it at hand (flat mesh faces).
+    pub sh_frame: Option<Frame>,
 }
 
-/// An area density at `p` (normal `n`) as a solid-angle density at `ref_p`.
+/// An area density at `p` (normal `n`) as a solid-angle density at `ref_p`:
+/// `pdf_area · dist² / cos θ` with `cos θ = |n·to| / dist`, computed as
+/// `pdf_area · dist² · dist / |n·to|`, one division instead of two (it runs at every emitter
+/// sample).
 #[inline]
 fn area_to_solid_angle(pdf_area: f32, ref_p: Vec3, p: Vec3, n: Vec3) -> Option<f32> {
     let to = p - ref_p;
     let dist2 = to.length_squared();
-    let cos = n.dot(to).abs() / dist2.sqrt();
-    (cos > 0.0 && dist2 > 0.0).then(|| pdf_area * dist2 / cos)
+    let n_to = n.dot(to).abs();
+    (n_to > 0.0 && dist2 > 0.0).then(|| pdf_area * dist2 * dist2.sqrt() / n_to)
 }
 
 /// Orients the geometric normal `n` to the side of the shading normal `sh_n`, as the shared

@@ -50,26 +50,41 @@ pub enum WrapMode {
 impl WrapMode {
     /// Maps texel index `i` into `0..n`.
     fn wrap(self, i: i64, n: i64) -> usize {
-        let i = match self {
-            WrapMode::Repeat => i.rem_euclid(n),
+        self.wrap_pair(i, n).0
+    }
+
+    /// Maps the neighbouring texel indices `i` and `i + 1` into `0..n`, with at most one
+    /// integer division (none inside the image), where wrapping each would take one apiece:
+    /// bilinear lookups need four texels, and the divisions were most of their cost.
+    fn wrap_pair(self, i: i64, n: i64) -> (usize, usize) {
+        /// `j` and `j + 1` for `j` in `0..period`, the latter wrapped to 0 at `period`.
+        fn periodic(i: i64, period: i64) -> (i64, i64) {
+            let j = if (0..period).contains(&i) {
+                i
+            } else {
+                i.rem_euclid(period)
+            };
+            (j, if j + 1 == period { 0 } else { j + 1 })
+        }
+        let (a, b) = match self {
+            WrapMode::Repeat => periodic(i, n),
             WrapMode::Mirror => {
-                let j = i.rem_euclid(2 * n);
-                if j >= n {
-                    2 * n - j - 1
-                } else {
-                    j
-                }
+                let fold = |j: i64| if j >= n { 2 * n - j - 1 } else { j };
+                let (j0, j1) = periodic(i, 2 * n);
+                (fold(j0), fold(j1))
             }
-            WrapMode::Clamp => i.clamp(0, n - 1),
+            WrapMode::Clamp => (i.clamp(0, n - 1), (i + 1).clamp(0, n - 1)),
         };
-        i as usize
+        (a as usize, b as usize)
     }
 }
 
 /// A texture looked up in an RGB image.
 #[derive(Debug)]
 pub struct BitmapTexture {
-    image: Arc<RgbImage>,
+    texels: Texels,
+    width: u32,
+    height: u32,
     filter: FilterType,
     wrap: WrapMode,
     to_uv: UvTransform,
@@ -90,7 +105,9 @@ impl BitmapTexture {
             .fold(Vec3::ZERO, |acc, p| acc + Vec3::from_array(*p));
         let mean = sum / image.data.len().max(1) as f32;
         Self {
-            image,
+            width: image.width,
+            height: image.height,
+            texels: Texels::new(image),
             filter,
             wrap,
             to_uv,
@@ -136,15 +153,25 @@ impl BitmapTexture {
     }
 
     fn texel(&self, x: i64, y: i64) -> Vec3 {
-        let (w, h) = (self.image.width as i64, self.image.height as i64);
-        let x = self.wrap.wrap(x, w) as u32;
-        let y = self.wrap.wrap(y, h) as u32;
-        Vec3::from_array(self.image.pixel(x, y))
+        let (w, h) = (self.width as i64, self.height as i64);
+        let x = self.wrap.wrap(x, w);
+        let y = self.wrap.wrap(y, h);
+        self.texels.get(y * self.width as usize + x)
+    }
+
+    /// The texels at `(x, y)`, `(x + 1, y)`, `(x, y + 1)` and `(x + 1, y + 1)`, wrapped.
+    fn texel_quad(&self, x: i64, y: i64) -> [Vec3; 4] {
+        let (w, h) = (self.width as i64, self.height as i64);
+        let (x0, x1) = self.wrap.wrap_pair(x, w);
+        let (y0, y1) = self.wrap.wrap_pair(y, h);
+        let (row0, row1) = (y0 * self.width as usize, y1 * self.width as usize);
+        let t = |i: usize| self.texels.get(i);
+        [t(row0 + x0), t(row0 + x1), t(row1 + x0), t(row1 + x1)]
     }
 
     /// The filtered value at texture coordinates `uv` (after `to_uv`).
     fn lookup(&self, uv: Vec2) -> Vec3 {
-        let res = Vec2::new(self.image.width as f32, self.image.height as f32);
+        let res = Vec2::new(self.width as f32, self.height as f32);
         match self.filter {
             FilterType::Nearest => {
                 let p = (uv * res).floor();
@@ -155,13 +182,79 @@ impl BitmapTexture {
                 let p = uv * res - 0.5;
                 let p0 = p.floor();
                 let f = p - p0;
-                let (x, y) = (p0.x as i64, p0.y as i64);
-                let top = self.texel(x, y).lerp(self.texel(x + 1, y), f.x);
-                let bottom = self.texel(x, y + 1).lerp(self.texel(x + 1, y + 1), f.x);
+                let [t00, t10, t01, t11] = self.texel_quad(p0.x as i64, p0.y as i64);
+                let top = t00.lerp(t10, f.x);
+                let bottom = t01.lerp(t11, f.x);
                 top.lerp(bottom, f.y)
             }
         }
     }
+}
+
+/// A texture's texels, in row-major order.
+#[derive(Debug)]
+enum Texels {
+    /// At most 256 distinct channel values (every 8-bit image): a byte per channel into
+    /// one palette, a quarter of the memory of `f32` texels. Lookups land at random places
+    /// of large images, so their cost is cache misses, which this cuts; the values, and so
+    /// the images rendered, are the same bit for bit.
+    Paletted {
+        palette: Box<[f32; 256]>,
+        codes: Vec<[u8; 3]>,
+    },
+    /// Anything else (HDR and 16-bit images), as loaded.
+    Full(Arc<RgbImage>),
+}
+
+impl Texels {
+    fn new(image: Arc<RgbImage>) -> Self {
+        paletted(&image.data).unwrap_or(Texels::Full(image))
+    }
+
+    /// Texel `i` in row-major order.
+    #[inline]
+    fn get(&self, i: usize) -> Vec3 {
+        match self {
+            Texels::Paletted { palette, codes } => {
+                let [r, g, b] = codes[i].map(|c| palette[usize::from(c)]);
+                Vec3::new(r, g, b)
+            }
+            Texels::Full(image) => Vec3::from_array(image.data[i]),
+        }
+    }
+}
+
+/// [`Texels::Paletted`] of `data`: its distinct channel values (as bit patterns) and each
+/// texel's indices into them; `None` beyond 256 values. An open-addressing table of the values seen keeps this
+/// to a few nanoseconds per channel.
+fn paletted(data: &[[f32; 3]]) -> Option<Texels> {
+    const SLOTS: usize = 1024;
+    const EMPTY: u16 = u16::MAX;
+    let (mut keys, mut slot_codes) = ([0u32; SLOTS], [EMPTY; SLOTS]);
+    let mut palette = Box::new([0f32; 256]);
+    let mut count = 0u16;
+    let mut codes = Vec::with_capacity(data.len());
+    for texel in data {
+        let mut texel_codes = [0u8; 3];
+        for (v, code) in texel.iter().zip(&mut texel_codes) {
+            let bits = v.to_bits();
+            let mut slot = (bits.wrapping_mul(0x9E37_79B1) >> 22) as usize;
+            while slot_codes[slot] != EMPTY && keys[slot] != bits {
+                slot = (slot + 1) % SLOTS;
+            }
+            if slot_codes[slot] == EMPTY {
+                if count == 256 {
+                    return None;
+                }
+                palette[usize::from(count)] = *v;
+                (keys[slot], slot_codes[slot]) = (bits, count);
+                count += 1;
+            }
+            *code = slot_codes[slot] as u8;
+        }
+        codes.push(texel_codes);
+    }
+    Some(Texels::Paletted { palette, codes })
 }
 
 impl Texture for BitmapTexture {
@@ -175,13 +268,11 @@ impl Texture for BitmapTexture {
         if self.filter == FilterType::Nearest {
             return Some(Vec2::ZERO);
         }
-        let res = Vec2::new(self.image.width as f32, self.image.height as f32);
+        let res = Vec2::new(self.width as f32, self.height as f32);
         let p = self.to_uv.apply(si.uv) * res - 0.5;
         let p0 = p.floor();
         let (w1, w0) = (p - p0, Vec2::ONE - (p - p0));
-        let (x, y) = (p0.x as i64, p0.y as i64);
-        let f = |dx, dy| luminance(self.texel(x + dx, y + dy));
-        let (f00, f10, f01, f11) = (f(0, 0), f(1, 0), f(0, 1), f(1, 1));
+        let [f00, f10, f01, f11] = self.texel_quad(p0.x as i64, p0.y as i64).map(luminance);
         let df_xy = Vec2::new(
             w0.y * (f10 - f00) + w1.y * (f11 - f01),
             w0.x * (f01 - f00) + w1.x * (f11 - f10),
@@ -224,6 +315,22 @@ mod tests {
             prop_assert_eq!(WrapMode::Mirror.wrap(i, n), WrapMode::Mirror.wrap(-1 - i, n));
         }
 
+        /// Both indices of a pair wrap as the direct formulas (one `rem_euclid` each) do.
+        #[test]
+        fn wrap_pairs_wrap_each_index(i in -60i64..60, n in 1i64..9) {
+            let direct = |mode, i: i64| match mode {
+                WrapMode::Repeat => i.rem_euclid(n),
+                WrapMode::Mirror => {
+                    let j = i.rem_euclid(2 * n);
+                    if j >= n { 2 * n - j - 1 } else { j }
+                }
+                WrapMode::Clamp => i.clamp(0, n - 1),
+            } as usize;
+            for mode in [WrapMode::Repeat, WrapMode::Mirror, WrapMode::Clamp] {
+                prop_assert_eq!(mode.wrap_pair(i, n), (direct(mode, i), direct(mode, i + 1)));
+            }
+        }
+
         #[test]
         fn bilinear_hits_texel_centres_and_stays_in_their_hull(
             x in 0u32..4, y in 0u32..3, fu in 0.0f32..1.0, fv in 0.0f32..1.0
@@ -238,6 +345,33 @@ mod tests {
             let lo = img.data.iter().fold(Vec3::INFINITY, |a, p| a.min(Vec3::from_array(*p)));
             let hi = img.data.iter().fold(Vec3::NEG_INFINITY, |a, p| a.max(Vec3::from_array(*p)));
             prop_assert!(v.cmpge(lo - 1e-4).all() && v.cmple(hi + 1e-4).all());
+        }
+    }
+
+    proptest! {
+        /// Images with at most 256 distinct channel values are held as palettes and look up
+        /// the same values, bit for bit, as the `f32` texels; the 257th value keeps them
+        /// `f32`.
+        #[test]
+        fn paletted_texels_are_the_image_values(
+            w in 1u32..40, h in 1u32..40, distinct in 1usize..=257, seed: u64,
+        ) {
+            let values: Vec<f32> = (0..distinct).map(|i| (i as f32 * 0.37).sin() * 3.0).collect();
+            let pick = |i: u64| values[(i.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ seed) as usize % distinct];
+            let mut data: Vec<[f32; 3]> = (0..u64::from(w * h))
+                .map(|i| std::array::from_fn(|c| pick(3 * i + c as u64)))
+                .collect();
+            // Every value present, so that 257 really is too many.
+            for (i, v) in values.iter().enumerate().take(data.len() * 3) {
+                data[i / 3][i % 3] = *v;
+            }
+            let present = data.iter().flatten().map(|v| v.to_bits()).collect::<std::collections::HashSet<_>>().len();
+            let img = Arc::new(RgbImage { width: w, height: h, data });
+            let texels = Texels::new(img.clone());
+            prop_assert_eq!(matches!(texels, Texels::Paletted { .. }), present <= 256);
+            for (i, p) in img.data.iter().enumerate() {
+                prop_assert_eq!(texels.get(i).to_array().map(f32::to_bits), p.map(f32::to_bits));
+            }
         }
     }
 
