@@ -83,7 +83,8 @@ impl SceneBuilder {
     }
 
     /// Builds the acceleration structure ([`AccelBackend::default`]) and the scene. Should
-    /// Embree fail to start (an unsupported CPU), obvhs is used instead, with a warning.
+    /// the default backend fail (more triangles than its nodes address), obvhs is used
+    /// instead, with a warning.
     pub fn build(self) -> Scene {
         let backend = AccelBackend::default();
         let geometry = self.geometry();

@@ -33,7 +33,7 @@ pub struct SceneOptions {
     /// failing.
     pub lenient: bool,
     /// The acceleration structure to build; `None` is [`SceneBuilder::build`]'s choice (the
-    /// default backend, falling back to obvhs with a warning should Embree fail to start).
+    /// default backend, falling back to obvhs with a warning should it fail).
     pub accel: Option<AccelBackend>,
 }
 
