@@ -7,13 +7,15 @@
 //!
 //! ```text
 //! cargo run --release -p skeltrace-render [--features embree] --example trace_speed \
-//!     [--accel wide|obvhs|embree] [SCENE.xml] [RAYS]
+//!     [--accel wide|obvhs|embree] [--stats] [SCENE.xml] [RAYS]
 //! ```
 //!
-//! The backend defaults to `AccelBackend::default()` (wide).
+//! The backend defaults to `AccelBackend::default()` (wide). `--stats` also prints, for the
+//! wide BVH, the nodes visited, boxes hit and triangle packs tested per ray and the tree's
+//! SAH cost: figures free of the machine's noise, for comparing builds.
 
 use rayon::prelude::*;
-use skeltrace_render::accel::AccelBackend;
+use skeltrace_render::accel::{AccelBackend, WideAccel};
 use skeltrace_render::math::{Ray, Vec2, Vec3};
 use skeltrace_render::scene::{Scene, SceneOptions};
 use skeltrace_render::sensors::Camera;
@@ -48,6 +50,30 @@ fn measure(rays: &[Ray], query: impl Fn(&Ray) -> bool + Sync) -> (f64, f64, usiz
     (single, parallel, hits)
 }
 
+/// The wide BVH's traversal work per ray on the three sets of rays.
+fn print_stats(scene: &Scene, rays: [&[Ray]; 3]) -> Result<(), Box<dyn std::error::Error>> {
+    let shapes: Vec<_> = scene.shapes().iter().map(|s| s.geometry.clone()).collect();
+    let t = Instant::now();
+    let wide = WideAccel::new(&shapes)?;
+    println!("wide BVH built in {:.2} s", t.elapsed().as_secs_f64());
+    for (what, rays, occlusion) in [
+        ("primary", rays[0], false),
+        ("secondary", rays[1], false),
+        ("shadow", rays[2], true),
+    ] {
+        let s = wide.stats(rays, occlusion);
+        let per_ray = |x: u64| x as f64 / s.rays.max(1) as f64;
+        println!(
+            "stats {what:9}: {:6.2} nodes, {:6.2} boxes hit, {:6.2} packs per ray; SAH cost {:.2}",
+            per_ray(s.nodes),
+            per_ray(s.boxes_hit),
+            per_ray(s.packs),
+            s.sah_cost
+        );
+    }
+    Ok(())
+}
+
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut args: Vec<String> = std::env::args().skip(1).collect();
     let mut accel = None;
@@ -58,6 +84,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         accel = Some(name.parse::<AccelBackend>()?);
         args.drain(i..i + 2);
     }
+    let stats = args.iter().any(|a| a == "--stats");
+    args.retain(|a| a != "--stats");
     let mut args = args.into_iter();
     let path = match args.next() {
         Some(p) => PathBuf::from(p),
@@ -107,6 +135,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             Some(si.spawn_ray_to(ds.p))
         })
         .collect();
+    if stats {
+        print_stats(&scene, [&primary, &secondary, &shadow])?;
+    }
     println!("threads: {}", rayon::current_num_threads());
     for (what, rays, occlusion) in [
         ("closest hit, primary", &primary, false),

@@ -4,6 +4,7 @@
 //! opening the child of largest surface area (as Embree's BVH8 builder does). Leaves become
 //! packs of eight triangles.
 
+use super::huge::HugeArray;
 use super::lanes::{F8, LANES};
 use super::pack::TrianglePack;
 use super::traverse::Node;
@@ -358,7 +359,10 @@ struct Collapser<'a> {
     triangles: &'a [[Vec3; 3]],
     ids: &'a [(u32, u32)],
     order: &'a [u32],
-    bvh: WideBvh,
+    /// The wide nodes so far, depth-first.
+    nodes: Vec<Node>,
+    /// The `(shape, triangle)` of each lane so far (`u32::MAX` for padding).
+    lane_ids: Vec<(u32, u32)>,
     /// The triangle of each lane so far (NaN for padding), packed at the end.
     lanes: Vec<[Vec3; 3]>,
 }
@@ -371,7 +375,7 @@ impl Collapser<'_> {
                 let first = self.place(*count);
                 for &i in &self.order[*start..start + count] {
                     self.lanes.push(self.triangles[i as usize]);
-                    self.bvh.ids.push(self.ids[i as usize]);
+                    self.lane_ids.push(self.ids[i as usize]);
                 }
                 ChildRef::leaf(first, *count)
             }
@@ -392,8 +396,7 @@ impl Collapser<'_> {
             let padding = LANES - offset;
             self.lanes
                 .extend(std::iter::repeat_n([Vec3::NAN; 3], padding));
-            self.bvh
-                .ids
+            self.lane_ids
                 .extend(std::iter::repeat_n((u32::MAX, u32::MAX), padding));
         }
         self.lanes.len()
@@ -420,12 +423,12 @@ impl Collapser<'_> {
             children[i] = &grand[0];
             children.push(&grand[1]);
         }
-        let index = self.bvh.nodes.len();
+        let index = self.nodes.len();
         // Empty slots keep the empty box, which no ray meets.
         let (inf, neg_inf) = ([f32::INFINITY; LANES], [f32::NEG_INFINITY; LANES]);
         let mut bounds = [inf, inf, inf, neg_inf, neg_inf, neg_inf];
         let mut refs = [ChildRef::EMPTY; LANES];
-        self.bvh.nodes.push(Node {
+        self.nodes.push(Node {
             bounds: bounds.map(F8::from_array),
             children: refs,
         });
@@ -440,7 +443,7 @@ impl Collapser<'_> {
             }
             refs[lane] = self.child(c);
         }
-        self.bvh.nodes[index] = Node {
+        self.nodes[index] = Node {
             bounds: bounds.map(F8::from_array),
             children: refs,
         };
@@ -459,14 +462,13 @@ pub(crate) fn build_with_depth(
     ids: &[(u32, u32)],
     max_sah_depth: usize,
 ) -> WideBvh {
-    let mut bvh = WideBvh {
-        nodes: Vec::new(),
-        packs: Vec::new(),
-        ids: Vec::new(),
-        root: None,
-    };
     if triangles.is_empty() {
-        return bvh;
+        return WideBvh {
+            nodes: HugeArray::from_slice(&[]),
+            packs: HugeArray::from_slice(&[]),
+            ids: Vec::new(),
+            root: None,
+        };
     }
     let boxes: Vec<Aabb> = triangles.par_iter().map(Aabb::of_triangle).collect();
     // Twice the centroids: only their order matters.
@@ -478,13 +480,12 @@ pub(crate) fn build_with_depth(
         max_sah_depth,
     };
     let tree = builder.build(&mut order, 0, 0);
-    bvh.nodes.reserve(triangles.len() / LANES);
-    bvh.ids.reserve(2 * triangles.len());
     let mut collapser = Collapser {
         triangles,
         ids,
         order: &order,
-        bvh,
+        nodes: Vec::with_capacity(triangles.len() / LANES),
+        lane_ids: Vec::with_capacity(2 * triangles.len()),
         lanes: Vec::with_capacity(2 * triangles.len()),
     };
     // The root is always a node, so that rays missing the scene's box stop at once.
@@ -493,13 +494,19 @@ pub(crate) fn build_with_depth(
         leaf => vec![leaf],
     });
     let Collapser {
-        mut bvh, mut lanes, ..
+        nodes,
+        mut lane_ids,
+        mut lanes,
+        ..
     } = collapser;
-    bvh.root = Some(ChildRef::node(root));
     let padding = lanes.len().next_multiple_of(LANES) - lanes.len();
     lanes.extend(std::iter::repeat_n([Vec3::NAN; 3], padding));
-    bvh.ids
-        .extend(std::iter::repeat_n((u32::MAX, u32::MAX), padding));
-    bvh.packs = lanes.chunks(LANES).map(TrianglePack::new).collect();
-    bvh
+    lane_ids.extend(std::iter::repeat_n((u32::MAX, u32::MAX), padding));
+    let packs: Vec<TrianglePack> = lanes.chunks(LANES).map(TrianglePack::new).collect();
+    WideBvh {
+        nodes: HugeArray::from_slice(&nodes),
+        packs: HugeArray::from_slice(&packs),
+        ids: lane_ids,
+        root: Some(ChildRef::node(root)),
+    }
 }

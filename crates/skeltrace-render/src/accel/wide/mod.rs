@@ -14,6 +14,7 @@
 //! of `scripts/make-bench-scene` Embree is ahead: 2.5 / 2.1 / 4.6 (3.0 / 3.0 / 4.7).
 
 mod build;
+mod huge;
 mod lanes;
 mod pack;
 mod traverse;
@@ -22,9 +23,11 @@ use super::analytic::AnalyticList;
 use super::{mesh_triangles, Accel, AccelError, Hit};
 use crate::geometry::{Geometry, PrimitiveHit};
 use crate::math::Ray;
+use huge::HugeArray;
 use pack::TrianglePack;
 use std::sync::Arc;
 use traverse::Node;
+pub use traverse::TraversalStats;
 
 /// A child of a wide node: another node (its index), or a leaf (high bit set): a run of
 /// consecutive triangle lanes (lane `8 p + l` is lane `l` of pack `p`), the count less one
@@ -67,8 +70,8 @@ const MAX_TRIANGLES: usize = 1 << (ChildRef::FIRST_BITS - 1);
 /// The eight-wide BVH over a scene's triangles.
 pub(crate) struct WideBvh {
     /// Depth-first: a node's children come after it.
-    nodes: Vec<Node>,
-    packs: Vec<TrianglePack>,
+    nodes: HugeArray<Node>,
+    packs: HugeArray<TrianglePack>,
     /// `(shape, triangle within shape)` of each lane (`u32::MAX` for padding).
     ids: Vec<(u32, u32)>,
     /// `None` for a scene without triangles.
@@ -96,6 +99,13 @@ impl WideAccel {
             bvh: build::build(&triangles, &ids),
             analytic: AnalyticList::new(shapes),
         })
+    }
+
+    /// The traversal work of closest-hit (or, with `occlusion`, occlusion) queries of the
+    /// triangles over `rays`, and the tree's SAH cost: for comparing builds.
+    pub fn stats(&self, rays: &[Ray], occlusion: bool) -> TraversalStats {
+        let rays: Vec<Ray> = rays.iter().copied().filter(Self::traceable).collect();
+        self.bvh.stats(&rays, occlusion)
     }
 
     /// Whether the triangles can be hit at all: a ray with a NaN or infinite origin or

@@ -205,3 +205,29 @@ fn built_bvh_invariants_hold() {
 fn cornell_box_renders_like_obvhs() {
     test_scenes::assert_renders_alike(AccelBackend::Obvhs, AccelBackend::Wide);
 }
+
+/// The traversal counts bound the work from below: a ray that hits a triangle visited the
+/// root, met a box and tested a pack; a ray outside the scene's box stops at the root; the
+/// SAH cost counts the root and at least one pack.
+#[test]
+fn stats_count_the_work_done() {
+    let shapes = random_scene(11);
+    let accel = wide(&shapes);
+    for ray in random_rays(13, 300) {
+        let hits_triangle = accel
+            .bvh
+            .closest_hit(&ray)
+            .is_some_and(|h| accel.bvh.ids[h.index] != (u32::MAX, u32::MAX));
+        for occlusion in [false, true] {
+            let s = accel.stats(&[ray], occlusion);
+            assert!(s.sah_cost >= 2.0, "SAH cost {}", s.sah_cost);
+            assert!(s.nodes >= 1 && s.boxes_hit >= s.nodes - 1);
+            if hits_triangle {
+                assert!(s.boxes_hit >= 1 && s.packs >= 1, "{ray:?}: {s:?}");
+            }
+        }
+    }
+    let away = Ray::new(Vec3::splat(1e6), Vec3::X);
+    let s = accel.stats(&[away], false);
+    assert_eq!((s.nodes, s.boxes_hit, s.packs), (1, 0, 0));
+}

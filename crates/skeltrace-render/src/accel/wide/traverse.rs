@@ -131,6 +131,22 @@ fn sort_descending(entries: &mut [u64]) {
     }
 }
 
+/// Traversal work over a batch of rays, for comparing builds (the trace_speed example's
+/// `--stats`).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct TraversalStats {
+    /// Rays traced.
+    pub rays: u64,
+    /// Wide nodes visited (eight box tests each).
+    pub nodes: u64,
+    /// Child boxes the rays met.
+    pub boxes_hit: u64,
+    /// Triangle packs tested.
+    pub packs: u64,
+    /// [`WideBvh::sah_cost`] of the tree.
+    pub sah_cost: f64,
+}
+
 /// The closest triangle hit: its index (pack · 8 + lane) in [`WideBvh::ids`]' order, `t`
 /// and barycentrics.
 pub(crate) struct TriangleHit {
@@ -142,13 +158,16 @@ pub(crate) struct TriangleHit {
 impl WideBvh {
     /// Walks the nodes whose boxes `ray` meets before the current `t_max`, calling
     /// `leaf(pack, lanes, t_max)` on each pack of each leaf it reaches, which may shrink `t_max` and
-    /// returns whether to stop. With `NEAREST_FIRST`, the children of a node are visited in
-    /// order of entry distance and popped entries beyond `t_max` skipped.
+    /// returns whether to stop, and `visit(hit)` on each node with the children whose boxes
+    /// the ray meets (for [`WideBvh::stats`]; the queries pass a no-op, which compiles away).
+    /// With `NEAREST_FIRST`, the children of a node are visited in order of entry distance
+    /// and popped entries beyond `t_max` skipped.
     #[inline(always)]
     fn traverse<const NEAREST_FIRST: bool>(
         &self,
         ray: &Ray,
         mut leaf: impl FnMut(usize, M8, &mut f32) -> bool,
+        mut visit: impl FnMut(M8),
     ) {
         let Some(root) = self.root else { return };
         let boxes = BoxRay::new(ray);
@@ -169,6 +188,7 @@ impl WideBvh {
             } else {
                 let node = &self.nodes[current.0 as usize];
                 let (hit, t_near) = boxes.intersect(node, t_max);
+                visit(hit);
                 let t_near = t_near.to_array();
                 let mut entries = [0u64; LANES];
                 let mut k = 0;
@@ -199,35 +219,140 @@ impl WideBvh {
     /// The closest triangle hit with `t` in `(0, ray.t_max)`.
     #[inline]
     pub fn closest_hit(&self, ray: &Ray) -> Option<TriangleHit> {
+        self.closest_hit_visiting(ray, |_| {}, |_| {})
+    }
+
+    /// [`WideBvh::closest_hit`], calling `visit` on each node visited (see
+    /// [`WideBvh::traverse`]) and `test(pack)` on each pack tested.
+    #[inline(always)]
+    fn closest_hit_visiting(
+        &self,
+        ray: &Ray,
+        visit: impl FnMut(M8),
+        mut test: impl FnMut(usize),
+    ) -> Option<TriangleHit> {
         let tri = PackRay::new(ray);
         let mut best = None;
-        self.traverse::<true>(ray, |p, lanes, t_max| {
-            let Some(hits) = tri.intersect(&self.packs[p], lanes, *t_max) else {
-                return false;
-            };
-            if let Some((lane, t)) = hits.t.min_lane(hits.mask) {
-                *t_max = t;
-                best = Some(TriangleHit {
-                    index: p * LANES + lane,
-                    t,
-                    b: Vec2::new(hits.b1.lane(lane), hits.b2.lane(lane)),
-                });
-            }
-            false
-        });
+        self.traverse::<true>(
+            ray,
+            |p, lanes, t_max| {
+                test(p);
+                let Some(hits) = tri.intersect(&self.packs[p], lanes, *t_max) else {
+                    return false;
+                };
+                if let Some((lane, t)) = hits.t.min_lane(hits.mask) {
+                    *t_max = t;
+                    best = Some(TriangleHit {
+                        index: p * LANES + lane,
+                        t,
+                        b: Vec2::new(hits.b1.lane(lane), hits.b2.lane(lane)),
+                    });
+                }
+                false
+            },
+            visit,
+        );
         best
     }
 
     /// Whether any triangle is hit with `t` in `(0, ray.t_max)`.
     #[inline]
     pub fn occluded(&self, ray: &Ray) -> bool {
+        self.occluded_visiting(ray, |_| {}, |_| {})
+    }
+
+    /// [`WideBvh::occluded`], calling `visit` and `test` as
+    /// [`WideBvh::closest_hit_visiting`] does.
+    #[inline(always)]
+    fn occluded_visiting(
+        &self,
+        ray: &Ray,
+        visit: impl FnMut(M8),
+        mut test: impl FnMut(usize),
+    ) -> bool {
         let tri = PackRay::new(ray);
         let mut hit = false;
-        self.traverse::<false>(ray, |p, lanes, t_max| {
-            hit = tri.intersect(&self.packs[p], lanes, *t_max).is_some();
-            hit
-        });
+        self.traverse::<false>(
+            ray,
+            |p, lanes, t_max| {
+                test(p);
+                hit = tri.intersect(&self.packs[p], lanes, *t_max).is_some();
+                hit
+            },
+            visit,
+        );
         hit
+    }
+
+    /// The work of closest-hit (or, with `occlusion`, occlusion) queries over `rays`.
+    pub fn stats(&self, rays: &[Ray], occlusion: bool) -> TraversalStats {
+        let mut stats = TraversalStats {
+            rays: rays.len() as u64,
+            sah_cost: self.sah_cost(),
+            ..TraversalStats::default()
+        };
+        for ray in rays {
+            let visit = |hit: M8| {
+                stats.nodes += 1;
+                stats.boxes_hit += u64::from(hit.bits().count_ones());
+            };
+            // Two closures borrow `stats`; count packs apart.
+            let mut packs = 0;
+            if occlusion {
+                self.occluded_visiting(ray, visit, |_| packs += 1);
+            } else {
+                self.closest_hit_visiting(ray, visit, |_| packs += 1);
+            }
+            stats.packs += packs;
+        }
+        stats
+    }
+
+    /// The SAH cost of the tree: the expected number of node and pack tests of a ray that
+    /// crosses the root's box, if rays were uniformly distributed lines (areas relative to
+    /// the root's).
+    fn sah_cost(&self) -> f64 {
+        let Some(root) = self.root else { return 0.0 };
+        let corners = |node: &Node, i: usize| {
+            let lo = [0, 1, 2].map(|a| f64::from(node.bounds[a].lane(i)));
+            let hi = [3, 4, 5].map(|a| f64::from(node.bounds[a].lane(i)));
+            (lo, hi)
+        };
+        let half_area = |(lo, hi): ([f64; 3], [f64; 3])| {
+            let e = [0, 1, 2].map(|a| (hi[a] - lo[a]).max(0.0));
+            e[0] * e[1] + e[1] * e[2] + e[2] * e[0]
+        };
+        let area = |node: &Node, i: usize| half_area(corners(node, i));
+        let root_node = &self.nodes[root.0 as usize];
+        let root_box = (0..LANES).map(|i| corners(root_node, i)).fold(
+            ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]),
+            |(lo, hi), (l, h)| {
+                (
+                    std::array::from_fn(|a| lo[a].min(l[a])),
+                    std::array::from_fn(|a| hi[a].max(h[a])),
+                )
+            },
+        );
+        let root_area = half_area(root_box).max(f64::MIN_POSITIVE);
+        // Each node is tested once per ray meeting its parent's box for it: weight each
+        // child by its own box, the root by 1.
+        let mut cost = 1.0;
+        for node in self.nodes.iter() {
+            for (i, child) in node.children.iter().enumerate() {
+                if *child == ChildRef::EMPTY {
+                    continue;
+                }
+                let weight = area(node, i) / root_area;
+                cost += weight
+                    * match child.leaf_lanes() {
+                        Some((first, count)) => {
+                            ((first + count).div_ceil(LANES) - first / LANES) as f64
+                        }
+                        None => 1.0,
+                    };
+            }
+        }
+        cost
     }
 }
 

@@ -1,0 +1,108 @@
+//! Arrays in memory backed by huge pages where the system allows it: on Linux, 2 MiB-aligned
+//! allocations advised with `madvise(MADV_HUGEPAGE)` before they are touched, as Embree does
+//! for its BVHs. Traversal reads a few cache lines at random places of tens of megabytes on
+//! big meshes, and with 4 KiB pages nearly every one of them also misses the TLB
+//! (1.2-million-triangle blob, trace_speed, one thread, Mrays/s primary / secondary /
+//! shadow: see the module docs of [`super`]).
+
+use std::alloc::{self, Layout};
+use std::ops::Deref;
+use std::ptr::NonNull;
+
+/// The huge page size the allocation is aligned to.
+const HUGE_PAGE: usize = 2 << 20;
+
+/// Arrays shorter than this stay on ordinary pages: a huge page would be mostly empty.
+const MIN_HUGE_BYTES: usize = HUGE_PAGE;
+
+/// A fixed-length array of `T`, on huge pages if it is big enough.
+pub(crate) struct HugeArray<T: Copy> {
+    ptr: NonNull<T>,
+    len: usize,
+    layout: Layout,
+}
+
+// SAFETY: the array owns its elements (like a `Box<[T]>`), which are `Send`/`Sync` if `T` is.
+unsafe impl<T: Copy + Send> Send for HugeArray<T> {}
+// SAFETY: as above; shared access only reads.
+unsafe impl<T: Copy + Sync> Sync for HugeArray<T> {}
+
+impl<T: Copy> HugeArray<T> {
+    /// A copy of `items`.
+    pub fn from_slice(items: &[T]) -> Self {
+        let bytes = std::mem::size_of_val(items);
+        let align = if bytes >= MIN_HUGE_BYTES {
+            HUGE_PAGE
+        } else {
+            std::mem::align_of::<T>()
+        };
+        // Never zero-sized, so that `alloc` is defined.
+        let size = bytes.next_multiple_of(align).max(align);
+        let layout = Layout::from_size_align(size, align).expect("array too large");
+        // SAFETY: `layout` has a non-zero size.
+        let raw = unsafe { alloc::alloc(layout) };
+        let Some(ptr) = NonNull::new(raw.cast::<T>()) else {
+            alloc::handle_alloc_error(layout)
+        };
+        if align == HUGE_PAGE {
+            advise_huge_pages(raw, size);
+        }
+        // SAFETY: the allocation holds `items.len()` values of `T`, aligned, and does not
+        // overlap `items`.
+        unsafe { std::ptr::copy_nonoverlapping(items.as_ptr(), ptr.as_ptr(), items.len()) };
+        Self {
+            ptr,
+            len: items.len(),
+            layout,
+        }
+    }
+}
+
+/// Asks the kernel for huge pages on `[ptr, ptr + size)`; a hint, so failure is ignored.
+#[cfg(target_os = "linux")]
+fn advise_huge_pages(ptr: *mut u8, size: usize) {
+    // SAFETY: the range is a live allocation of ours; madvise does not touch its contents.
+    unsafe { libc::madvise(ptr.cast(), size, libc::MADV_HUGEPAGE) };
+}
+
+#[cfg(not(target_os = "linux"))]
+fn advise_huge_pages(_ptr: *mut u8, _size: usize) {}
+
+impl<T: Copy> Deref for HugeArray<T> {
+    type Target = [T];
+
+    #[inline(always)]
+    fn deref(&self) -> &[T] {
+        // SAFETY: `ptr` holds `len` initialized values for the array's life.
+        unsafe { std::slice::from_raw_parts(self.ptr.as_ptr(), self.len) }
+    }
+}
+
+impl<T: Copy> Drop for HugeArray<T> {
+    fn drop(&mut self) {
+        // SAFETY: allocated in `from_slice` with this layout.
+        unsafe { alloc::dealloc(self.ptr.as_ptr().cast(), self.layout) };
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(20))]
+
+        /// The array holds the slice's values, aligned, for small and huge-page sizes.
+        #[test]
+        fn arrays_copy_their_slice(len in prop_oneof![0usize..100, 300_000usize..700_000], seed in any::<u64>()) {
+            let items: Vec<u64> = (0..len as u64).map(|i| i.wrapping_mul(seed | 1) ^ seed).collect();
+            let array = HugeArray::from_slice(&items);
+            prop_assert_eq!(&array[..], &items[..]);
+            prop_assert_eq!(array.as_ptr() as usize % std::mem::align_of::<u64>(), 0);
+            if len * 8 >= MIN_HUGE_BYTES {
+                prop_assert_eq!(array.as_ptr() as usize % HUGE_PAGE, 0);
+            }
+        }
+    }
+}
