@@ -155,7 +155,32 @@ pub(crate) struct TriangleHit {
     pub b: Vec2,
 }
 
+/// Asks for the cache lines of `item` to be loaded ahead of their use.
+#[inline(always)]
+fn prefetch<T>(item: &T) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+        let start = (item as *const T).cast::<i8>();
+        for offset in (0..std::mem::size_of::<T>()).step_by(64) {
+            // SAFETY: prefetching never faults, and the address lies inside `item`.
+            unsafe { _mm_prefetch::<_MM_HINT_T0>(start.add(offset)) };
+        }
+    }
+}
+
 impl WideBvh {
+    /// Prefetches what visiting `child` reads first: its node, or its leaf's first pack.
+    /// The boxes a ray meets in a node are all visited unless culled, and most of the time
+    /// goes to waiting for memory on big meshes.
+    #[inline(always)]
+    fn prefetch(&self, child: ChildRef) {
+        match child.leaf_lanes() {
+            Some((first, _)) => prefetch(&self.packs[first / LANES]),
+            None => prefetch(&self.nodes[child.0 as usize]),
+        }
+    }
+
     /// Walks the nodes whose boxes `ray` meets before the current `t_max`, calling
     /// `leaf(pack, lanes, t_max)` on each pack of each leaf it reaches, which may shrink `t_max` and
     /// returns whether to stop, and `visit(hit)` on each node with the children whose boxes
@@ -193,6 +218,7 @@ impl WideBvh {
                 let mut entries = [0u64; LANES];
                 let mut k = 0;
                 for i in hit.lanes() {
+                    self.prefetch(node.children[i]);
                     entries[k] = entry(t_near[i], node.children[i]);
                     k += 1;
                 }
