@@ -502,10 +502,12 @@ pub(crate) fn build_with_depth(
     let padding = lanes.len().next_multiple_of(LANES) - lanes.len();
     lanes.extend(std::iter::repeat_n([Vec3::NAN; 3], padding));
     lane_ids.extend(std::iter::repeat_n((u32::MAX, u32::MAX), padding));
-    let packs: Vec<TrianglePack> = lanes.chunks(LANES).map(TrianglePack::new).collect();
+    let packs = HugeArray::from_fn(lanes.len() / LANES, |p| {
+        TrianglePack::new(&lanes[p * LANES..(p + 1) * LANES])
+    });
     WideBvh {
         nodes: HugeArray::from_slice(&nodes),
-        packs: HugeArray::from_slice(&packs),
+        packs,
         ids: lane_ids,
         root: Some(ChildRef::node(root)),
     }

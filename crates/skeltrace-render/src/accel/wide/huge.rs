@@ -30,7 +30,14 @@ unsafe impl<T: Copy + Sync> Sync for HugeArray<T> {}
 impl<T: Copy> HugeArray<T> {
     /// A copy of `items`.
     pub fn from_slice(items: &[T]) -> Self {
-        let bytes = std::mem::size_of_val(items);
+        Self::from_fn(items.len(), |i| items[i])
+    }
+
+    /// The array of `f(0)`, ..., `f(len - 1)`, written in place.
+    pub fn from_fn(len: usize, mut f: impl FnMut(usize) -> T) -> Self {
+        let bytes = std::mem::size_of::<T>()
+            .checked_mul(len)
+            .expect("array too large");
         let align = if bytes >= MIN_HUGE_BYTES {
             HUGE_PAGE
         } else {
@@ -47,14 +54,18 @@ impl<T: Copy> HugeArray<T> {
         if align == HUGE_PAGE {
             advise_huge_pages(raw, size);
         }
-        // SAFETY: the allocation holds `items.len()` values of `T`, aligned, and does not
-        // overlap `items`.
-        unsafe { std::ptr::copy_nonoverlapping(items.as_ptr(), ptr.as_ptr(), items.len()) };
-        Self {
+        // Freed as a whole if `f` panics part way (`T: Copy` needs no drop).
+        let mut array = Self {
             ptr,
-            len: items.len(),
+            len: 0,
             layout,
+        };
+        for i in 0..len {
+            // SAFETY: the allocation holds `len` aligned values of `T`; `i < len`.
+            unsafe { ptr.as_ptr().add(i).write(f(i)) };
         }
+        array.len = len;
+        array
     }
 }
 
@@ -93,12 +104,14 @@ mod tests {
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(20))]
 
-        /// The array holds the slice's values, aligned, for small and huge-page sizes.
+        /// The array holds the slice's values (or the function's), aligned, for small and
+        /// huge-page sizes.
         #[test]
         fn arrays_copy_their_slice(len in prop_oneof![0usize..100, 300_000usize..700_000], seed in any::<u64>()) {
             let items: Vec<u64> = (0..len as u64).map(|i| i.wrapping_mul(seed | 1) ^ seed).collect();
             let array = HugeArray::from_slice(&items);
             prop_assert_eq!(&array[..], &items[..]);
+            prop_assert_eq!(&HugeArray::from_fn(len, |i| items[i])[..], &items[..]);
             prop_assert_eq!(array.as_ptr() as usize % std::mem::align_of::<u64>(), 0);
             if len * 8 >= MIN_HUGE_BYTES {
                 prop_assert_eq!(array.as_ptr() as usize % HUGE_PAGE, 0);
