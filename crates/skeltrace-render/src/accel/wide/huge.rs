@@ -2,8 +2,8 @@
 //! allocations advised with `madvise(MADV_HUGEPAGE)` before they are touched, as Embree does
 //! for its BVHs. Traversal reads a few cache lines at random places of tens of megabytes on
 //! big meshes, and with 4 KiB pages nearly every one of them also misses the TLB
-//! (1.2-million-triangle blob, trace_speed, one thread, Mrays/s primary / secondary /
-//! shadow: see the module docs of [`super`]).
+//! (1.2-million-triangle blob, trace_speed, one thread, best of 3, Mrays/s primary /
+//! secondary / shadow: 2.26 / 2.05 / 4.67 → 2.43 / 2.37 / 5.08).
 
 use std::alloc::{self, Layout};
 use std::ops::Deref;

@@ -6,12 +6,24 @@
 //! robust slab test ([`traverse`]). The analytic shapes stay in a list, as for the other
 //! backends.
 //!
+//! Memory, not arithmetic, bounds big meshes: on a 1.2-million-triangle mesh a ray visits
+//! about six nodes and 1.2 packs (the `--stats` of the trace_speed example), nearly one path
+//! down the tree, each step a cache miss. So the nodes and packs live on huge pages
+//! ([`huge`]), as Embree's do, and the nodes and first packs of the children a ray meets are
+//! prefetched as soon as their boxes are tested ([`traverse`]).
+//!
 //! Measured single-thread with the trace_speed example (best of 3, interleaved, Mrays/s
 //! primary / secondary / shadow; Embree 3.13.5 robust, high quality, in brackets): Cornell
-//! box 10.6 / 11.8 / 21.5 (8.4 / 9.5 / 11.9), Veach Ajar 6.4 / 4.6 / 10.8 (6.1 / 5.0 / 5.7),
-//! load and build 0.51 s (0.42 s); `skeltrace render` at 256², 16 spp, depth 8, one thread:
-//! Cornell box 1.03 s (1.24 s), Veach Ajar 2.03 s (2.06 s). On the 1.2-million-triangle mesh
-//! of `scripts/make-bench-scene` Embree is ahead: 2.5 / 2.1 / 4.6 (3.0 / 3.0 / 4.7).
+//! box 10.5 / 11.7 / 21.1 (8.2 / 9.4 / 11.5); Veach Ajar 6.6 / 5.1 / 10.7 (6.1 / 5.1 / 5.7),
+//! load and build 0.44 s (0.36 s); the blob of `scripts/make-bench-scene` at `--size 160`
+//! (300 k triangles) 3.8 / 3.9 / 7.5 (3.9 / 4.0 / 6.8) and at the default size (1.2 M
+//! triangles) 2.85 / 2.6 / 5.6 (2.8 / 2.8 / 4.4), load and build 0.74 s (0.52 s); over four
+//! such runs on the blob the ratios to Embree were 0.89–1.03 / 0.86–0.94 / 1.18–1.27, and
+//! before huge pages and prefetching 0.77 / 0.66 / 0.98. Tried and dropped: 64 centroid
+//! bins (SAH cost 12.04 → 11.99, same work per ray); child boxes quantized to 8 bits per
+//! plane (128-byte nodes): slower everywhere (blob 2.9 / 2.7 / 4.9, Cornell box shadow rays
+//! 21.6 → 13.8), because the looser boxes make rays leaving a surface test twice as many
+//! packs (shadow 0.51 → 1.22 per ray); sibling nodes side by side in memory: blob 5 % slower.
 
 mod build;
 mod huge;
