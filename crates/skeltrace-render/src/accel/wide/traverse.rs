@@ -167,6 +167,9 @@ fn prefetch<T>(item: &T) {
             unsafe { _mm_prefetch::<_MM_HINT_T0>(start.add(offset)) };
         }
     }
+    // Elsewhere a hint we do without.
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = item;
 }
 
 impl WideBvh {
