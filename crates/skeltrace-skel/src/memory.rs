@@ -6,6 +6,7 @@
 //! working set stays mapped. Linux's default THP mode is often `madvise`, which gives huge
 //! pages only to memory that asks for them, before it is first touched.
 
+pub(crate) use skeltrace_memory::prefetch;
 use std::alloc::{alloc_zeroed, handle_alloc_error, Layout};
 use std::sync::atomic::{AtomicU16, AtomicU8};
 
@@ -21,9 +22,6 @@ unsafe impl Zeroable for u32 {}
 unsafe impl Zeroable for AtomicU8 {}
 unsafe impl Zeroable for AtomicU16 {}
 
-/// Buffers smaller than one huge page gain nothing from the advice.
-const HUGE_PAGE: usize = 2 << 20;
-
 /// A vector of `len` zeroed elements, advised to live on huge pages when large.
 pub(crate) fn zeroed_vec<T: Zeroable>(len: usize) -> Vec<T> {
     let layout = Layout::array::<T>(len).expect("buffer size overflows");
@@ -35,50 +33,16 @@ pub(crate) fn zeroed_vec<T: Zeroable>(len: usize) -> Vec<T> {
     if ptr.is_null() {
         handle_alloc_error(layout);
     }
-    advise_huge_pages(ptr, layout.size());
+    skeltrace_memory::advise_huge_pages(ptr, layout.size());
     // SAFETY: `ptr` comes from the global allocator with the layout of `[T; len]`, and
     // `len` zeroed elements are valid values of `T` (`Zeroable`).
     unsafe { Vec::from_raw_parts(ptr.cast::<T>(), len, len) }
 }
 
-/// Asks the kernel to back the pages of `[ptr, ptr + len)` by huge pages. Only advice: a
-/// failure (THP disabled, an old kernel) leaves ordinary pages, which are just slower.
-#[cfg(target_os = "linux")]
-fn advise_huge_pages(ptr: *mut u8, len: usize) {
-    const PAGE: usize = 4096;
-    if len < HUGE_PAGE {
-        return;
-    }
-    // madvise wants a page-aligned start; allocators return pages plus a small header.
-    let start = (ptr as usize).next_multiple_of(PAGE);
-    let end = ptr as usize + len;
-    // SAFETY: the range lies inside an allocation we own; MADV_HUGEPAGE changes no
-    // contents, only how future faults are served.
-    unsafe {
-        libc::madvise(start as *mut libc::c_void, end - start, libc::MADV_HUGEPAGE);
-    }
-}
-
-#[cfg(not(target_os = "linux"))]
-fn advise_huge_pages(_ptr: *mut u8, _len: usize) {}
-
-/// Starts loading the cache line holding `ptr` into every cache level, so that a read a
-/// little later does not wait for memory. A hint only: any address is allowed.
-#[inline(always)]
-pub(crate) fn prefetch<T>(ptr: *const T) {
-    #[cfg(target_arch = "x86_64")]
-    // SAFETY: a prefetch never faults and has no visible effect, whatever the address.
-    unsafe {
-        use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
-        _mm_prefetch::<_MM_HINT_T0>(ptr.cast::<i8>());
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    let _ = ptr;
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use skeltrace_memory::HUGE_PAGE;
     use std::sync::atomic::Ordering::Relaxed;
 
     #[test]

@@ -5,12 +5,10 @@
 //! (1.2-million-triangle blob, trace_speed, one thread, best of 3, Mrays/s primary /
 //! secondary / shadow: 2.26 / 2.05 / 4.67 → 2.43 / 2.37 / 5.08).
 
+use skeltrace_memory::HUGE_PAGE;
 use std::alloc::{self, Layout};
 use std::ops::Deref;
 use std::ptr::NonNull;
-
-/// The huge page size the allocation is aligned to.
-const HUGE_PAGE: usize = 2 << 20;
 
 /// Arrays shorter than this stay on ordinary pages: a huge page would be mostly empty.
 const MIN_HUGE_BYTES: usize = HUGE_PAGE;
@@ -52,7 +50,7 @@ impl<T: Copy> HugeArray<T> {
             alloc::handle_alloc_error(layout)
         };
         if align == HUGE_PAGE {
-            advise_huge_pages(raw, size);
+            skeltrace_memory::advise_huge_pages(raw, size);
         }
         // Freed as a whole if `f` panics part way (`T: Copy` needs no drop).
         let mut array = Self {
@@ -68,16 +66,6 @@ impl<T: Copy> HugeArray<T> {
         array
     }
 }
-
-/// Asks the kernel for huge pages on `[ptr, ptr + size)`; a hint, so failure is ignored.
-#[cfg(target_os = "linux")]
-fn advise_huge_pages(ptr: *mut u8, size: usize) {
-    // SAFETY: the range is a live allocation of ours; madvise does not touch its contents.
-    unsafe { libc::madvise(ptr.cast(), size, libc::MADV_HUGEPAGE) };
-}
-
-#[cfg(not(target_os = "linux"))]
-fn advise_huge_pages(_ptr: *mut u8, _size: usize) {}
 
 impl<T: Copy> Deref for HugeArray<T> {
     type Target = [T];

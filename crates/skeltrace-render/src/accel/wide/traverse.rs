@@ -7,6 +7,7 @@ use super::pack::PackRay;
 use super::{ChildRef, WideBvh};
 use crate::accel::triangle::gamma;
 use crate::math::{Ray, Vec2};
+use skeltrace_memory::prefetch_lines;
 
 /// `1 + 2γ(3)`: the far slab distances grown by the rounding error of `(b − o) · (1/d)`, so
 /// that no box the exact ray touches is missed (Ize 2013, "Robust BVH Ray Traversal").
@@ -155,23 +156,6 @@ pub(crate) struct TriangleHit {
     pub b: Vec2,
 }
 
-/// Asks for the cache lines of `item` to be loaded ahead of their use.
-#[inline(always)]
-fn prefetch<T>(item: &T) {
-    #[cfg(target_arch = "x86_64")]
-    {
-        use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
-        let start = (item as *const T).cast::<i8>();
-        for offset in (0..std::mem::size_of::<T>()).step_by(64) {
-            // SAFETY: prefetching never faults, and the address lies inside `item`.
-            unsafe { _mm_prefetch::<_MM_HINT_T0>(start.add(offset)) };
-        }
-    }
-    // Elsewhere a hint we do without.
-    #[cfg(not(target_arch = "x86_64"))]
-    let _ = item;
-}
-
 impl WideBvh {
     /// Prefetches what visiting `child` reads first: its node, or its leaf's first pack.
     /// The boxes a ray meets in a node are all visited unless culled, and most of the time
@@ -179,8 +163,8 @@ impl WideBvh {
     #[inline(always)]
     fn prefetch(&self, child: ChildRef) {
         match child.leaf_lanes() {
-            Some((first, _)) => prefetch(&self.packs[first / LANES]),
-            None => prefetch(&self.nodes[child.0 as usize]),
+            Some((first, _)) => prefetch_lines(&self.packs[first / LANES]),
+            None => prefetch_lines(&self.nodes[child.0 as usize]),
         }
     }
 
