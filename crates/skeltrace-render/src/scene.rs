@@ -5,7 +5,7 @@ pub(crate) mod load;
 
 pub use load::{default_sensor, SceneOptions, SUPPORTED_EMITTERS, SUPPORTED_SHAPES};
 
-use crate::accel::{Accel, AccelBackend, AccelError, ObvhsAccel};
+use crate::accel::{Accel, AccelBackend, AccelError, Hit, ObvhsAccel, PACKET};
 use crate::bsdfs::Bsdf;
 use crate::emitters::{AreaEmitter, DirectionSample, Emitter};
 use crate::geometry::Geometry;
@@ -192,15 +192,40 @@ impl Scene {
     /// The closest surface hit by `ray`.
     #[inline]
     pub fn intersect(&self, ray: &Ray) -> Option<SurfaceInteraction> {
-        let hit = self.accel.closest_hit(ray)?;
+        self.accel
+            .closest_hit(ray)
+            .map(|hit| self.interaction(ray, &hit))
+    }
+
+    /// The surface interaction of `ray` at its hit `hit`.
+    #[inline]
+    fn interaction(&self, ray: &Ray, hit: &Hit) -> SurfaceInteraction {
         let shape = &self.shapes[hit.shape as usize];
-        Some(shape.geometry.interaction(ray, &hit.prim, hit.shape))
+        shape.geometry.interaction(ray, &hit.prim, hit.shape)
     }
 
     /// Whether anything blocks `ray` before `ray.t_max`.
     #[inline]
     pub fn occluded(&self, ray: &Ray) -> bool {
         self.accel.occluded(ray)
+    }
+
+    /// [`Scene::intersect`] of at most [`PACKET`] rays traced together: `out[i]` for
+    /// `rays[i]` (`out` is as long as `rays`).
+    pub fn intersect_packet(&self, rays: &[Ray], out: &mut [Option<SurfaceInteraction>]) {
+        let mut hits = [None; PACKET];
+        let hits = &mut hits[..rays.len()];
+        self.accel.closest_hits(rays, hits);
+        for ((ray, hit), si) in rays.iter().zip(hits.iter()).zip(out) {
+            *si = hit.map(|hit| self.interaction(ray, &hit));
+        }
+    }
+
+    /// [`Scene::occluded`] of at most [`PACKET`] rays traced together: bit `i` is set when
+    /// `rays[i]` is blocked.
+    #[inline]
+    pub fn occluded_packet(&self, rays: &[Ray]) -> u32 {
+        self.accel.occluded_rays(rays)
     }
 
     /// The shape hit at `si`.
