@@ -1,7 +1,7 @@
 //! What the backends' tests share: a seeded random scene of every shape kind, random rays
 //! through it, a brute-force oracle that tests every primitive, and a render comparison.
 
-use super::{Accel, AccelBackend, Hit, WatertightRay};
+use super::{Accel, AccelBackend, Hit, WatertightRay, PACKET};
 use crate::builtin;
 use crate::geometry::{Cylinder, Disk, Geometry, Mesh, PrimitiveHit, Sphere};
 use crate::image_io::RgbImage;
@@ -149,6 +149,145 @@ pub(crate) fn assert_matches_brute_force(build: impl Fn(&[Arc<Geometry>]) -> Box
         }
         assert_eq!(accel.occluded(&ray), want.is_some(), "{ray:?}");
     }
+}
+
+/// Rays for the packet queries, through `shapes` ([`random_scene`]), in groups of
+/// [`PACKET`] that share their origin or their target as packets from neighbouring pixels
+/// do: 4×4 fans from one origin (primary and bounce rays), bounded rays from a small patch
+/// to one point (shadow rays), fans from one origin toward points of one triangle edge
+/// (the cube's edges are all shared), rays from far outside (some leaving the scene, so
+/// missing everything), and finally [`random_rays`] (incoherent) with a few rays with NaN
+/// or infinite parts among them.
+pub(crate) fn packet_rays(shapes: &[Arc<Geometry>], seed: u64, groups: usize) -> Vec<Ray> {
+    let mut st = seed;
+    let mut r = move || lcg(&mut st) * 2.0 - 1.0;
+    let edges: Vec<(Vec3, Vec3)> = shapes
+        .iter()
+        .filter_map(|g| match g.as_ref() {
+            Geometry::Mesh(m) => Some(m),
+            _ => None,
+        })
+        .flat_map(|m| (0..m.triangle_count()).map(|i| m.triangle(i)))
+        .flat_map(|[a, b, c]| [(a, b), (b, c), (c, a)])
+        .collect();
+    let mut rays = Vec::new();
+    for g in 0..groups {
+        let o = Vec3::new(r(), r(), r()) * 2.0;
+        let spread = 0.002 + 0.1 * r().abs();
+        let bounded = |r: f32| {
+            if r > 0.0 {
+                f32::INFINITY
+            } else {
+                4.0 * (r + 1.0)
+            }
+        };
+        let t_max = bounded(r());
+        let group: Vec<Ray> = match g % 4 {
+            0 => {
+                let c = Vec3::new(r(), r(), r()).normalize();
+                let (u, v) = c.any_orthonormal_pair();
+                (0..PACKET)
+                    .map(|k| {
+                        let (i, j) = ((k % 4) as f32 - 1.5, (k / 4) as f32 - 1.5);
+                        let d = (c + spread * (i * u + j * v)).normalize();
+                        Ray { o, d, t_max }
+                    })
+                    .collect()
+            }
+            1 => {
+                let target = Vec3::new(r(), r(), r()) * 2.0;
+                (0..PACKET)
+                    .map(|_| {
+                        let from = o + spread * Vec3::new(r(), r(), r());
+                        let d = target - from;
+                        let dist = d.length();
+                        Ray {
+                            o: from,
+                            d: d / dist,
+                            t_max: dist * (1.0 - 1e-4),
+                        }
+                    })
+                    .collect()
+            }
+            2 => {
+                let (a, b) = edges[((r() + 1.0) * 0.5 * edges.len() as f32) as usize];
+                (0..PACKET)
+                    .map(|_| {
+                        let p = a + (r() + 1.0) * 0.5 * (b - a);
+                        Ray {
+                            o,
+                            d: (p - o).normalize(),
+                            t_max,
+                        }
+                    })
+                    .collect()
+            }
+            _ => {
+                let far = Vec3::new(r(), r(), r()).normalize() * 20.0;
+                let toward = (Vec3::new(r(), r(), r()) * 2.0 - far).normalize();
+                (0..PACKET)
+                    .map(|k| {
+                        let jitter = spread * Vec3::new(r(), r(), r());
+                        let d = if k % 2 == 0 {
+                            toward + jitter
+                        } else {
+                            far + jitter
+                        };
+                        Ray::new(far, d.normalize())
+                    })
+                    .collect()
+            }
+        };
+        rays.extend(group);
+    }
+    let mut incoherent = random_rays(seed ^ 0x5eed, groups * PACKET);
+    let bad = [
+        Ray::new(Vec3::new(f32::NAN, 0.5, 0.0), Vec3::Z),
+        Ray::new(Vec3::new(0.0, f32::INFINITY, 0.0), Vec3::Z),
+        Ray::new(Vec3::ZERO, Vec3::new(0.0, f32::NAN, 1.0)),
+    ];
+    let n = incoherent.len();
+    for (i, ray) in bad.into_iter().enumerate() {
+        incoherent[i * 37 % n] = ray;
+    }
+    rays.extend(incoherent);
+    rays
+}
+
+/// Checks `accel`'s packet queries against its single-ray queries on `rays`, cut into
+/// packets of every length from 1 to [`PACKET`] in turn: the same closest hit (shape,
+/// primitive, `t` and barycentrics bit for bit; another primitive only at the very same
+/// `t`) and the same occlusion. Returns the numbers of hits and of occluded rays.
+pub(crate) fn assert_packets_match_single(accel: &dyn Accel, rays: &[Ray]) -> (usize, usize) {
+    let (mut start, mut len, mut hit_count, mut occluded_count) = (0, 1, 0, 0);
+    while start < rays.len() {
+        let packet = &rays[start..(start + len).min(rays.len())];
+        let mut hits = vec![None; packet.len()];
+        accel.closest_hits(packet, &mut hits);
+        let occluded = accel.occluded_rays(packet);
+        assert_eq!(occluded >> packet.len(), 0, "bits past the packet");
+        for (i, (ray, got)) in packet.iter().zip(&hits).enumerate() {
+            let want = accel.closest_hit(ray);
+            match (got, &want) {
+                (Some(g), Some(w)) => {
+                    assert_eq!(g.prim.t.to_bits(), w.prim.t.to_bits(), "{g:?} vs {w:?}");
+                    if (g.shape, g.prim.prim) == (w.shape, w.prim.prim) {
+                        assert_eq!(g.prim.b.x.to_bits(), w.prim.b.x.to_bits(), "{ray:?}");
+                        assert_eq!(g.prim.b.y.to_bits(), w.prim.b.y.to_bits(), "{ray:?}");
+                    }
+                    hit_count += 1;
+                }
+                (None, None) => {}
+                other => panic!("packet {other:?} for {ray:?} (ray {i} of {})", packet.len()),
+            }
+            let single = accel.occluded(ray);
+            assert_eq!(occluded & (1 << i) != 0, single, "occlusion of {ray:?}");
+            occluded_count += usize::from(single);
+        }
+        start += packet.len();
+        len = len % PACKET + 1;
+    }
+    (hit_count, occluded_count)
 }
 
 /// The built-in Cornell box at 32², 8 spp, max_depth 8, with `backend`.

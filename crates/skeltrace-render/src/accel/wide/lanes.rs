@@ -189,6 +189,13 @@ mod imp {
             // SAFETY: AVX is enabled (module cfg).
             unsafe { _mm256_movemask_ps(self.0) as u32 }
         }
+
+        /// Lane-wise `a` where the lane is set, else `b`.
+        #[inline(always)]
+        pub fn select(self, a: F8, b: F8) -> F8 {
+            // SAFETY: AVX is enabled (module cfg).
+            F8(unsafe { _mm256_blendv_ps(b.0, a.0, self.0) })
+        }
     }
 
     /// Lane-wise operators as one intrinsic each.
@@ -342,6 +349,18 @@ mod imp {
             }
             b
         }
+
+        /// Lane-wise `a` where the lane is set, else `b`.
+        #[inline(always)]
+        pub fn select(self, a: F8, b: F8) -> F8 {
+            F8(std::array::from_fn(|i| {
+                if self.0[i] != 0 {
+                    a.0[i]
+                } else {
+                    b.0[i]
+                }
+            }))
+        }
     }
 
     /// Lane-wise arithmetic operators on [`F8`].
@@ -441,6 +460,8 @@ mod tests {
             prop_assert_eq!((m & n).bits(), m.bits() & n.bits());
             prop_assert_eq!((m | n).bits(), m.bits() | n.bits());
             prop_assert_eq!((!m).bits(), !m.bits() & 0xff);
+            let chosen = std::array::from_fn(|i| if a[i] < b[i] { a[i] } else { b[i] });
+            prop_assert!(same(m.select(x, y), chosen));
             let (lo, hi) = (a[0].abs() as usize % 9, b[0].abs() as usize % 9);
             let range = (lo..hi).map(|i| 1 << i).sum::<u32>();
             prop_assert_eq!(M8::range(lo, hi).bits(), range);

@@ -29,17 +29,19 @@ mod build;
 mod huge;
 mod lanes;
 mod pack;
+mod packet;
 mod traverse;
 
 use super::analytic::AnalyticList;
-use super::{mesh_triangles, Accel, AccelError, Hit};
+use super::{mesh_triangles, Accel, AccelError, Hit, PACKET};
 use crate::geometry::{Geometry, PrimitiveHit};
 use crate::math::Ray;
 use huge::HugeArray;
 use pack::TrianglePack;
+use packet::RayMask;
 use std::sync::Arc;
-use traverse::Node;
 pub use traverse::TraversalStats;
+use traverse::{Node, TriangleHit};
 
 /// A child of a wide node: another node (its index), or a leaf (high bit set): a run of
 /// consecutive triangle lanes (lane `8 p + l` is lane `l` of pack `p`), the count less one
@@ -128,27 +130,69 @@ impl WideAccel {
     }
 }
 
+impl WideAccel {
+    /// The scene's hit for a triangle hit of the BVH.
+    #[inline]
+    fn hit(&self, h: TriangleHit) -> Hit {
+        let (shape, prim) = self.bvh.ids[h.index];
+        Hit {
+            shape,
+            prim: PrimitiveHit {
+                t: h.t,
+                prim,
+                b: h.b,
+            },
+        }
+    }
+
+    /// The [`traceable`](Self::traceable) rays among `rays`.
+    #[inline]
+    fn traceable_rays(rays: &[Ray]) -> RayMask {
+        rays.iter().enumerate().fold(0, |mask, (i, r)| {
+            mask | (RayMask::from(Self::traceable(r)) << i)
+        })
+    }
+}
+
 impl Accel for WideAccel {
     fn closest_hit(&self, ray: &Ray) -> Option<Hit> {
         let triangle = Self::traceable(ray)
             .then(|| self.bvh.closest_hit(ray))
             .flatten()
-            .map(|h| {
-                let (shape, prim) = self.bvh.ids[h.index];
-                Hit {
-                    shape,
-                    prim: PrimitiveHit {
-                        t: h.t,
-                        prim,
-                        b: h.b,
-                    },
-                }
-            });
+            .map(|h| self.hit(h));
         self.analytic.closest_hit_before(ray, triangle)
     }
 
     fn occluded(&self, ray: &Ray) -> bool {
         (Self::traceable(ray) && self.bvh.occluded(ray)) || self.analytic.occluded(ray)
+    }
+
+    /// The triangles by packet traversal ([`packet`]), then the analytic shapes ray by ray.
+    fn closest_hits(&self, rays: &[Ray], hits: &mut [Option<Hit>]) {
+        debug_assert!(rays.len() <= PACKET && hits.len() == rays.len());
+        if rays.is_empty() {
+            return;
+        }
+        let triangles = self.bvh.closest_hits(rays, Self::traceable_rays(rays));
+        for ((ray, hit), triangle) in rays.iter().zip(hits).zip(triangles) {
+            *hit = self
+                .analytic
+                .closest_hit_before(ray, triangle.map(|h| self.hit(h)));
+        }
+    }
+
+    /// The triangles by packet traversal ([`packet`]), then the analytic shapes for the
+    /// rays still unoccluded.
+    fn occluded_rays(&self, rays: &[Ray]) -> u32 {
+        debug_assert!(rays.len() <= PACKET);
+        if rays.is_empty() {
+            return 0;
+        }
+        let occluded = self.bvh.occluded_rays(rays, Self::traceable_rays(rays));
+        rays.iter().enumerate().fold(occluded, |mask, (i, ray)| {
+            let blocked = mask & (1 << i) != 0 || self.analytic.occluded(ray);
+            mask | (u32::from(blocked) << i)
+        })
     }
 }
 

@@ -3,7 +3,7 @@
 //! against the shrinking `t_max`.
 
 use super::lanes::{F8, LANES, M8};
-use super::pack::PackRay;
+use super::pack::{PackRay, TrianglePack};
 use super::{ChildRef, WideBvh};
 use crate::accel::triangle::gamma;
 use crate::math::{Ray, Vec2};
@@ -68,22 +68,21 @@ impl BoxRay {
     }
 }
 
-/// The traversal stack: entries pack a child's entry distance (its bits, in the high half:
-/// distances are never negative, so they order like the floats) and its reference, so that
-/// sorting by distance sorts the integers. A fixed array (borrowed, so that it is built in
-/// place), spilling to the heap only for trees deeper than any real scene's.
-struct Stack<'a> {
-    items: &'a mut [u64; STACK_SIZE],
+/// The traversal stack of entries `T` (single rays: [`entry`]s; packets: those with a ray
+/// mask). A fixed array (borrowed, so that it is built in place), spilling to the heap only
+/// for trees deeper than any real scene's.
+pub(super) struct Stack<'a, T> {
+    items: &'a mut [T; STACK_SIZE],
     len: usize,
-    spill: Vec<u64>,
+    spill: Vec<T>,
 }
 
 /// Entries held without spilling.
-const STACK_SIZE: usize = 32;
+pub(super) const STACK_SIZE: usize = 32;
 
-impl<'a> Stack<'a> {
+impl<'a, T: Copy> Stack<'a, T> {
     #[inline(always)]
-    fn new(items: &'a mut [u64; STACK_SIZE]) -> Self {
+    pub fn new(items: &'a mut [T; STACK_SIZE]) -> Self {
         Self {
             items,
             len: 0,
@@ -92,7 +91,7 @@ impl<'a> Stack<'a> {
     }
 
     #[inline(always)]
-    fn push(&mut self, entry: u64) {
+    pub fn push(&mut self, entry: T) {
         match self.items.get_mut(self.len) {
             Some(slot) => {
                 *slot = entry;
@@ -103,7 +102,7 @@ impl<'a> Stack<'a> {
     }
 
     #[inline(always)]
-    fn pop(&mut self) -> Option<u64> {
+    pub fn pop(&mut self) -> Option<T> {
         if !self.spill.is_empty() {
             return self.spill.pop();
         }
@@ -112,15 +111,23 @@ impl<'a> Stack<'a> {
     }
 }
 
-/// A stack entry for `child` entered at distance `t`.
+/// A stack entry for `child` entered at distance `t`: its bits in the high half (distances
+/// are never negative, so they order like the floats) and the reference in the low half, so
+/// that sorting by distance sorts the integers.
 #[inline(always)]
-fn entry(t: f32, child: ChildRef) -> u64 {
+pub(super) fn entry(t: f32, child: ChildRef) -> u64 {
     (u64::from(t.to_bits()) << 32) | u64::from(child.0)
+}
+
+/// The distance and the child of an [`entry`].
+#[inline(always)]
+pub(super) fn entry_parts(e: u64) -> (f32, ChildRef) {
+    (f32::from_bits((e >> 32) as u32), ChildRef(e as u32))
 }
 
 /// Insertion sort, largest first: at most eight entries, mostly two or three.
 #[inline(always)]
-fn sort_descending(entries: &mut [u64]) {
+pub(super) fn sort_descending<T: Copy + Ord>(entries: &mut [T]) {
     for i in 1..entries.len() {
         let e = entries[i];
         let mut j = i;
@@ -130,6 +137,37 @@ fn sort_descending(entries: &mut [u64]) {
         }
         entries[j] = e;
     }
+}
+
+/// The packs of the leaf of lanes `first..first + count`, each with the leaf's lanes in it.
+#[inline(always)]
+pub(super) fn leaf_packs(first: usize, count: usize) -> impl Iterator<Item = (usize, M8)> {
+    let end = first + count;
+    (first / LANES..end.div_ceil(LANES)).map(move |p| {
+        let base = p * LANES;
+        let lanes = M8::range(first.saturating_sub(base), (end - base).min(LANES));
+        (p, lanes)
+    })
+}
+
+/// The closest hit of `tri` on the `lanes` of `pack` (pack number `p`) before `t_max`, which
+/// it then shrinks to the hit's `t`.
+#[inline(always)]
+pub(super) fn closest_in_pack(
+    tri: &PackRay,
+    pack: &TrianglePack,
+    p: usize,
+    lanes: M8,
+    t_max: &mut f32,
+) -> Option<TriangleHit> {
+    let hits = tri.intersect(pack, lanes, *t_max)?;
+    let (lane, t) = hits.t.min_lane(hits.mask)?;
+    *t_max = t;
+    Some(TriangleHit {
+        index: p * LANES + lane,
+        t,
+        b: Vec2::new(hits.b1.lane(lane), hits.b2.lane(lane)),
+    })
 }
 
 /// Traversal work over a batch of rays, for comparing builds (the trace_speed example's
@@ -150,6 +188,7 @@ pub struct TraversalStats {
 
 /// The closest triangle hit: its index (pack · 8 + lane) in [`WideBvh::ids`]' order, `t`
 /// and barycentrics.
+#[derive(Clone, Copy, Debug)]
 pub(crate) struct TriangleHit {
     pub index: usize,
     pub t: f32,
@@ -161,7 +200,7 @@ impl WideBvh {
     /// The boxes a ray meets in a node are all visited unless culled, and most of the time
     /// goes to waiting for memory on big meshes.
     #[inline(always)]
-    fn prefetch(&self, child: ChildRef) {
+    pub(super) fn prefetch(&self, child: ChildRef) {
         match child.leaf_lanes() {
             Some((first, _)) => prefetch_lines(&self.packs[first / LANES]),
             None => prefetch_lines(&self.nodes[child.0 as usize]),
@@ -189,10 +228,7 @@ impl WideBvh {
         let mut current = root;
         loop {
             if let Some((first, count)) = current.leaf_lanes() {
-                let end = first + count;
-                for p in first / LANES..end.div_ceil(LANES) {
-                    let base = p * LANES;
-                    let lanes = M8::range(first.saturating_sub(base), (end - base).min(LANES));
+                for (p, lanes) in leaf_packs(first, count) {
                     if leaf(p, lanes, &mut t_max) {
                         return;
                     }
@@ -222,8 +258,9 @@ impl WideBvh {
             }
             current = loop {
                 let Some(e) = stack.pop() else { return };
-                if !NEAREST_FIRST || f32::from_bits((e >> 32) as u32) <= t_max {
-                    break ChildRef(e as u32);
+                let (t_near, child) = entry_parts(e);
+                if !NEAREST_FIRST || t_near <= t_max {
+                    break child;
                 }
             };
         }
@@ -250,16 +287,8 @@ impl WideBvh {
             ray,
             |p, lanes, t_max| {
                 test(p);
-                let Some(hits) = tri.intersect(&self.packs[p], lanes, *t_max) else {
-                    return false;
-                };
-                if let Some((lane, t)) = hits.t.min_lane(hits.mask) {
-                    *t_max = t;
-                    best = Some(TriangleHit {
-                        index: p * LANES + lane,
-                        t,
-                        b: Vec2::new(hits.b1.lane(lane), hits.b2.lane(lane)),
-                    });
+                if let Some(hit) = closest_in_pack(&tri, &self.packs[p], p, lanes, t_max) {
+                    best = Some(hit);
                 }
                 false
             },

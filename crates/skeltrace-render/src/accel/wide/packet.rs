@@ -1,0 +1,200 @@
+//! Packet traversal of the eight-wide BVH: up to [`PACKET`] rays walk the tree together, as
+//! in Embree's packet queries, sharing one stack and the fetch of every node and pack.
+//! Each stack entry carries the mask of the rays that met its box; at a node each of those
+//! rays meets the eight child boxes with the single-ray slab test ([`BoxRay`]) against its
+//! own `t_max`, and at a leaf each meets the packs with its own [`PackRay`]. So every
+//! decision about a ray is one the single-ray traversal could make, and each ray's closest
+//! hit is that of [`WideBvh::closest_hit`] (a tie at the very same `t` aside: the packet may
+//! meet the tied triangles in another order).
+//!
+//! It pays off when the rays are coherent (neighbouring pixels' primary rays, their shadow
+//! rays to one light): the rays of a packet then visit nearly the same nodes, and the node
+//! and pack fetches, the stack work and the branch mispredictions are shared.
+
+use super::lanes::{SetLanes, F8, LANES, M8};
+use super::pack::PackRay;
+use super::traverse::{
+    closest_in_pack, entry, entry_parts, leaf_packs, sort_descending, BoxRay, Node, Stack,
+    TriangleHit, STACK_SIZE,
+};
+use super::{ChildRef, WideBvh};
+use crate::accel::PACKET;
+use crate::math::Ray;
+
+/// A set of rays of a packet: bit `i` for ray `i`.
+pub(crate) type RayMask = u32;
+
+/// A packet's stack entry: an [`entry`] (the least entry distance over the rays, and the
+/// child) and the rays that met the child's box. Entries order by the [`entry`].
+#[derive(Clone, Copy, Default, PartialEq, Eq, PartialOrd, Ord)]
+struct PacketEntry {
+    key: u64,
+    rays: RayMask,
+}
+
+/// The rays of a packet prepared for the box and the triangle tests.
+struct PacketRays {
+    boxes: [BoxRay; PACKET],
+    tris: [PackRay; PACKET],
+    t_max: [f32; PACKET],
+}
+
+impl PacketRays {
+    /// Prepares `rays` (one to [`PACKET`]); the slots past them repeat the last ray and are
+    /// never in a mask.
+    #[inline(always)]
+    fn new(rays: &[Ray]) -> Self {
+        debug_assert!((1..=PACKET).contains(&rays.len()));
+        let ray = |i: usize| &rays[i.min(rays.len() - 1)];
+        Self {
+            boxes: std::array::from_fn(|i| BoxRay::new(ray(i))),
+            tris: std::array::from_fn(|i| PackRay::new(ray(i))),
+            t_max: std::array::from_fn(|i| ray(i).t_max),
+        }
+    }
+}
+
+/// The rays whose `t_max` is at least `t`: those that may still meet a box entered at `t`.
+#[inline(always)]
+fn reaching(t_max: &[f32; PACKET], t: f32) -> RayMask {
+    let t = F8::splat(t);
+    (0..PACKET / LANES).fold(0, |mask, h| {
+        let chunk = F8::from_array(std::array::from_fn(|i| t_max[h * LANES + i]));
+        mask | (chunk.ge(t).bits() << (h * LANES))
+    })
+}
+
+impl WideBvh {
+    /// Walks the nodes whose boxes the rays of `active` meet before their current `t_max`,
+    /// calling `leaf(pack, lanes, ray, t_max)` for each ray that reaches each pack of a leaf;
+    /// it may shrink the ray's `t_max` and returns whether the ray is done (traced no
+    /// further). Returns the rays done. With `NEAREST_FIRST`, children are visited in order
+    /// of their least entry distance over the rays, and popped entries drop the rays whose
+    /// `t_max` is now short of that distance (each of those rays entered at least there).
+    #[inline(always)]
+    fn traverse_packet<const NEAREST_FIRST: bool>(
+        &self,
+        boxes: &[BoxRay; PACKET],
+        t_max: &mut [f32; PACKET],
+        active: RayMask,
+        mut leaf: impl FnMut(usize, M8, usize, &mut f32) -> bool,
+    ) -> RayMask {
+        let Some(root) = self.root else { return 0 };
+        let mut live = active;
+        let mut items = [PacketEntry::default(); STACK_SIZE];
+        let mut stack = Stack::new(&mut items);
+        let (mut current, mut rays) = (root, active);
+        while live != 0 {
+            if let Some((first, count)) = current.leaf_lanes() {
+                for (p, lanes) in leaf_packs(first, count) {
+                    for r in SetLanes(rays & live) {
+                        if leaf(p, lanes, r, &mut t_max[r]) {
+                            live &= !(1 << r);
+                        }
+                    }
+                }
+            } else {
+                let node = &self.nodes[current.0 as usize];
+                let next = self.visit_packet::<NEAREST_FIRST>(node, boxes, t_max, rays, &mut stack);
+                if let Some(next) = next {
+                    (current, rays) = next;
+                    continue;
+                }
+            }
+            let next = loop {
+                let Some(e) = stack.pop() else {
+                    return active & !live;
+                };
+                let (t_near, child) = entry_parts(e.key);
+                let mut rays = e.rays & live;
+                if NEAREST_FIRST {
+                    rays &= reaching(t_max, t_near);
+                }
+                if rays != 0 {
+                    break (child, rays);
+                }
+            };
+            (current, rays) = next;
+        }
+        active
+    }
+
+    /// Tests each ray of `rays` against the boxes of `node`, pushes the children met with
+    /// the rays that met them (with `NEAREST_FIRST`, farthest first) and returns the child
+    /// to visit next with its rays; `None` if no ray meets any box.
+    #[inline(always)]
+    fn visit_packet<const NEAREST_FIRST: bool>(
+        &self,
+        node: &Node,
+        boxes: &[BoxRay; PACKET],
+        t_max: &[f32; PACKET],
+        rays: RayMask,
+        stack: &mut Stack<PacketEntry>,
+    ) -> Option<(ChildRef, RayMask)> {
+        let mut child_rays = [0; LANES];
+        let mut near = F8::splat(f32::INFINITY);
+        let mut met = 0;
+        for r in SetLanes(rays) {
+            let (hit, t_near) = boxes[r].intersect(node, t_max[r]);
+            near = hit.select(t_near.min_or(near), near);
+            let bits = hit.bits();
+            met |= bits;
+            for c in SetLanes(bits) {
+                child_rays[c] |= 1 << r;
+            }
+        }
+        let near = near.to_array();
+        let mut entries = [PacketEntry::default(); LANES];
+        let mut k = 0;
+        for c in SetLanes(met) {
+            self.prefetch(node.children[c]);
+            entries[k] = PacketEntry {
+                key: entry(near[c], node.children[c]),
+                rays: child_rays[c],
+            };
+            k += 1;
+        }
+        if NEAREST_FIRST {
+            sort_descending(&mut entries[..k]);
+        }
+        let (nearest, rest) = entries[..k].split_last()?;
+        for &e in rest {
+            stack.push(e);
+        }
+        Some((entry_parts(nearest.key).1, nearest.rays))
+    }
+
+    /// [`WideBvh::closest_hit`] of each ray of `active` among `rays` (one to [`PACKET`]),
+    /// traced together; `None` for the other slots.
+    pub fn closest_hits(&self, rays: &[Ray], active: RayMask) -> [Option<TriangleHit>; PACKET] {
+        let mut best = [None; PACKET];
+        if active == 0 {
+            return best;
+        }
+        let packet = PacketRays::new(rays);
+        let mut t_max = packet.t_max;
+        self.traverse_packet::<true>(&packet.boxes, &mut t_max, active, |p, lanes, r, t_max| {
+            let pack = &self.packs[p];
+            if let Some(hit) = closest_in_pack(&packet.tris[r], pack, p, lanes, t_max) {
+                best[r] = Some(hit);
+            }
+            false
+        });
+        best
+    }
+
+    /// The rays of `active` among `rays` (one to [`PACKET`]) that [`WideBvh::occluded`]
+    /// finds occluded, traced together.
+    pub fn occluded_rays(&self, rays: &[Ray], active: RayMask) -> RayMask {
+        if active == 0 {
+            return 0;
+        }
+        let packet = PacketRays::new(rays);
+        let mut t_max = packet.t_max;
+        self.traverse_packet::<false>(&packet.boxes, &mut t_max, active, |p, lanes, r, t_max| {
+            packet.tris[r]
+                .intersect(&self.packs[p], lanes, *t_max)
+                .is_some()
+        })
+    }
+}
