@@ -11,7 +11,7 @@
 //! rays to one light): the rays of a packet then visit nearly the same nodes, and the node
 //! and pack fetches, the stack work and the branch mispredictions are shared.
 
-use super::lanes::{SetLanes, F8, LANES, M8};
+use super::lanes::{Bits8, SetLanes, F8, LANES, M8};
 use super::pack::PackRay;
 use super::traverse::{
     closest_in_pack, entry, entry_parts, leaf_packs, sort_descending, BoxRay, Node, Stack,
@@ -131,19 +131,16 @@ impl WideBvh {
         rays: RayMask,
         stack: &mut Stack<PacketEntry>,
     ) -> Option<(ChildRef, RayMask)> {
-        let mut child_rays = [0; LANES];
+        let mut child_rays = Bits8::zero();
         let mut near = F8::splat(f32::INFINITY);
         let mut met = 0;
         for r in SetLanes(rays) {
             let (hit, t_near) = boxes[r].intersect(node, t_max[r]);
             near = hit.select(t_near.min_or(near), near);
-            let bits = hit.bits();
-            met |= bits;
-            for c in SetLanes(bits) {
-                child_rays[c] |= 1 << r;
-            }
+            child_rays = child_rays.or_where(hit, 1 << r);
+            met |= hit.bits();
         }
-        let near = near.to_array();
+        let (near, child_rays) = (near.to_array(), child_rays.to_array());
         let mut entries = [PacketEntry::default(); LANES];
         let mut k = 0;
         for c in SetLanes(met) {
