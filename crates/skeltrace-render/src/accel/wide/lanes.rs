@@ -524,7 +524,7 @@ mod tests {
             let sets = Bits8::zero().or_where(m, 1 << 3).or_where(n, 1 << 30).or_where(m, 1);
             let want_sets: [u32; LANES] = std::array::from_fn(|i| {
                 let (lt, nan) = (u32::from(a[i] < b[i]), u32::from(a[i].is_nan()));
-                lt * (1 << 3 | 1) | nan << 30
+                (lt * ((1 << 3) | 1)) | (nan << 30)
             });
             prop_assert_eq!(sets.to_array(), want_sets);
             let (lo, hi) = (a[0].abs() as usize % 9, b[0].abs() as usize % 9);
