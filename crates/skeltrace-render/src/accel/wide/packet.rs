@@ -54,6 +54,10 @@ impl PacketRays {
     }
 }
 
+/// Whether the packet traversal hands a subtree reached by a single ray to the single-ray
+/// walk.
+const LONE_RAYS_ALONE: bool = true;
+
 /// The rays whose `t_max` is at least `t`: those that may still meet a box entered at `t`.
 #[inline(always)]
 fn reaching(t_max: &[f32; PACKET], t: f32) -> RayMask {
@@ -85,7 +89,14 @@ impl WideBvh {
         let mut stack = Stack::new(&mut items);
         let (mut current, mut rays) = (root, active);
         while live != 0 {
-            if let Some((first, count)) = current.leaf_lanes() {
+            if LONE_RAYS_ALONE && rays.is_power_of_two() {
+                // One ray left here: the single-ray walk, without the masks' bookkeeping.
+                let r = rays.trailing_zeros() as usize;
+                let ray_leaf = |p, lanes, t_max: &mut f32| leaf(p, lanes, r, t_max);
+                if self.walk::<NEAREST_FIRST>(current, &boxes[r], &mut t_max[r], ray_leaf, |_| {}) {
+                    live &= !(1 << r);
+                }
+            } else if let Some((first, count)) = current.leaf_lanes() {
                 for (p, lanes) in leaf_packs(first, count) {
                     for r in SetLanes(rays & live) {
                         if leaf(p, lanes, r, &mut t_max[r]) {

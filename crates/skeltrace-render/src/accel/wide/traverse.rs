@@ -208,34 +208,48 @@ impl WideBvh {
     }
 
     /// Walks the nodes whose boxes `ray` meets before the current `t_max`, calling
-    /// `leaf(pack, lanes, t_max)` on each pack of each leaf it reaches, which may shrink `t_max` and
-    /// returns whether to stop, and `visit(hit)` on each node with the children whose boxes
-    /// the ray meets (for [`WideBvh::stats`]; the queries pass a no-op, which compiles away).
-    /// With `NEAREST_FIRST`, the children of a node are visited in order of entry distance
-    /// and popped entries beyond `t_max` skipped.
+    /// `leaf(pack, lanes, t_max)` on each pack of each leaf it reaches, which may shrink
+    /// `t_max` and returns whether to stop, and `visit(hit)` on each node with the children
+    /// whose boxes the ray meets (for [`WideBvh::stats`]; the queries pass a no-op, which
+    /// compiles away). With `NEAREST_FIRST`, the children of a node are visited in order of
+    /// entry distance and popped entries beyond `t_max` skipped.
     #[inline(always)]
     fn traverse<const NEAREST_FIRST: bool>(
         &self,
         ray: &Ray,
-        mut leaf: impl FnMut(usize, M8, &mut f32) -> bool,
-        mut visit: impl FnMut(M8),
+        leaf: impl FnMut(usize, M8, &mut f32) -> bool,
+        visit: impl FnMut(M8),
     ) {
         let Some(root) = self.root else { return };
-        let boxes = BoxRay::new(ray);
         let mut t_max = ray.t_max;
+        self.walk::<NEAREST_FIRST>(root, &BoxRay::new(ray), &mut t_max, leaf, visit);
+    }
+
+    /// [`WideBvh::traverse`] of the subtree of `start` with the ray `boxes` and its current
+    /// `t_max`; returns whether `leaf` stopped the walk. The packet traversal finishes lone
+    /// rays with it.
+    #[inline(always)]
+    pub(super) fn walk<const NEAREST_FIRST: bool>(
+        &self,
+        start: ChildRef,
+        boxes: &BoxRay,
+        t_max: &mut f32,
+        mut leaf: impl FnMut(usize, M8, &mut f32) -> bool,
+        mut visit: impl FnMut(M8),
+    ) -> bool {
         let mut items = [0; STACK_SIZE];
         let mut stack = Stack::new(&mut items);
-        let mut current = root;
+        let mut current = start;
         loop {
             if let Some((first, count)) = current.leaf_lanes() {
                 for (p, lanes) in leaf_packs(first, count) {
-                    if leaf(p, lanes, &mut t_max) {
-                        return;
+                    if leaf(p, lanes, t_max) {
+                        return true;
                     }
                 }
             } else {
                 let node = &self.nodes[current.0 as usize];
-                let (hit, t_near) = boxes.intersect(node, t_max);
+                let (hit, t_near) = boxes.intersect(node, *t_max);
                 visit(hit);
                 let t_near = t_near.to_array();
                 let mut entries = [0u64; LANES];
@@ -257,9 +271,9 @@ impl WideBvh {
                 }
             }
             current = loop {
-                let Some(e) = stack.pop() else { return };
+                let Some(e) = stack.pop() else { return false };
                 let (t_near, child) = entry_parts(e);
-                if !NEAREST_FIRST || t_near <= t_max {
+                if !NEAREST_FIRST || t_near <= *t_max {
                     break child;
                 }
             };
