@@ -54,8 +54,9 @@ pub(crate) struct PackHits {
 /// A [`WatertightRay`] with its origin and shear in every lane.
 pub(crate) struct PackRay {
     axes: [usize; 3],
-    o: [F8; 3],
-    shear: [F8; 3],
+    /// Scalars, broadcast where used: a packet prepares sixteen of these.
+    o: [f32; 3],
+    shear: [f32; 3],
 }
 
 impl PackRay {
@@ -66,8 +67,8 @@ impl PackRay {
         let (o, s) = (wr.origin(), wr.shear());
         Self {
             axes: wr.axes(),
-            o: [F8::splat(o.x), F8::splat(o.y), F8::splat(o.z)],
-            shear: [F8::splat(s.x), F8::splat(s.y), F8::splat(s.z)],
+            o: o.to_array(),
+            shear: s.to_array(),
         }
     }
 
@@ -76,10 +77,11 @@ impl PackRay {
     fn transform(&self, pack: &TrianglePack, k: usize) -> [F8; 3] {
         let [ax, ay, az] = self.axes;
         let v = &pack.v[k];
-        let qx = v[ax] - self.o[0];
-        let qy = v[ay] - self.o[1];
-        let qz = v[az] - self.o[2];
-        [qx + self.shear[0] * qz, qy + self.shear[1] * qz, qz]
+        let [o, shear] = [self.o, self.shear].map(|x| x.map(F8::splat));
+        let qx = v[ax] - o[0];
+        let qy = v[ay] - o[1];
+        let qz = v[az] - o[2];
+        [qx + shear[0] * qz, qy + shear[1] * qz, qz]
     }
 
     /// The hits on the `lanes` of `pack` with `t` in `(0, t_max)`:
@@ -120,7 +122,7 @@ impl PackRay {
         if !(!miss).any() {
             return None;
         }
-        let sz = self.shear[2];
+        let sz = F8::splat(self.shear[2]);
         let (z0, z1, z2) = (p0[2] * sz, p1[2] * sz, p2[2] * sz);
         let t_scaled = e0 * z0 + e1 * z1 + e2 * z2;
         let t_max = F8::splat(t_max);

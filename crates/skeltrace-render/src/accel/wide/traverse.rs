@@ -26,8 +26,9 @@ pub(crate) struct Node {
 /// A ray prepared for box tests: origin and inverse direction in every lane, and which
 /// bound of each axis it meets first.
 pub(crate) struct BoxRay {
-    o: [F8; 3],
-    inv_d: [F8; 3],
+    /// Scalars, broadcast where used: a packet prepares sixteen of these.
+    o: [f32; 3],
+    inv_d: [f32; 3],
     /// Index into [`Node::bounds`] of the near plane of each axis.
     near: [usize; 3],
     /// The far planes' indices.
@@ -42,8 +43,8 @@ impl BoxRay {
         let inv = ray.d.recip();
         let near = |a: usize| if inv[a].is_sign_negative() { 3 + a } else { a };
         Self {
-            o: [F8::splat(ray.o.x), F8::splat(ray.o.y), F8::splat(ray.o.z)],
-            inv_d: [F8::splat(inv.x), F8::splat(inv.y), F8::splat(inv.z)],
+            o: ray.o.to_array(),
+            inv_d: inv.to_array(),
             near: [near(0), near(1), near(2)],
             far: [(near(0) + 3) % 6, (near(1) + 3) % 6, (near(2) + 3) % 6],
         }
@@ -58,8 +59,9 @@ impl BoxRay {
         for a in 0..3 {
             let near = self.near[a];
             let far = self.far[a];
-            let tn = (node.bounds[near] - self.o[a]) * self.inv_d[a];
-            let tf = (node.bounds[far] - self.o[a]) * self.inv_d[a];
+            let (o, inv_d) = (F8::splat(self.o[a]), F8::splat(self.inv_d[a]));
+            let tn = (node.bounds[near] - o) * inv_d;
+            let tf = (node.bounds[far] - o) * inv_d;
             // NaN (0 · ∞) gives the running value: the plane does not constrain the ray.
             t_near = tn.max_or(t_near);
             t_far = tf.min_or(t_far);
