@@ -92,8 +92,15 @@ impl WideBvh {
             if LONE_RAYS_ALONE && rays.is_power_of_two() {
                 // One ray left here: the single-ray walk, without the masks' bookkeeping.
                 let r = rays.trailing_zeros() as usize;
-                let ray_leaf = |p, lanes, t_max: &mut f32| leaf(p, lanes, r, t_max);
-                if self.walk::<NEAREST_FIRST>(current, &boxes[r], &mut t_max[r], ray_leaf, |_| {}) {
+                let done = self.walk::<NEAREST_FIRST>(
+                    current,
+                    &boxes[r],
+                    &mut t_max[r],
+                    #[inline(always)]
+                    |p, lanes, t_max| leaf(p, lanes, r, t_max),
+                    |_| {},
+                );
+                if done {
                     live &= !(1 << r);
                 }
             } else if let Some((first, count)) = current.leaf_lanes() {
@@ -181,13 +188,19 @@ impl WideBvh {
         }
         let packet = PacketRays::new(rays);
         let mut t_max = packet.t_max;
-        self.traverse_packet::<true>(&packet.boxes, &mut t_max, active, |p, lanes, r, t_max| {
-            let pack = &self.packs[p];
-            if let Some(hit) = closest_in_pack(&packet.tris[r], pack, p, lanes, t_max) {
-                best[r] = Some(hit);
-            }
-            false
-        });
+        self.traverse_packet::<true>(
+            &packet.boxes,
+            &mut t_max,
+            active,
+            #[inline(always)]
+            |p, lanes, r, t_max| {
+                let pack = &self.packs[p];
+                if let Some(hit) = closest_in_pack(&packet.tris[r], pack, p, lanes, t_max) {
+                    best[r] = Some(hit);
+                }
+                false
+            },
+        );
         best
     }
 
@@ -199,10 +212,16 @@ impl WideBvh {
         }
         let packet = PacketRays::new(rays);
         let mut t_max = packet.t_max;
-        self.traverse_packet::<false>(&packet.boxes, &mut t_max, active, |p, lanes, r, t_max| {
-            packet.tris[r]
-                .intersect(&self.packs[p], lanes, *t_max)
-                .is_some()
-        })
+        self.traverse_packet::<false>(
+            &packet.boxes,
+            &mut t_max,
+            active,
+            #[inline(always)]
+            |p, lanes, r, t_max| {
+                packet.tris[r]
+                    .intersect(&self.packs[p], lanes, *t_max)
+                    .is_some()
+            },
+        )
     }
 }
