@@ -51,7 +51,8 @@ pub(crate) struct PackHits {
     pub b2: F8,
 }
 
-/// A [`WatertightRay`] with its origin and shear in every lane.
+/// A [`WatertightRay`]'s permutation, origin and shear (the origin and shear broadcast to
+/// every lane where used).
 pub(crate) struct PackRay {
     axes: [usize; 3],
     /// Scalars, broadcast where used: a packet prepares sixteen of these.

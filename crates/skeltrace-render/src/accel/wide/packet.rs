@@ -54,10 +54,6 @@ impl PacketRays {
     }
 }
 
-/// Whether the packet traversal hands a subtree reached by a single ray to the single-ray
-/// walk.
-const LONE_RAYS_ALONE: bool = true;
-
 /// The rays whose `t_max` is at least `t`: those that may still meet a box entered at `t`.
 #[inline(always)]
 fn reaching(t_max: &[f32; PACKET], t: f32) -> RayMask {
@@ -89,21 +85,7 @@ impl WideBvh {
         let mut stack = Stack::new(&mut items);
         let (mut current, mut rays) = (root, active);
         while live != 0 {
-            if LONE_RAYS_ALONE && rays.is_power_of_two() {
-                // One ray left here: the single-ray walk, without the masks' bookkeeping.
-                let r = rays.trailing_zeros() as usize;
-                let done = self.walk::<NEAREST_FIRST>(
-                    current,
-                    &boxes[r],
-                    &mut t_max[r],
-                    #[inline(always)]
-                    |p, lanes, t_max| leaf(p, lanes, r, t_max),
-                    |_| {},
-                );
-                if done {
-                    live &= !(1 << r);
-                }
-            } else if let Some((first, count)) = current.leaf_lanes() {
+            if let Some((first, count)) = current.leaf_lanes() {
                 for (p, lanes) in leaf_packs(first, count) {
                     for r in SetLanes(rays & live) {
                         if leaf(p, lanes, r, &mut t_max[r]) {
@@ -154,7 +136,9 @@ impl WideBvh {
         let mut met = 0;
         for r in SetLanes(rays) {
             let (hit, t_near) = boxes[r].intersect(node, t_max[r]);
-            near = hit.select(t_near.min_or(near), near);
+            if NEAREST_FIRST {
+                near = hit.select(t_near.min_or(near), near);
+            }
             child_rays = child_rays.or_where(hit, 1 << r);
             met |= hit.bits();
         }

@@ -23,10 +23,10 @@ pub(crate) struct Node {
     pub children: [ChildRef; LANES],
 }
 
-/// A ray prepared for box tests: origin and inverse direction in every lane, and which
-/// bound of each axis it meets first.
+/// A ray prepared for box tests: origin and inverse direction, and which bound of each axis
+/// it meets first.
 pub(crate) struct BoxRay {
-    /// Scalars, broadcast where used: a packet prepares sixteen of these.
+    /// Scalars, broadcast to every lane where used: a packet prepares sixteen of these.
     o: [f32; 3],
     inv_d: [f32; 3],
     /// Index into [`Node::bounds`] of the near plane of each axis.
@@ -219,39 +219,25 @@ impl WideBvh {
     fn traverse<const NEAREST_FIRST: bool>(
         &self,
         ray: &Ray,
-        leaf: impl FnMut(usize, M8, &mut f32) -> bool,
-        visit: impl FnMut(M8),
-    ) {
-        let Some(root) = self.root else { return };
-        let mut t_max = ray.t_max;
-        self.walk::<NEAREST_FIRST>(root, &BoxRay::new(ray), &mut t_max, leaf, visit);
-    }
-
-    /// [`WideBvh::traverse`] of the subtree of `start` with the ray `boxes` and its current
-    /// `t_max`; returns whether `leaf` stopped the walk. The packet traversal finishes lone
-    /// rays with it.
-    #[inline(always)]
-    pub(super) fn walk<const NEAREST_FIRST: bool>(
-        &self,
-        start: ChildRef,
-        boxes: &BoxRay,
-        t_max: &mut f32,
         mut leaf: impl FnMut(usize, M8, &mut f32) -> bool,
         mut visit: impl FnMut(M8),
-    ) -> bool {
+    ) {
+        let Some(root) = self.root else { return };
+        let boxes = BoxRay::new(ray);
+        let mut t_max = ray.t_max;
         let mut items = [0; STACK_SIZE];
         let mut stack = Stack::new(&mut items);
-        let mut current = start;
+        let mut current = root;
         loop {
             if let Some((first, count)) = current.leaf_lanes() {
                 for (p, lanes) in leaf_packs(first, count) {
-                    if leaf(p, lanes, t_max) {
-                        return true;
+                    if leaf(p, lanes, &mut t_max) {
+                        return;
                     }
                 }
             } else {
                 let node = &self.nodes[current.0 as usize];
-                let (hit, t_near) = boxes.intersect(node, *t_max);
+                let (hit, t_near) = boxes.intersect(node, t_max);
                 visit(hit);
                 let t_near = t_near.to_array();
                 let mut entries = [0u64; LANES];
@@ -273,9 +259,9 @@ impl WideBvh {
                 }
             }
             current = loop {
-                let Some(e) = stack.pop() else { return false };
+                let Some(e) = stack.pop() else { return };
                 let (t_near, child) = entry_parts(e);
-                if !NEAREST_FIRST || t_near <= *t_max {
+                if !NEAREST_FIRST || t_near <= t_max {
                     break child;
                 }
             };
