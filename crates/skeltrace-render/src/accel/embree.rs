@@ -1,7 +1,8 @@
 //! The Embree 3 backend (cargo feature `embree`): every mesh becomes an Embree triangle
 //! geometry whose geometry ID is the shape's index, in one scene built with high quality and
 //! in robust mode (watertight, like [`super::WatertightRay`]); the analytic shapes stay in a
-//! list tested after it, as in [`super::ObvhsAccel`].
+//! list tested after it, as in [`super::ObvhsAccel`]. The packet queries go through
+//! `rtcIntersect16` / `rtcOccluded16`, as Mitsuba 3's LLVM variants trace their rays.
 //!
 //! Embree's hit `(u, v)` weighs vertices 1 and 2 — the point is `(1 − u − v) v0 + u v1 +
 //! v v2` — which is the `(b1, b2)` convention of [`super::WatertightRay::intersect`].
@@ -334,7 +335,7 @@ mod tests {
             let shapes = random_scene(seed);
             let rays = test_scenes::packet_rays(&shapes, seed, 160);
             let (hits, occluded) =
-                test_scenes::assert_packets_match_single(&embree(&shapes), &rays);
+                test_scenes::assert_packets_match_single(&embree(&shapes), &shapes, &rays);
             let n = rays.len();
             assert!(hits > n / 2 && hits < n, "{hits} hits of {n}");
             assert!(

@@ -254,11 +254,34 @@ pub(crate) fn packet_rays(shapes: &[Arc<Geometry>], seed: u64, groups: usize) ->
     rays
 }
 
-/// Checks `accel`'s packet queries against its single-ray queries on `rays`, cut into
-/// packets of every length from 1 to [`PACKET`] in turn: the same closest hit (shape,
-/// primitive, `t` and barycentrics bit for bit; another primitive only at the very same
-/// `t`) and the same occlusion. Returns the numbers of hits and of occluded rays.
-pub(crate) fn assert_packets_match_single(accel: &dyn Accel, rays: &[Ray]) -> (usize, usize) {
+/// Whether `hit` is what testing its own primitive of `shapes` alone gives along `ray`: the
+/// same `t` and (for triangles, with [`WatertightRay`]) barycentrics, bit for bit.
+fn hit_is_genuine(shapes: &[Arc<Geometry>], ray: &Ray, hit: &Hit) -> bool {
+    let bits = |t: f32, b: Vec2| (t.to_bits(), b.x.to_bits(), b.y.to_bits());
+    let own = match shapes[hit.shape as usize].as_ref() {
+        Geometry::Mesh(m) => WatertightRay::new(ray)
+            .intersect(&m.triangle(hit.prim.prim as usize), f32::INFINITY)
+            .map(|(t, b)| bits(t, b)),
+        analytic => analytic
+            .intersect_analytic(&Ray {
+                t_max: f32::INFINITY,
+                ..*ray
+            })
+            .map(|t| bits(t, Vec2::ZERO)),
+    };
+    own == Some(bits(hit.prim.t, hit.prim.b))
+}
+
+/// Checks `accel`'s packet queries against its single-ray queries on `rays` through
+/// `shapes`, cut into packets of every length from 1 to [`PACKET`] in turn: the same
+/// closest hit (shape, primitive, `t` and barycentrics bit for bit; another primitive only
+/// at the very same `t`, and then one that the ray does hit there) and the same occlusion.
+/// Returns the numbers of hits and of occluded rays.
+pub(crate) fn assert_packets_match_single(
+    accel: &dyn Accel,
+    shapes: &[Arc<Geometry>],
+    rays: &[Ray],
+) -> (usize, usize) {
     let (mut start, mut len, mut hit_count, mut occluded_count) = (0, 1, 0, 0);
     while start < rays.len() {
         let packet = &rays[start..(start + len).min(rays.len())];
@@ -274,6 +297,8 @@ pub(crate) fn assert_packets_match_single(accel: &dyn Accel, rays: &[Ray]) -> (u
                     if (g.shape, g.prim.prim) == (w.shape, w.prim.prim) {
                         assert_eq!(g.prim.b.x.to_bits(), w.prim.b.x.to_bits(), "{ray:?}");
                         assert_eq!(g.prim.b.y.to_bits(), w.prim.b.y.to_bits(), "{ray:?}");
+                    } else {
+                        assert!(hit_is_genuine(shapes, ray, g), "{g:?} vs {w:?} for {ray:?}");
                     }
                     hit_count += 1;
                 }

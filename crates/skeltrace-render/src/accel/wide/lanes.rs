@@ -47,6 +47,13 @@ impl M8 {
         index.ge(F8::splat(lo as f32)) & index.lt(F8::splat(hi as f32))
     }
 
+    /// The lanes of the set bits of `bits` (bit `i` for lane `i`).
+    #[inline(always)]
+    pub fn from_bits(bits: u32) -> Self {
+        let bit = |i: usize| f32::from(u8::from(bits & (1 << i) != 0));
+        F8::from_array(std::array::from_fn(bit)).gt(F8::splat(0.0))
+    }
+
     /// Whether any lane is set.
     #[inline(always)]
     pub fn any(self) -> bool {
@@ -530,6 +537,8 @@ mod tests {
             let (lo, hi) = (a[0].abs() as usize % 9, b[0].abs() as usize % 9);
             let range = (lo..hi).map(|i| 1 << i).sum::<u32>();
             prop_assert_eq!(M8::range(lo, hi).bits(), range);
+            let bits = a[1].to_bits() & 0xff;
+            prop_assert_eq!(M8::from_bits(bits).bits(), bits);
             prop_assert_eq!(m.lanes().collect::<Vec<_>>(), (0..LANES).filter(|&i| a[i] < b[i]).collect::<Vec<_>>());
             // The smallest set lane, the lowest index among equals (set lanes are not NaN).
             let want = (0..LANES)

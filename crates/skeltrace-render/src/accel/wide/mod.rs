@@ -3,8 +3,9 @@
 //! into nodes of eight children ([`build`]); leaves hold triangles in packs of eight, tested
 //! with the watertight test of [`WatertightRay`](super::WatertightRay) on every lane
 //! ([`pack`]), so hits are those of the scalar test bit for bit; boxes are tested with Ize's
-//! robust slab test ([`traverse`]). The analytic shapes stay in a list, as for the other
-//! backends.
+//! robust slab test ([`traverse`]). The packet queries walk the tree with up to sixteen
+//! rays at once, each making the single-ray decisions ([`packet`]). The analytic shapes stay
+//! in a list, as for the other backends.
 //!
 //! Memory, not arithmetic, bounds big meshes: on a 1.2-million-triangle mesh a ray visits
 //! about six nodes and 1.2 packs (the `--stats` of the trace_speed example), nearly one path

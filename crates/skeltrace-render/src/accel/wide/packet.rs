@@ -12,14 +12,14 @@
 //! and pack fetches, the stack work and the branch mispredictions are shared.
 
 use super::lanes::{Bits8, SetLanes, F8, LANES, M8};
-use super::pack::PackRay;
+use super::pack::{PackRay, RayLanes};
 use super::traverse::{
     closest_in_pack, entry, entry_parts, leaf_packs, sort_descending, BoxRay, Node, Stack,
     TriangleHit, STACK_SIZE,
 };
 use super::{ChildRef, WideBvh};
 use crate::accel::PACKET;
-use crate::math::Ray;
+use crate::math::{Ray, Vec2};
 
 /// A set of rays of a packet: bit `i` for ray `i`.
 pub(crate) type RayMask = u32;
@@ -36,6 +36,8 @@ struct PacketEntry {
 struct PacketRays {
     boxes: [BoxRay; PACKET],
     tris: [PackRay; PACKET],
+    /// `tris` eight by eight in lanes.
+    lanes: [RayLanes; PACKET / LANES],
     t_max: [f32; PACKET],
 }
 
@@ -46,9 +48,13 @@ impl PacketRays {
     fn new(rays: &[Ray]) -> Self {
         debug_assert!((1..=PACKET).contains(&rays.len()));
         let ray = |i: usize| &rays[i.min(rays.len() - 1)];
+        let tris: [PackRay; PACKET] = std::array::from_fn(|i| PackRay::new(ray(i)));
         Self {
             boxes: std::array::from_fn(|i| BoxRay::new(ray(i))),
-            tris: std::array::from_fn(|i| PackRay::new(ray(i))),
+            lanes: std::array::from_fn(|h| {
+                RayLanes::new(&std::array::from_fn(|i| tris[h * LANES + i]))
+            }),
+            tris,
             t_max: std::array::from_fn(|i| ray(i).t_max),
         }
     }
@@ -66,9 +72,9 @@ fn reaching(t_max: &[f32; PACKET], t: f32) -> RayMask {
 
 impl WideBvh {
     /// Walks the nodes whose boxes the rays of `active` meet before their current `t_max`,
-    /// calling `leaf(pack, lanes, ray, t_max)` for each ray that reaches each pack of a leaf;
-    /// it may shrink the ray's `t_max` and returns whether the ray is done (traced no
-    /// further). Returns the rays done. With `NEAREST_FIRST`, children are visited in order
+    /// calling `leaf(pack, lanes, rays, t_max)` on each pack of each leaf with the rays that
+    /// reach it; it may shrink their `t_max` and returns the rays done (traced no further).
+    /// Returns the rays done. With `NEAREST_FIRST`, children are visited in order
     /// of their least entry distance over the rays, and popped entries drop the rays whose
     /// `t_max` is now short of that distance (each of those rays entered at least there).
     #[inline(always)]
@@ -77,7 +83,7 @@ impl WideBvh {
         boxes: &[BoxRay; PACKET],
         t_max: &mut [f32; PACKET],
         active: RayMask,
-        mut leaf: impl FnMut(usize, M8, usize, &mut f32) -> bool,
+        mut leaf: impl FnMut(usize, M8, RayMask, &mut [f32; PACKET]) -> RayMask,
     ) -> RayMask {
         let Some(root) = self.root else { return 0 };
         let mut live = active;
@@ -87,11 +93,7 @@ impl WideBvh {
         while live != 0 {
             if let Some((first, count)) = current.leaf_lanes() {
                 for (p, lanes) in leaf_packs(first, count) {
-                    for r in SetLanes(rays & live) {
-                        if leaf(p, lanes, r, &mut t_max[r]) {
-                            live &= !(1 << r);
-                        }
-                    }
+                    live &= !leaf(p, lanes, rays & live, t_max);
                 }
             } else {
                 let node = &self.nodes[current.0 as usize];
@@ -177,12 +179,34 @@ impl WideBvh {
             &mut t_max,
             active,
             #[inline(always)]
-            |p, lanes, r, t_max| {
+            |p, lanes, rays, t_max| {
                 let pack = &self.packs[p];
-                if let Some(hit) = closest_in_pack(&packet.tris[r], pack, p, lanes, t_max) {
-                    best[r] = Some(hit);
+                if !by_triangle(lanes, rays) {
+                    for r in SetLanes(rays) {
+                        let hit = closest_in_pack(&packet.tris[r], pack, p, lanes, &mut t_max[r]);
+                        best[r] = hit.or(best[r]);
+                    }
+                    return 0;
                 }
-                false
+                for_halves(rays, t_max, |h, half, t_max_half| {
+                    for lane in lanes.lanes() {
+                        let Some(hits) = packet.lanes[h].intersect(pack, lane, half, *t_max_half)
+                        else {
+                            continue;
+                        };
+                        *t_max_half = hits.mask.select(hits.t, *t_max_half);
+                        let (t, b1, b2) =
+                            (hits.t.to_array(), hits.b1.to_array(), hits.b2.to_array());
+                        for i in hits.mask.lanes() {
+                            best[h * LANES + i] = Some(TriangleHit {
+                                index: p * LANES + lane,
+                                t: t[i],
+                                b: Vec2::new(b1[i], b2[i]),
+                            });
+                        }
+                    }
+                    0
+                })
             },
         );
         best
@@ -201,11 +225,63 @@ impl WideBvh {
             &mut t_max,
             active,
             #[inline(always)]
-            |p, lanes, r, t_max| {
-                packet.tris[r]
-                    .intersect(&self.packs[p], lanes, *t_max)
-                    .is_some()
+            |p, lanes, rays, t_max| {
+                let pack = &self.packs[p];
+                if !by_triangle(lanes, rays) {
+                    return SetLanes(rays).fold(0, |done, r| {
+                        let hit = packet.tris[r].intersect(pack, lanes, t_max[r]).is_some();
+                        done | (RayMask::from(hit) << r)
+                    });
+                }
+                for_halves(rays, t_max, |h, mut half, t_max_half| {
+                    let mut done = 0;
+                    for lane in lanes.lanes() {
+                        if let Some(hits) = packet.lanes[h].intersect(pack, lane, half, *t_max_half)
+                        {
+                            done |= hits.mask.bits();
+                            half = half & !hits.mask;
+                            if !half.any() {
+                                break;
+                            }
+                        }
+                    }
+                    done
+                })
             },
         )
     }
+}
+
+/// Whether the rays `rays` test the triangles `lanes` of a pack triangle by triangle, eight
+/// rays at a time ([`RayLanes`]), rather than ray by ray, eight triangles at a time: when
+/// that takes fewer tests.
+#[inline(always)]
+fn by_triangle(lanes: M8, rays: RayMask) -> bool {
+    let halves = (0..PACKET / LANES)
+        .filter(|h| (rays >> (h * LANES)) & 0xff != 0)
+        .count();
+    halves as u32 * lanes.bits().count_ones() < rays.count_ones()
+}
+
+/// Calls `f(h, rays, t_max)` on each half `h` of the packet (rays `8 h..8 h + 8`) with rays
+/// among `rays`, with those rays as lanes and the lanes of `t_max`, which `f` may shrink;
+/// returns the rays done, from the lanes `f` returns.
+#[inline(always)]
+fn for_halves(
+    rays: RayMask,
+    t_max: &mut [f32; PACKET],
+    mut f: impl FnMut(usize, M8, &mut F8) -> u32,
+) -> RayMask {
+    let mut done = 0;
+    for h in 0..PACKET / LANES {
+        let bits = (rays >> (h * LANES)) & 0xff;
+        if bits == 0 {
+            continue;
+        }
+        let slots = &mut t_max[h * LANES..(h + 1) * LANES];
+        let mut lanes = F8::from_array(std::array::from_fn(|i| slots[i]));
+        done |= f(h, M8::from_bits(bits), &mut lanes) << (h * LANES);
+        slots.copy_from_slice(&lanes.to_array());
+    }
+    done
 }

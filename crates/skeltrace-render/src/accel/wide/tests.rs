@@ -34,11 +34,15 @@ fn median_split_trees_match_brute_force() {
 
 /// Packet queries give the single-ray results on coherent, bounded, missing, edge-grazing
 /// and incoherent rays, in packets of every length, through SAH trees and deep median-split
-/// trees (whose stacks spill), with the analytic shapes among them.
+/// trees, with the analytic shapes among them; and in the scene without its small triangles
+/// (the cube's few big ones in small leaves, which packets test triangle by triangle).
 #[test]
 fn packets_match_single_rays() {
-    for seed in [3, 21] {
-        let shapes = random_scene(seed);
+    for (seed, small_triangles) in [(3, true), (21, true), (5, false)] {
+        let mut shapes = random_scene(seed);
+        if !small_triangles {
+            shapes.remove(0);
+        }
         let rays = packet_rays(&shapes, seed, 160);
         let (triangles, ids) = mesh_triangles(&shapes);
         let median = WideAccel {
@@ -46,7 +50,7 @@ fn packets_match_single_rays() {
             analytic: AnalyticList::new(&shapes),
         };
         for accel in [wide(&shapes), median] {
-            let (hits, occluded) = assert_packets_match_single(&accel, &rays);
+            let (hits, occluded) = assert_packets_match_single(&accel, &shapes, &rays);
             // Not vacuous: most rays hit (the cube encloses the scene), some miss.
             let n = rays.len();
             assert!(hits > n / 2 && hits < n, "{hits} hits of {n}");
