@@ -335,7 +335,7 @@ mod tests {
             let shapes = random_scene(seed);
             let rays = test_scenes::packet_rays(&shapes, seed, 160);
             let (hits, occluded) =
-                test_scenes::assert_packets_match_single(&embree(&shapes), &shapes, &rays);
+                test_scenes::assert_packets_match_single(&embree(&shapes), &shapes, &rays, false);
             let n = rays.len();
             assert!(hits > n / 2 && hits < n, "{hits} hits of {n}");
             assert!(

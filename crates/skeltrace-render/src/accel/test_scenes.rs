@@ -254,33 +254,46 @@ pub(crate) fn packet_rays(shapes: &[Arc<Geometry>], seed: u64, groups: usize) ->
     rays
 }
 
-/// Whether `hit` is what testing its own primitive of `shapes` alone gives along `ray`: the
-/// same `t` and (for triangles, with [`WatertightRay`]) barycentrics, bit for bit.
-fn hit_is_genuine(shapes: &[Arc<Geometry>], ray: &Ray, hit: &Hit) -> bool {
-    let bits = |t: f32, b: Vec2| (t.to_bits(), b.x.to_bits(), b.y.to_bits());
-    let own = match shapes[hit.shape as usize].as_ref() {
-        Geometry::Mesh(m) => WatertightRay::new(ray)
-            .intersect(&m.triangle(hit.prim.prim as usize), f32::INFINITY)
-            .map(|(t, b)| bits(t, b)),
-        analytic => analytic
-            .intersect_analytic(&Ray {
-                t_max: f32::INFINITY,
-                ..*ray
-            })
-            .map(|t| bits(t, Vec2::ZERO)),
+/// Whether `hit` is a hit of its own primitive of `shapes` along `ray`: with `exact`, what
+/// testing that primitive alone gives, bit for bit (for triangles, with [`WatertightRay`]);
+/// else (a backend with its own triangle test) a point of the triangle at the barycentrics,
+/// and at `t` along the ray, within rounding.
+fn hit_is_genuine(shapes: &[Arc<Geometry>], ray: &Ray, hit: &Hit, exact: bool) -> bool {
+    let (t, b) = (hit.prim.t, hit.prim.b);
+    let unbounded = Ray {
+        t_max: f32::INFINITY,
+        ..*ray
     };
-    own == Some(bits(hit.prim.t, hit.prim.b))
+    let Geometry::Mesh(m) = shapes[hit.shape as usize].as_ref() else {
+        let own = shapes[hit.shape as usize].intersect_analytic(&unbounded);
+        return own.is_some_and(|own| own == t || (!exact && (own - t).abs() <= 1e-5 * t));
+    };
+    let tri = m.triangle(hit.prim.prim as usize);
+    if exact {
+        let bits = |t: f32, b: Vec2| (t.to_bits(), b.x.to_bits(), b.y.to_bits());
+        let own = WatertightRay::new(ray).intersect(&tri, f32::INFINITY);
+        return own.map(|(t, b)| bits(t, b)) == Some(bits(t, b));
+    }
+    let on_triangle = tri[0] + b.x * (tri[1] - tri[0]) + b.y * (tri[2] - tri[0]);
+    let along_ray = ray.o + t * ray.d;
+    let eps = 1e-5;
+    b.x >= -eps
+        && b.y >= -eps
+        && b.x + b.y <= 1.0 + eps
+        && (on_triangle - along_ray).length() <= 1e-4 * (1.0 + along_ray.length())
 }
 
 /// Checks `accel`'s packet queries against its single-ray queries on `rays` through
 /// `shapes`, cut into packets of every length from 1 to [`PACKET`] in turn: the same
 /// closest hit (shape, primitive, `t` and barycentrics bit for bit; another primitive only
-/// at the very same `t`, and then one that the ray does hit there) and the same occlusion.
-/// Returns the numbers of hits and of occluded rays.
+/// at the very same `t`, and then one that the ray does hit there: see [`hit_is_genuine`]
+/// and its `exact`) and the same occlusion. Returns the numbers of hits and of occluded
+/// rays.
 pub(crate) fn assert_packets_match_single(
     accel: &dyn Accel,
     shapes: &[Arc<Geometry>],
     rays: &[Ray],
+    exact: bool,
 ) -> (usize, usize) {
     let (mut start, mut len, mut hit_count, mut occluded_count) = (0, 1, 0, 0);
     while start < rays.len() {
@@ -298,7 +311,8 @@ pub(crate) fn assert_packets_match_single(
                         assert_eq!(g.prim.b.x.to_bits(), w.prim.b.x.to_bits(), "{ray:?}");
                         assert_eq!(g.prim.b.y.to_bits(), w.prim.b.y.to_bits(), "{ray:?}");
                     } else {
-                        assert!(hit_is_genuine(shapes, ray, g), "{g:?} vs {w:?} for {ray:?}");
+                        let genuine = hit_is_genuine(shapes, ray, g, exact);
+                        assert!(genuine, "{g:?} vs {w:?} for {ray:?}");
                     }
                     hit_count += 1;
                 }

@@ -50,7 +50,7 @@ fn packets_match_single_rays() {
             analytic: AnalyticList::new(&shapes),
         };
         for accel in [wide(&shapes), median] {
-            let (hits, occluded) = assert_packets_match_single(&accel, &shapes, &rays);
+            let (hits, occluded) = assert_packets_match_single(&accel, &shapes, &rays, true);
             // Not vacuous: most rays hit (the cube encloses the scene), some miss.
             let n = rays.len();
             assert!(hits > n / 2 && hits < n, "{hits} hits of {n}");
