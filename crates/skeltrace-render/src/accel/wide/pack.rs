@@ -91,8 +91,19 @@ impl PackRay {
     /// hit.
     #[inline(always)]
     pub fn intersect(&self, pack: &TrianglePack, lanes: M8, t_max: f32) -> Option<PackHits> {
-        let p = [0, 1, 2].map(|k| self.transform(pack, k));
-        watertight_lanes(p, F8::splat(self.shear[2]), F8::splat(t_max), lanes)
+        let (p0, p1, p2) = (
+            self.transform(pack, 0),
+            self.transform(pack, 1),
+            self.transform(pack, 2),
+        );
+        watertight_lanes(
+            p0,
+            p1,
+            p2,
+            F8::splat(self.shear[2]),
+            F8::splat(t_max),
+            lanes,
+        )
     }
 }
 
@@ -134,7 +145,7 @@ impl RayLanes {
         rays: M8,
         t_max: F8,
     ) -> Option<PackHits> {
-        let p = [0, 1, 2].map(|k| {
+        let [p0, p1, p2] = [0, 1, 2].map(|k| {
             let [x, y, z] = pack.v[k].map(|c| F8::splat(c.lane(lane)));
             let px = self.x_to_z.select(y, self.y_to_z.select(z, x));
             let py = self.x_to_z.select(z, self.y_to_z.select(x, y));
@@ -142,20 +153,26 @@ impl RayLanes {
             let (qx, qy, qz) = (px - self.o[0], py - self.o[1], pz - self.o[2]);
             [qx + self.shear[0] * qz, qy + self.shear[1] * qz, qz]
         });
-        watertight_lanes(p, self.shear[2], t_max, rays)
+        watertight_lanes(p0, p1, p2, self.shear[2], t_max, rays)
     }
 }
 
 /// [`WatertightRay::intersect`] on eight (ray, triangle) pairs at once, given the triangles'
-/// vertices `p` relative to the rays' origins, permuted and sheared in `x` and `y`, each
+/// vertices `p0`, `p1`, `p2` relative to the rays' origins, permuted and sheared in `x` and `y`, each
 /// ray's `z` shear `sz` and `t_max`; only the lanes of `lanes` may hit. The test stops as
 /// soon as every lane has failed (after the edge functions, after the range of `t`), as the
 /// scalar test does: most packs a ray reaches are missed (trace_speed, one thread, best of
 /// 3, Mrays/s primary / secondary / shadow: Veach Ajar 6.10 / 4.46 / 11.1 → 6.35 / 4.97 /
 /// 10.9, Cornell box 10.8 / 12.1 / 21.4 → 11.0 / 12.3 / 22.8).
 #[inline(always)]
-fn watertight_lanes(p: [[F8; 3]; 3], sz: F8, t_max: F8, lanes: M8) -> Option<PackHits> {
-    let [p0, p1, p2] = p;
+fn watertight_lanes(
+    p0: [F8; 3],
+    p1: [F8; 3],
+    p2: [F8; 3],
+    sz: F8,
+    t_max: F8,
+    lanes: M8,
+) -> Option<PackHits> {
     let edge = |a: &[F8; 3], b: &[F8; 3]| a[0] * b[1] - a[1] * b[0];
     let (mut e0, mut e1, mut e2) = (edge(&p1, &p2), edge(&p2, &p0), edge(&p0, &p1));
     let zero = F8::splat(0.0);
