@@ -161,6 +161,9 @@ impl Accel for WideAccel {
             .then(|| self.bvh.closest_hit(ray))
             .flatten()
             .map(|h| self.hit(h));
+        if self.analytic.is_empty() {
+            return triangle;
+        }
         self.analytic.closest_hit_before(ray, triangle)
     }
 
@@ -175,10 +178,13 @@ impl Accel for WideAccel {
             return;
         }
         let triangles = self.bvh.closest_hits(rays, Self::traceable_rays(rays));
+        // Most scenes have no analytic shapes: skip preparing rays for them.
+        let analytic = !self.analytic.is_empty();
         for ((ray, hit), triangle) in rays.iter().zip(hits).zip(triangles) {
-            *hit = self
-                .analytic
-                .closest_hit_before(ray, triangle.map(|h| self.hit(h)));
+            *hit = triangle.map(|h| self.hit(h));
+            if analytic {
+                *hit = self.analytic.closest_hit_before(ray, *hit);
+            }
         }
     }
 
@@ -190,6 +196,9 @@ impl Accel for WideAccel {
             return 0;
         }
         let occluded = self.bvh.occluded_rays(rays, Self::traceable_rays(rays));
+        if self.analytic.is_empty() {
+            return occluded;
+        }
         rays.iter().enumerate().fold(occluded, |mask, (i, ray)| {
             let blocked = mask & (1 << i) != 0 || self.analytic.occluded(ray);
             mask | (u32::from(blocked) << i)
