@@ -260,7 +260,7 @@ fn by_triangle(lanes: M8, rays: RayMask) -> bool {
     let halves = (0..PACKET / LANES)
         .filter(|h| (rays >> (h * LANES)) & 0xff != 0)
         .count();
-    halves as u32 * lanes.bits().count_ones() < rays.count_ones()
+    halves as u32 * lanes.bits().count_ones() <= rays.count_ones()
 }
 
 /// Calls `f(h, rays, t_max)` on each half `h` of the packet (rays `8 h..8 h + 8`) with rays
