@@ -171,7 +171,8 @@ impl Accel for WideAccel {
         (Self::traceable(ray) && self.bvh.occluded(ray)) || self.analytic.occluded(ray)
     }
 
-    /// The triangles by packet traversal ([`packet`]), then the analytic shapes ray by ray.
+    /// The triangles by packet traversal (module `packet`), then the analytic shapes ray by
+    /// ray.
     fn closest_hits(&self, rays: &[Ray], hits: &mut [Option<Hit>]) {
         debug_assert!(rays.len() <= PACKET && hits.len() == rays.len());
         if rays.is_empty() {
@@ -188,7 +189,7 @@ impl Accel for WideAccel {
         }
     }
 
-    /// The triangles by packet traversal ([`packet`]), then the analytic shapes for the
+    /// The triangles by packet traversal (module `packet`), then the analytic shapes for the
     /// rays still unoccluded.
     fn occluded_rays(&self, rays: &[Ray]) -> u32 {
         debug_assert!(rays.len() <= PACKET);
