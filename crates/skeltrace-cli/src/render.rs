@@ -5,15 +5,15 @@ use anyhow::{bail, Context};
 use indicatif::{ProgressBar, ProgressStyle};
 use skeltrace_io::{mem_available, Bytes};
 use skeltrace_render::accel::AccelBackend;
+use skeltrace_render::builtin;
 use skeltrace_render::image_io::{write_exr, write_png, RgbImage};
 use skeltrace_render::integrators::{self, Integrator, PathIntegrator};
 use skeltrace_render::render::{
-    peak_memory_estimate, render, PassReport, RenderBudget, RenderSettings, Rendered,
+    peak_memory_estimate, render, PassReport, RenderBudget, RenderSettings, Rendered, SceneRadiance,
 };
 use skeltrace_render::samplers::{SamplerKind, MAX_STRATIFIED_COUNT};
 use skeltrace_render::scene::{default_sensor, Scene, SceneOptions};
 use skeltrace_render::sensors::Camera;
-use skeltrace_render::{builtin, Ray};
 use skeltrace_scene::{FileSource, FsSource, SceneError};
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
@@ -191,8 +191,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         }
     };
     let (scene, integrator) = (&loaded.scene, &loaded.integrator);
-    let radiance = |ray: &Ray, sampler: &mut dyn skeltrace_render::sampler::Sampler| {
-        integrator.li(scene, *ray, sampler)
+    let radiance = SceneRadiance {
+        scene,
+        integrator: integrator.as_ref(),
     };
     let rendered = pool.install(|| render(&camera, &radiance, &settings, &cancel, &mut on_pass));
     progress.finish_and_clear();

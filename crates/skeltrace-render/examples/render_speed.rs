@@ -9,9 +9,7 @@
 //! ```
 
 use skeltrace_render::integrators;
-use skeltrace_render::math::Ray;
-use skeltrace_render::render::{render, RenderBudget, RenderSettings};
-use skeltrace_render::sampler::Sampler;
+use skeltrace_render::render::{render, RenderBudget, RenderSettings, SceneRadiance};
 use skeltrace_render::scene::{Scene, SceneOptions};
 use skeltrace_render::sensors::Camera;
 use skeltrace_scene::{base_dir, load_file, FsSource};
@@ -42,7 +40,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let load = t.elapsed().as_secs_f64();
     let camera = Camera::from_object(scene.sensor.as_ref().ok_or("the scene has no sensor")?)?;
     let integrator = integrators::from_scene(&scene)?;
-    let radiance = |ray: &Ray, sampler: &mut dyn Sampler| integrator.li(&scene, *ray, sampler);
+    let radiance = SceneRadiance {
+        scene: &scene,
+        integrator: integrator.as_ref(),
+    };
     let settings = RenderSettings::new(RenderBudget::Spp(spp));
     let cancel = AtomicBool::new(false);
     let rendered = render(&camera, &radiance, &settings, &cancel, &mut |_| {

@@ -19,10 +19,13 @@
 //! [`FilmDesc::pixel_index`]: crate::film::FilmDesc::pixel_index
 //! [`FilmDesc::sample_tiles`]: crate::film::FilmDesc::sample_tiles
 
+use crate::accel::PACKET;
 use crate::film::{Film, ImageBlock, PixelRect};
+use crate::integrators::Integrator;
 use crate::math::{Ray, Spectrum, Vec2};
 use crate::sampler::Sampler;
-use crate::samplers::{PixelSampling, SamplerKind};
+use crate::samplers::{PixelSampler, PixelSampling, SamplerKind};
+use crate::scene::Scene;
 use crate::sensors::Camera;
 use rayon::prelude::*;
 use std::ops::{ControlFlow, Range};
@@ -122,16 +125,13 @@ pub fn peak_memory_estimate(camera: &Camera, settings: &RenderSettings) -> u64 {
 /// progress) and may stop the render with `ControlFlow::Break`. Setting `cancel` (from a
 /// Ctrl-C handler) stops it too: the pass in flight is dropped, so that the film always holds
 /// exactly `spp` samples per pixel.
-pub fn render<F>(
+pub fn render<R: Radiance + ?Sized>(
     camera: &Camera,
-    radiance: &F,
+    radiance: &R,
     settings: &RenderSettings,
     cancel: &AtomicBool,
     on_pass: &mut dyn FnMut(&PassReport) -> ControlFlow<()>,
-) -> Rendered
-where
-    F: Fn(&Ray, &mut dyn Sampler) -> Spectrum + Sync,
-{
+) -> Rendered {
     let start = Instant::now();
     let mut film = Film::new(camera.film);
     let tiles = camera.film.sample_tiles(settings.tile_size);
@@ -194,40 +194,116 @@ struct Streams {
     samples: Range<u32>,
 }
 
-/// Takes the pass's samples of every pixel of `rect` into a new block.
-fn render_tile<F>(
+/// What a render estimates at its camera samples, a packet of them at a time.
+pub trait Radiance: Sync {
+    /// `out[i]`: an estimate of the radiance arriving along camera ray `rays[i]`, drawing
+    /// from `samplers[i]`, for at most [`PACKET`] rays (the three slices are as long).
+    fn radiance(&self, rays: &[Ray], samplers: &mut [PixelSampler], out: &mut [Spectrum]);
+}
+
+/// A per-ray estimator, applied ray by ray.
+impl<F> Radiance for F
+where
+    F: Fn(&Ray, &mut dyn Sampler) -> Spectrum + Sync,
+{
+    fn radiance(&self, rays: &[Ray], samplers: &mut [PixelSampler], out: &mut [Spectrum]) {
+        for ((ray, sampler), o) in rays.iter().zip(samplers).zip(out) {
+            *o = self(ray, sampler);
+        }
+    }
+}
+
+/// An integrator's estimate in a scene, packets traced together
+/// ([`Integrator::li_packet`]).
+pub struct SceneRadiance<'a> {
+    /// The scene.
+    pub scene: &'a Scene,
+    /// The estimator.
+    pub integrator: &'a dyn Integrator,
+}
+
+impl Radiance for SceneRadiance<'_> {
+    fn radiance(&self, rays: &[Ray], samplers: &mut [PixelSampler], out: &mut [Spectrum]) {
+        self.integrator.li_packet(self.scene, rays, samplers, out);
+    }
+}
+
+/// Side of the square blocks of pixels whose samples are estimated together: packets of
+/// neighbouring pixels trace similar rays (Mitsuba's LLVM variant gets the same coherence
+/// from its pixel-major sample order).
+const PACKET_BLOCK: i32 = 4;
+
+/// Takes the pass's samples of every pixel of `rect` into a new block, [`PACKET`] samples
+/// at a time, from blocks of [`PACKET_BLOCK`]² pixels.
+fn render_tile<R: Radiance + ?Sized>(
     camera: &Camera,
     film: &Film,
     rect: PixelRect,
     streams: &Streams,
-    radiance: &F,
-) -> ImageBlock
-where
-    F: Fn(&Ray, &mut dyn Sampler) -> Spectrum + Sync,
-{
+    radiance: &R,
+) -> ImageBlock {
     let mut block = film.block(rect);
+    let mut packet = CameraSamples::default();
     let (width, height) = (camera.film.width, camera.film.height);
     let inv_size = Vec2::new(1.0 / width as f32, 1.0 / height as f32);
     let lens = camera.sensor.needs_aperture_sample();
-    for y in rect.y0..rect.y0 + rect.height as i32 {
-        for x in rect.x0..rect.x0 + rect.width as i32 {
-            let pixel = camera.film.pixel_index(x, y);
-            for s in streams.samples.clone() {
-                let mut sampler = streams.sampling.for_sample(streams.seed, pixel, s);
-                let p = Vec2::new(x as f32, y as f32) + sampler.next_2d();
-                // Mitsuba's aperture sample when the sensor has none to draw.
-                let aperture = if lens {
-                    sampler.next_2d()
-                } else {
-                    Vec2::splat(0.5)
-                };
-                let ray = camera.sensor.sample_ray(p * inv_size, aperture);
-                let l = radiance(&ray, &mut sampler);
-                block.put(p, l);
+    let (x_end, y_end) = (rect.x0 + rect.width as i32, rect.y0 + rect.height as i32);
+    for by in (rect.y0..y_end).step_by(PACKET_BLOCK as usize) {
+        for bx in (rect.x0..x_end).step_by(PACKET_BLOCK as usize) {
+            for y in by..(by + PACKET_BLOCK).min(y_end) {
+                for x in bx..(bx + PACKET_BLOCK).min(x_end) {
+                    let pixel = camera.film.pixel_index(x, y);
+                    for s in streams.samples.clone() {
+                        let mut sampler = streams.sampling.for_sample(streams.seed, pixel, s);
+                        let p = Vec2::new(x as f32, y as f32) + sampler.next_2d();
+                        // Mitsuba's aperture sample when the sensor has none to draw.
+                        let aperture = if lens {
+                            sampler.next_2d()
+                        } else {
+                            Vec2::splat(0.5)
+                        };
+                        let ray = camera.sensor.sample_ray(p * inv_size, aperture);
+                        packet.push(p, ray, sampler);
+                        if packet.rays.len() == PACKET {
+                            packet.estimate(radiance, &mut block);
+                        }
+                    }
+                }
             }
         }
     }
+    packet.estimate(radiance, &mut block);
     block
+}
+
+/// Camera samples waiting to be estimated together.
+#[derive(Default)]
+struct CameraSamples {
+    /// Film positions.
+    points: Vec<Vec2>,
+    rays: Vec<Ray>,
+    samplers: Vec<PixelSampler>,
+}
+
+impl CameraSamples {
+    fn push(&mut self, p: Vec2, ray: Ray, sampler: PixelSampler) {
+        self.points.push(p);
+        self.rays.push(ray);
+        self.samplers.push(sampler);
+    }
+
+    /// Estimates the waiting samples, splats them into `block` and empties the list.
+    fn estimate<R: Radiance + ?Sized>(&mut self, radiance: &R, block: &mut ImageBlock) {
+        let mut out = [Spectrum::ZERO; PACKET];
+        let out = &mut out[..self.rays.len()];
+        radiance.radiance(&self.rays, &mut self.samplers, out);
+        for (p, l) in self.points.iter().zip(out.iter()) {
+            block.put(*p, *l);
+        }
+        self.points.clear();
+        self.rays.clear();
+        self.samplers.clear();
+    }
 }
 
 #[cfg(test)]

@@ -13,3 +13,16 @@ pub trait Sampler {
         Vec2::new(x, self.next_1d())
     }
 }
+
+/// A borrowed sampler draws from the sampler it borrows.
+impl<S: Sampler + ?Sized> Sampler for &mut S {
+    #[inline]
+    fn next_1d(&mut self) -> f32 {
+        (**self).next_1d()
+    }
+
+    #[inline]
+    fn next_2d(&mut self) -> Vec2 {
+        (**self).next_2d()
+    }
+}

@@ -7,8 +7,7 @@ use crate::geometry::{Cylinder, Disk, Geometry, Mesh, PrimitiveHit, Sphere};
 use crate::image_io::RgbImage;
 use crate::integrators;
 use crate::math::{Mat4, Ray, Vec2, Vec3};
-use crate::render::{render, RenderBudget, RenderSettings};
-use crate::sampler::Sampler;
+use crate::render::{render, RenderBudget, RenderSettings, SceneRadiance};
 use crate::scene::{Scene, SceneOptions};
 use crate::sensors::Camera;
 use skeltrace_scene::{load_str, TriangleMesh};
@@ -167,7 +166,10 @@ fn cornell(backend: AccelBackend) -> RgbImage {
     assert_eq!(scene.accel_backend(), backend);
     let camera = Camera::from_object(scene.sensor.as_ref().unwrap()).unwrap();
     let integrator = integrators::from_scene(&scene).unwrap();
-    let radiance = |ray: &Ray, sampler: &mut dyn Sampler| integrator.li(&scene, *ray, sampler);
+    let radiance = SceneRadiance {
+        scene: &scene,
+        integrator: integrator.as_ref(),
+    };
     let settings = RenderSettings::new(RenderBudget::Spp(8));
     let cancel = AtomicBool::new(false);
     render(&camera, &radiance, &settings, &cancel, &mut |_| {

@@ -8,6 +8,7 @@ pub use strategy::{BsdfSampling, DirectionStrategy};
 
 use crate::math::{Ray, Spectrum};
 use crate::sampler::Sampler;
+use crate::samplers::PixelSampler;
 use crate::scene::Scene;
 use skeltrace_scene::{Object, SceneError};
 
@@ -15,6 +16,22 @@ use skeltrace_scene::{Object, SceneError};
 pub trait Integrator: Send + Sync {
     /// One Monte Carlo estimate of the radiance along `ray`, drawing numbers from `sampler`.
     fn li(&self, scene: &Scene, ray: Ray, sampler: &mut dyn Sampler) -> Spectrum;
+
+    /// `out[i]`: [`Integrator::li`] of `rays[i]` drawing from `samplers[i]`, for at most
+    /// [`PACKET`](crate::accel::PACKET) rays (all three slices are as long). An integrator may trace the paths
+    /// together; each estimate must still be the one `li` would return. By default, one
+    /// `li` after the other.
+    fn li_packet(
+        &self,
+        scene: &Scene,
+        rays: &[Ray],
+        samplers: &mut [PixelSampler],
+        out: &mut [Spectrum],
+    ) {
+        for ((ray, sampler), o) in rays.iter().zip(samplers).zip(out) {
+            *o = self.li(scene, *ray, sampler);
+        }
+    }
 }
 
 /// The integrator plugins this renderer implements.

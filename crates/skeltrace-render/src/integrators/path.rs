@@ -20,10 +20,13 @@
 
 use super::strategy::{BsdfSampling, DirectionStrategy};
 use super::Integrator;
+use crate::accel::PACKET;
+use crate::bsdfs::Bsdf;
 use crate::emitters::{DirectionSample, Emitter};
 use crate::interaction::SurfaceInteraction;
 use crate::math::{Ray, Spectrum, Vec3};
 use crate::sampler::Sampler;
+use crate::samplers::PixelSampler;
 use crate::scene::Scene;
 use skeltrace_scene::{Object, SceneError};
 
@@ -105,34 +108,282 @@ impl<S: DirectionStrategy> PathIntegrator<S> {
         power_heuristic(prev.pdf, scene.pdf_emitter_direction(prev.p, ds, e))
     }
 
-    /// Next-event estimation at `si`: `beta`-free contribution of one emitter sample.
+    /// Next-event estimation at `si`: draws one emitter sample and, when the BSDF reflects
+    /// it, returns its shadow ray and what its contribution needs once the ray is traced.
     #[inline]
     fn sample_emitter(
         &self,
         scene: &Scene,
         si: &SurfaceInteraction,
-        bsdf: &dyn crate::bsdfs::Bsdf,
+        bsdf: &dyn Bsdf,
+        beta: Spectrum,
         sampler: &mut dyn Sampler,
-    ) -> Spectrum {
+    ) -> Option<EmitterSample> {
         let u = sampler.next_2d();
-        let Some((ds, weight)) = scene.sample_emitter_direction(si, u) else {
-            return Spectrum::ZERO;
-        };
+        let (ds, weight) = scene.sample_emitter_direction(si, u)?;
         let wi = si.to_local(ds.d);
         let f = bsdf.eval(si, si.wi, wi);
-        // Visibility last: a sample the BSDF does not reflect (light behind the surface)
-        // adds nothing whether it is seen or not, so its shadow ray is not traced. Tracing
-        // draws no random numbers, so the image is the same, bit for bit.
-        if f == Spectrum::ZERO || scene.occluded(&si.shadow_ray(&ds)) {
-            return Spectrum::ZERO;
-        }
-        let mis = if ds.delta {
+        // A sample the BSDF does not reflect (light behind the surface) adds nothing whether
+        // it is seen or not, so its shadow ray is not traced.
+        (f != Spectrum::ZERO).then(|| EmitterSample {
+            shadow_ray: si.shadow_ray(&ds),
+            beta,
+            f_weight: f * weight,
+            wi,
+            pdf: ds.pdf,
+            delta: ds.delta,
+        })
+    }
+
+    /// The contribution of an emitter sample whose shadow ray was not blocked: the MIS
+    /// weight is computed only now, since blocked samples do not need it.
+    #[inline]
+    fn emitter_contribution(
+        &self,
+        si: &SurfaceInteraction,
+        bsdf: &dyn Bsdf,
+        sample: &EmitterSample,
+    ) -> Spectrum {
+        let mis = if sample.delta {
             1.0
         } else {
-            power_heuristic(ds.pdf, self.strategy.pdf(si, bsdf, si.wi, wi))
+            power_heuristic(sample.pdf, self.strategy.pdf(si, bsdf, si.wi, sample.wi))
         };
-        f * weight * mis
+        sample.beta * (sample.f_weight * mis)
     }
+
+    /// One vertex of a path: adds the emission `si` shows (or, when the ray escaped, the
+    /// environment's), draws the emitter sample and the next direction, and applies Russian
+    /// roulette. Returns whether the path goes on; `path.ray` is then its next ray.
+    #[inline]
+    fn scatter(
+        &self,
+        scene: &Scene,
+        path: &mut PathState,
+        si: Option<&SurfaceInteraction>,
+        depth: u32,
+        sampler: &mut dyn Sampler,
+        emitter_sample: &mut Option<EmitterSample>,
+    ) -> bool {
+        let show_emission = !(self.hide_emitters && depth == 0);
+        let ray = path.ray;
+        // ---------------------- Direct emission ----------------------
+        let Some(si) = si else {
+            if let (Some(env), true) = (scene.environment(), show_emission) {
+                let ds = DirectionSample::at_infinity(ray.o, ray.d, 0.0);
+                let w = self.emission_weight(scene, &path.prev, &ds, env);
+                path.result += path.beta * env.eval(Vec3::ZERO, -ray.d) * w;
+            }
+            return false;
+        };
+        let shape = scene.shape(si);
+        if let (Some(e), true) = (shape.emitter, show_emission) {
+            let emitter = scene.emitters()[e as usize].as_ref();
+            let ds = DirectionSample {
+                p: si.p,
+                n: si.sh_frame.n,
+                d: ray.d,
+                dist: si.t,
+                pdf: 0.0,
+                delta: false,
+            };
+            let w = self.emission_weight(scene, &path.prev, &ds, emitter);
+            path.result += path.beta * emitter.eval(si.sh_frame.n, -ray.d) * w;
+        }
+        if depth + 1 >= self.max_depth {
+            return false;
+        }
+        let bsdf = shape.bsdf.as_ref();
+        // ---------------------- Emitter sampling ----------------------
+        if self.nee && bsdf.flags().smooth {
+            *emitter_sample = self.sample_emitter(scene, si, bsdf, path.beta, sampler);
+        }
+        // ---------------------- BSDF sampling ----------------------
+        let Some(bs) = self.strategy.sample(si, bsdf, si.wi, sampler) else {
+            return false;
+        };
+        let wi = si.to_world(bs.wi);
+        path.beta *= bs.weight;
+        path.eta *= bs.eta;
+        path.prev = Vertex {
+            p: si.p,
+            pdf: bs.pdf,
+            delta: bs.delta,
+        };
+        path.ray = si.spawn_ray(wi);
+        // ---------------------- Russian roulette ----------------------
+        let beta_max = path.beta.max_element();
+        if beta_max <= 0.0 || beta_max.is_nan() {
+            return false;
+        }
+        if depth + 1 >= self.rr_depth {
+            let q = (beta_max * path.eta * path.eta).min(0.95);
+            if sampler.next_1d() >= q {
+                return false;
+            }
+            path.beta /= q;
+        }
+        true
+    }
+
+    /// Traces a packet of paths in lockstep, one vertex of all of them at a time, so that
+    /// their rays and shadow rays are traced together ([`Scene::intersect_packet`]). Each
+    /// path draws from its own sampler in the same order as alone, so `out[i]` does not
+    /// depend on the other paths of the packet.
+    fn trace_paths<T: Sampler>(
+        &self,
+        scene: &Scene,
+        rays: &[Ray],
+        samplers: &mut [T],
+        out: &mut [Spectrum],
+    ) {
+        assert!(rays.len() <= PACKET && samplers.len() == rays.len() && out.len() == rays.len());
+        let mut paths = [PathState::default(); PACKET];
+        for (path, ray) in paths.iter_mut().zip(rays) {
+            *path = PathState::new(*ray);
+        }
+        let mut live = if self.max_depth == 0 {
+            0
+        } else {
+            (1u32 << rays.len()) - 1
+        };
+        let mut depth = 0;
+        let mut lanes = [0usize; PACKET];
+        let mut packet = [Ray::new(Vec3::ZERO, Vec3::Z); PACKET];
+        let mut hits = [None; PACKET];
+        while live != 0 {
+            let n = gather(live, &paths, |p| p.ray, &mut lanes, &mut packet);
+            scene.intersect_packet(&packet[..n], &mut hits[..n]);
+            let mut samples: [Option<EmitterSample>; PACKET] = [None; PACKET];
+            for (&lane, hit) in lanes[..n].iter().zip(&hits) {
+                let sampler = &mut samplers[lane];
+                let path = &mut paths[lane];
+                let sample = &mut samples[lane];
+                if !self.scatter(scene, path, hit.as_ref(), depth, sampler, sample) {
+                    live &= !(1 << lane);
+                }
+            }
+            self.add_unblocked(scene, &hits, &lanes[..n], &samples, &mut paths);
+            depth += 1;
+        }
+        for (o, path) in out.iter_mut().zip(&paths) {
+            *o = path.result;
+        }
+    }
+
+    /// Traces the shadow rays of the packet's emitter samples together and adds the
+    /// contributions of those not blocked. `hits[k]` is the hit of lane `lanes[k]`.
+    fn add_unblocked(
+        &self,
+        scene: &Scene,
+        hits: &[Option<SurfaceInteraction>],
+        lanes: &[usize],
+        samples: &[Option<EmitterSample>; PACKET],
+        paths: &mut [PathState; PACKET],
+    ) {
+        let mut shadow_lanes = [0usize; PACKET];
+        let mut shadow_rays = [Ray::new(Vec3::ZERO, Vec3::Z); PACKET];
+        let mut hit_of = [0usize; PACKET];
+        let mut m = 0;
+        for (k, &lane) in lanes.iter().enumerate() {
+            if let Some(sample) = &samples[lane] {
+                shadow_lanes[m] = lane;
+                shadow_rays[m] = sample.shadow_ray;
+                hit_of[m] = k;
+                m += 1;
+            }
+        }
+        if m == 0 {
+            return;
+        }
+        let blocked = scene.occluded_packet(&shadow_rays[..m]);
+        for j in (0..m).filter(|j| blocked & (1 << j) == 0) {
+            let (lane, si) = (shadow_lanes[j], hits[hit_of[j]].as_ref());
+            let (Some(si), Some(sample)) = (si, &samples[lane]) else {
+                unreachable!("an emitter sample is drawn only at a surface");
+            };
+            let bsdf = scene.shape(si).bsdf.as_ref();
+            paths[lane].result += self.emitter_contribution(si, bsdf, sample);
+        }
+    }
+}
+
+/// Copies `f(path)` of the live paths (bit `i` of `live` for `paths[i]`) to the front of
+/// `packet`, their indices to the front of `lanes`, and returns how many there are.
+#[inline]
+fn gather<T: Copy>(
+    live: u32,
+    paths: &[PathState; PACKET],
+    f: impl Fn(&PathState) -> T,
+    lanes: &mut [usize; PACKET],
+    packet: &mut [T; PACKET],
+) -> usize {
+    let mut n = 0;
+    let mut bits = live;
+    while bits != 0 {
+        let lane = bits.trailing_zeros() as usize;
+        bits &= bits - 1;
+        lanes[n] = lane;
+        packet[n] = f(&paths[lane]);
+        n += 1;
+    }
+    n
+}
+
+/// One path of a packet between vertices.
+#[derive(Clone, Copy, Debug)]
+struct PathState {
+    /// The ray to trace next.
+    ray: Ray,
+    /// Throughput: the product of `f·cos/pdf` (and Russian roulette's `1/q`) so far.
+    beta: Spectrum,
+    /// Product of the relative indices of refraction crossed (for Russian roulette).
+    eta: f32,
+    /// The last vertex, for MIS of the emission found next.
+    prev: Vertex,
+    /// Radiance gathered so far.
+    result: Spectrum,
+}
+
+impl PathState {
+    /// A path starting along camera ray `ray`. The camera acts as a delta vertex: directly
+    /// visible emitters get full weight.
+    fn new(ray: Ray) -> Self {
+        Self {
+            ray,
+            beta: Spectrum::ONE,
+            eta: 1.0,
+            prev: Vertex {
+                p: ray.o,
+                pdf: 1.0,
+                delta: true,
+            },
+            result: Spectrum::ZERO,
+        }
+    }
+}
+
+impl Default for PathState {
+    fn default() -> Self {
+        Self::new(Ray::new(Vec3::ZERO, Vec3::Z))
+    }
+}
+
+/// An emitter sample of next-event estimation, waiting for its shadow ray.
+#[derive(Clone, Copy, Debug)]
+struct EmitterSample {
+    /// The ray whose blocking discards the sample.
+    shadow_ray: Ray,
+    /// The path's throughput at the vertex.
+    beta: Spectrum,
+    /// `f · radiance / pdf`: the contribution before `beta` and the MIS weight.
+    f_weight: Spectrum,
+    /// The direction toward the emitter, in the local shading frame.
+    wi: Vec3,
+    /// The emitter sample's density (solid angle).
+    pdf: f32,
+    /// Whether the emitter is a delta light (no MIS).
+    delta: bool,
 }
 
 /// What the next vertex needs to know about the previous one for MIS.
@@ -156,80 +407,19 @@ fn power_heuristic(a: f32, b: f32) -> f32 {
 }
 
 impl<S: DirectionStrategy> Integrator for PathIntegrator<S> {
-    fn li(&self, scene: &Scene, mut ray: Ray, sampler: &mut dyn Sampler) -> Spectrum {
-        let mut result = Spectrum::ZERO;
-        if self.max_depth == 0 {
-            return result;
-        }
-        let mut beta = Spectrum::ONE;
-        let mut eta = 1.0f32;
-        let mut depth = 0u32;
-        // The camera acts as a delta vertex: directly visible emitters get full weight.
-        let mut prev = Vertex {
-            p: ray.o,
-            pdf: 1.0,
-            delta: true,
-        };
-        loop {
-            let show_emission = !(self.hide_emitters && depth == 0);
-            // ---------------------- Direct emission ----------------------
-            let Some(si) = scene.intersect(&ray) else {
-                if let (Some(env), true) = (scene.environment(), show_emission) {
-                    let ds = DirectionSample::at_infinity(ray.o, ray.d, 0.0);
-                    let w = self.emission_weight(scene, &prev, &ds, env);
-                    result += beta * env.eval(Vec3::ZERO, -ray.d) * w;
-                }
-                break;
-            };
-            let shape = scene.shape(&si);
-            if let (Some(e), true) = (shape.emitter, show_emission) {
-                let emitter = scene.emitters()[e as usize].as_ref();
-                let ds = DirectionSample {
-                    p: si.p,
-                    n: si.sh_frame.n,
-                    d: ray.d,
-                    dist: si.t,
-                    pdf: 0.0,
-                    delta: false,
-                };
-                let w = self.emission_weight(scene, &prev, &ds, emitter);
-                result += beta * emitter.eval(si.sh_frame.n, -ray.d) * w;
-            }
-            if depth + 1 >= self.max_depth {
-                break;
-            }
-            let bsdf = shape.bsdf.as_ref();
-            // ---------------------- Emitter sampling ----------------------
-            if self.nee && bsdf.flags().smooth {
-                result += beta * self.sample_emitter(scene, &si, bsdf, sampler);
-            }
-            // ---------------------- BSDF sampling ----------------------
-            let Some(bs) = self.strategy.sample(&si, bsdf, si.wi, sampler) else {
-                break;
-            };
-            let wi = si.to_world(bs.wi);
-            beta *= bs.weight;
-            eta *= bs.eta;
-            prev = Vertex {
-                p: si.p,
-                pdf: bs.pdf,
-                delta: bs.delta,
-            };
-            ray = si.spawn_ray(wi);
-            depth += 1;
-            // ---------------------- Russian roulette ----------------------
-            let beta_max = beta.max_element();
-            if beta_max <= 0.0 || beta_max.is_nan() {
-                break;
-            }
-            if depth >= self.rr_depth {
-                let q = (beta_max * eta * eta).min(0.95);
-                if sampler.next_1d() >= q {
-                    break;
-                }
-                beta /= q;
-            }
-        }
-        result
+    fn li(&self, scene: &Scene, ray: Ray, sampler: &mut dyn Sampler) -> Spectrum {
+        let mut out = [Spectrum::ZERO];
+        self.trace_paths(scene, &[ray], &mut [sampler], &mut out);
+        out[0]
+    }
+
+    fn li_packet(
+        &self,
+        scene: &Scene,
+        rays: &[Ray],
+        samplers: &mut [PixelSampler],
+        out: &mut [Spectrum],
+    ) {
+        self.trace_paths(scene, rays, samplers, out);
     }
 }

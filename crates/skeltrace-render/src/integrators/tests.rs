@@ -2,6 +2,7 @@
 //! estimation against pure BSDF sampling.
 
 use super::*;
+use crate::accel::PACKET;
 use crate::chi2::Pcg32;
 use crate::emitters::ConstantEmitter;
 use crate::geometry::{Geometry, Mesh, Sphere};
@@ -314,11 +315,9 @@ fn hidden_emitters_are_black_to_the_camera_but_still_light_the_scene() {
     );
 }
 
-#[test]
-fn next_event_estimation_with_an_area_light_and_a_sky_converges_to_bsdf_sampling() {
-    // An open scene lit by two emitters at once: a one-sided area light above a ground
-    // square and a sphere, under a constant sky. The emitter choice and both densities
-    // enter the MIS weights; NEE on and off must agree.
+/// An open scene lit by two emitters at once: a one-sided area light above a ground square
+/// and a sphere, under a constant sky.
+fn lamp_and_sky_scene() -> Scene {
     let mut b = SceneBuilder::new();
     let ground =
         Mat4::from_rotation_x(-std::f32::consts::FRAC_PI_2) * Mat4::from_scale(Vec3::splat(2.0));
@@ -347,7 +346,14 @@ fn next_event_estimation_with_an_area_light_and_a_sky_converges_to_bsdf_sampling
     );
     b.add_emitter(Arc::new(ConstantEmitter::new(Vec3::splat(0.5))))
         .unwrap();
-    let scene = b.build();
+    b.build()
+}
+
+#[test]
+fn next_event_estimation_with_an_area_light_and_a_sky_converges_to_bsdf_sampling() {
+    // The emitter choice and both densities enter the MIS weights; NEE on and off must
+    // agree.
+    let scene = lamp_and_sky_scene();
     let o = Vec3::new(0.0, 1.0, 3.0);
     let toward_ground = |rng: &mut Pcg32| {
         let t = Vec3::new(rng.next_1d() * 1.6 - 0.8, 0.0, rng.next_1d() * 1.6 - 0.8);
@@ -365,4 +371,53 @@ fn next_event_estimation_with_an_area_light_and_a_sky_converges_to_bsdf_sampling
         off.mean(),
         off.std_error()
     );
+}
+
+/// Paths traced together in a packet give, each, the estimate of the path traced alone, bit
+/// for bit: every path draws from its own sampler in its own order and sees no other path's
+/// state, whatever the packet's length, the paths' lengths (rays toward the ground bounce,
+/// rays toward the sky escape at once) and the integrator's settings.
+#[test]
+fn a_packet_estimates_each_path_as_if_alone() {
+    let scene = lamp_and_sky_scene();
+    let o = Vec3::new(0.0, 1.0, 3.0);
+    let mut rng = Pcg32::new(77);
+    let rays: Vec<Ray> = (0..PACKET)
+        .map(|_| {
+            let t = Vec3::new(rng.next_1d() * 4.0 - 2.0, rng.next_1d() * 2.0 - 1.0, 0.0);
+            Ray::new(o, (t - o).normalize())
+        })
+        .collect();
+    let sampling = crate::samplers::PixelSampling::independent();
+    for (max_depth, nee, hide_emitters) in [
+        (u32::MAX, true, false),
+        (6, false, false),
+        (2, true, true),
+        (1, true, false),
+        (0, true, false),
+    ] {
+        let integrator = PathIntegrator {
+            max_depth,
+            nee,
+            hide_emitters,
+            rr_depth: 2,
+            ..PathIntegrator::default()
+        };
+        for len in [1, 3, PACKET - 1, PACKET] {
+            let mut samplers: Vec<_> = (0..len as u64)
+                .map(|i| sampling.for_sample(5, i, max_depth.min(9)))
+                .collect();
+            let mut alone = samplers.clone();
+            let mut out = vec![Spectrum::splat(f32::NAN); len];
+            integrator.li_packet(&scene, &rays[..len], &mut samplers, &mut out);
+            for (i, l) in out.iter().enumerate() {
+                let expected = integrator.li(&scene, rays[i], &mut alone[i]);
+                assert_eq!(
+                    l.to_array().map(f32::to_bits),
+                    expected.to_array().map(f32::to_bits),
+                    "path {i} of {len}, max_depth {max_depth}, nee {nee}"
+                );
+            }
+        }
+    }
 }

@@ -12,11 +12,9 @@
 
 use skeltrace_render::image_io::{read_rgb, RgbImage};
 use skeltrace_render::integrators;
-use skeltrace_render::render::{render, RenderBudget, RenderSettings};
-use skeltrace_render::sampler::Sampler;
+use skeltrace_render::render::{render, RenderBudget, RenderSettings, SceneRadiance};
 use skeltrace_render::scene::{Scene, SceneOptions};
 use skeltrace_render::sensors::Camera;
-use skeltrace_render::Ray;
 use skeltrace_scene::{base_dir, load_file, FsSource};
 use skeltrace_testdata::agreement::{
     disagreements, image_mean_disagreements, tile_stats, tiles, Pixels, Reference,
@@ -96,7 +94,10 @@ fn render_scene(folder: &str, name: &str, defines: &[(&str, &str)], seed: u64) -
         Scene::from_object(&root, base_dir(&path), &FsSource, SceneOptions::default()).unwrap();
     let camera = Camera::from_object(scene.sensor.as_ref().unwrap()).unwrap();
     let integrator = integrators::from_scene(&scene).unwrap();
-    let radiance = |ray: &Ray, sampler: &mut dyn Sampler| integrator.li(&scene, *ray, sampler);
+    let radiance = SceneRadiance {
+        scene: &scene,
+        integrator: integrator.as_ref(),
+    };
     let mut settings = RenderSettings::new(RenderBudget::Spp(SPP));
     settings.seed = seed;
     let cancel = AtomicBool::new(false);
