@@ -248,10 +248,14 @@ fn render_tile<R: Radiance + ?Sized>(
     let inv_size = Vec2::new(1.0 / width as f32, 1.0 / height as f32);
     let lens = camera.sensor.needs_aperture_sample();
     let (x_end, y_end) = (rect.x0 + rect.width as i32, rect.y0 + rect.height as i32);
-    for by in (rect.y0..y_end).step_by(PACKET_BLOCK as usize) {
-        for bx in (rect.x0..x_end).step_by(PACKET_BLOCK as usize) {
-            for y in by..(by + PACKET_BLOCK).min(y_end) {
-                for x in bx..(bx + PACKET_BLOCK).min(x_end) {
+    // Blocks are aligned in the full frame, so that a crop window's tiles take their
+    // pixels' samples in the full frame's order (and give its bits).
+    let aligned = |v: i32| v.div_euclid(PACKET_BLOCK) * PACKET_BLOCK;
+    let step = PACKET_BLOCK as usize;
+    for by in (aligned(rect.y0)..y_end).step_by(step) {
+        for bx in (aligned(rect.x0)..x_end).step_by(step) {
+            for y in by.max(rect.y0)..(by + PACKET_BLOCK).min(y_end) {
+                for x in bx.max(rect.x0)..(bx + PACKET_BLOCK).min(x_end) {
                     let pixel = camera.film.pixel_index(x, y);
                     for s in streams.samples.clone() {
                         let mut sampler = streams.sampling.for_sample(streams.seed, pixel, s);

@@ -152,22 +152,18 @@ impl<S: DirectionStrategy> PathIntegrator<S> {
         sample.beta * (sample.f_weight * mis)
     }
 
-    /// One vertex of a path: adds the emission `si` shows (or, when the ray escaped, the
-    /// environment's), draws the emitter sample and the next direction, and applies Russian
-    /// roulette. Returns whether the path goes on; `path.ray` is then its next ray.
+    /// The first step at a path's vertex: adds the emission that `si` shows (or, when the
+    /// ray escaped, the environment's). Returns whether the path scatters at `si`.
     #[inline]
-    fn scatter(
+    fn add_emission(
         &self,
         scene: &Scene,
         path: &mut PathState,
         si: Option<&SurfaceInteraction>,
         depth: u32,
-        sampler: &mut dyn Sampler,
-        emitter_sample: &mut Option<EmitterSample>,
     ) -> bool {
         let show_emission = !(self.hide_emitters && depth == 0);
         let ray = path.ray;
-        // ---------------------- Direct emission ----------------------
         let Some(si) = si else {
             if let (Some(env), true) = (scene.environment(), show_emission) {
                 let ds = DirectionSample::at_infinity(ray.o, ray.d, 0.0);
@@ -176,8 +172,7 @@ impl<S: DirectionStrategy> PathIntegrator<S> {
             }
             return false;
         };
-        let shape = scene.shape(si);
-        if let (Some(e), true) = (shape.emitter, show_emission) {
+        if let (Some(e), true) = (scene.shape(si).emitter, show_emission) {
             let emitter = scene.emitters()[e as usize].as_ref();
             let ds = DirectionSample {
                 p: si.p,
@@ -190,15 +185,22 @@ impl<S: DirectionStrategy> PathIntegrator<S> {
             let w = self.emission_weight(scene, &path.prev, &ds, emitter);
             path.result += path.beta * emitter.eval(si.sh_frame.n, -ray.d) * w;
         }
-        if depth + 1 >= self.max_depth {
-            return false;
-        }
-        let bsdf = shape.bsdf.as_ref();
-        // ---------------------- Emitter sampling ----------------------
-        if self.nee && bsdf.flags().smooth {
-            *emitter_sample = self.sample_emitter(scene, si, bsdf, path.beta, sampler);
-        }
-        // ---------------------- BSDF sampling ----------------------
+        depth + 1 < self.max_depth
+    }
+
+    /// The last step at a path's vertex, after the emitter sample: draws the next direction
+    /// and applies Russian roulette. Returns whether the path goes on; `path.ray` is then its
+    /// next ray.
+    #[inline]
+    fn scatter(
+        &self,
+        scene: &Scene,
+        path: &mut PathState,
+        si: &SurfaceInteraction,
+        depth: u32,
+        sampler: &mut dyn Sampler,
+    ) -> bool {
+        let bsdf = scene.shape(si).bsdf.as_ref();
         let Some(bs) = self.strategy.sample(si, bsdf, si.wi, sampler) else {
             return false;
         };
@@ -254,12 +256,35 @@ impl<S: DirectionStrategy> PathIntegrator<S> {
         while live != 0 {
             let n = gather(live, &paths, |p| p.ray, &mut lanes, &mut packet);
             scene.intersect_packet(&packet[..n], &mut hits[..n]);
+            // Each step runs over the whole packet before the next: short loops whose
+            // iterations (paths) the processor overlaps, and whose virtual calls go to the
+            // same few BSDFs and emitters one after the other.
+            let mut scattering = [0usize; PACKET];
+            let mut m = 0;
+            for (k, &lane) in lanes[..n].iter().enumerate() {
+                if self.add_emission(scene, &mut paths[lane], hits[k].as_ref(), depth) {
+                    scattering[m] = k;
+                    m += 1;
+                } else {
+                    live &= !(1 << lane);
+                }
+            }
+            let scattering = &scattering[..m];
             let mut samples: [Option<EmitterSample>; PACKET] = [None; PACKET];
-            for (&lane, hit) in lanes[..n].iter().zip(&hits) {
+            if self.nee {
+                for &k in scattering {
+                    let (lane, si) = (lanes[k], hit_at(&hits, k));
+                    let bsdf = scene.shape(si).bsdf.as_ref();
+                    if bsdf.flags().smooth {
+                        let (beta, sampler) = (paths[lane].beta, &mut samplers[lane]);
+                        samples[lane] = self.sample_emitter(scene, si, bsdf, beta, sampler);
+                    }
+                }
+            }
+            for &k in scattering {
+                let (lane, si) = (lanes[k], hit_at(&hits, k));
                 let sampler = &mut samplers[lane];
-                let path = &mut paths[lane];
-                let sample = &mut samples[lane];
-                if !self.scatter(scene, path, hit.as_ref(), depth, sampler, sample) {
+                if !self.scatter(scene, &mut paths[lane], si, depth, sampler) {
                     live &= !(1 << lane);
                 }
             }
@@ -306,6 +331,14 @@ impl<S: DirectionStrategy> PathIntegrator<S> {
             paths[lane].result += self.emitter_contribution(si, bsdf, sample);
         }
     }
+}
+
+/// The surface of a path that scatters: `add_emission` returned true only at a hit.
+#[inline]
+fn hit_at(hits: &[Option<SurfaceInteraction>; PACKET], k: usize) -> &SurfaceInteraction {
+    hits[k]
+        .as_ref()
+        .expect("only paths that hit a surface scatter")
 }
 
 /// Copies `f(path)` of the live paths (bit `i` of `live` for `paths[i]`) to the front of
