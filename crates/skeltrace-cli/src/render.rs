@@ -152,6 +152,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     };
     let mut settings = RenderSettings::new(budget);
     settings.seed = args.seed.unwrap_or(camera.sampler.seed);
+    let crop = camera.film.crop;
+    let pixels = u64::from(crop.width) * u64::from(crop.height);
+    settings.spp_per_pass = settings.pass_size(pixels, args.checkpoint_every);
     check_memory(&args.scene, &camera, &settings)?;
 
     let mut pool = rayon::ThreadPoolBuilder::new();

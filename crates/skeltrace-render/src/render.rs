@@ -41,6 +41,10 @@ pub enum RenderBudget {
     Time(Duration),
 }
 
+/// About how many camera samples a pass of [`RenderSettings::pass_size`] takes: a few
+/// seconds of work at most on one core, so that progress is reported often enough.
+pub const PASS_SAMPLES: u64 = 1 << 22;
+
 /// How to render.
 #[derive(Clone, Copy, Debug)]
 pub struct RenderSettings {
@@ -62,6 +66,26 @@ impl RenderSettings {
             spp_per_pass: 1,
             seed: 0,
             tile_size: 32,
+        }
+    }
+
+    /// Samples per pixel of each pass for a render of `pixels` pixels under this budget,
+    /// with a checkpoint image every `checkpoint_every` samples per pixel: under an spp
+    /// budget, about [`PASS_SAMPLES`] camera samples per pass (at least 1 spp), fewer when
+    /// checkpoints need a divisor of their interval; under a time budget, 1 (the time is
+    /// checked after each pass).
+    ///
+    /// Fewer, larger passes cost less: each pass ends with the threads waiting for the last
+    /// tile, then merges the blocks on one thread. A pass's samples of a pixel are also
+    /// traced together (see [`render_tile`]).
+    pub fn pass_size(&self, pixels: u64, checkpoint_every: Option<u32>) -> u32 {
+        let RenderBudget::Spp(n) = self.budget else {
+            return 1;
+        };
+        let target = (PASS_SAMPLES / pixels.max(1)).clamp(1, u64::from(n)) as u32;
+        match checkpoint_every {
+            Some(k) => (1..=target.min(k)).rev().find(|d| k % d == 0).unwrap_or(1),
+            None => target,
         }
     }
 
@@ -491,6 +515,37 @@ mod tests {
                 assert!((pa[c] - pb[c]).abs() <= 1e-5 * pb[c].abs().max(1.0));
             }
         }
+    }
+
+    /// Passes take about `PASS_SAMPLES` samples, within the budget, and divide the
+    /// checkpoint interval; time budgets render one sample per pass.
+    #[test]
+    fn pass_sizes_fit_the_budget_and_the_checkpoints() {
+        let spp = |n| RenderSettings::new(RenderBudget::Spp(n));
+        for (n, pixels, every) in [
+            (16, 256 * 256, None),
+            (1000, 256 * 256, None),
+            (1000, 4096 * 4096, None),
+            (7, 1, None),
+            (1000, 256 * 256, Some(24)),
+            (1000, 256 * 256, Some(7)),
+            (64, 100, Some(1)),
+        ] {
+            let k = spp(n).pass_size(pixels, every);
+            assert!(k >= 1 && k <= n, "{k} for {n} spp");
+            if let Some(every) = every {
+                assert_eq!(every % k, 0, "{k} does not divide {every}");
+            }
+            let samples = u64::from(k) * pixels;
+            assert!(samples <= PASS_SAMPLES.max(pixels), "{samples} samples");
+            // As large as allowed: doubling it would overshoot something.
+            let bigger_fits = u64::from(k + 1) * pixels <= PASS_SAMPLES
+                && k < n
+                && every.is_none_or(|e| e % (k + 1) == 0);
+            assert!(!bigger_fits, "{k} could be {}", k + 1);
+        }
+        let timed = RenderSettings::new(RenderBudget::Time(Duration::from_secs(1)));
+        assert_eq!(timed.pass_size(16, None), 1);
     }
 
     /// With a box filter each pixel is the mean of its own uniform draws: the image mean is
