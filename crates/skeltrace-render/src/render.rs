@@ -10,6 +10,10 @@
 //! both), a crop equals that window of the full render bit for bit; without it, so do the
 //! pixels whose filter footprint stays in the window.
 //!
+//! Within a tile, the camera samples of blocks of 4×4 pixels are handed to the estimator
+//! ([`Radiance`]) [`PACKET`] at a time, pixel by pixel, so that the integrator can trace
+//! neighbouring, hence similar, rays together.
+//!
 //! The stratified samplers (`stratified`, `multijitter`, `ldsampler`) spread a pixel's
 //! samples over strata made for the whole sample count, so they need it in advance: an spp
 //! budget of `n` stratifies over `n` (rounded up as Mitsuba rounds it; the caller should ask
@@ -77,7 +81,7 @@ impl RenderSettings {
     ///
     /// Fewer, larger passes cost less: each pass ends with the threads waiting for the last
     /// tile, then merges the blocks on one thread. A pass's samples of a pixel are also
-    /// traced together (see [`render_tile`]).
+    /// traced together (see the [module documentation](self)).
     pub fn pass_size(&self, pixels: u64, checkpoint_every: Option<u32>) -> u32 {
         let RenderBudget::Spp(n) = self.budget else {
             return 1;

@@ -13,6 +13,15 @@
 //! </integrator>
 //! ```
 //!
+//! Paths are traced in packets of up to [`PACKET`] (the renderer's camera samples of a pixel,
+//! or of a block of neighbouring pixels): one vertex of every path of the packet at a time,
+//! so that their rays and their shadow rays go to the acceleration structure together
+//! ([`Scene::intersect_packet`], [`Scene::occluded_packet`]), and each step of a vertex
+//! (emission, emitter sample, next direction) runs over the whole packet before the next.
+//! Each path draws from its own sampler in the order it would alone, and
+//! [`Integrator::li`] is a packet of one, so a path's estimate does not depend on its
+//! packet, bit for bit.
+//!
 //! Beyond Mitsuba: the next direction is chosen by a [`DirectionStrategy`] (BSDF sampling by
 //! default). Like Mitsuba 3 (and unlike Mitsuba 0.6's strict normals), directions are judged
 //! against the shading frame only: a direction on different sides of the geometric and the
