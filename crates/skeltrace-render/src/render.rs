@@ -10,6 +10,10 @@
 //! both), a crop equals that window of the full render bit for bit; without it, so do the
 //! pixels whose filter footprint stays in the window.
 //!
+//! Within a tile, the camera samples of blocks of 4×4 pixels are handed to the estimator
+//! ([`Radiance`]) [`PACKET`] at a time, pixel by pixel, so that the integrator can trace
+//! neighbouring, hence similar, rays together.
+//!
 //! The stratified samplers (`stratified`, `multijitter`, `ldsampler`) spread a pixel's
 //! samples over strata made for the whole sample count, so they need it in advance: an spp
 //! budget of `n` stratifies over `n` (rounded up as Mitsuba rounds it; the caller should ask
@@ -19,10 +23,13 @@
 //! [`FilmDesc::pixel_index`]: crate::film::FilmDesc::pixel_index
 //! [`FilmDesc::sample_tiles`]: crate::film::FilmDesc::sample_tiles
 
+use crate::accel::PACKET;
 use crate::film::{Film, ImageBlock, PixelRect};
+use crate::integrators::Integrator;
 use crate::math::{Ray, Spectrum, Vec2};
 use crate::sampler::Sampler;
-use crate::samplers::{PixelSampling, SamplerKind};
+use crate::samplers::{PixelSampler, PixelSampling, SamplerKind};
+use crate::scene::Scene;
 use crate::sensors::Camera;
 use rayon::prelude::*;
 use std::ops::{ControlFlow, Range};
@@ -37,6 +44,10 @@ pub enum RenderBudget {
     /// After the first pass that ends past this much time (at least one pass is rendered).
     Time(Duration),
 }
+
+/// About how many camera samples a pass of [`RenderSettings::pass_size`] takes: a few
+/// seconds of work at most on one core, so that progress is reported often enough.
+pub const PASS_SAMPLES: u64 = 1 << 22;
 
 /// How to render.
 #[derive(Clone, Copy, Debug)]
@@ -59,6 +70,26 @@ impl RenderSettings {
             spp_per_pass: 1,
             seed: 0,
             tile_size: 32,
+        }
+    }
+
+    /// Samples per pixel of each pass for a render of `pixels` pixels under this budget,
+    /// with a checkpoint image every `checkpoint_every` samples per pixel: under an spp
+    /// budget, about [`PASS_SAMPLES`] camera samples per pass (at least 1 spp), fewer when
+    /// checkpoints need a divisor of their interval; under a time budget, 1 (the time is
+    /// checked after each pass).
+    ///
+    /// Fewer, larger passes cost less: each pass ends with the threads waiting for the last
+    /// tile, then merges the blocks on one thread. A pass's samples of a pixel are also
+    /// traced together (see the [module documentation](self)).
+    pub fn pass_size(&self, pixels: u64, checkpoint_every: Option<u32>) -> u32 {
+        let RenderBudget::Spp(n) = self.budget else {
+            return 1;
+        };
+        let target = (PASS_SAMPLES / pixels.max(1)).clamp(1, u64::from(n)) as u32;
+        match checkpoint_every {
+            Some(k) => (1..=target.min(k)).rev().find(|d| k % d == 0).unwrap_or(1),
+            None => target,
         }
     }
 
@@ -122,16 +153,13 @@ pub fn peak_memory_estimate(camera: &Camera, settings: &RenderSettings) -> u64 {
 /// progress) and may stop the render with `ControlFlow::Break`. Setting `cancel` (from a
 /// Ctrl-C handler) stops it too: the pass in flight is dropped, so that the film always holds
 /// exactly `spp` samples per pixel.
-pub fn render<F>(
+pub fn render<R: Radiance + ?Sized>(
     camera: &Camera,
-    radiance: &F,
+    radiance: &R,
     settings: &RenderSettings,
     cancel: &AtomicBool,
     on_pass: &mut dyn FnMut(&PassReport) -> ControlFlow<()>,
-) -> Rendered
-where
-    F: Fn(&Ray, &mut dyn Sampler) -> Spectrum + Sync,
-{
+) -> Rendered {
     let start = Instant::now();
     let mut film = Film::new(camera.film);
     let tiles = camera.film.sample_tiles(settings.tile_size);
@@ -194,40 +222,120 @@ struct Streams {
     samples: Range<u32>,
 }
 
-/// Takes the pass's samples of every pixel of `rect` into a new block.
-fn render_tile<F>(
+/// What a render estimates at its camera samples, a packet of them at a time.
+pub trait Radiance: Sync {
+    /// `out[i]`: an estimate of the radiance arriving along camera ray `rays[i]`, drawing
+    /// from `samplers[i]`, for at most [`PACKET`] rays (the three slices are as long).
+    fn radiance(&self, rays: &[Ray], samplers: &mut [PixelSampler], out: &mut [Spectrum]);
+}
+
+/// A per-ray estimator, applied ray by ray.
+impl<F> Radiance for F
+where
+    F: Fn(&Ray, &mut dyn Sampler) -> Spectrum + Sync,
+{
+    fn radiance(&self, rays: &[Ray], samplers: &mut [PixelSampler], out: &mut [Spectrum]) {
+        for ((ray, sampler), o) in rays.iter().zip(samplers).zip(out) {
+            *o = self(ray, sampler);
+        }
+    }
+}
+
+/// An integrator's estimate in a scene, packets traced together
+/// ([`Integrator::li_packet`]).
+pub struct SceneRadiance<'a> {
+    /// The scene.
+    pub scene: &'a Scene,
+    /// The estimator.
+    pub integrator: &'a dyn Integrator,
+}
+
+impl Radiance for SceneRadiance<'_> {
+    fn radiance(&self, rays: &[Ray], samplers: &mut [PixelSampler], out: &mut [Spectrum]) {
+        self.integrator.li_packet(self.scene, rays, samplers, out);
+    }
+}
+
+/// Side of the square blocks of pixels whose samples are estimated together: packets of
+/// neighbouring pixels trace similar rays (Mitsuba's LLVM variant gets the same coherence
+/// from its pixel-major sample order).
+const PACKET_BLOCK: i32 = 4;
+
+/// Takes the pass's samples of every pixel of `rect` into a new block, [`PACKET`] samples
+/// at a time, from blocks of [`PACKET_BLOCK`]² pixels.
+fn render_tile<R: Radiance + ?Sized>(
     camera: &Camera,
     film: &Film,
     rect: PixelRect,
     streams: &Streams,
-    radiance: &F,
-) -> ImageBlock
-where
-    F: Fn(&Ray, &mut dyn Sampler) -> Spectrum + Sync,
-{
+    radiance: &R,
+) -> ImageBlock {
     let mut block = film.block(rect);
+    let mut packet = CameraSamples::default();
     let (width, height) = (camera.film.width, camera.film.height);
     let inv_size = Vec2::new(1.0 / width as f32, 1.0 / height as f32);
     let lens = camera.sensor.needs_aperture_sample();
-    for y in rect.y0..rect.y0 + rect.height as i32 {
-        for x in rect.x0..rect.x0 + rect.width as i32 {
-            let pixel = camera.film.pixel_index(x, y);
-            for s in streams.samples.clone() {
-                let mut sampler = streams.sampling.for_sample(streams.seed, pixel, s);
-                let p = Vec2::new(x as f32, y as f32) + sampler.next_2d();
-                // Mitsuba's aperture sample when the sensor has none to draw.
-                let aperture = if lens {
-                    sampler.next_2d()
-                } else {
-                    Vec2::splat(0.5)
-                };
-                let ray = camera.sensor.sample_ray(p * inv_size, aperture);
-                let l = radiance(&ray, &mut sampler);
-                block.put(p, l);
+    let (x_end, y_end) = (rect.x0 + rect.width as i32, rect.y0 + rect.height as i32);
+    // Blocks are aligned in the full frame, so that a crop window's tiles take their
+    // pixels' samples in the full frame's order (and give its bits).
+    let aligned = |v: i32| v.div_euclid(PACKET_BLOCK) * PACKET_BLOCK;
+    let step = PACKET_BLOCK as usize;
+    for by in (aligned(rect.y0)..y_end).step_by(step) {
+        for bx in (aligned(rect.x0)..x_end).step_by(step) {
+            for y in by.max(rect.y0)..(by + PACKET_BLOCK).min(y_end) {
+                for x in bx.max(rect.x0)..(bx + PACKET_BLOCK).min(x_end) {
+                    let pixel = camera.film.pixel_index(x, y);
+                    for s in streams.samples.clone() {
+                        let mut sampler = streams.sampling.for_sample(streams.seed, pixel, s);
+                        let p = Vec2::new(x as f32, y as f32) + sampler.next_2d();
+                        // Mitsuba's aperture sample when the sensor has none to draw.
+                        let aperture = if lens {
+                            sampler.next_2d()
+                        } else {
+                            Vec2::splat(0.5)
+                        };
+                        let ray = camera.sensor.sample_ray(p * inv_size, aperture);
+                        packet.push(p, ray, sampler);
+                        if packet.rays.len() == PACKET {
+                            packet.estimate(radiance, &mut block);
+                        }
+                    }
+                }
             }
         }
     }
+    packet.estimate(radiance, &mut block);
     block
+}
+
+/// Camera samples waiting to be estimated together.
+#[derive(Default)]
+struct CameraSamples {
+    /// Film positions.
+    points: Vec<Vec2>,
+    rays: Vec<Ray>,
+    samplers: Vec<PixelSampler>,
+}
+
+impl CameraSamples {
+    fn push(&mut self, p: Vec2, ray: Ray, sampler: PixelSampler) {
+        self.points.push(p);
+        self.rays.push(ray);
+        self.samplers.push(sampler);
+    }
+
+    /// Estimates the waiting samples, splats them into `block` and empties the list.
+    fn estimate<R: Radiance + ?Sized>(&mut self, radiance: &R, block: &mut ImageBlock) {
+        let mut out = [Spectrum::ZERO; PACKET];
+        let out = &mut out[..self.rays.len()];
+        radiance.radiance(&self.rays, &mut self.samplers, out);
+        for (p, l) in self.points.iter().zip(out.iter()) {
+            block.put(*p, *l);
+        }
+        self.points.clear();
+        self.rays.clear();
+        self.samplers.clear();
+    }
 }
 
 #[cfg(test)]
@@ -411,6 +519,37 @@ mod tests {
                 assert!((pa[c] - pb[c]).abs() <= 1e-5 * pb[c].abs().max(1.0));
             }
         }
+    }
+
+    /// Passes take about `PASS_SAMPLES` samples, within the budget, and divide the
+    /// checkpoint interval; time budgets render one sample per pass.
+    #[test]
+    fn pass_sizes_fit_the_budget_and_the_checkpoints() {
+        let spp = |n| RenderSettings::new(RenderBudget::Spp(n));
+        for (n, pixels, every) in [
+            (16, 256 * 256, None),
+            (1000, 256 * 256, None),
+            (1000, 4096 * 4096, None),
+            (7, 1, None),
+            (1000, 256 * 256, Some(24)),
+            (1000, 256 * 256, Some(7)),
+            (64, 100, Some(1)),
+        ] {
+            let k = spp(n).pass_size(pixels, every);
+            assert!(k >= 1 && k <= n, "{k} for {n} spp");
+            if let Some(every) = every {
+                assert_eq!(every % k, 0, "{k} does not divide {every}");
+            }
+            let samples = u64::from(k) * pixels;
+            assert!(samples <= PASS_SAMPLES.max(pixels), "{samples} samples");
+            // As large as allowed: doubling it would overshoot something.
+            let bigger_fits = u64::from(k + 1) * pixels <= PASS_SAMPLES
+                && k < n
+                && every.is_none_or(|e| e % (k + 1) == 0);
+            assert!(!bigger_fits, "{k} could be {}", k + 1);
+        }
+        let timed = RenderSettings::new(RenderBudget::Time(Duration::from_secs(1)));
+        assert_eq!(timed.pass_size(16, None), 1);
     }
 
     /// With a box filter each pixel is the mean of its own uniform draws: the image mean is
