@@ -23,6 +23,10 @@
 //! Tried and dropped (no gain beyond the noise, a few %): handing a subtree that only one
 //! ray reaches to the single-ray walk; ordering children by the first ray's entry distance
 //! instead of the least; testing triangle by triangle more eagerly (up to 1.5× the tests).
+//! Testing a node's boxes box by box, eight rays in lanes, where it has fewer children than
+//! rays reach it (as for triangles) was slower everywhere (Veach Ajar 13.6 / 6.9 / 22.4 →
+//! 12.0 / 5.7 / 20.7): the per-lane choice of near planes and the reductions over rays cost
+//! more than the single-ray test they replace.
 //! Culling popped entries per ray by each ray's own entry distance would not pay either:
 //! with the least distance, packets test as many packs per ray as single rays do (Cornell
 //! box 1.32 / 1.09 / 0.70 against 1.32 / 1.07 / 0.70, Veach Ajar 1.98 / 1.94 / 1.09 against
