@@ -8,7 +8,7 @@ use super::huge::HugeArray;
 use super::lanes::{F8, LANES};
 use super::pack::TrianglePack;
 use super::traverse::Node;
-use super::{ChildRef, WideBvh};
+use super::{ChildRef, WideBvh, MAX_TRIANGLES};
 use crate::math::Vec3;
 use rayon::prelude::*;
 
@@ -35,6 +35,13 @@ pub(crate) const MAX_LEAF: usize = 2 * LANES;
 const MAX_SAH_DEPTH: usize = 64;
 /// Nodes with more triangles than this build their two subtrees in parallel.
 const PARALLEL_MIN: usize = 4096;
+/// Spatial bins per axis (Embree's number).
+const SPATIAL_BINS: usize = 16;
+/// A node tries spatial splits only if the two sides of its best object split share more
+/// than this fraction of the root's area (Stich et al.'s alpha): elsewhere they rarely pay.
+const SPATIAL_OVERLAP: f32 = 1e-5;
+/// Spatial splits may add at most this many references per triangle.
+const SPLIT_BUDGET: f32 = 0.5;
 
 /// An axis-aligned box.
 #[derive(Clone, Copy, Debug)]
@@ -74,6 +81,26 @@ impl Aabb {
         }
     }
 
+    /// The common part of two boxes ([`Aabb::EMPTY`] if none).
+    #[inline]
+    fn intersect(self, o: Aabb) -> Aabb {
+        let b = Aabb {
+            lo: self.lo.max(o.lo),
+            hi: self.hi.min(o.hi),
+        };
+        if b.is_empty() {
+            Aabb::EMPTY
+        } else {
+            b
+        }
+    }
+
+    /// Whether the box contains no point (a flat box contains some).
+    #[inline]
+    fn is_empty(self) -> bool {
+        self.lo.cmpgt(self.hi).any()
+    }
+
     /// Half the surface area (the SAH only compares areas); 0 for the empty box.
     #[inline]
     fn half_area(self) -> f32 {
@@ -88,12 +115,62 @@ impl Aabb {
     }
 }
 
-/// A node of the binary tree: a leaf is a range of the triangle order.
+/// A triangle's share of a node (Stich et al. 2009): the triangle, and a box containing the
+/// triangle's part inside the node, smaller than the triangle's box once a spatial split has
+/// cut it.
+#[derive(Clone, Copy, Debug)]
+struct Reference {
+    bounds: Aabb,
+    triangle: u32,
+}
+
+impl Reference {
+    /// Twice the centroid of the box: only the centroids' order matters.
+    #[inline]
+    fn centroid(&self) -> Vec3 {
+        self.bounds.lo + self.bounds.hi
+    }
+}
+
+/// The box of the part of `triangle` with `lo <= p[axis] <= hi`, empty if there is none: the
+/// box of the clipped polygon, whose vertices are the triangle's vertices in the slab and
+/// its edges' crossings of the two planes (Sutherland–Hodgman). A half-space has an infinite
+/// `lo` or `hi`. The crossings are widened by their rounding, so the box contains the exact
+/// part.
+pub(crate) fn clip_triangle(triangle: &[Vec3; 3], axis: usize, lo: f32, hi: f32) -> Aabb {
+    let mut bounds = Aabb::EMPTY;
+    for k in 0..3 {
+        let (p, q) = (triangle[k], triangle[(k + 1) % 3]);
+        if (lo..=hi).contains(&p[axis]) {
+            bounds = bounds.grow(p);
+        }
+        for plane in [lo, hi] {
+            if p[axis].min(q[axis]) < plane && plane < p[axis].max(q[axis]) {
+                bounds = bounds.union(crossing(p, q, axis, plane));
+            }
+        }
+    }
+    bounds
+}
+
+/// A box around the point where segment `pq` crosses the plane `p[axis] = plane` (strictly
+/// between them): the computed point, widened by a bound on its rounding (a few ulps of the
+/// endpoints), within the segment's box.
+fn crossing(p: Vec3, q: Vec3, axis: usize, plane: f32) -> Aabb {
+    let s = (plane - p[axis]) / (q[axis] - p[axis]);
+    let x = p + (q - p) * s;
+    let error = (p.abs() + q.abs()) * (4.0 * f32::EPSILON);
+    let (mut lo, mut hi) = ((x - error).max(p.min(q)), (x + error).min(p.max(q)));
+    lo[axis] = plane;
+    hi[axis] = plane;
+    Aabb { lo, hi }
+}
+
+/// A node of the binary tree: a leaf lists its triangles, each once.
 enum BinaryNode {
     Leaf {
         bounds: Aabb,
-        start: usize,
-        count: usize,
+        triangles: Box<[u32]>,
     },
     Inner {
         bounds: Aabb,
@@ -116,7 +193,7 @@ fn blocks(n: usize) -> f32 {
     n.div_ceil(SAH_BLOCK) as f32
 }
 
-/// The boxes and centroids of a range of triangles.
+/// The boxes and centroids of a range of references.
 #[derive(Clone, Copy)]
 struct RangeBounds {
     bounds: Aabb,
@@ -137,7 +214,7 @@ impl RangeBounds {
     }
 }
 
-/// Triangle counts and boxes of the centroid bins of each axis.
+/// Reference counts and boxes of the centroid bins of each axis (object splits).
 #[derive(Clone, Copy)]
 struct Bins {
     count: [[usize; BINS]; 3],
@@ -145,6 +222,11 @@ struct Bins {
 }
 
 impl Bins {
+    const EMPTY: Bins = Bins {
+        count: [[0; BINS]; 3],
+        bounds: [[Aabb::EMPTY; BINS]; 3],
+    };
+
     fn merge(mut self, o: Bins) -> Bins {
         for a in 0..3 {
             for b in 0..BINS {
@@ -156,26 +238,54 @@ impl Bins {
     }
 }
 
-/// The bin of a centroid along one axis: `(c − lo) · scale`, clamped.
+/// The spatial bins of each axis: how many references start and end in each, and the box of
+/// the references' parts chopped into it (Stich et al. 2009, Sec. 4.2).
+#[derive(Clone, Copy)]
+struct SpatialBins {
+    entries: [[usize; SPATIAL_BINS]; 3],
+    exits: [[usize; SPATIAL_BINS]; 3],
+    bounds: [[Aabb; SPATIAL_BINS]; 3],
+}
+
+impl SpatialBins {
+    const EMPTY: SpatialBins = SpatialBins {
+        entries: [[0; SPATIAL_BINS]; 3],
+        exits: [[0; SPATIAL_BINS]; 3],
+        bounds: [[Aabb::EMPTY; SPATIAL_BINS]; 3],
+    };
+
+    fn merge(mut self, o: SpatialBins) -> SpatialBins {
+        for a in 0..3 {
+            for b in 0..SPATIAL_BINS {
+                self.entries[a][b] += o.entries[a][b];
+                self.exits[a][b] += o.exits[a][b];
+                self.bounds[a][b] = self.bounds[a][b].union(o.bounds[a][b]);
+            }
+        }
+        self
+    }
+}
+
+/// The bin of a coordinate along one axis: `(c − lo) · scale`, clamped.
 #[derive(Clone, Copy)]
 struct Binning {
     lo: Vec3,
     scale: Vec3,
-    /// Bins in use, at most [`BINS`].
+    /// Bins in use, at most [`BINS`] (or [`SPATIAL_BINS`]).
     count: usize,
 }
 
 impl Binning {
-    /// `count` bins spanning `centroids`; axes of zero extent get scale 0 (one bin).
-    fn new(centroids: Aabb, count: usize) -> Self {
-        let extent = centroids.hi - centroids.lo;
+    /// `count` bins spanning `extent`; axes of zero extent get scale 0 (one bin).
+    fn new(extent: Aabb, count: usize) -> Self {
+        let size = extent.hi - extent.lo;
         let scale = Vec3::select(
-            extent.cmpgt(Vec3::ZERO),
-            Vec3::splat(count as f32 * (1.0 - 1e-6)) / extent,
+            size.cmpgt(Vec3::ZERO),
+            Vec3::splat(count as f32 * (1.0 - 1e-6)) / size,
             Vec3::ZERO,
         );
         Self {
-            lo: centroids.lo,
+            lo: extent.lo,
             scale,
             count,
         }
@@ -185,167 +295,395 @@ impl Binning {
     fn bin(&self, c: Vec3, axis: usize) -> usize {
         (((c[axis] - self.lo[axis]) * self.scale[axis]) as usize).min(self.count - 1)
     }
+
+    /// The plane between bins `bin − 1` and `bin` (about; [`Binning::bin`] decides which
+    /// reference lies where).
+    fn plane(&self, axis: usize, bin: usize) -> f32 {
+        self.lo[axis] + bin as f32 / self.scale[axis]
+    }
+
+    /// The span of bin `bin` along `axis`, unbounded at the ends so that no part is lost to
+    /// rounding.
+    fn slab(&self, axis: usize, bin: usize) -> (f32, f32) {
+        let lo = if bin == 0 {
+            f32::NEG_INFINITY
+        } else {
+            self.plane(axis, bin)
+        };
+        let hi = if bin + 1 == self.count {
+            f32::INFINITY
+        } else {
+            self.plane(axis, bin + 1)
+        };
+        (lo, hi)
+    }
 }
 
-/// The best SAH split of a range: the axis, the first bin of the right side, and the cost
-/// relative to one block test over the node's whole area.
+/// How to split a node's references in two.
+#[derive(Clone, Copy)]
+enum SplitKind {
+    /// By centroid bin: references with a centroid bin below `bin` go left.
+    Object,
+    /// At a spatial bin plane: references ending below bin `bin` go left, those starting
+    /// from it go right, and those across are cut in two.
+    Spatial,
+}
+
+/// The best split of a range found by a sweep: its kind, the axis, the first bin of the
+/// right side, the cost relative to one block test over the node's whole area, and the
+/// area shared by the two sides' boxes.
+#[derive(Clone, Copy)]
 struct Split {
+    kind: SplitKind,
     axis: usize,
     bin: usize,
     cost: f32,
+    overlap: f32,
 }
 
-/// The binary tree builder over the triangles' boxes and centroids.
+/// The best split of `sides` (per axis, per first bin of the right side, the left and right
+/// box and reference count), if any leaves references on both sides; `n` is the node's
+/// count, `area` its box's half area, `max_duplicates` the most references a split may
+/// add.
+fn sweep(
+    kind: SplitKind,
+    bins: usize,
+    sides: impl Fn(usize, usize) -> (Side, Side),
+    n: usize,
+    area: f32,
+    max_duplicates: usize,
+) -> Option<Split> {
+    let mut best: Option<Split> = None;
+    for axis in 0..3 {
+        for bin in 1..bins {
+            let ((left, nl), (right, nr)) = sides(axis, bin);
+            if nl == 0 || nr == 0 || nl + nr > n + max_duplicates {
+                continue;
+            }
+            let cost =
+                NODE_COST + (left.half_area() * blocks(nl) + right.half_area() * blocks(nr)) / area;
+            if best.as_ref().is_none_or(|s| cost < s.cost) {
+                let overlap = left.intersect(right).half_area();
+                best = Some(Split {
+                    kind,
+                    axis,
+                    bin,
+                    cost,
+                    overlap,
+                });
+            }
+        }
+    }
+    best
+}
+
+/// The box and reference count of one side of a split.
+type Side = (Aabb, usize);
+
+/// Prefix unions and sums of per-bin boxes and counts, from the left (`prefix[b]` covers
+/// bins `..b`) and from the right (`suffix[b]` covers bins `b..`).
+fn prefix_suffix<const B: usize>(
+    bounds: &[Aabb; B],
+    left_counts: &[usize; B],
+    right_counts: &[usize; B],
+    bins: usize,
+) -> ([Side; B], [Side; B]) {
+    let mut prefix = [(Aabb::EMPTY, 0); B];
+    let mut suffix = [(Aabb::EMPTY, 0); B];
+    let mut acc = (Aabb::EMPTY, 0);
+    for b in 1..bins {
+        acc = (acc.0.union(bounds[b - 1]), acc.1 + left_counts[b - 1]);
+        prefix[b] = acc;
+    }
+    let mut acc = (Aabb::EMPTY, 0);
+    for b in (1..bins).rev() {
+        acc = (acc.0.union(bounds[b]), acc.1 + right_counts[b]);
+        suffix[b] = acc;
+    }
+    (prefix, suffix)
+}
+
+/// `fold` over `refs` into `init()`, in parallel chunks merged by `merge` for long ranges.
+fn fold_references<T: Send>(
+    refs: &[Reference],
+    init: impl Fn() -> T + Sync,
+    fold: impl Fn(&mut T, &Reference) + Sync,
+    merge: impl Fn(T, T) -> T + Sync,
+) -> T {
+    let run = |chunk: &[Reference]| {
+        let mut acc = init();
+        for r in chunk {
+            fold(&mut acc, r);
+        }
+        acc
+    };
+    if refs.len() > PARALLEL_MIN {
+        refs.par_chunks(PARALLEL_MIN).map(run).reduce(&init, &merge)
+    } else {
+        run(refs)
+    }
+}
+
+/// The binary tree builder over references to the triangles.
 struct Builder<'a> {
-    boxes: &'a [Aabb],
-    centroids: &'a [Vec3],
+    triangles: &'a [[Vec3; 3]],
+    /// Half the area of the root's box, which [`SPATIAL_OVERLAP`] is relative to.
+    root_area: f32,
     /// [`MAX_SAH_DEPTH`], or less in tests.
     max_sah_depth: usize,
 }
 
 impl Builder<'_> {
-    /// Boxes of the triangles of `order`, in parallel for long ranges.
-    fn range_bounds(&self, order: &[u32]) -> RangeBounds {
-        let fold = |chunk: &[u32]| {
-            chunk.iter().fold(RangeBounds::EMPTY, |r, &i| RangeBounds {
-                bounds: r.bounds.union(self.boxes[i as usize]),
-                centroids: r.centroids.grow(self.centroids[i as usize]),
-            })
-        };
-        if order.len() > PARALLEL_MIN {
-            order
-                .par_chunks(PARALLEL_MIN)
-                .map(fold)
-                .reduce(|| RangeBounds::EMPTY, RangeBounds::merge)
-        } else {
-            fold(order)
-        }
+    /// Boxes of the references, and of their centroids.
+    fn range_bounds(&self, refs: &[Reference]) -> RangeBounds {
+        fold_references(
+            refs,
+            || RangeBounds::EMPTY,
+            |r, x| {
+                r.bounds = r.bounds.union(x.bounds);
+                r.centroids = r.centroids.grow(x.centroid());
+            },
+            RangeBounds::merge,
+        )
     }
 
-    /// The centroid bins of `order`, in parallel for long ranges.
-    fn bins(&self, order: &[u32], binning: &Binning) -> Bins {
-        let empty = Bins {
-            count: [[0; BINS]; 3],
-            bounds: [[Aabb::EMPTY; BINS]; 3],
-        };
-        let fold = |chunk: &[u32]| {
-            let mut bins = empty;
-            for &i in chunk {
-                let c = self.centroids[i as usize];
+    /// The best object split: by binned SAH over the references' centroids (Wald 2007).
+    fn object_split(
+        &self,
+        refs: &[Reference],
+        range: &RangeBounds,
+        binning: &Binning,
+    ) -> Option<Split> {
+        let bins = fold_references(
+            refs,
+            || Bins::EMPTY,
+            |bins, r| {
                 for a in 0..3 {
-                    let b = binning.bin(c, a);
+                    let b = binning.bin(r.centroid(), a);
                     bins.count[a][b] += 1;
-                    bins.bounds[a][b] = bins.bounds[a][b].union(self.boxes[i as usize]);
+                    bins.bounds[a][b] = bins.bounds[a][b].union(r.bounds);
                 }
-            }
-            bins
-        };
-        if order.len() > PARALLEL_MIN {
-            order
-                .par_chunks(PARALLEL_MIN)
-                .map(fold)
-                .reduce(|| empty, Bins::merge)
-        } else {
-            fold(order)
-        }
-    }
-
-    /// The cheapest split between bins on any axis, if the centroids are not all equal.
-    fn best_split(&self, order: &[u32], range: &RangeBounds, binning: &Binning) -> Option<Split> {
-        let bins = self.bins(order, binning);
+            },
+            Bins::merge,
+        );
+        let sides: [_; 3] = std::array::from_fn(|a| {
+            prefix_suffix(
+                &bins.bounds[a],
+                &bins.count[a],
+                &bins.count[a],
+                binning.count,
+            )
+        });
         let area = range.bounds.half_area().max(f32::MIN_POSITIVE);
-        let mut best: Option<Split> = None;
-        for a in 0..3 {
-            // Right-side costs of each split position, swept from the right.
-            let mut right_cost = [0.0f32; BINS];
-            let (mut bounds, mut count) = (Aabb::EMPTY, 0);
-            for b in (1..binning.count).rev() {
-                bounds = bounds.union(bins.bounds[a][b]);
-                count += bins.count[a][b];
-                right_cost[b] = bounds.half_area() * blocks(count);
-            }
-            let (mut bounds, mut count) = (Aabb::EMPTY, 0);
-            for (b, &right) in right_cost.iter().enumerate().take(binning.count).skip(1) {
-                bounds = bounds.union(bins.bounds[a][b - 1]);
-                count += bins.count[a][b - 1];
-                if count == 0 || count == order.len() {
-                    continue;
+        let side = |a: usize, b: usize| (sides[a].0[b], sides[a].1[b]);
+        sweep(SplitKind::Object, binning.count, side, refs.len(), area, 0)
+    }
+
+    /// The best spatial split (Stich et al. 2009): each reference chopped into the spatial
+    /// bins it spans, each part's box that of the triangle clipped to the bin
+    /// ([`clip_triangle`]) within the reference's box; at most `budget` references added.
+    fn spatial_split(
+        &self,
+        refs: &[Reference],
+        bounds: Aabb,
+        budget: usize,
+    ) -> Option<(Split, Binning)> {
+        let binning = Binning::new(bounds, SPATIAL_BINS);
+        let bins = fold_references(
+            refs,
+            || SpatialBins::EMPTY,
+            |bins, r| {
+                for a in 0..3 {
+                    let (first, last) = (binning.bin(r.bounds.lo, a), binning.bin(r.bounds.hi, a));
+                    bins.entries[a][first] += 1;
+                    bins.exits[a][last] += 1;
+                    if first == last {
+                        bins.bounds[a][first] = bins.bounds[a][first].union(r.bounds);
+                        continue;
+                    }
+                    let triangle = &self.triangles[r.triangle as usize];
+                    for b in first..=last {
+                        let (lo, hi) = binning.slab(a, b);
+                        let part = clip_triangle(triangle, a, lo, hi).intersect(r.bounds);
+                        bins.bounds[a][b] = bins.bounds[a][b].union(part);
+                    }
                 }
-                let cost = NODE_COST + (bounds.half_area() * blocks(count) + right) / area;
-                if best.as_ref().is_none_or(|s| cost < s.cost) {
-                    best = Some(Split {
-                        axis: a,
-                        bin: b,
-                        cost,
-                    });
+            },
+            SpatialBins::merge,
+        );
+        let sides: [_; 3] = std::array::from_fn(|a| {
+            prefix_suffix(
+                &bins.bounds[a],
+                &bins.entries[a],
+                &bins.exits[a],
+                SPATIAL_BINS,
+            )
+        });
+        let area = bounds.half_area().max(f32::MIN_POSITIVE);
+        let side = |a: usize, b: usize| (sides[a].0[b], sides[a].1[b]);
+        sweep(
+            SplitKind::Spatial,
+            SPATIAL_BINS,
+            side,
+            refs.len(),
+            area,
+            budget,
+        )
+        .map(|s| (s, binning))
+    }
+
+    /// Splits `refs` at `split` of `binning`, cutting the references across the plane in
+    /// two; a part left empty by rounding is dropped (the other then holds all of the
+    /// reference's triangle part).
+    fn spatial_partition(
+        &self,
+        refs: &[Reference],
+        binning: &Binning,
+        split: &Split,
+    ) -> (Vec<Reference>, Vec<Reference>) {
+        let (axis, plane) = (split.axis, binning.plane(split.axis, split.bin));
+        let (mut left, mut right) = (Vec::new(), Vec::new());
+        for r in refs {
+            if binning.bin(r.bounds.hi, axis) < split.bin {
+                left.push(*r);
+            } else if binning.bin(r.bounds.lo, axis) >= split.bin {
+                right.push(*r);
+            } else {
+                let triangle = &self.triangles[r.triangle as usize];
+                let part = |lo, hi| Reference {
+                    bounds: clip_triangle(triangle, axis, lo, hi).intersect(r.bounds),
+                    triangle: r.triangle,
+                };
+                let (l, h) = (part(f32::NEG_INFINITY, plane), part(plane, f32::INFINITY));
+                match (l.bounds.is_empty(), h.bounds.is_empty()) {
+                    (true, false) => right.push(h),
+                    (false, true) => left.push(l),
+                    (false, false) => {
+                        left.push(l);
+                        right.push(h);
+                    }
+                    // Both empty can only come from rounding: keep the reference whole.
+                    (true, true) => left.push(*r),
                 }
             }
         }
-        best
+        (left, right)
     }
 
-    /// Splits `order` at the median centroid along the widest centroid axis; returns the
+    /// Splits `refs` at the median centroid along the widest centroid axis; returns the
     /// left half's length.
-    fn median_split(&self, order: &mut [u32], range: &RangeBounds) -> usize {
+    fn median_split(&self, refs: &mut [Reference], range: &RangeBounds) -> usize {
         let axis = (range.centroids.hi - range.centroids.lo).max_position();
-        let key = |i: &u32| self.centroids[*i as usize][axis];
-        let mid = order.len() / 2;
-        order.select_nth_unstable_by(mid, |a, b| key(a).total_cmp(&key(b)));
+        let key = |r: &Reference| r.centroid()[axis];
+        let mid = refs.len() / 2;
+        refs.select_nth_unstable_by(mid, |a, b| key(a).total_cmp(&key(b)));
         mid
     }
 
-    /// The subtree over `order`, whose first triangle is at `start` in the whole order.
-    fn build(&self, order: &mut [u32], start: usize, depth: usize) -> BinaryNode {
-        let n = order.len();
-        let range = self.range_bounds(order);
-        let leaf = BinaryNode::Leaf {
+    /// The best split of a node of `refs` by SAH, an object split or, where the object
+    /// split's sides overlap by more than [`SPATIAL_OVERLAP`] of the root's area and the
+    /// budget allows, a spatial one.
+    fn best_split(
+        &self,
+        refs: &[Reference],
+        range: &RangeBounds,
+        budget: usize,
+    ) -> (Option<Split>, Binning) {
+        let n = refs.len();
+        let binning = Binning::new(range.centroids, n.clamp(MIN_BINS, BINS));
+        let object = self.object_split(refs, range, &binning);
+        let overlaps = object
+            .as_ref()
+            .is_none_or(|s| s.overlap > SPATIAL_OVERLAP * self.root_area);
+        if budget == 0 || !overlaps {
+            return (object, binning);
+        }
+        match self.spatial_split(refs, range.bounds, budget) {
+            Some((s, spatial)) if object.as_ref().is_none_or(|o| s.cost < o.cost) => {
+                (Some(s), spatial)
+            }
+            _ => (object, binning),
+        }
+    }
+
+    /// The subtree over `refs`, which may add up to `budget` references by spatial splits.
+    fn build(&self, refs: &mut [Reference], budget: usize, depth: usize) -> BinaryNode {
+        let n = refs.len();
+        let range = self.range_bounds(refs);
+        let leaf = |refs: &[Reference]| BinaryNode::Leaf {
             bounds: range.bounds,
-            start,
-            count: n,
+            triangles: refs.iter().map(|r| r.triangle).collect(),
         };
         if n <= 1 {
-            return leaf;
+            return leaf(refs);
         }
-        let binning = Binning::new(range.centroids, n.clamp(MIN_BINS, BINS));
-        let mid = if depth >= self.max_sah_depth {
+        if depth >= self.max_sah_depth {
             if n <= MAX_LEAF {
-                return leaf;
+                return leaf(refs);
             }
-            self.median_split(order, &range)
-        } else {
-            match self.best_split(order, &range, &binning) {
-                Some(s) if n > MAX_LEAF || s.cost < blocks(n) => partition(order, |i| {
-                    binning.bin(self.centroids[i as usize], s.axis) < s.bin
-                }),
-                // All centroids equal: any halving is as good as another.
-                None if n > MAX_LEAF => n / 2,
-                _ => return leaf,
+            let mid = self.median_split(refs, &range);
+            let (left, right) = refs.split_at_mut(mid);
+            return self.inner(range.bounds, left, right, budget, depth);
+        }
+        let (split, binning) = self.best_split(refs, &range, budget);
+        let mid = match split {
+            Some(s) if n <= MAX_LEAF && s.cost >= blocks(n) => return leaf(refs),
+            Some(
+                s @ Split {
+                    kind: SplitKind::Spatial,
+                    ..
+                },
+            ) => {
+                let (mut left, mut right) = self.spatial_partition(refs, &binning, &s);
+                let budget = budget.saturating_sub(left.len() + right.len() - n);
+                return self.inner(range.bounds, &mut left, &mut right, budget, depth);
             }
+            Some(s) => partition(refs, |r| binning.bin(r.centroid(), s.axis) < s.bin),
+            // All centroids equal: any halving is as good as another.
+            None if n > MAX_LEAF => n / 2,
+            None => return leaf(refs),
         };
-        let (left, right) = order.split_at_mut(mid);
+        let (left, right) = refs.split_at_mut(mid);
+        self.inner(range.bounds, left, right, budget, depth)
+    }
+
+    /// The node over two sides, built in parallel for big nodes; the duplication budget is
+    /// shared in proportion to their sizes (as Embree does), so the tree does not depend on
+    /// the threads' timing.
+    fn inner(
+        &self,
+        bounds: Aabb,
+        left: &mut [Reference],
+        right: &mut [Reference],
+        budget: usize,
+        depth: usize,
+    ) -> BinaryNode {
+        let (nl, n) = (left.len(), left.len() + right.len());
+        let left_budget = (budget as u64 * nl as u64 / n as u64) as usize;
+        let right_budget = budget - left_budget;
         let children = if n > PARALLEL_MIN {
             rayon::join(
-                || self.build(left, start, depth + 1),
-                || self.build(right, start + mid, depth + 1),
+                || self.build(left, left_budget, depth + 1),
+                || self.build(right, right_budget, depth + 1),
             )
         } else {
             (
-                self.build(left, start, depth + 1),
-                self.build(right, start + mid, depth + 1),
+                self.build(left, left_budget, depth + 1),
+                self.build(right, right_budget, depth + 1),
             )
         };
         BinaryNode::Inner {
-            bounds: range.bounds,
+            bounds,
             children: Box::new([children.0, children.1]),
         }
     }
 }
 
 /// Reorders `v` so that the elements satisfying `left` come first; returns their count.
-fn partition(v: &mut [u32], left: impl Fn(u32) -> bool) -> usize {
+fn partition<T>(v: &mut [T], left: impl Fn(&T) -> bool) -> usize {
     let mut mid = 0;
     for i in 0..v.len() {
-        if left(v[i]) {
+        if left(&v[i]) {
             v.swap(i, mid);
             mid += 1;
         }
@@ -353,12 +691,35 @@ fn partition(v: &mut [u32], left: impl Fn(u32) -> bool) -> usize {
     mid
 }
 
+/// The binary tree over `triangles` (not empty), with spatial splits adding at most
+/// `split_budget` references per triangle.
+fn binary_tree(triangles: &[[Vec3; 3]], max_sah_depth: usize, split_budget: f32) -> BinaryNode {
+    let mut refs: Vec<Reference> = (0..triangles.len() as u32)
+        .into_par_iter()
+        .map(|i| Reference {
+            bounds: Aabb::of_triangle(&triangles[i as usize]),
+            triangle: i,
+        })
+        .collect();
+    let n = refs.len();
+    let budget = ((n as f64 * split_budget as f64) as usize).min(MAX_TRIANGLES.saturating_sub(n));
+    let builder = Builder {
+        triangles,
+        root_area: 0.0,
+        max_sah_depth,
+    };
+    let builder = Builder {
+        root_area: builder.range_bounds(&refs).bounds.half_area(),
+        ..builder
+    };
+    builder.build(&mut refs, budget, 0)
+}
+
 /// Collapses the binary tree into eight-wide nodes, in depth-first order, and lays the
 /// leaves' triangles out in lanes, a leaf's triangles in consecutive lanes.
 struct Collapser<'a> {
     triangles: &'a [[Vec3; 3]],
     ids: &'a [(u32, u32)],
-    order: &'a [u32],
     /// The wide nodes so far, depth-first.
     nodes: Vec<Node>,
     /// The `(shape, triangle)` of each lane so far (`u32::MAX` for padding).
@@ -371,13 +732,13 @@ impl Collapser<'_> {
     /// The reference to `node`'s contents: its lanes if a leaf, else a new wide node.
     fn child(&mut self, node: &BinaryNode) -> ChildRef {
         match node {
-            BinaryNode::Leaf { start, count, .. } => {
-                let first = self.place(*count);
-                for &i in &self.order[*start..start + count] {
+            BinaryNode::Leaf { triangles, .. } => {
+                let first = self.place(triangles.len());
+                for &i in triangles.iter() {
                     self.lanes.push(self.triangles[i as usize]);
                     self.lane_ids.push(self.ids[i as usize]);
                 }
-                ChildRef::leaf(first, *count)
+                ChildRef::leaf(first, triangles.len())
             }
             BinaryNode::Inner { children, .. } => {
                 ChildRef::node(self.node(children.iter().collect()))
@@ -462,6 +823,17 @@ pub(crate) fn build_with_depth(
     ids: &[(u32, u32)],
     max_sah_depth: usize,
 ) -> WideBvh {
+    build_with(triangles, ids, max_sah_depth, SPLIT_BUDGET)
+}
+
+/// [`build_with_depth`], with spatial splits adding at most `split_budget` references per
+/// triangle (and never more than the node layout addresses).
+fn build_with(
+    triangles: &[[Vec3; 3]],
+    ids: &[(u32, u32)],
+    max_sah_depth: usize,
+    split_budget: f32,
+) -> WideBvh {
     if triangles.is_empty() {
         return WideBvh {
             nodes: HugeArray::from_slice(&[]),
@@ -470,20 +842,10 @@ pub(crate) fn build_with_depth(
             root: None,
         };
     }
-    let boxes: Vec<Aabb> = triangles.par_iter().map(Aabb::of_triangle).collect();
-    // Twice the centroids: only their order matters.
-    let centroids: Vec<Vec3> = boxes.par_iter().map(|b| b.lo + b.hi).collect();
-    let mut order: Vec<u32> = (0..triangles.len() as u32).collect();
-    let builder = Builder {
-        boxes: &boxes,
-        centroids: &centroids,
-        max_sah_depth,
-    };
-    let tree = builder.build(&mut order, 0, 0);
+    let tree = binary_tree(triangles, max_sah_depth, split_budget);
     let mut collapser = Collapser {
         triangles,
         ids,
-        order: &order,
         nodes: Vec::with_capacity(triangles.len() / LANES),
         lane_ids: Vec::with_capacity(2 * triangles.len()),
         lanes: Vec::with_capacity(2 * triangles.len()),
