@@ -132,7 +132,7 @@ impl Reference {
     }
 }
 
-/// The box of the part of `triangle` with `lo <= p[axis] <= hi`, empty if there is none: the
+/// The box of the part of `triangle` with `lo <= p[axis] <= hi` (`lo <= hi`), empty if there is none: the
 /// box of the clipped polygon, whose vertices are the triangle's vertices in the slab and
 /// its edges' crossings of the two planes (Sutherland–Hodgman). A half-space has an infinite
 /// `lo` or `hi`. The crossings are widened by their rounding, so the box contains the exact
@@ -872,5 +872,245 @@ fn build_with(
         packs,
         ids: lane_ids,
         root: Some(ChildRef::node(root)),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::accel::test_scenes::{lcg, random_rays};
+    use crate::accel::WatertightRay;
+    use proptest::prelude::*;
+
+    type Point = [f64; 3];
+
+    fn to_f64(p: Vec3) -> Point {
+        [p.x as f64, p.y as f64, p.z as f64]
+    }
+
+    /// The polygon `poly` clipped to `sign · (p[axis] − plane) ≥ 0`, in double precision
+    /// (Sutherland–Hodgman): the reference for [`clip_triangle`].
+    fn clip_polygon(poly: &[Point], axis: usize, plane: f64, sign: f64) -> Vec<Point> {
+        let inside = |p: &Point| sign * (p[axis] - plane) >= 0.0;
+        let mut out = Vec::new();
+        for (k, p) in poly.iter().enumerate() {
+            let q = &poly[(k + 1) % poly.len()];
+            if inside(p) {
+                out.push(*p);
+            }
+            if inside(p) != inside(q) {
+                let s = (plane - p[axis]) / (q[axis] - p[axis]);
+                let mut x: Point = std::array::from_fn(|a| p[a] + (q[a] - p[a]) * s);
+                x[axis] = plane;
+                out.push(x);
+            }
+        }
+        out
+    }
+
+    /// Points in `[-2, 2]³`, half of them on a grid of quarters, so that vertices often lie
+    /// on the clipping planes or share their coordinates.
+    fn point() -> impl Strategy<Value = Vec3> {
+        prop_oneof![
+            prop::array::uniform3(-2.0f32..2.0).prop_map(Vec3::from),
+            prop::array::uniform3(-8i32..8).prop_map(|a| Vec3::from(a.map(|x| x as f32 * 0.25))),
+        ]
+    }
+
+    /// A slab bound: finite (on the grid or not) or infinite.
+    fn bound(infinity: f32) -> impl Strategy<Value = f32> {
+        prop_oneof![
+            -2.5f32..2.5,
+            (-8i32..8).prop_map(|x| x as f32 * 0.25),
+            Just(infinity),
+        ]
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(3000))]
+
+        /// The clipped box contains every point of the triangle in the slab (samples, and
+        /// the double-precision clipped polygon), and is that polygon's box within
+        /// rounding; it is empty exactly when the triangle misses the slab.
+        #[test]
+        fn clipping_gives_the_box_of_the_part_in_the_slab(
+            t in [point(), point(), point()],
+            axis in 0usize..3,
+            lo in bound(f32::NEG_INFINITY),
+            hi in bound(f32::INFINITY),
+        ) {
+            let (lo, hi) = (lo.min(hi), lo.max(hi));
+            let clipped = clip_triangle(&t, axis, lo, hi);
+            let v = t.map(to_f64);
+            let poly = clip_polygon(&v, axis, lo as f64, 1.0);
+            let poly = clip_polygon(&poly, axis, hi as f64, -1.0);
+            prop_assert_eq!(clipped.is_empty(), poly.is_empty(), "{:?} {:?}", clipped, poly);
+            if poly.is_empty() {
+                return Ok(());
+            }
+            let (blo, bhi) = (to_f64(clipped.lo), to_f64(clipped.hi));
+            let scale = 1.0 + v.iter().flatten().fold(0.0f64, |m, x| m.max(x.abs()));
+            let inside = |p: &Point, tol: f64| (0..3).all(|a| blo[a] - tol <= p[a] && p[a] <= bhi[a] + tol);
+            for p in &poly {
+                prop_assert!(inside(p, 1e-12 * scale), "vertex {:?} outside {:?}", p, clipped);
+            }
+            for a in 0..3 {
+                let plo = poly.iter().map(|p| p[a]).fold(f64::INFINITY, f64::min);
+                let phi = poly.iter().map(|p| p[a]).fold(f64::NEG_INFINITY, f64::max);
+                prop_assert!(plo - blo[a] <= 1e-5 * scale && bhi[a] - phi <= 1e-5 * scale,
+                    "axis {}: box {:?}, polygon {}..{}", a, clipped, plo, phi);
+            }
+            for i in 0..=20 {
+                for j in 0..=20 - i {
+                    let (u, w) = (i as f64 / 20.0, j as f64 / 20.0);
+                    let p: Point = std::array::from_fn(|a| v[0][a] + u * (v[1][a] - v[0][a]) + w * (v[2][a] - v[0][a]));
+                    if (lo as f64..=hi as f64).contains(&p[axis]) {
+                        prop_assert!(inside(&p, 1e-12 * scale), "sample {:?} outside {:?}", p, clipped);
+                    }
+                }
+            }
+        }
+    }
+
+    /// `n` seeded triangles in `[-4, 4]³`, a third of each kind: long thin slivers (two far
+    /// vertices, the third close to one of them), large slanted ones, and small ones; ids
+    /// `(0, i)`.
+    fn sliver_scene(seed: u64, n: usize) -> (Vec<[Vec3; 3]>, Vec<(u32, u32)>) {
+        let mut st = seed;
+        let mut r = || lcg(&mut st) * 2.0 - 1.0;
+        let mut v = |size: f32| Vec3::new(r(), r(), r()) * size;
+        let triangles = (0..n)
+            .map(|i| match i % 3 {
+                0 => {
+                    let (a, b) = (v(4.0), v(4.0));
+                    [a, b, b + v(0.05)]
+                }
+                1 => [v(4.0), v(4.0), v(4.0)],
+                _ => {
+                    let c = v(4.0);
+                    [c + v(0.2), c + v(0.2), c + v(0.2)]
+                }
+            })
+            .collect();
+        (triangles, (0..n as u32).map(|i| (0, i)).collect())
+    }
+
+    /// The leaves of `bvh` (box and triangle indices), after checking on the way that every
+    /// node's box contains its children's, that each lane holds its triangle's vertices, and
+    /// that no leaf holds a triangle twice.
+    fn leaves(bvh: &WideBvh, triangles: &[[Vec3; 3]]) -> Vec<(Aabb, Vec<u32>)> {
+        let lane_box = |node: &Node, lane: usize| Aabb {
+            lo: Vec3::from(std::array::from_fn(|a| node.bounds[a].lane(lane))),
+            hi: Vec3::from(std::array::from_fn(|a| node.bounds[3 + a].lane(lane))),
+        };
+        let mut out = Vec::new();
+        let mut todo = vec![(bvh.root.expect("a root"), None::<Aabb>)];
+        while let Some((r, parent)) = todo.pop() {
+            let node = &bvh.nodes[r.0 as usize];
+            for lane in (0..LANES).filter(|&l| node.children[l] != ChildRef::EMPTY) {
+                let b = lane_box(node, lane);
+                assert!(!b.is_empty());
+                if let Some(p) = parent {
+                    assert!(p.contains(b), "{p:?} does not contain its child {b:?}");
+                }
+                let child = node.children[lane];
+                let Some((first, count)) = child.leaf_lanes() else {
+                    todo.push((child, Some(b)));
+                    continue;
+                };
+                let mut held: Vec<u32> = (first..first + count)
+                    .map(|l| {
+                        let i = bvh.ids[l].1;
+                        let v = [0, 1, 2].map(|k| bvh.packs[l / LANES].vertex(l % LANES, k));
+                        assert_eq!(v, triangles[i as usize]);
+                        i
+                    })
+                    .collect();
+                held.sort_unstable();
+                let before = held.len();
+                held.dedup();
+                assert_eq!(held.len(), before, "a leaf holds a triangle twice");
+                out.push((b, held));
+            }
+        }
+        out
+    }
+
+    /// Whether `p` is in `b` (in double precision).
+    fn in_box(b: &Aabb, p: &Point) -> bool {
+        let (lo, hi) = (to_f64(b.lo), to_f64(b.hi));
+        (0..3).all(|a| lo[a] <= p[a] && p[a] <= hi[a])
+    }
+
+    /// On scenes of slivers and large triangles: boxes contain their children, no leaf
+    /// holds a triangle twice, every point of every triangle (samples) lies in the box of a
+    /// leaf holding it, the references stay within the budget, and spatial splits happen
+    /// (more references than triangles) exactly when there is a budget.
+    #[test]
+    fn spatial_split_trees_cover_every_triangle_within_the_budget() {
+        for (seed, n, split_budget) in [(1, 600, 0.5), (2, 1500, 1.0), (3, 900, 0.1), (4, 600, 0.0)]
+        {
+            let (triangles, ids) = sliver_scene(seed, n);
+            let bvh = build_with(&triangles, &ids, MAX_SAH_DEPTH, split_budget);
+            let leaves = leaves(&bvh, &triangles);
+            let mut holders = vec![Vec::new(); n];
+            for (k, (_, held)) in leaves.iter().enumerate() {
+                for &i in held {
+                    holders[i as usize].push(k);
+                }
+            }
+            let references: usize = holders.iter().map(Vec::len).sum();
+            let max = n + (n as f32 * split_budget) as usize;
+            assert!(references <= max, "{references} references, budget {max}");
+            if split_budget > 0.0 {
+                assert!(references > n, "seed {seed}: no spatial split");
+            } else {
+                assert_eq!(references, n);
+            }
+            for (i, t) in triangles.iter().enumerate() {
+                let v = t.map(to_f64);
+                for a in 0..=10 {
+                    for b in 0..=10 - a {
+                        let (u, w) = (a as f64 / 10.0, b as f64 / 10.0);
+                        let p: Point = std::array::from_fn(|c| {
+                            (1.0 - u - w) * v[0][c] + u * v[1][c] + w * v[2][c]
+                        });
+                        assert!(
+                            holders[i].iter().any(|&k| in_box(&leaves[k].0, &p)),
+                            "seed {seed}: point {p:?} of triangle {i} in no leaf holding it"
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    /// Closest hits and occlusion on a sliver scene built with spatial splits are those of
+    /// testing every triangle.
+    #[test]
+    fn spatial_split_trees_match_brute_force() {
+        let (triangles, ids) = sliver_scene(5, 1200);
+        let bvh = build_with(&triangles, &ids, MAX_SAH_DEPTH, 1.0);
+        let mut hits = 0;
+        for ray in random_rays(6, 3000) {
+            let wr = WatertightRay::new(&ray);
+            let want = triangles
+                .iter()
+                .filter_map(|t| wr.intersect(t, ray.t_max).map(|(t, _)| t))
+                .min_by(f32::total_cmp);
+            let got = bvh.closest_hit(&ray);
+            assert_eq!(
+                got.as_ref().map(|h| h.t.to_bits()),
+                want.map(f32::to_bits),
+                "{ray:?}"
+            );
+            if let Some(h) = got {
+                let t = &triangles[bvh.ids[h.index].1 as usize];
+                assert_eq!(wr.intersect(t, ray.t_max).map(|(t, _)| t), Some(h.t));
+                hits += 1;
+            }
+            assert_eq!(bvh.occluded(&ray), want.is_some(), "{ray:?}");
+        }
+        assert!(hits > 500, "only {hits} hits");
     }
 }
