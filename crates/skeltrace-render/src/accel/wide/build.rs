@@ -1,8 +1,15 @@
-//! Building the eight-wide BVH: a binary tree by binned SAH over the triangles' boxes (Wald
-//! 2007, "On fast construction of SAH-based bounding volume hierarchies"; subtrees in
-//! parallel), then collapsed top-down into nodes of up to eight children by repeatedly
+//! Building the eight-wide BVH: a binary tree by binned SAH (Wald 2007, "On fast
+//! construction of SAH-based bounding volume hierarchies"; subtrees in parallel) with
+//! spatial splits (Stich, Friedrich, Dietrich 2009, "Spatial splits in bounding volume
+//! hierarchies"), then collapsed top-down into nodes of up to eight children by repeatedly
 //! opening the child of largest surface area (as Embree's BVH8 builder does). Leaves become
 //! packs of eight triangles.
+//!
+//! The builder works on references: a triangle and a box containing its part inside the
+//! node. Where the two sides of a node's best object split overlap, it also tries splitting
+//! space at a plane, cutting the references across it in two by clipping their triangles
+//! exactly; so a triangle may be in several leaves (never twice in one), under a budget of
+//! added references.
 
 use super::huge::HugeArray;
 use super::lanes::{F8, LANES};
@@ -40,8 +47,18 @@ const SPATIAL_BINS: usize = 16;
 /// A node tries spatial splits only if the two sides of its best object split share more
 /// than this fraction of the root's area (Stich et al.'s alpha): elsewhere they rarely pay.
 const SPATIAL_OVERLAP: f32 = 1e-5;
-/// Spatial splits may add at most this many references per triangle.
+/// Spatial splits may add at most this many references per triangle (the trees measured
+/// below use far less: Veach Ajar 0.02 %, the blob 0.25 %).
 const SPLIT_BUDGET: f32 = 0.5;
+/// A spatial split is taken only if its SAH cost times this is below the best object
+/// split's. The greedy SAH prices each side as a leaf, which overrates spatial splits that
+/// merely trim a large side's box: taking every cheaper spatial split made Veach Ajar's
+/// tree worse (SAH cost of the wide tree 5.14 → 5.93, nodes per primary ray 3.5 → 5.9,
+/// Mrays/s primary 6.4 → 5.3), while asking for 5 % made it slightly better and the
+/// 1.2-million-triangle blob in its Cornell box much better (SAH cost 12.04 → 9.76; see
+/// the module's figures). At 1.1 the blob's shadow rays test 1.8 packs instead of 0.5, and
+/// from 1.3 on no spatial split remains.
+const SPATIAL_PENALTY: f32 = 1.05;
 
 /// An axis-aligned box.
 #[derive(Clone, Copy, Debug)]
@@ -599,7 +616,11 @@ impl Builder<'_> {
             return (object, binning);
         }
         match self.spatial_split(refs, range.bounds, budget) {
-            Some((s, spatial)) if object.as_ref().is_none_or(|o| s.cost < o.cost) => {
+            Some((s, spatial))
+                if object
+                    .as_ref()
+                    .is_none_or(|o| s.cost * SPATIAL_PENALTY < o.cost) =>
+            {
                 (Some(s), spatial)
             }
             _ => (object, binning),
@@ -703,14 +724,16 @@ fn binary_tree(triangles: &[[Vec3; 3]], max_sah_depth: usize, split_budget: f32)
         .collect();
     let n = refs.len();
     let budget = ((n as f64 * split_budget as f64) as usize).min(MAX_TRIANGLES.saturating_sub(n));
+    let root = fold_references(
+        &refs,
+        || Aabb::EMPTY,
+        |b, r| *b = b.union(r.bounds),
+        Aabb::union,
+    );
     let builder = Builder {
         triangles,
-        root_area: 0.0,
+        root_area: root.half_area(),
         max_sah_depth,
-    };
-    let builder = Builder {
-        root_area: builder.range_bounds(&refs).bounds.half_area(),
-        ..builder
     };
     builder.build(&mut refs, budget, 0)
 }
