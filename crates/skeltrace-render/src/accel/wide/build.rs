@@ -46,7 +46,10 @@ const PARALLEL_MIN: usize = 4096;
 const SPATIAL_BINS: usize = 16;
 /// A node tries spatial splits only if the two sides of its best object split share more
 /// than this fraction of the root's area (Stich et al.'s alpha): elsewhere they rarely pay.
-const SPATIAL_OVERLAP: f32 = 1e-5;
+/// Stich et al.'s 1e-5 gives the same trees on Veach Ajar and the blob as 1e-3 and 1e-2
+/// (3e-2 loses Veach's), but tries spatial splits in many more nodes: build of the wide BVH
+/// (trace_speed) Veach 0.40 s at 1e-5, 0.24 s at 1e-3; blob 1.73 s, 1.15 s.
+const SPATIAL_OVERLAP: f32 = 1e-3;
 /// Spatial splits may add at most this many references per triangle (the trees measured
 /// below use far less: Veach Ajar 0.02 %, the blob 0.25 %).
 const SPLIT_BUDGET: f32 = 0.5;
