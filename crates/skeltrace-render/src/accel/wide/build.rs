@@ -10,6 +10,16 @@
 //! space at a plane, cutting the references across it in two by clipping their triangles
 //! exactly; so a triangle may be in several leaves (never twice in one), under a budget of
 //! added references.
+//!
+//! Spatial splits, measured with trace_speed `--stats` against object splits only (nodes,
+//! boxes hit, packs per ray, primary / secondary / shadow; SAH cost of the wide tree):
+//! Cornell box unchanged (no split pays); Veach Ajar 3.50, 5.59, 1.95 / 3.63, 5.06, 1.90 /
+//! 3.12, 5.93, 1.09, SAH 5.14 → 3.46, 5.52, 1.94 / 3.57, 4.94, 1.87 / same, SAH 5.09 (70
+//! more references), Mrays/s unchanged within noise, as is its render time; the 1.2-million-
+//! triangle blob of `scripts/make-bench-scene`, whose Cornell box walls are cut, 6.15, 7.02,
+//! 1.19 / 5.34, 5.99, 1.06 / 7.61, 7.99, 0.50, SAH 12.04 → 3.70, 4.70, 1.38 / 4.00, 4.81,
+//! 1.28 / 4.00, 4.56, 0.72, SAH 9.76 (3000 more references), one-thread Mrays/s (best of 3,
+//! interleaved) 2.27 / 2.27 / 4.94 → 2.58 / 2.41 / 5.89.
 
 use super::huge::HugeArray;
 use super::lanes::{F8, LANES};
