@@ -113,7 +113,7 @@ impl Aabb {
 
     /// The common part of two boxes ([`Aabb::EMPTY`] if none).
     #[inline]
-    fn intersect(self, o: Aabb) -> Aabb {
+    pub(crate) fn intersect(self, o: Aabb) -> Aabb {
         let b = Aabb {
             lo: self.lo.max(o.lo),
             hi: self.hi.min(o.hi),
@@ -127,7 +127,7 @@ impl Aabb {
 
     /// Whether the box contains no point (a flat box contains some).
     #[inline]
-    fn is_empty(self) -> bool {
+    pub(crate) fn is_empty(self) -> bool {
         self.lo.cmpgt(self.hi).any()
     }
 
