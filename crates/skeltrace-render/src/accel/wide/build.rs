@@ -361,8 +361,9 @@ enum SplitKind {
 }
 
 /// The best split of a range found by a sweep: its kind, the axis, the first bin of the
-/// right side, the cost relative to one block test over the node's whole area, and the
-/// area shared by the two sides' boxes.
+/// right side, the cost relative to one block test over the node's whole area, the area
+/// shared by the two sides' boxes, and the sides' reference counts (at most, for a spatial
+/// split).
 #[derive(Clone, Copy)]
 struct Split {
     kind: SplitKind,
@@ -370,6 +371,7 @@ struct Split {
     bin: usize,
     cost: f32,
     overlap: f32,
+    counts: (usize, usize),
 }
 
 /// The best split of `sides` (per axis, per first bin of the right side, the left and right
@@ -401,6 +403,7 @@ fn sweep(
                     bin,
                     cost,
                     overlap,
+                    counts: (nl, nr),
                 });
             }
         }
@@ -573,7 +576,8 @@ impl Builder<'_> {
         split: &Split,
     ) -> (Vec<Reference>, Vec<Reference>) {
         let (axis, plane) = (split.axis, binning.plane(split.axis, split.bin));
-        let (mut left, mut right) = (Vec::new(), Vec::new());
+        let mut left = Vec::with_capacity(split.counts.0);
+        let mut right = Vec::with_capacity(split.counts.1);
         for r in refs {
             if binning.bin(r.bounds.hi, axis) < split.bin {
                 left.push(*r);
