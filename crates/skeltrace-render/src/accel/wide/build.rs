@@ -59,7 +59,7 @@ const SPATIAL_BINS: usize = 16;
 /// Stich et al.'s 1e-5 gives the same trees on Veach Ajar and the blob as 1e-3 and 1e-2
 /// (3e-2 loses Veach's small gain) but tries spatial splits in many more nodes: build of
 /// the wide BVH (trace_speed) Veach 0.40 s at 1e-5 (one run), 0.21 s at 1e-2 (best of 3;
-/// 0.14 s with object splits only); blob 1.73 s, 0.79 s (0.52 s).
+/// 0.14 s with object splits only); blob 1.73 s, 0.78 s (0.52–0.6 s).
 const SPATIAL_OVERLAP: f32 = 1e-2;
 /// Spatial splits may add at most this many references per triangle (the trees measured
 /// below use far less: Veach Ajar 0.02 %, the blob 0.25 %).
