@@ -15,11 +15,13 @@
 //! boxes hit, packs per ray, primary / secondary / shadow; SAH cost of the wide tree):
 //! Cornell box unchanged (no split pays); Veach Ajar 3.50, 5.59, 1.95 / 3.63, 5.06, 1.90 /
 //! 3.12, 5.93, 1.09, SAH 5.14 → 3.46, 5.52, 1.94 / 3.57, 4.94, 1.87 / same, SAH 5.09 (70
-//! more references), Mrays/s unchanged within noise, as is its render time; the 1.2-million-
-//! triangle blob of `scripts/make-bench-scene`, whose Cornell box walls are cut, 6.15, 7.02,
-//! 1.19 / 5.34, 5.99, 1.06 / 7.61, 7.99, 0.50, SAH 12.04 → 3.70, 4.70, 1.38 / 4.00, 4.81,
-//! 1.28 / 4.00, 4.56, 0.72, SAH 9.76 (3000 more references), one-thread Mrays/s (best of 3,
-//! interleaved) 2.27 / 2.27 / 4.94 → 2.58 / 2.41 / 5.89.
+//! more references); the 1.2-million-triangle blob of `scripts/make-bench-scene`, whose
+//! Cornell box walls are cut, 6.15, 7.02, 1.19 / 5.34, 5.99, 1.06 / 7.61, 7.99, 0.50, SAH
+//! 12.04 → 3.70, 4.70, 1.38 / 4.00, 4.81, 1.28 / 4.00, 4.56, 0.72, SAH 9.76 (3000 more
+//! references). One-thread Mrays/s (best of 3, interleaved): Cornell box 10.9 / 11.9 / 21.2
+//! → 11.0 / 12.2 / 21.6 (noise); Veach Ajar 6.64 / 5.13 / 10.74 → 6.67 / 5.25 / 10.70, its
+//! 256² 16-spp render as fast (1.72 s → 1.71 s) with the same bits; blob 2.86 / 2.80 / 6.10
+//! → 3.40 / 3.01 / 6.60.
 
 use super::huge::HugeArray;
 use super::lanes::{F8, LANES};
