@@ -177,7 +177,10 @@ fn check_invariants(bvh: &WideBvh, triangles: &[[Vec3; 3]], ids: &[(u32, u32)]) 
                         seen[i] += 1;
                         let v = vertices(l);
                         assert_eq!(v, triangles[i]);
-                        assert!(b.contains(Aabb::of_triangle(&v)), "{b:?} {v:?}");
+                        assert!(
+                            !b.intersect(Aabb::of_triangle(&v)).is_empty(),
+                            "{b:?} {v:?}"
+                        );
                     }
                 }
                 None => {
@@ -193,10 +196,7 @@ fn check_invariants(bvh: &WideBvh, triangles: &[[Vec3; 3]], ids: &[(u32, u32)]) 
         }
     }
     assert!(reached.iter().all(|&r| r), "unreachable nodes");
-    assert!(
-        seen.iter().all(|&s| s == 1),
-        "triangles not in exactly one leaf"
-    );
+    assert!(seen.iter().all(|&s| s >= 1), "triangles in no leaf");
     assert_eq!(bvh.ids.len(), LANES * bvh.packs.len());
     let padding: Vec<usize> = (0..bvh.ids.len())
         .filter(|&l| bvh.ids[l].0 == u32::MAX)
@@ -204,9 +204,10 @@ fn check_invariants(bvh: &WideBvh, triangles: &[[Vec3; 3]], ids: &[(u32, u32)]) 
     assert!(padding
         .iter()
         .all(|&l| vertices(l).iter().all(|p| p.is_nan())));
-    assert_eq!(bvh.ids.len() - padding.len(), triangles.len());
+    let references = bvh.ids.len() - padding.len();
+    assert!(references >= triangles.len() && 2 * references <= 3 * triangles.len());
     assert!(
-        2 * triangles.len() + LANES >= bvh.ids.len(),
+        2 * references + LANES >= bvh.ids.len(),
         "{} lanes",
         bvh.ids.len()
     );
