@@ -7,23 +7,15 @@
 //!
 //! ```text
 //! cargo run --release -p skeltrace-render [--features embree] --example trace_speed \
-//!     [--accel wide|obvhs|embree] [--stats] [--packet] [--order blocks|random] [SCENE.xml] [RAYS]
+//!     [--accel wide|obvhs|embree] [--stats] [SCENE.xml] [RAYS]
 //! ```
 //!
 //! The backend defaults to `AccelBackend::default()` (wide). `--stats` also prints, for the
 //! wide BVH, the nodes visited, boxes hit and triangle packs tested per ray and the tree's
 //! SAH cost: figures free of the machine's noise, for comparing builds.
-//!
-//! `--packet` also traces the same rays in packets of `PACKET` (16) through the packet
-//! queries and prints both rates side by side. The ray order is then by default `blocks`:
-//! one primary ray per pixel, pixel by pixel in 4×4-pixel blocks (a packet is 16
-//! neighbouring pixels, as the packet integrator forms them), pass after pass over the
-//! film, and the secondary and shadow rays of those hits in the same order; `random` (the
-//! default without `--packet`) takes film positions at random.
 
 use rayon::prelude::*;
-use skeltrace_render::accel::{AccelBackend, WideAccel, PACKET};
-use skeltrace_render::interaction::SurfaceInteraction;
+use skeltrace_render::accel::{AccelBackend, WideAccel};
 use skeltrace_render::math::{Ray, Vec2, Vec3};
 use skeltrace_render::scene::{Scene, SceneOptions};
 use skeltrace_render::sensors::Camera;
@@ -46,62 +38,16 @@ fn uniform_sphere(u: Vec2) -> Vec3 {
     Vec3::new(r * c, r * s, z)
 }
 
-/// Millions of rays per second of `query` on `rays` one thread, and on all threads.
-fn rate(rays: &[Ray], query: impl Fn(&[Ray]) -> usize + Sync, chunk: usize) -> (f64, f64, usize) {
+/// Millions of rays per second of `query` over `rays`, single-threaded and parallel.
+fn measure(rays: &[Ray], query: impl Fn(&Ray) -> bool + Sync) -> (f64, f64, usize) {
     let t = Instant::now();
-    let hits: usize = rays.chunks(chunk).map(&query).sum();
+    let hits = rays.iter().filter(|r| query(r)).count();
     let single = rays.len() as f64 / t.elapsed().as_secs_f64() / 1e6;
     let t = Instant::now();
-    let par_hits: usize = rays.par_chunks(chunk).map(&query).sum();
+    let par_hits = rays.par_iter().filter(|r| query(r)).count();
     let parallel = rays.len() as f64 / t.elapsed().as_secs_f64() / 1e6;
     assert_eq!(hits, par_hits);
     (single, parallel, hits)
-}
-
-/// [`rate`] of the closest-hit (or, with `occlusion`, occlusion) queries of `scene`, ray
-/// by ray or, with `packet`, in packets of [`PACKET`]; each query counts the rays that hit.
-fn measure(scene: &Scene, rays: &[Ray], occlusion: bool, packet: bool) -> (f64, f64, usize) {
-    match (occlusion, packet) {
-        (false, false) => rate(rays, |r| usize::from(scene.intersect(&r[0]).is_some()), 1),
-        (true, false) => rate(rays, |r| usize::from(scene.occluded(&r[0])), 1),
-        (false, true) => rate(
-            rays,
-            |r| {
-                let mut out: [Option<SurfaceInteraction>; PACKET] = [None; PACKET];
-                scene.intersect_packet(r, &mut out[..r.len()]);
-                out.iter().filter(|si| si.is_some()).count()
-            },
-            PACKET,
-        ),
-        (true, true) => rate(
-            rays,
-            |r| scene.occluded_packet(r).count_ones() as usize,
-            PACKET,
-        ),
-    }
-}
-
-/// `n` film positions: at random, or (`blocks`) one per pixel in 4×4-pixel blocks, pass
-/// after pass over the film, jittered within the pixel.
-fn film_positions(camera: &Camera, n: usize, blocks: bool) -> Vec<Vec2> {
-    let jitter = |i: u64| Vec2::new(hash01(i, 1), hash01(i, 2));
-    if !blocks {
-        return (0..n as u64).map(jitter).collect();
-    }
-    let (w, h) = (camera.film.width as usize, camera.film.height as usize);
-    let (bw, bh) = (w.div_ceil(4), h.div_ceil(4));
-    let block_pixels = (0..bw * bh).flat_map(|b| {
-        let (x0, y0) = (4 * (b % bw), 4 * (b / bw));
-        (0..16).map(move |k| (x0 + k % 4, y0 + k / 4))
-    });
-    let pixels: Vec<(usize, usize)> = block_pixels.filter(|&(x, y)| x < w && y < h).collect();
-    let size = Vec2::new(w as f32, h as f32);
-    (0..n)
-        .map(|i| {
-            let (x, y) = pixels[i % pixels.len()];
-            (Vec2::new(x as f32, y as f32) + jitter(i as u64)) / size
-        })
-        .collect()
 }
 
 /// The wide BVH's traversal work per ray on the three sets of rays.
@@ -138,19 +84,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         accel = Some(name.parse::<AccelBackend>()?);
         args.drain(i..i + 2);
     }
-    let mut order = None;
-    if let Some(i) = args.iter().position(|a| a == "--order") {
-        match args.get(i + 1).map(String::as_str) {
-            Some("blocks") => order = Some(true),
-            Some("random") => order = Some(false),
-            _ => return Err("--order needs blocks or random".into()),
-        }
-        args.drain(i..i + 2);
-    }
     let stats = args.iter().any(|a| a == "--stats");
-    let packet = args.iter().any(|a| a == "--packet");
-    args.retain(|a| a != "--stats" && a != "--packet");
-    let blocks = order.unwrap_or(packet);
+    args.retain(|a| a != "--stats");
     let mut args = args.into_iter();
     let path = match args.next() {
         Some(p) => PathBuf::from(p),
@@ -172,9 +107,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         scene.accel_backend().name()
     );
     let camera = Camera::from_object(scene.sensor.as_ref().ok_or("the scene has no sensor")?)?;
-    let primary: Vec<Ray> = film_positions(&camera, n, blocks)
-        .into_iter()
-        .map(|p| camera.sensor.sample_ray(p, Vec2::splat(0.5)))
+    let primary: Vec<Ray> = (0..n as u64)
+        .map(|i| {
+            camera
+                .sensor
+                .sample_ray(Vec2::new(hash01(i, 1), hash01(i, 2)), Vec2::splat(0.5))
+        })
         .collect();
     let hits: Vec<_> = primary.iter().filter_map(|r| scene.intersect(r)).collect();
     let secondary: Vec<Ray> = hits
@@ -200,31 +138,22 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     if stats {
         print_stats(&scene, [&primary, &secondary, &shadow])?;
     }
-    println!(
-        "threads: {}, ray order: {}",
-        rayon::current_num_threads(),
-        if blocks { "4x4-pixel blocks" } else { "random" }
-    );
+    println!("threads: {}", rayon::current_num_threads());
     for (what, rays, occlusion) in [
         ("closest hit, primary", &primary, false),
         ("closest hit, secondary", &secondary, false),
         ("occlusion, shadow", &shadow, true),
     ] {
-        let (single, parallel, hit) = measure(&scene, rays, occlusion, false);
-        print!(
+        let (single, parallel, hit) = if occlusion {
+            measure(rays, |r| scene.occluded(r))
+        } else {
+            measure(rays, |r| scene.intersect(r).is_some())
+        };
+        println!(
             "{what:24} {:>8} rays: {single:6.2} Mrays/s (1 thread), {parallel:6.2} Mrays/s (all), {:.1}% hit",
             rays.len(),
             100.0 * hit as f64 / rays.len() as f64
         );
-        if packet {
-            let (p_single, p_parallel, p_hit) = measure(&scene, rays, occlusion, true);
-            assert_eq!(hit, p_hit, "packets and single rays disagree on {what}");
-            print!(
-                "; packets {p_single:6.2} (1 thread), {p_parallel:6.2} (all): {:.2}x",
-                p_single / single
-            );
-        }
-        println!();
     }
     Ok(())
 }

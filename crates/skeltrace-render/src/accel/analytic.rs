@@ -23,12 +23,6 @@ impl AnalyticList {
         Self { shapes }
     }
 
-    /// Whether the scene has no analytic shapes.
-    #[inline]
-    pub fn is_empty(&self) -> bool {
-        self.shapes.is_empty()
-    }
-
     /// The closest hit with `t` in `(0, ray.t_max)` among the listed shapes.
     #[inline]
     pub fn closest_hit(&self, ray: &Ray) -> Option<Hit> {

@@ -1,8 +1,7 @@
 //! The Embree 3 backend (cargo feature `embree`): every mesh becomes an Embree triangle
 //! geometry whose geometry ID is the shape's index, in one scene built with high quality and
 //! in robust mode (watertight, like [`super::WatertightRay`]); the analytic shapes stay in a
-//! list tested after it, as in [`super::ObvhsAccel`]. The packet queries go through
-//! `rtcIntersect16` / `rtcOccluded16`, as Mitsuba 3's LLVM variants trace their rays.
+//! list tested after it, as in [`super::ObvhsAccel`].
 //!
 //! Embree's hit `(u, v)` weighs vertices 1 and 2 — the point is `(1 − u − v) v0 + u v1 +
 //! v v2` — which is the `(b1, b2)` convention of [`super::WatertightRay::intersect`].
@@ -10,7 +9,7 @@
 mod ffi;
 
 use super::analytic::AnalyticList;
-use super::{Accel, AccelError, Hit, PACKET};
+use super::{Accel, AccelError, Hit};
 use crate::geometry::{Geometry, Mesh, PrimitiveHit};
 use crate::math::{Ray, Vec2, Vec3};
 use std::sync::Arc;
@@ -209,20 +208,6 @@ impl EmbreeAccel {
             },
         })
     }
-
-    /// Embree's packet of `rays` (at most [`PACKET`]) and its valid mask: the lanes of the
-    /// rays [`EmbreeAccel::embree_ray`] accepts; `None` if it accepts none.
-    #[inline]
-    fn embree_packet(rays: &[Ray]) -> Option<(ffi::Valid16, ffi::Ray16)> {
-        let (mut valid, mut packet) = (ffi::Valid16::default(), ffi::Ray16::default());
-        for (i, ray) in rays.iter().enumerate() {
-            if let Some(eray) = Self::embree_ray(ray) {
-                valid.0[i] = -1;
-                packet.set(i, &eray);
-            }
-        }
-        valid.0.iter().any(|&v| v != 0).then_some((valid, packet))
-    }
 }
 
 impl Accel for EmbreeAccel {
@@ -242,58 +227,6 @@ impl Accel for EmbreeAccel {
             }
         }
         self.analytic.occluded(ray)
-    }
-
-    /// Embree's `rtcIntersect16`, then the analytic shapes ray by ray.
-    fn closest_hits(&self, rays: &[Ray], hits: &mut [Option<Hit>]) {
-        debug_assert!(rays.len() <= PACKET && hits.len() == rays.len());
-        let mut triangles = [None; PACKET];
-        if let Some((valid, ray)) = Self::embree_packet(rays) {
-            let invalid = ffi::INVALID_GEOMETRY_ID;
-            let mut rayhit = ffi::RayHit16 {
-                ray,
-                hit: ffi::Hit16 {
-                    geom_id: [invalid; 16],
-                    ..Default::default()
-                },
-            };
-            let mut context = ffi::IntersectContext::coherent();
-            // SAFETY: the scene is committed; the structures are valid and 64-byte aligned.
-            unsafe { ffi::rtcIntersect16(&valid, self.scene, &mut context, &mut rayhit) };
-            let (ray, hit) = (&rayhit.ray, &rayhit.hit);
-            for (i, triangle) in triangles.iter_mut().enumerate().take(rays.len()) {
-                *triangle = (valid.0[i] != 0 && hit.geom_id[i] != invalid).then(|| Hit {
-                    shape: hit.geom_id[i],
-                    prim: PrimitiveHit {
-                        t: ray.tfar[i],
-                        prim: hit.prim_id[i],
-                        b: Vec2::new(hit.u[i], hit.v[i]),
-                    },
-                });
-            }
-        }
-        for ((ray, hit), triangle) in rays.iter().zip(hits).zip(triangles) {
-            *hit = self.analytic.closest_hit_before(ray, triangle);
-        }
-    }
-
-    /// Embree's `rtcOccluded16`, then the analytic shapes for the rays still unoccluded.
-    fn occluded_rays(&self, rays: &[Ray]) -> u32 {
-        debug_assert!(rays.len() <= PACKET);
-        let mut occluded = 0;
-        if let Some((valid, mut ray)) = Self::embree_packet(rays) {
-            let mut context = ffi::IntersectContext::coherent();
-            // SAFETY: the scene is committed; the structures are valid and 64-byte aligned.
-            unsafe { ffi::rtcOccluded16(&valid, self.scene, &mut context, &mut ray) };
-            // Embree marks an occluded ray by setting tfar to -inf.
-            for i in 0..rays.len() {
-                occluded |= u32::from(valid.0[i] != 0 && ray.tfar[i] < 0.0) << i;
-            }
-        }
-        rays.iter().enumerate().fold(occluded, |mask, (i, ray)| {
-            let blocked = mask & (1 << i) != 0 || self.analytic.occluded(ray);
-            mask | (u32::from(blocked) << i)
-        })
     }
 }
 
@@ -325,24 +258,6 @@ mod tests {
     #[test]
     fn closest_hit_and_occlusion_match_brute_force() {
         test_scenes::assert_matches_brute_force(|shapes| Box::new(embree(shapes)));
-    }
-
-    /// `rtcIntersect16` and `rtcOccluded16` give the single-ray results (see
-    /// [`test_scenes::assert_packets_match_single`]).
-    #[test]
-    fn packets_match_single_rays() {
-        for seed in [3, 21] {
-            let shapes = random_scene(seed);
-            let rays = test_scenes::packet_rays(&shapes, seed, 160);
-            let (hits, occluded) =
-                test_scenes::assert_packets_match_single(&embree(&shapes), &shapes, &rays, false);
-            let n = rays.len();
-            assert!(hits > n / 2 && hits < n, "{hits} hits of {n}");
-            assert!(
-                occluded > n / 2 && occluded < n,
-                "{occluded} occluded of {n}"
-            );
-        }
     }
 
     #[test]

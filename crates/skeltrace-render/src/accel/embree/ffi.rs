@@ -33,9 +33,6 @@ pub const FLT_LARGE: f32 = 1.844e18;
 /// `RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT`.
 pub const INTERSECT_CONTEXT_FLAG_INCOHERENT: u32 = 0;
 
-/// `RTC_INTERSECT_CONTEXT_FLAG_COHERENT`.
-pub const INTERSECT_CONTEXT_FLAG_COHERENT: u32 = 1;
-
 /// `RTCIntersectContext` for `RTC_MAX_INSTANCE_LEVEL_COUNT == 1` and `RTC_MIN_WIDTH == 0`
 /// (Debian's build, see `rtcore_config.h`).
 #[repr(C)]
@@ -53,16 +50,6 @@ impl IntersectContext {
             flags: INTERSECT_CONTEXT_FLAG_INCOHERENT,
             filter: std::ptr::null(),
             inst_id: [INVALID_GEOMETRY_ID],
-        }
-    }
-}
-
-impl IntersectContext {
-    /// [`IntersectContext::new`] for rays traced in coherent packets.
-    pub fn coherent() -> Self {
-        Self {
-            flags: INTERSECT_CONTEXT_FLAG_COHERENT,
-            ..Self::new()
         }
     }
 }
@@ -101,82 +88,11 @@ pub struct RayHit {
     pub hit: Hit,
 }
 
-/// The valid mask of `rtcIntersect16` and `rtcOccluded16`: `-1` for an active lane, `0`
-/// for an inactive one, aligned as the packet.
-#[repr(C, align(64))]
-#[derive(Clone, Copy, Default)]
-pub struct Valid16(pub [i32; 16]);
-
-/// `RTCRay16`: sixteen rays, structure of arrays.
-#[repr(C, align(64))]
-#[derive(Clone, Copy, Default)]
-pub struct Ray16 {
-    pub org_x: [f32; 16],
-    pub org_y: [f32; 16],
-    pub org_z: [f32; 16],
-    pub tnear: [f32; 16],
-    pub dir_x: [f32; 16],
-    pub dir_y: [f32; 16],
-    pub dir_z: [f32; 16],
-    pub time: [f32; 16],
-    pub tfar: [f32; 16],
-    pub mask: [c_uint; 16],
-    pub id: [c_uint; 16],
-    pub flags: [c_uint; 16],
-}
-
-impl Ray16 {
-    /// Puts `ray` in lane `i`.
-    #[inline]
-    pub fn set(&mut self, i: usize, ray: &Ray) {
-        [self.org_x[i], self.org_y[i], self.org_z[i]] = ray.org;
-        [self.dir_x[i], self.dir_y[i], self.dir_z[i]] = ray.dir;
-        self.tnear[i] = ray.tnear;
-        self.time[i] = ray.time;
-        self.tfar[i] = ray.tfar;
-        self.mask[i] = ray.mask;
-        self.id[i] = ray.id;
-        self.flags[i] = ray.flags;
-    }
-}
-
-/// `RTCHit16`: sixteen hits, structure of arrays.
-#[repr(C, align(64))]
-#[derive(Clone, Copy, Default)]
-pub struct Hit16 {
-    pub ng_x: [f32; 16],
-    pub ng_y: [f32; 16],
-    pub ng_z: [f32; 16],
-    pub u: [f32; 16],
-    pub v: [f32; 16],
-    pub prim_id: [c_uint; 16],
-    pub geom_id: [c_uint; 16],
-    pub inst_id: [[c_uint; 16]; 1],
-}
-
-/// `RTCRayHit16`.
-#[repr(C)]
-#[derive(Clone, Copy, Default)]
-pub struct RayHit16 {
-    pub ray: Ray16,
-    pub hit: Hit16,
-}
-
 // The layouts of `rtcore_ray.h`, checked at compile time.
 const _: () = assert!(std::mem::size_of::<Ray>() == 48 && std::mem::align_of::<Ray>() == 16);
 const _: () = assert!(std::mem::size_of::<Hit>() == 32 && std::mem::align_of::<Hit>() == 16);
 const _: () = assert!(std::mem::size_of::<RayHit>() == 80);
 const _: () = assert!(std::mem::size_of::<IntersectContext>() == 24);
-const _: () =
-    assert!(std::mem::size_of::<Ray16>() == 12 * 64 && std::mem::align_of::<Ray16>() == 64);
-const _: () =
-    assert!(std::mem::size_of::<Hit16>() == 8 * 64 && std::mem::align_of::<Hit16>() == 64);
-const _: () = assert!(std::mem::size_of::<RayHit16>() == 20 * 64);
-const _: () = assert!(std::mem::offset_of!(Ray16, tfar) == 8 * 64);
-const _: () = assert!(std::mem::offset_of!(Hit16, geom_id) == 6 * 64);
-const _: () = assert!(std::mem::offset_of!(RayHit16, hit) == 12 * 64);
-const _: () =
-    assert!(std::mem::size_of::<Valid16>() == 64 && std::mem::align_of::<Valid16>() == 64);
 
 extern "C" {
     pub fn rtcNewDevice(config: *const c_char) -> Device;
@@ -204,18 +120,6 @@ extern "C" {
     pub fn rtcAttachGeometryByID(scene: Scene, geometry: Geometry, geom_id: c_uint);
     pub fn rtcIntersect1(scene: Scene, context: *mut IntersectContext, rayhit: *mut RayHit);
     pub fn rtcOccluded1(scene: Scene, context: *mut IntersectContext, ray: *mut Ray);
-    pub fn rtcIntersect16(
-        valid: *const Valid16,
-        scene: Scene,
-        context: *mut IntersectContext,
-        rayhit: *mut RayHit16,
-    );
-    pub fn rtcOccluded16(
-        valid: *const Valid16,
-        scene: Scene,
-        context: *mut IntersectContext,
-        ray: *mut Ray16,
-    );
 }
 
 /// The name of an `RTCError` code, as in `rtcore_device.h`.

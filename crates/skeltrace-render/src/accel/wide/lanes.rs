@@ -9,7 +9,7 @@ use std::ops::{Add, BitAnd, BitOr, Div, Mul, Not, Sub};
 /// The number of lanes: children per BVH node and triangles per leaf pack.
 pub(crate) const LANES: usize = 8;
 
-pub(crate) use imp::{Bits8, F8, M8};
+pub(crate) use imp::{F8, M8};
 
 impl F8 {
     /// Lane `i`.
@@ -45,13 +45,6 @@ impl M8 {
     pub fn range(lo: usize, hi: usize) -> Self {
         let index = F8::from_array([0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0]);
         index.ge(F8::splat(lo as f32)) & index.lt(F8::splat(hi as f32))
-    }
-
-    /// The lanes of the set bits of `bits` (bit `i` for lane `i`).
-    #[inline(always)]
-    pub fn from_bits(bits: u32) -> Self {
-        let bit = |i: usize| f32::from(u8::from(bits & (1 << i) != 0));
-        F8::from_array(std::array::from_fn(bit)).gt(F8::splat(0.0))
     }
 
     /// Whether any lane is set.
@@ -195,47 +188,6 @@ mod imp {
         pub fn bits(self) -> u32 {
             // SAFETY: AVX is enabled (module cfg).
             unsafe { _mm256_movemask_ps(self.0) as u32 }
-        }
-
-        /// Lane-wise `a` where the lane is set, else `b`.
-        #[inline(always)]
-        pub fn select(self, a: F8, b: F8) -> F8 {
-            // SAFETY: AVX is enabled (module cfg).
-            F8(unsafe { _mm256_blendv_ps(b.0, a.0, self.0) })
-        }
-    }
-
-    /// Eight `u32` lanes of bit sets.
-    #[derive(Clone, Copy)]
-    #[repr(transparent)]
-    pub(crate) struct Bits8(__m256);
-
-    impl Bits8 {
-        /// All lanes empty.
-        #[inline(always)]
-        pub fn zero() -> Self {
-            // SAFETY: AVX is enabled (module cfg).
-            Self(unsafe { _mm256_setzero_ps() })
-        }
-
-        /// `bit` added to the lanes set in `m`: two bitwise operations, which AVX has on
-        /// float vectors.
-        #[inline(always)]
-        pub fn or_where(self, m: M8, bit: u32) -> Self {
-            // SAFETY: AVX is enabled (module cfg).
-            Self(unsafe {
-                let bit = _mm256_castsi256_ps(_mm256_set1_epi32(bit as i32));
-                _mm256_or_ps(self.0, _mm256_and_ps(m.0, bit))
-            })
-        }
-
-        /// The lanes as an array.
-        #[inline(always)]
-        pub fn to_array(self) -> [u32; LANES] {
-            let mut a = [0; LANES];
-            // SAFETY: AVX is enabled; the store writes the eight words of `a`.
-            unsafe { _mm256_storeu_ps(a.as_mut_ptr().cast(), self.0) };
-            a
         }
     }
 
@@ -390,43 +342,6 @@ mod imp {
             }
             b
         }
-
-        /// Lane-wise `a` where the lane is set, else `b`.
-        #[inline(always)]
-        pub fn select(self, a: F8, b: F8) -> F8 {
-            F8(std::array::from_fn(|i| {
-                if self.0[i] != 0 {
-                    a.0[i]
-                } else {
-                    b.0[i]
-                }
-            }))
-        }
-    }
-
-    /// Eight `u32` lanes of bit sets.
-    #[derive(Clone, Copy)]
-    #[repr(C, align(32))]
-    pub(crate) struct Bits8([u32; LANES]);
-
-    impl Bits8 {
-        /// All lanes empty.
-        #[inline(always)]
-        pub fn zero() -> Self {
-            Self([0; LANES])
-        }
-
-        /// `bit` added to the lanes set in `m`.
-        #[inline(always)]
-        pub fn or_where(self, m: M8, bit: u32) -> Self {
-            Self(std::array::from_fn(|i| self.0[i] | (m.0[i] & bit)))
-        }
-
-        /// The lanes as an array.
-        #[inline(always)]
-        pub fn to_array(self) -> [u32; LANES] {
-            self.0
-        }
     }
 
     /// Lane-wise arithmetic operators on [`F8`].
@@ -526,19 +441,9 @@ mod tests {
             prop_assert_eq!((m & n).bits(), m.bits() & n.bits());
             prop_assert_eq!((m | n).bits(), m.bits() | n.bits());
             prop_assert_eq!((!m).bits(), !m.bits() & 0xff);
-            let chosen = std::array::from_fn(|i| if a[i] < b[i] { a[i] } else { b[i] });
-            prop_assert!(same(m.select(x, y), chosen));
-            let sets = Bits8::zero().or_where(m, 1 << 3).or_where(n, 1 << 30).or_where(m, 1);
-            let want_sets: [u32; LANES] = std::array::from_fn(|i| {
-                let (lt, nan) = (u32::from(a[i] < b[i]), u32::from(a[i].is_nan()));
-                (lt * ((1 << 3) | 1)) | (nan << 30)
-            });
-            prop_assert_eq!(sets.to_array(), want_sets);
             let (lo, hi) = (a[0].abs() as usize % 9, b[0].abs() as usize % 9);
             let range = (lo..hi).map(|i| 1 << i).sum::<u32>();
             prop_assert_eq!(M8::range(lo, hi).bits(), range);
-            let bits = a[1].to_bits() & 0xff;
-            prop_assert_eq!(M8::from_bits(bits).bits(), bits);
             prop_assert_eq!(m.lanes().collect::<Vec<_>>(), (0..LANES).filter(|&i| a[i] < b[i]).collect::<Vec<_>>());
             // The smallest set lane, the lowest index among equals (set lanes are not NaN).
             let want = (0..LANES)

@@ -3,9 +3,8 @@
 //! into nodes of eight children ([`build`]); leaves hold triangles in packs of eight, tested
 //! with the watertight test of [`WatertightRay`](super::WatertightRay) on every lane
 //! ([`pack`]), so hits are those of the scalar test bit for bit; boxes are tested with Ize's
-//! robust slab test ([`traverse`]). The packet queries walk the tree with up to sixteen
-//! rays at once, each making the single-ray decisions ([`packet`]). The analytic shapes stay
-//! in a list, as for the other backends.
+//! robust slab test ([`traverse`]). The analytic shapes stay in a list, as for the other
+//! backends.
 //!
 //! Memory, not arithmetic, bounds big meshes: on a 1.2-million-triangle mesh a ray visits
 //! about six nodes and 1.2 packs (the `--stats` of the trace_speed example), nearly one path
@@ -30,19 +29,17 @@ mod build;
 mod huge;
 mod lanes;
 mod pack;
-mod packet;
 mod traverse;
 
 use super::analytic::AnalyticList;
-use super::{mesh_triangles, Accel, AccelError, Hit, PACKET};
+use super::{mesh_triangles, Accel, AccelError, Hit};
 use crate::geometry::{Geometry, PrimitiveHit};
 use crate::math::Ray;
 use huge::HugeArray;
 use pack::TrianglePack;
-use packet::RayMask;
 use std::sync::Arc;
+use traverse::Node;
 pub use traverse::TraversalStats;
-use traverse::{Node, TriangleHit};
 
 /// A child of a wide node: another node (its index), or a leaf (high bit set): a run of
 /// consecutive triangle lanes (lane `8 p + l` is lane `l` of pack `p`), the count less one
@@ -131,79 +128,27 @@ impl WideAccel {
     }
 }
 
-impl WideAccel {
-    /// The scene's hit for a triangle hit of the BVH.
-    #[inline]
-    fn hit(&self, h: TriangleHit) -> Hit {
-        let (shape, prim) = self.bvh.ids[h.index];
-        Hit {
-            shape,
-            prim: PrimitiveHit {
-                t: h.t,
-                prim,
-                b: h.b,
-            },
-        }
-    }
-
-    /// The [`traceable`](Self::traceable) rays among `rays`.
-    #[inline]
-    fn traceable_rays(rays: &[Ray]) -> RayMask {
-        rays.iter().enumerate().fold(0, |mask, (i, r)| {
-            mask | (RayMask::from(Self::traceable(r)) << i)
-        })
-    }
-}
-
 impl Accel for WideAccel {
     fn closest_hit(&self, ray: &Ray) -> Option<Hit> {
         let triangle = Self::traceable(ray)
             .then(|| self.bvh.closest_hit(ray))
             .flatten()
-            .map(|h| self.hit(h));
-        if self.analytic.is_empty() {
-            return triangle;
-        }
+            .map(|h| {
+                let (shape, prim) = self.bvh.ids[h.index];
+                Hit {
+                    shape,
+                    prim: PrimitiveHit {
+                        t: h.t,
+                        prim,
+                        b: h.b,
+                    },
+                }
+            });
         self.analytic.closest_hit_before(ray, triangle)
     }
 
     fn occluded(&self, ray: &Ray) -> bool {
         (Self::traceable(ray) && self.bvh.occluded(ray)) || self.analytic.occluded(ray)
-    }
-
-    /// The triangles by packet traversal (module `packet`), then the analytic shapes ray by
-    /// ray.
-    fn closest_hits(&self, rays: &[Ray], hits: &mut [Option<Hit>]) {
-        debug_assert!(rays.len() <= PACKET && hits.len() == rays.len());
-        if rays.is_empty() {
-            return;
-        }
-        let triangles = self.bvh.closest_hits(rays, Self::traceable_rays(rays));
-        // Most scenes have no analytic shapes: skip preparing rays for them.
-        let analytic = !self.analytic.is_empty();
-        for ((ray, hit), triangle) in rays.iter().zip(hits).zip(triangles) {
-            *hit = triangle.map(|h| self.hit(h));
-            if analytic {
-                *hit = self.analytic.closest_hit_before(ray, *hit);
-            }
-        }
-    }
-
-    /// The triangles by packet traversal (module `packet`), then the analytic shapes for the
-    /// rays still unoccluded.
-    fn occluded_rays(&self, rays: &[Ray]) -> u32 {
-        debug_assert!(rays.len() <= PACKET);
-        if rays.is_empty() {
-            return 0;
-        }
-        let occluded = self.bvh.occluded_rays(rays, Self::traceable_rays(rays));
-        if self.analytic.is_empty() {
-            return occluded;
-        }
-        rays.iter().enumerate().fold(occluded, |mask, (i, ray)| {
-            let blocked = mask & (1 << i) != 0 || self.analytic.occluded(ray);
-            mask | (u32::from(blocked) << i)
-        })
     }
 }
 

@@ -51,14 +51,11 @@ pub(crate) struct PackHits {
     pub b2: F8,
 }
 
-/// A [`WatertightRay`]'s permutation, origin and shear (the origin and shear broadcast to
-/// every lane where used).
-#[derive(Clone, Copy)]
+/// A [`WatertightRay`] with its origin and shear in every lane.
 pub(crate) struct PackRay {
     axes: [usize; 3],
-    /// Scalars, broadcast where used: a packet prepares sixteen of these.
-    o: [f32; 3],
-    shear: [f32; 3],
+    o: [F8; 3],
+    shear: [F8; 3],
 }
 
 impl PackRay {
@@ -69,8 +66,8 @@ impl PackRay {
         let (o, s) = (wr.origin(), wr.shear());
         Self {
             axes: wr.axes(),
-            o: o.to_array(),
-            shear: s.to_array(),
+            o: [F8::splat(o.x), F8::splat(o.y), F8::splat(o.z)],
+            shear: [F8::splat(s.x), F8::splat(s.y), F8::splat(s.z)],
         }
     }
 
@@ -79,16 +76,18 @@ impl PackRay {
     fn transform(&self, pack: &TrianglePack, k: usize) -> [F8; 3] {
         let [ax, ay, az] = self.axes;
         let v = &pack.v[k];
-        let [o, shear] = [self.o, self.shear].map(|x| x.map(F8::splat));
-        let qx = v[ax] - o[0];
-        let qy = v[ay] - o[1];
-        let qz = v[az] - o[2];
-        [qx + shear[0] * qz, qy + shear[1] * qz, qz]
+        let qx = v[ax] - self.o[0];
+        let qy = v[ay] - self.o[1];
+        let qz = v[az] - self.o[2];
+        [qx + self.shear[0] * qz, qy + self.shear[1] * qz, qz]
     }
 
     /// The hits on the `lanes` of `pack` with `t` in `(0, t_max)`:
-    /// [`WatertightRay::intersect`] per lane (see [`watertight_lanes`]); `None` if no lane is
-    /// hit.
+    /// [`WatertightRay::intersect`] per lane; `None` if no lane is hit. The test stops as soon as every lane has failed (after the
+    /// edge functions, after the range of `t`), as the scalar test does: most packs a ray
+    /// reaches are missed (trace_speed, one thread, best of 3, Mrays/s primary / secondary /
+    /// shadow: Veach Ajar 6.10 / 4.46 / 11.1 → 6.35 / 4.97 / 10.9, Cornell box 10.8 / 12.1 /
+    /// 21.4 → 11.0 / 12.3 / 22.8).
     #[inline(always)]
     pub fn intersect(&self, pack: &TrianglePack, lanes: M8, t_max: f32) -> Option<PackHits> {
         let (p0, p1, p2) = (
@@ -96,140 +95,67 @@ impl PackRay {
             self.transform(pack, 1),
             self.transform(pack, 2),
         );
-        watertight_lanes(
-            p0,
-            p1,
-            p2,
-            F8::splat(self.shear[2]),
-            F8::splat(t_max),
-            lanes,
-        )
-    }
-}
-
-/// Eight rays of a packet in lanes, for testing them against one triangle at once (the
-/// packet traversal does so where a leaf holds fewer triangles than rays reach it): each
-/// lane's [`PackRay`] permutation (as masks: which axis becomes `z`), origin and shear.
-pub(crate) struct RayLanes {
-    /// Lanes whose rays move `x` to `z` (axes `y, z, x`).
-    x_to_z: M8,
-    /// Lanes whose rays move `y` to `z` (axes `z, x, y`).
-    y_to_z: M8,
-    o: [F8; 3],
-    shear: [F8; 3],
-}
-
-impl RayLanes {
-    /// The rays `rays` in lanes.
-    #[inline(always)]
-    pub fn new(rays: &[PackRay; LANES]) -> Self {
-        let lanes =
-            |f: &dyn Fn(&PackRay) -> f32| F8::from_array(std::array::from_fn(|i| f(&rays[i])));
+        let edge = |a: &[F8; 3], b: &[F8; 3]| a[0] * b[1] - a[1] * b[0];
+        let (mut e0, mut e1, mut e2) = (edge(&p1, &p2), edge(&p2, &p0), edge(&p0, &p1));
         let zero = F8::splat(0.0);
-        let z_axis_is = |a: usize| lanes(&|r| if r.axes[2] == a { 1.0 } else { 0.0 }).gt(zero);
-        Self {
-            x_to_z: z_axis_is(0),
-            y_to_z: z_axis_is(1),
-            o: [0, 1, 2].map(|a| lanes(&|r| r.o[a])),
-            shear: [0, 1, 2].map(|a| lanes(&|r| r.shear[a])),
+        let exact = e0.eq(zero) | e1.eq(zero) | e2.eq(zero);
+        if exact.any() {
+            // Edge functions exactly zero: recompute those lanes in double precision (rare,
+            // so lane by lane).
+            let p = [p0, p1, p2].map(|p| [p[0].to_array(), p[1].to_array()]);
+            let mut e = [e0, e1, e2].map(F8::to_array);
+            for i in exact.lanes() {
+                let ef =
+                    |a: usize, b: usize| edge_f64(p[a][0][i], p[a][1][i], p[b][0][i], p[b][1][i]);
+                e[0][i] = ef(1, 2);
+                e[1][i] = ef(2, 0);
+                e[2][i] = ef(0, 1);
+            }
+            [e0, e1, e2] = e.map(F8::from_array);
         }
-    }
-
-    /// [`PackRay::intersect`] of each ray of `rays` (lanes) with triangle `lane` of `pack`,
-    /// each before its own `t_max`: per lane the same operations, so the same bits.
-    #[inline(always)]
-    pub fn intersect(
-        &self,
-        pack: &TrianglePack,
-        lane: usize,
-        rays: M8,
-        t_max: F8,
-    ) -> Option<PackHits> {
-        let [p0, p1, p2] = [0, 1, 2].map(|k| {
-            let [x, y, z] = pack.v[k].map(|c| F8::splat(c.lane(lane)));
-            let px = self.x_to_z.select(y, self.y_to_z.select(z, x));
-            let py = self.x_to_z.select(z, self.y_to_z.select(x, y));
-            let pz = self.x_to_z.select(x, self.y_to_z.select(y, z));
-            let (qx, qy, qz) = (px - self.o[0], py - self.o[1], pz - self.o[2]);
-            [qx + self.shear[0] * qz, qy + self.shear[1] * qz, qz]
-        });
-        watertight_lanes(p0, p1, p2, self.shear[2], t_max, rays)
-    }
-}
-
-/// [`WatertightRay::intersect`] on eight (ray, triangle) pairs at once, given the triangles'
-/// vertices `p0`, `p1`, `p2` relative to the rays' origins, permuted and sheared in `x` and `y`, each
-/// ray's `z` shear `sz` and `t_max`; only the lanes of `lanes` may hit. The test stops as
-/// soon as every lane has failed (after the edge functions, after the range of `t`), as the
-/// scalar test does: most packs a ray reaches are missed (trace_speed, one thread, best of
-/// 3, Mrays/s primary / secondary / shadow: Veach Ajar 6.10 / 4.46 / 11.1 → 6.35 / 4.97 /
-/// 10.9, Cornell box 10.8 / 12.1 / 21.4 → 11.0 / 12.3 / 22.8).
-#[inline(always)]
-fn watertight_lanes(
-    p0: [F8; 3],
-    p1: [F8; 3],
-    p2: [F8; 3],
-    sz: F8,
-    t_max: F8,
-    lanes: M8,
-) -> Option<PackHits> {
-    let edge = |a: &[F8; 3], b: &[F8; 3]| a[0] * b[1] - a[1] * b[0];
-    let (mut e0, mut e1, mut e2) = (edge(&p1, &p2), edge(&p2, &p0), edge(&p0, &p1));
-    let zero = F8::splat(0.0);
-    let exact = e0.eq(zero) | e1.eq(zero) | e2.eq(zero);
-    if exact.any() {
-        // Edge functions exactly zero: recompute those lanes in double precision (rare,
-        // so lane by lane).
-        let p = [p0, p1, p2].map(|p| [p[0].to_array(), p[1].to_array()]);
-        let mut e = [e0, e1, e2].map(F8::to_array);
-        for i in exact.lanes() {
-            let ef = |a: usize, b: usize| edge_f64(p[a][0][i], p[a][1][i], p[b][0][i], p[b][1][i]);
-            e[0][i] = ef(1, 2);
-            e[1][i] = ef(2, 0);
-            e[2][i] = ef(0, 1);
+        let negative = e0.lt(zero) | e1.lt(zero) | e2.lt(zero);
+        let positive = e0.gt(zero) | e1.gt(zero) | e2.gt(zero);
+        let det = e0 + e1 + e2;
+        let mut miss = !lanes | (negative & positive) | det.eq(zero);
+        if !(!miss).any() {
+            return None;
         }
-        [e0, e1, e2] = e.map(F8::from_array);
+        let sz = self.shear[2];
+        let (z0, z1, z2) = (p0[2] * sz, p1[2] * sz, p2[2] * sz);
+        let t_scaled = e0 * z0 + e1 * z1 + e2 * z2;
+        let t_max = F8::splat(t_max);
+        let bound = t_max * det;
+        miss = miss
+            | (det.lt(zero) & (t_scaled.ge(zero) | t_scaled.lt(bound)))
+            | (det.gt(zero) & (t_scaled.le(zero) | t_scaled.gt(bound)));
+        let inv_det = F8::splat(1.0) / det;
+        let t = t_scaled * inv_det;
+        miss = miss | t.ge(t_max) | t.is_nan();
+        if !(!miss).any() {
+            return None;
+        }
+        // Reject hits that are not certainly in front of the origin (pbrt-v4's bound).
+        let max3 = |a: F8, b: F8, c: F8| a.abs().max_or(b.abs()).max_or(c.abs());
+        let max_z = max3(z0, z1, z2);
+        let max_x = max3(p0[0], p1[0], p2[0]);
+        let max_y = max3(p0[1], p1[1], p2[1]);
+        let delta_z = F8::splat(gamma(3.0)) * max_z;
+        let delta_x = F8::splat(gamma(5.0)) * (max_x + max_z);
+        let delta_y = F8::splat(gamma(5.0)) * (max_y + max_z);
+        let delta_e = F8::splat(2.0)
+            * (F8::splat(gamma(2.0)) * max_x * max_y + delta_y * max_x + delta_x * max_y);
+        let max_e = max3(e0, e1, e2);
+        let delta_t = F8::splat(3.0)
+            * (F8::splat(gamma(3.0)) * max_e * max_z + delta_e * max_z + delta_z * max_e)
+            * inv_det.abs();
+        let mask = !(miss | t.le(delta_t));
+        mask.any().then(|| PackHits {
+            mask,
+            t,
+            b1: e1 * inv_det,
+            b2: e2 * inv_det,
+        })
     }
-    let negative = e0.lt(zero) | e1.lt(zero) | e2.lt(zero);
-    let positive = e0.gt(zero) | e1.gt(zero) | e2.gt(zero);
-    let det = e0 + e1 + e2;
-    let mut miss = !lanes | (negative & positive) | det.eq(zero);
-    if !(!miss).any() {
-        return None;
-    }
-    let (z0, z1, z2) = (p0[2] * sz, p1[2] * sz, p2[2] * sz);
-    let t_scaled = e0 * z0 + e1 * z1 + e2 * z2;
-    let bound = t_max * det;
-    miss = miss
-        | (det.lt(zero) & (t_scaled.ge(zero) | t_scaled.lt(bound)))
-        | (det.gt(zero) & (t_scaled.le(zero) | t_scaled.gt(bound)));
-    let inv_det = F8::splat(1.0) / det;
-    let t = t_scaled * inv_det;
-    miss = miss | t.ge(t_max) | t.is_nan();
-    if !(!miss).any() {
-        return None;
-    }
-    // Reject hits that are not certainly in front of the origin (pbrt-v4's bound).
-    let max3 = |a: F8, b: F8, c: F8| a.abs().max_or(b.abs()).max_or(c.abs());
-    let max_z = max3(z0, z1, z2);
-    let max_x = max3(p0[0], p1[0], p2[0]);
-    let max_y = max3(p0[1], p1[1], p2[1]);
-    let delta_z = F8::splat(gamma(3.0)) * max_z;
-    let delta_x = F8::splat(gamma(5.0)) * (max_x + max_z);
-    let delta_y = F8::splat(gamma(5.0)) * (max_y + max_z);
-    let delta_e = F8::splat(2.0)
-        * (F8::splat(gamma(2.0)) * max_x * max_y + delta_y * max_x + delta_x * max_y);
-    let max_e = max3(e0, e1, e2);
-    let delta_t = F8::splat(3.0)
-        * (F8::splat(gamma(3.0)) * max_e * max_z + delta_e * max_z + delta_z * max_e)
-        * inv_det.abs();
-    let mask = !(miss | t.le(delta_t));
-    mask.any().then(|| PackHits {
-        mask,
-        t,
-        b1: e1 * inv_det,
-        b2: e2 * inv_det,
-    })
 }
 
 #[cfg(test)]
@@ -310,42 +236,6 @@ mod tests {
                     .and_then(|t| wr.intersect(t, ray.t_max))
                     .map(|(t, b)| (t.to_bits(), b.x.to_bits(), b.y.to_bits()));
                 prop_assert_eq!(got, want, "lane {}", lane);
-            }
-        }
-
-        /// Rays in lanes against one triangle give [`WatertightRay::intersect`]'s result bit
-        /// for bit, whatever each lane's dominant axis; lanes outside the mask never hit.
-        #[test]
-        fn ray_lanes_equal_the_scalar_test(
-            tris in prop::collection::vec(triangle(), 1..=LANES),
-            lane in 0usize..LANES,
-            aims in prop::array::uniform8((point(), 0.0f32..1.0, 0.0f32..1.0, 0usize..5, prop_oneof![Just(f32::INFINITY), 0.0f32..6.0])),
-            mask in 0u32..256,
-        ) {
-            let lane = lane % tris.len();
-            let [a, b, c] = tris[lane];
-            // Toward a point of the triangle (or near it), sometimes along a plane of axes.
-            let rays: [Ray; LANES] = aims.map(|(o, u, v, zero_axis, t_max)| {
-                let mut d = a + u * (b - a) + v * (c - a) - o;
-                if zero_axis < 3 && zero_axis != lane % 3 {
-                    d[zero_axis] = 0.0;
-                }
-                Ray { o, d: d.normalize_or(Vec3::Z), t_max }
-            });
-            let pack = TrianglePack::new(&tris);
-            let prepared: [PackRay; LANES] = std::array::from_fn(|i| PackRay::new(&rays[i]));
-            let t_max = F8::from_array(rays.map(|r| r.t_max));
-            let in_mask = |i: usize| mask & (1 << i) != 0;
-            let rays_mask = F8::from_array(std::array::from_fn(|i| f32::from(u8::from(in_mask(i))))).gt(F8::splat(0.0));
-            let hits = RayLanes::new(&prepared).intersect(&pack, lane, rays_mask, t_max);
-            for (i, ray) in rays.iter().enumerate() {
-                let got = hits.as_ref().filter(|h| h.mask.bits() & (1 << i) != 0).map(|h| {
-                    (h.t.lane(i).to_bits(), h.b1.lane(i).to_bits(), h.b2.lane(i).to_bits())
-                });
-                let want = WatertightRay::new(ray).intersect(&tris[lane], ray.t_max)
-                    .filter(|_| in_mask(i))
-                    .map(|(t, b)| (t.to_bits(), b.x.to_bits(), b.y.to_bits()));
-                prop_assert_eq!(got, want, "ray {}", i);
             }
         }
 

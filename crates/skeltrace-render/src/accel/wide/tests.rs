@@ -3,9 +3,7 @@
 use super::build::{build, build_with_depth, Aabb, MAX_LEAF};
 use super::lanes::LANES;
 use super::*;
-use crate::accel::test_scenes::{
-    self, assert_packets_match_single, brute_force, lcg, packet_rays, random_rays, random_scene,
-};
+use crate::accel::test_scenes::{self, brute_force, lcg, random_rays, random_scene};
 use crate::accel::{AccelBackend, WatertightRay};
 use crate::geometry::Sphere;
 use crate::math::{Mat4, Vec2, Vec3};
@@ -30,36 +28,6 @@ fn median_split_trees_match_brute_force() {
             analytic: AnalyticList::new(shapes),
         })
     });
-}
-
-/// Packet queries give the single-ray results on coherent, bounded, missing, edge-grazing
-/// and incoherent rays, in packets of every length, through SAH trees and deep median-split
-/// trees, with the analytic shapes among them; and in the scene without its small triangles
-/// (the cube's few big ones in small leaves, which packets test triangle by triangle).
-#[test]
-fn packets_match_single_rays() {
-    for (seed, small_triangles) in [(3, true), (21, true), (5, false)] {
-        let mut shapes = random_scene(seed);
-        if !small_triangles {
-            shapes.remove(0);
-        }
-        let rays = packet_rays(&shapes, seed, 160);
-        let (triangles, ids) = mesh_triangles(&shapes);
-        let median = WideAccel {
-            bvh: build_with_depth(&triangles, &ids, 0),
-            analytic: AnalyticList::new(&shapes),
-        };
-        for accel in [wide(&shapes), median] {
-            let (hits, occluded) = assert_packets_match_single(&accel, &shapes, &rays, true);
-            // Not vacuous: most rays hit (the cube encloses the scene), some miss.
-            let n = rays.len();
-            assert!(hits > n / 2 && hits < n, "{hits} hits of {n}");
-            assert!(
-                occluded > n / 2 && occluded < n,
-                "{occluded} occluded of {n}"
-            );
-        }
-    }
 }
 
 /// Where the hit is the oracle's triangle, `t` and the barycentrics are those of the scalar

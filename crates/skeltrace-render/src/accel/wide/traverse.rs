@@ -3,7 +3,7 @@
 //! against the shrinking `t_max`.
 
 use super::lanes::{F8, LANES, M8};
-use super::pack::{PackRay, TrianglePack};
+use super::pack::PackRay;
 use super::{ChildRef, WideBvh};
 use crate::accel::triangle::gamma;
 use crate::math::{Ray, Vec2};
@@ -23,12 +23,11 @@ pub(crate) struct Node {
     pub children: [ChildRef; LANES],
 }
 
-/// A ray prepared for box tests: origin and inverse direction, and which bound of each axis
-/// it meets first.
+/// A ray prepared for box tests: origin and inverse direction in every lane, and which
+/// bound of each axis it meets first.
 pub(crate) struct BoxRay {
-    /// Scalars, broadcast to every lane where used: a packet prepares sixteen of these.
-    o: [f32; 3],
-    inv_d: [f32; 3],
+    o: [F8; 3],
+    inv_d: [F8; 3],
     /// Index into [`Node::bounds`] of the near plane of each axis.
     near: [usize; 3],
     /// The far planes' indices.
@@ -43,8 +42,8 @@ impl BoxRay {
         let inv = ray.d.recip();
         let near = |a: usize| if inv[a].is_sign_negative() { 3 + a } else { a };
         Self {
-            o: ray.o.to_array(),
-            inv_d: inv.to_array(),
+            o: [F8::splat(ray.o.x), F8::splat(ray.o.y), F8::splat(ray.o.z)],
+            inv_d: [F8::splat(inv.x), F8::splat(inv.y), F8::splat(inv.z)],
             near: [near(0), near(1), near(2)],
             far: [(near(0) + 3) % 6, (near(1) + 3) % 6, (near(2) + 3) % 6],
         }
@@ -59,9 +58,8 @@ impl BoxRay {
         for a in 0..3 {
             let near = self.near[a];
             let far = self.far[a];
-            let (o, inv_d) = (F8::splat(self.o[a]), F8::splat(self.inv_d[a]));
-            let tn = (node.bounds[near] - o) * inv_d;
-            let tf = (node.bounds[far] - o) * inv_d;
+            let tn = (node.bounds[near] - self.o[a]) * self.inv_d[a];
+            let tf = (node.bounds[far] - self.o[a]) * self.inv_d[a];
             // NaN (0 · ∞) gives the running value: the plane does not constrain the ray.
             t_near = tn.max_or(t_near);
             t_far = tf.min_or(t_far);
@@ -70,21 +68,22 @@ impl BoxRay {
     }
 }
 
-/// The traversal stack of entries `T` (single rays: [`entry`]s; packets: those with a ray
-/// mask). A fixed array (borrowed, so that it is built in place), spilling to the heap only
-/// for trees deeper than any real scene's.
-pub(super) struct Stack<'a, T> {
-    items: &'a mut [T; STACK_SIZE],
+/// The traversal stack: entries pack a child's entry distance (its bits, in the high half:
+/// distances are never negative, so they order like the floats) and its reference, so that
+/// sorting by distance sorts the integers. A fixed array (borrowed, so that it is built in
+/// place), spilling to the heap only for trees deeper than any real scene's.
+struct Stack<'a> {
+    items: &'a mut [u64; STACK_SIZE],
     len: usize,
-    spill: Vec<T>,
+    spill: Vec<u64>,
 }
 
 /// Entries held without spilling.
-pub(super) const STACK_SIZE: usize = 32;
+const STACK_SIZE: usize = 32;
 
-impl<'a, T: Copy> Stack<'a, T> {
+impl<'a> Stack<'a> {
     #[inline(always)]
-    pub fn new(items: &'a mut [T; STACK_SIZE]) -> Self {
+    fn new(items: &'a mut [u64; STACK_SIZE]) -> Self {
         Self {
             items,
             len: 0,
@@ -93,7 +92,7 @@ impl<'a, T: Copy> Stack<'a, T> {
     }
 
     #[inline(always)]
-    pub fn push(&mut self, entry: T) {
+    fn push(&mut self, entry: u64) {
         match self.items.get_mut(self.len) {
             Some(slot) => {
                 *slot = entry;
@@ -104,7 +103,7 @@ impl<'a, T: Copy> Stack<'a, T> {
     }
 
     #[inline(always)]
-    pub fn pop(&mut self) -> Option<T> {
+    fn pop(&mut self) -> Option<u64> {
         if !self.spill.is_empty() {
             return self.spill.pop();
         }
@@ -113,23 +112,15 @@ impl<'a, T: Copy> Stack<'a, T> {
     }
 }
 
-/// A stack entry for `child` entered at distance `t`: its bits in the high half (distances
-/// are never negative, so they order like the floats) and the reference in the low half, so
-/// that sorting by distance sorts the integers.
+/// A stack entry for `child` entered at distance `t`.
 #[inline(always)]
-pub(super) fn entry(t: f32, child: ChildRef) -> u64 {
+fn entry(t: f32, child: ChildRef) -> u64 {
     (u64::from(t.to_bits()) << 32) | u64::from(child.0)
-}
-
-/// The distance and the child of an [`entry`].
-#[inline(always)]
-pub(super) fn entry_parts(e: u64) -> (f32, ChildRef) {
-    (f32::from_bits((e >> 32) as u32), ChildRef(e as u32))
 }
 
 /// Insertion sort, largest first: at most eight entries, mostly two or three.
 #[inline(always)]
-pub(super) fn sort_descending<T: Copy + Ord>(entries: &mut [T]) {
+fn sort_descending(entries: &mut [u64]) {
     for i in 1..entries.len() {
         let e = entries[i];
         let mut j = i;
@@ -139,37 +130,6 @@ pub(super) fn sort_descending<T: Copy + Ord>(entries: &mut [T]) {
         }
         entries[j] = e;
     }
-}
-
-/// The packs of the leaf of lanes `first..first + count`, each with the leaf's lanes in it.
-#[inline(always)]
-pub(super) fn leaf_packs(first: usize, count: usize) -> impl Iterator<Item = (usize, M8)> {
-    let end = first + count;
-    (first / LANES..end.div_ceil(LANES)).map(move |p| {
-        let base = p * LANES;
-        let lanes = M8::range(first.saturating_sub(base), (end - base).min(LANES));
-        (p, lanes)
-    })
-}
-
-/// The closest hit of `tri` on the `lanes` of `pack` (pack number `p`) before `t_max`, which
-/// it then shrinks to the hit's `t`.
-#[inline(always)]
-pub(super) fn closest_in_pack(
-    tri: &PackRay,
-    pack: &TrianglePack,
-    p: usize,
-    lanes: M8,
-    t_max: &mut f32,
-) -> Option<TriangleHit> {
-    let hits = tri.intersect(pack, lanes, *t_max)?;
-    let (lane, t) = hits.t.min_lane(hits.mask)?;
-    *t_max = t;
-    Some(TriangleHit {
-        index: p * LANES + lane,
-        t,
-        b: Vec2::new(hits.b1.lane(lane), hits.b2.lane(lane)),
-    })
 }
 
 /// Traversal work over a batch of rays, for comparing builds (the trace_speed example's
@@ -190,7 +150,6 @@ pub struct TraversalStats {
 
 /// The closest triangle hit: its index (pack · 8 + lane) in [`WideBvh::ids`]' order, `t`
 /// and barycentrics.
-#[derive(Clone, Copy, Debug)]
 pub(crate) struct TriangleHit {
     pub index: usize,
     pub t: f32,
@@ -202,7 +161,7 @@ impl WideBvh {
     /// The boxes a ray meets in a node are all visited unless culled, and most of the time
     /// goes to waiting for memory on big meshes.
     #[inline(always)]
-    pub(super) fn prefetch(&self, child: ChildRef) {
+    fn prefetch(&self, child: ChildRef) {
         match child.leaf_lanes() {
             Some((first, _)) => prefetch_lines(&self.packs[first / LANES]),
             None => prefetch_lines(&self.nodes[child.0 as usize]),
@@ -210,11 +169,11 @@ impl WideBvh {
     }
 
     /// Walks the nodes whose boxes `ray` meets before the current `t_max`, calling
-    /// `leaf(pack, lanes, t_max)` on each pack of each leaf it reaches, which may shrink
-    /// `t_max` and returns whether to stop, and `visit(hit)` on each node with the children
-    /// whose boxes the ray meets (for [`WideBvh::stats`]; the queries pass a no-op, which
-    /// compiles away). With `NEAREST_FIRST`, the children of a node are visited in order of
-    /// entry distance and popped entries beyond `t_max` skipped.
+    /// `leaf(pack, lanes, t_max)` on each pack of each leaf it reaches, which may shrink `t_max` and
+    /// returns whether to stop, and `visit(hit)` on each node with the children whose boxes
+    /// the ray meets (for [`WideBvh::stats`]; the queries pass a no-op, which compiles away).
+    /// With `NEAREST_FIRST`, the children of a node are visited in order of entry distance
+    /// and popped entries beyond `t_max` skipped.
     #[inline(always)]
     fn traverse<const NEAREST_FIRST: bool>(
         &self,
@@ -230,7 +189,10 @@ impl WideBvh {
         let mut current = root;
         loop {
             if let Some((first, count)) = current.leaf_lanes() {
-                for (p, lanes) in leaf_packs(first, count) {
+                let end = first + count;
+                for p in first / LANES..end.div_ceil(LANES) {
+                    let base = p * LANES;
+                    let lanes = M8::range(first.saturating_sub(base), (end - base).min(LANES));
                     if leaf(p, lanes, &mut t_max) {
                         return;
                     }
@@ -260,9 +222,8 @@ impl WideBvh {
             }
             current = loop {
                 let Some(e) = stack.pop() else { return };
-                let (t_near, child) = entry_parts(e);
-                if !NEAREST_FIRST || t_near <= t_max {
-                    break child;
+                if !NEAREST_FIRST || f32::from_bits((e >> 32) as u32) <= t_max {
+                    break ChildRef(e as u32);
                 }
             };
         }
@@ -289,8 +250,16 @@ impl WideBvh {
             ray,
             |p, lanes, t_max| {
                 test(p);
-                if let Some(hit) = closest_in_pack(&tri, &self.packs[p], p, lanes, t_max) {
-                    best = Some(hit);
+                let Some(hits) = tri.intersect(&self.packs[p], lanes, *t_max) else {
+                    return false;
+                };
+                if let Some((lane, t)) = hits.t.min_lane(hits.mask) {
+                    *t_max = t;
+                    best = Some(TriangleHit {
+                        index: p * LANES + lane,
+                        t,
+                        b: Vec2::new(hits.b1.lane(lane), hits.b2.lane(lane)),
+                    });
                 }
                 false
             },
