@@ -5,7 +5,7 @@ pub(crate) mod load;
 
 pub use load::{default_sensor, SceneOptions, SUPPORTED_EMITTERS, SUPPORTED_SHAPES};
 
-use crate::accel::{Accel, AccelBackend, AccelError, ObvhsAccel, PACKET};
+use crate::accel::{Accel, AccelBackend, AccelError, Hit, ObvhsAccel, PACKET};
 use crate::bsdfs::Bsdf;
 use crate::emitters::{AreaEmitter, DirectionSample, Emitter};
 use crate::geometry::Geometry;
@@ -192,9 +192,16 @@ impl Scene {
     /// The closest surface hit by `ray`.
     #[inline]
     pub fn intersect(&self, ray: &Ray) -> Option<SurfaceInteraction> {
-        let hit = self.accel.closest_hit(ray)?;
+        self.accel
+            .closest_hit(ray)
+            .map(|hit| self.interaction(ray, &hit))
+    }
+
+    /// The surface interaction of `ray` at its hit `hit`.
+    #[inline]
+    fn interaction(&self, ray: &Ray, hit: &Hit) -> SurfaceInteraction {
         let shape = &self.shapes[hit.shape as usize];
-        Some(shape.geometry.interaction(ray, &hit.prim, hit.shape))
+        shape.geometry.interaction(ray, &hit.prim, hit.shape)
     }
 
     /// Whether anything blocks `ray` before `ray.t_max`.
@@ -203,27 +210,22 @@ impl Scene {
         self.accel.occluded(ray)
     }
 
-    /// [`Scene::intersect`] of a packet of at most [`PACKET`] rays: `out[i]` for `rays[i]`
-    /// (`out` is as long as `rays`).
-    ///
-    /// One ray after the other: packet traversals of the wide BVH and Embree's 16-ray
-    /// packets were measured (sixth session) to be faster on coherent camera and shadow
-    /// rays alone, but no faster or slower in the render, whose packets are incoherent after
-    /// the first bounce.
+    /// [`Scene::intersect`] of at most [`PACKET`] rays traced together: `out[i]` for
+    /// `rays[i]` (`out` is as long as `rays`).
     pub fn intersect_packet(&self, rays: &[Ray], out: &mut [Option<SurfaceInteraction>]) {
-        debug_assert!(rays.len() <= PACKET && out.len() == rays.len());
-        for (ray, si) in rays.iter().zip(out) {
-            *si = self.intersect(ray);
+        let mut hits = [None; PACKET];
+        let hits = &mut hits[..rays.len()];
+        self.accel.closest_hits(rays, hits);
+        for ((ray, hit), si) in rays.iter().zip(hits.iter()).zip(out) {
+            *si = hit.map(|hit| self.interaction(ray, &hit));
         }
     }
 
-    /// [`Scene::occluded`] of a packet of at most [`PACKET`] rays: bit `i` is set when
+    /// [`Scene::occluded`] of at most [`PACKET`] rays traced together: bit `i` is set when
     /// `rays[i]` is blocked.
+    #[inline]
     pub fn occluded_packet(&self, rays: &[Ray]) -> u32 {
-        debug_assert!(rays.len() <= PACKET);
-        rays.iter().enumerate().fold(0, |mask, (i, ray)| {
-            mask | (u32::from(self.occluded(ray)) << i)
-        })
+        self.accel.occluded_rays(rays)
     }
 
     /// The shape hit at `si`.

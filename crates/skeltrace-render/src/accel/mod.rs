@@ -33,17 +33,38 @@ pub struct Hit {
     pub prim: PrimitiveHit,
 }
 
-/// The most rays of a packet ([`Scene::intersect_packet`](crate::scene::Scene::intersect_packet),
-/// the path integrator's packets of paths).
+/// The most rays that [`Accel::closest_hits`] and [`Accel::occluded_rays`] take at once.
 pub const PACKET: usize = 16;
 
 /// An acceleration structure over all shapes of a scene.
+///
+/// The packet queries trace up to [`PACKET`] rays together (a backend may share its node
+/// fetches and traversal decisions among them); their results are those of the single-ray
+/// queries, ray by ray, except that between two hits at the very same `t` either may be
+/// returned. The default implementations loop over the single-ray queries.
 pub trait Accel: Send + Sync {
     /// The closest hit with `t` in `(0, ray.t_max)`.
     fn closest_hit(&self, ray: &Ray) -> Option<Hit>;
 
     /// Whether anything is hit with `t` in `(0, ray.t_max)`.
     fn occluded(&self, ray: &Ray) -> bool;
+
+    /// `hits[i] = closest_hit(&rays[i])` for at most [`PACKET`] rays (`hits` is as long as
+    /// `rays`).
+    fn closest_hits(&self, rays: &[Ray], hits: &mut [Option<Hit>]) {
+        debug_assert!(rays.len() <= PACKET && hits.len() == rays.len());
+        for (ray, hit) in rays.iter().zip(hits) {
+            *hit = self.closest_hit(ray);
+        }
+    }
+
+    /// Occlusion of at most [`PACKET`] rays: bit `i` is set when `rays[i]` is occluded.
+    fn occluded_rays(&self, rays: &[Ray]) -> u32 {
+        debug_assert!(rays.len() <= PACKET);
+        rays.iter().enumerate().fold(0, |mask, (i, ray)| {
+            mask | (u32::from(self.occluded(ray)) << i)
+        })
+    }
 }
 
 /// The acceleration structure backends.
