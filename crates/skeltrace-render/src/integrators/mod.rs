@@ -18,9 +18,9 @@ pub trait Integrator: Send + Sync {
     fn li(&self, scene: &Scene, ray: Ray, sampler: &mut dyn Sampler) -> Spectrum;
 
     /// `out[i]`: [`Integrator::li`] of `rays[i]` drawing from `samplers[i]`, for at most
-    /// [`PACKET`](crate::accel::PACKET) rays (all three slices are as long). An integrator may trace the paths
-    /// together; each estimate must still be the one `li` would return. By default, one
-    /// `li` after the other.
+    /// [`PACKET`](crate::accel::PACKET) rays (all three slices are as long). An integrator
+    /// may trace the paths together; each estimate must still be the one `li` would
+    /// return. By default, one `li` after the other.
     fn li_packet(
         &self,
         scene: &Scene,
