@@ -42,13 +42,14 @@ pub const PACKET: usize = 16;
 /// single-ray queries, ray by ray, except that between two hits at the very same `t` either
 /// may be returned (a backend may share node fetches and traversal decisions among them).
 /// The default implementations loop over the single-ray queries inside the backend (one
-/// dynamic call per packet, the traversal inlined in the loop): with the surface
-/// interactions built in a second loop ([`Scene::intersect_packet`](crate::scene::Scene::intersect_packet)),
-/// the Cornell box renders 12 % faster than with one `Scene::intersect` after the other
-/// (sixth session, one thread, best of 6: 0.91 s against 1.03 s). Packet traversals of the wide BVH and Embree's
-/// 16-ray packets were measured and dropped: faster on coherent camera and shadow rays
-/// alone, but no faster or slower in the render, whose packets are incoherent after the
-/// first bounce.
+/// dynamic call per packet, the traversal inlined in the loop). With the surface
+/// interactions built in a second loop
+/// ([`Scene::intersect_packet`](crate::scene::Scene::intersect_packet)), the Cornell box
+/// renders 12 % faster than with one `Scene::intersect` after the other (sixth session, one
+/// thread, best of 6: 0.91 s against 1.03 s). Packet traversals of the wide BVH and
+/// Embree's 16-ray packets were measured and dropped: faster on coherent camera and shadow
+/// rays alone, but no faster or slower in the render, whose packets are incoherent after
+/// the first bounce.
 pub trait Accel: Send + Sync {
     /// The closest hit with `t` in `(0, ray.t_max)`.
     fn closest_hit(&self, ray: &Ray) -> Option<Hit>;
