@@ -275,37 +275,45 @@ fn render_tile<R: Radiance + ?Sized>(
     let (width, height) = (camera.film.width, camera.film.height);
     let inv_size = Vec2::new(1.0 / width as f32, 1.0 / height as f32);
     let lens = camera.sensor.needs_aperture_sample();
-    let (x_end, y_end) = (rect.x0 + rect.width as i32, rect.y0 + rect.height as i32);
-    // Blocks are aligned in the full frame, so that a crop window's tiles take their
-    // pixels' samples in the full frame's order (and give its bits).
-    let aligned = |v: i32| v.div_euclid(PACKET_BLOCK) * PACKET_BLOCK;
-    let step = PACKET_BLOCK as usize;
-    for by in (aligned(rect.y0)..y_end).step_by(step) {
-        for bx in (aligned(rect.x0)..x_end).step_by(step) {
-            for y in by.max(rect.y0)..(by + PACKET_BLOCK).min(y_end) {
-                for x in bx.max(rect.x0)..(bx + PACKET_BLOCK).min(x_end) {
-                    let pixel = camera.film.pixel_index(x, y);
-                    for s in streams.samples.clone() {
-                        let mut sampler = streams.sampling.for_sample(streams.seed, pixel, s);
-                        let p = Vec2::new(x as f32, y as f32) + sampler.next_2d();
-                        // Mitsuba's aperture sample when the sensor has none to draw.
-                        let aperture = if lens {
-                            sampler.next_2d()
-                        } else {
-                            Vec2::splat(0.5)
-                        };
-                        let ray = camera.sensor.sample_ray(p * inv_size, aperture);
-                        packet.push(p, ray, sampler);
-                        if packet.rays.len() == PACKET {
-                            packet.estimate(radiance, &mut block);
-                        }
-                    }
-                }
+    for (x, y) in pixels_by_block(rect) {
+        let pixel = camera.film.pixel_index(x, y);
+        for s in streams.samples.clone() {
+            let mut sampler = streams.sampling.for_sample(streams.seed, pixel, s);
+            let p = Vec2::new(x as f32, y as f32) + sampler.next_2d();
+            // Mitsuba's aperture sample when the sensor has none to draw.
+            let aperture = if lens {
+                sampler.next_2d()
+            } else {
+                Vec2::splat(0.5)
+            };
+            let ray = camera.sensor.sample_ray(p * inv_size, aperture);
+            packet.push(p, ray, sampler);
+            if packet.rays.len() == PACKET {
+                packet.estimate(radiance, &mut block);
             }
         }
     }
     packet.estimate(radiance, &mut block);
     block
+}
+
+/// The pixels of `rect` block by block ([`PACKET_BLOCK`]² pixels, row by row in each).
+/// Blocks are aligned in the full frame, so that a crop window's tiles take their pixels'
+/// samples in the full frame's order (and give its bits).
+fn pixels_by_block(rect: PixelRect) -> impl Iterator<Item = (i32, i32)> {
+    let (x_end, y_end) = (rect.x0 + rect.width as i32, rect.y0 + rect.height as i32);
+    let aligned = |v: i32| v.div_euclid(PACKET_BLOCK) * PACKET_BLOCK;
+    let step = PACKET_BLOCK as usize;
+    let blocks = (aligned(rect.y0)..y_end).step_by(step).flat_map(move |by| {
+        (aligned(rect.x0)..x_end)
+            .step_by(step)
+            .map(move |bx| (bx, by))
+    });
+    blocks.flat_map(move |(bx, by)| {
+        (by.max(rect.y0)..(by + PACKET_BLOCK).min(y_end)).flat_map(move |y| {
+            (bx.max(rect.x0)..(bx + PACKET_BLOCK).min(x_end)).map(move |x| (x, y))
+        })
+    })
 }
 
 /// Camera samples waiting to be estimated together.
@@ -521,6 +529,27 @@ mod tests {
         }
     }
 
+    /// Block order visits every pixel of a rectangle once, whatever its offset and size.
+    #[test]
+    fn block_order_visits_each_pixel_once() {
+        for (x0, y0, width, height) in [(0, 0, 32, 32), (-3, 5, 7, 1), (13, -2, 1, 9), (2, 3, 0, 4)]
+        {
+            let rect = PixelRect {
+                x0,
+                y0,
+                width,
+                height,
+            };
+            let mut seen: Vec<(i32, i32)> = pixels_by_block(rect).collect();
+            seen.sort_unstable();
+            let mut all: Vec<(i32, i32)> = (y0..y0 + height as i32)
+                .flat_map(|y| (x0..x0 + width as i32).map(move |x| (x, y)))
+                .collect();
+            all.sort_unstable();
+            assert_eq!(seen, all, "{rect:?}");
+        }
+    }
+
     /// Passes take about `PASS_SAMPLES` samples, within the budget, and divide the
     /// checkpoint interval; time budgets render one sample per pass.
     #[test]
@@ -542,7 +571,7 @@ mod tests {
             }
             let samples = u64::from(k) * pixels;
             assert!(samples <= PASS_SAMPLES.max(pixels), "{samples} samples");
-            // As large as allowed: doubling it would overshoot something.
+            // As large as allowed: one more sample per pixel would break a bound.
             let bigger_fits = u64::from(k + 1) * pixels <= PASS_SAMPLES
                 && k < n
                 && every.is_none_or(|e| e % (k + 1) == 0);

@@ -263,11 +263,11 @@ impl<S: DirectionStrategy> PathIntegrator<S> {
         let mut packet = [Ray::new(Vec3::ZERO, Vec3::Z); PACKET];
         let mut hits = [None; PACKET];
         while live != 0 {
-            let n = gather(live, &paths, |p| p.ray, &mut lanes, &mut packet);
+            let n = gather_rays(live, &paths, &mut lanes, &mut packet);
             scene.intersect_packet(&packet[..n], &mut hits[..n]);
-            // Each step runs over the whole packet before the next: short loops whose
-            // iterations (paths) the processor overlaps, and whose virtual calls go to the
-            // same few BSDFs and emitters one after the other.
+            // Each step runs over the whole packet before the next: the shape that shading
+            // in vector lanes needs (measured level with finishing each path's vertex at
+            // once). A path's order of draws is the same either way.
             let mut scattering = [0usize; PACKET];
             let mut m = 0;
             for (k, &lane) in lanes[..n].iter().enumerate() {
@@ -310,7 +310,7 @@ impl<S: DirectionStrategy> PathIntegrator<S> {
     fn add_unblocked(
         &self,
         scene: &Scene,
-        hits: &[Option<SurfaceInteraction>],
+        hits: &[Option<SurfaceInteraction>; PACKET],
         lanes: &[usize],
         samples: &[Option<EmitterSample>; PACKET],
         paths: &mut [PathState; PACKET],
@@ -332,17 +332,16 @@ impl<S: DirectionStrategy> PathIntegrator<S> {
         }
         let blocked = scene.occluded_packet(&shadow_rays[..m]);
         for j in (0..m).filter(|j| blocked & (1 << j) == 0) {
-            let (lane, si) = (shadow_lanes[j], hits[hit_of[j]].as_ref());
-            let (Some(si), Some(sample)) = (si, &samples[lane]) else {
-                unreachable!("an emitter sample is drawn only at a surface");
-            };
+            let (lane, si) = (shadow_lanes[j], hit_at(hits, hit_of[j]));
+            let sample = samples[lane].as_ref().expect("a shadow ray has its sample");
             let bsdf = scene.shape(si).bsdf.as_ref();
             paths[lane].result += self.emitter_contribution(si, bsdf, sample);
         }
     }
 }
 
-/// The surface of a path that scatters: `add_emission` returned true only at a hit.
+/// The surface of a path that scatters (only paths at a hit do, so only they draw
+/// emitter samples).
 #[inline]
 fn hit_at(hits: &[Option<SurfaceInteraction>; PACKET], k: usize) -> &SurfaceInteraction {
     hits[k]
@@ -350,15 +349,14 @@ fn hit_at(hits: &[Option<SurfaceInteraction>; PACKET], k: usize) -> &SurfaceInte
         .expect("only paths that hit a surface scatter")
 }
 
-/// Copies `f(path)` of the live paths (bit `i` of `live` for `paths[i]`) to the front of
-/// `packet`, their indices to the front of `lanes`, and returns how many there are.
+/// Copies the next rays of the live paths (bit `i` of `live` for `paths[i]`) to the front
+/// of `packet`, their indices to the front of `lanes`, and returns how many there are.
 #[inline]
-fn gather<T: Copy>(
+fn gather_rays(
     live: u32,
     paths: &[PathState; PACKET],
-    f: impl Fn(&PathState) -> T,
     lanes: &mut [usize; PACKET],
-    packet: &mut [T; PACKET],
+    packet: &mut [Ray; PACKET],
 ) -> usize {
     let mut n = 0;
     let mut bits = live;
@@ -366,7 +364,7 @@ fn gather<T: Copy>(
         let lane = bits.trailing_zeros() as usize;
         bits &= bits - 1;
         lanes[n] = lane;
-        packet[n] = f(&paths[lane]);
+        packet[n] = paths[lane].ray;
         n += 1;
     }
     n
