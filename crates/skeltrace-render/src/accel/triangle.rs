@@ -24,14 +24,13 @@ enum Axis {
 }
 
 impl Axis {
-    /// `v` with axis `self` moved to `z`, keeping the cyclic order: a fixed swizzle per
-    /// ray instead of three indexed loads per vertex.
+    /// The source axis of each permuted axis.
     #[inline(always)]
-    fn permute(self, v: Vec3) -> Vec3 {
+    fn axes(self) -> [usize; 3] {
         match self {
-            Axis::X => v.yzx(),
-            Axis::Y => v.zxy(),
-            Axis::Z => v,
+            Axis::X => [1, 2, 0],
+            Axis::Y => [2, 0, 1],
+            Axis::Z => [0, 1, 2],
         }
     }
 
@@ -61,19 +60,22 @@ pub(crate) fn edge_f64(ax: f32, ay: f32, bx: f32, by: f32) -> f32 {
 }
 
 impl WatertightRay {
-    /// Prepares `ray`.
+    /// Prepares `ray`. The dominant axis is chosen without branches: on incoherent rays a
+    /// branch on it is mispredicted about every other ray.
+    #[inline]
     pub fn new(ray: &Ray) -> Self {
         let a = ray.d.abs();
-        let kz = if a.x > a.y && a.x > a.z {
-            Axis::X
-        } else if a.y > a.z {
-            Axis::Y
-        } else {
-            Axis::Z
+        let x_major = a.x > a.y && a.x > a.z;
+        let y_major = !x_major && a.y > a.z;
+        let kz = [Axis::Z, Axis::Y, Axis::X][usize::from(x_major) * 2 + usize::from(y_major)];
+        let axes = kz.axes();
+        let permute = |v: Vec3| {
+            let v = v.to_array();
+            Vec3::new(v[axes[0]], v[axes[1]], v[axes[2]])
         };
-        let d = kz.permute(ray.d);
+        let d = permute(ray.d);
         Self {
-            o: kz.permute(ray.o),
+            o: permute(ray.o),
             kz,
             shear: Vec3::new(-d.x / d.z, -d.y / d.z, 1.0 / d.z),
         }
@@ -82,11 +84,7 @@ impl WatertightRay {
     /// Which axes of a point become the permuted `x`, `y` and `z` (so that the permuted `p`
     /// is `(p[a[0]], p[a[1]], p[a[2]])`), for tests that permute their own data layout.
     pub(crate) fn axes(&self) -> [usize; 3] {
-        match self.kz {
-            Axis::X => [1, 2, 0],
-            Axis::Y => [2, 0, 1],
-            Axis::Z => [0, 1, 2],
-        }
+        self.kz.axes()
     }
 
     /// The permuted origin.

@@ -25,6 +25,21 @@ pub struct Mesh {
     inv_area: f32,
     /// Zero-area triangles removed, by the file parser or at construction.
     pub dropped_degenerate: usize,
+    /// Set for Mitsuba's `rectangle`, which is sampled as Mitsuba samples it.
+    parallelogram: Option<Parallelogram>,
+}
+
+/// A mesh that is one parallelogram with affine uvs (a `rectangle` under any `to_world`):
+/// uniform points are then `corner + u.x edge_u + u.y edge_v` with uv `u`, as Mitsuba's
+/// rectangle samples them, without choosing a triangle or warping into it (a square root
+/// and a table lookup at every emitter sample on the commonest area light).
+#[derive(Clone, Copy, Debug)]
+struct Parallelogram {
+    corner: Vec3,
+    edge_u: Vec3,
+    edge_v: Vec3,
+    /// The shading normal, the same all over.
+    n: Vec3,
 }
 
 impl Mesh {
@@ -101,6 +116,7 @@ impl Mesh {
             area: area_pmf.total() as f32,
             inv_area: 1.0 / area_pmf.total() as f32,
             area_pmf,
+            parallelogram: None,
         })
     }
 
@@ -124,7 +140,17 @@ impl Mesh {
             indices: vec![[0, 1, 2], [2, 3, 0]],
             degenerate_dropped: 0,
         };
-        Self::new(data, to_world, false, flip_normals)
+        let mut mesh = Self::new(data, to_world, false, flip_normals)?;
+        // Vertices 0, 1 and 3 are the corners at uv (0, 0), (1, 0) and (0, 1); the mapping
+        // is affine, so the parallelogram and its uvs are exact.
+        let [p0, p1, _, p3] = [0, 1, 2, 3].map(|i| mesh.positions[i]);
+        mesh.parallelogram = Some(Parallelogram {
+            corner: p0,
+            edge_u: p1 - p0,
+            edge_v: p3 - p0,
+            n: mesh.local_geometry(0, Vec2::ZERO).sh_n,
+        });
+        Ok(mesh)
     }
 
     /// Mitsuba's `cube`: `[-1, 1]³`, 24 vertices and 12 triangles with outward normals, each
@@ -223,6 +249,14 @@ impl Mesh {
     /// A point uniform by area: a triangle chosen in proportion to its area with `u.y`
     /// (the sample is then rescaled and reused, as Mitsuba does), and a point uniform in it.
     pub fn sample_position(&self, u: Vec2) -> PositionSample {
+        if let Some(pg) = &self.parallelogram {
+            return PositionSample {
+                p: pg.corner + pg.edge_u * u.x + pg.edge_v * u.y,
+                n: pg.n,
+                uv: u,
+                pdf: self.inv_area,
+            };
+        }
         let (i, uy) = self.area_pmf.sample_reuse(u.y);
         // Uniform point in a triangle (Mitsuba's square_to_uniform_triangle).
         let s = (1.0 - u.x).max(0.0).sqrt();
@@ -436,6 +470,42 @@ mod tests {
         }
         let flipped = Mesh::rectangle(&m, true).unwrap();
         assert!((flipped.local_geometry(0, Vec2::splat(0.3)).n + Vec3::Z).length() < 1e-6);
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(200))]
+
+        /// A rectangle's samples (taken on its parallelogram) are points of its triangles,
+        /// with the normal and uv that a hit there gets, under any affine `to_world`.
+        #[test]
+        fn rectangle_samples_are_its_surface_points(
+            m in proptest::array::uniform12(-2.0f32..2.0),
+            flip in proptest::bool::ANY,
+            u in proptest::array::uniform2(0.0f32..1.0),
+        ) {
+            let to_world = Mat4::from_cols_array(&[
+                m[0], m[1], m[2], 0.0, m[3], m[4], m[5], 0.0,
+                m[6], m[7], m[8], 0.0, m[9], m[10], m[11], 1.0,
+            ]);
+            proptest::prop_assume!(to_world.determinant().abs() > 1e-2);
+            let r = Mesh::rectangle(&to_world, flip).unwrap();
+            let s = r.sample_position(Vec2::from(u));
+            // The local point of the sample: uv maps [0, 1]² onto [-1, 1]².
+            let local = to_world.inverse().transform_point3(s.p);
+            let expected = (s.uv * 2.0 - 1.0).extend(0.0);
+            proptest::prop_assert!((local - expected).length() < 1e-3, "{local} vs {expected}");
+            // The triangle under the point, and its geometry there.
+            let (prim, b) = if s.uv.x >= s.uv.y {
+                (0, Vec2::new(s.uv.x - s.uv.y, s.uv.y))
+            } else {
+                (1, Vec2::new(s.uv.y - s.uv.x, 1.0 - s.uv.y))
+            };
+            let g = r.local_geometry(prim, b);
+            proptest::prop_assert!((g.p - s.p).length() < 1e-4 * (1.0 + g.p.length()));
+            proptest::prop_assert!((g.uv - s.uv).length() < 1e-5);
+            proptest::prop_assert!((g.sh_n - s.n).length() < 1e-6);
+            proptest::prop_assert!((s.pdf * r.surface_area() - 1.0).abs() < 1e-5);
+        }
     }
 
     #[test]
