@@ -1,6 +1,14 @@
-//! Rays, frames and colours; vectors are `glam`'s `Vec3`.
+//! Rays, frames and colours.
+//!
+//! Vectors are `glam`'s 16-byte `Vec3A` under the name `Vec3`. With the 12-byte `Vec3`, a
+//! vector handed to a virtual call (an emitter's sample, a BSDF's value) was copied as
+//! eight bytes and four and read back as four and eight, which store forwarding cannot
+//! serve: the loads waited for the stores to retire at every such call. Whole 16-byte
+//! copies forward, and the arithmetic runs in SSE lanes. Measured with one thread, CPU
+//! time, best of 5: Cornell box 0.878 → 0.739 s, Veach Ajar (with loading) 2.54 → 2.32 s.
+//! Mesh files keep `glam::Vec3` (`skeltrace_scene`) and are converted on construction.
 
-pub use glam::{Mat4, Vec2, Vec3};
+pub use glam::{Mat4, Vec2, Vec3A as Vec3};
 
 /// Linear RGB radiance, reflectance or throughput (Mitsuba's `rgb` variants).
 pub type Spectrum = Vec3;

@@ -42,9 +42,9 @@ impl ObvhsAccel {
         let obvhs_tris: Vec<Triangle> = tris
             .iter()
             .map(|t| Triangle {
-                v0: t[0].into(),
-                v1: t[1].into(),
-                v2: t[2].into(),
+                v0: t[0],
+                v1: t[1],
+                v2: t[2],
             })
             .collect();
         let bvh = build_cwbvh_from_tris(
@@ -109,7 +109,7 @@ impl ObvhsAccel {
     /// adding +0 turns -0 into +0 and leaves every other value unchanged.
     fn obvhs_ray(ray: &Ray) -> obvhs::ray::Ray {
         let d = ray.d + Vec3::ZERO;
-        obvhs::ray::Ray::new(ray.o.into(), d.into(), 0.0, ray.t_max)
+        obvhs::ray::Ray::new(ray.o, d, 0.0, ray.t_max)
     }
 }
 

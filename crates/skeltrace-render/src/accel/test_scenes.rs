@@ -30,7 +30,7 @@ pub(crate) const UNIT_TRIANGLE: [Vec3; 3] = [Vec3::ZERO, Vec3::X, Vec3::Y];
 /// A scene of one mesh, [`UNIT_TRIANGLE`].
 pub(crate) fn one_triangle_scene() -> Vec<Arc<Geometry>> {
     let data = TriangleMesh {
-        positions: UNIT_TRIANGLE.to_vec(),
+        positions: UNIT_TRIANGLE.map(glam::Vec3::from).to_vec(),
         indices: vec![[0, 1, 2]],
         ..Default::default()
     };
@@ -47,13 +47,18 @@ pub(crate) fn random_scene(seed: u64) -> Vec<Arc<Geometry>> {
     for i in 0..300u32 {
         let c = Vec3::new(r(), r(), r());
         for _ in 0..3 {
-            data.positions.push(c + 0.3 * Vec3::new(r(), r(), r()));
+            data.positions
+                .push((c + 0.3 * Vec3::new(r(), r(), r())).into());
         }
         data.indices.push([3 * i, 3 * i + 1, 3 * i + 2]);
     }
     let mesh = Mesh::new(data, &Mat4::IDENTITY, true, false).unwrap();
     let sphere = Sphere::new(Vec3::new(0.5, 0.2, -0.3), 0.4, &Mat4::IDENTITY, false).unwrap();
-    let disk = Disk::new(&Mat4::from_translation(Vec3::new(-1.0, 0.5, 0.0)), false).unwrap();
+    let disk = Disk::new(
+        &Mat4::from_translation(glam::Vec3::new(-1.0, 0.5, 0.0)),
+        false,
+    )
+    .unwrap();
     let (p0, p1) = (Vec3::new(-0.5, -1.5, 0.8), Vec3::new(0.7, 1.2, -0.4));
     let cylinder = Cylinder::new(p0, p1, 0.35, &Mat4::IDENTITY, false).unwrap();
     vec![
@@ -62,7 +67,7 @@ pub(crate) fn random_scene(seed: u64) -> Vec<Arc<Geometry>> {
         Arc::new(Geometry::Disk(disk)),
         Arc::new(Geometry::Cylinder(cylinder)),
         Arc::new(Geometry::Mesh(
-            Mesh::cube(&Mat4::from_scale(Vec3::splat(3.0)), false).unwrap(),
+            Mesh::cube(&Mat4::from_scale(glam::Vec3::splat(3.0)), false).unwrap(),
         )),
     ]
 }

@@ -149,7 +149,7 @@ pub(super) fn albedo_quadrature(bsdf: &dyn Bsdf, wo: Vec3, alpha: f32) -> Vec3 {
         }
     }
     let cell = (half_pi / n_tau as f64) * (2.0 * std::f64::consts::PI / n_phi as f64);
-    (sum * cell).as_vec3()
+    (sum * cell).as_vec3().into()
 }
 
 // ------------------------------------------------------------------------------------------
@@ -268,9 +268,9 @@ pub(super) fn testdata() -> std::path::PathBuf {
 
 /// The `to_uv` of the reference script: translate(0.3, −0.2) · rotate_z(30°) · scale(2, 3).
 fn reference_to_uv() -> glam::Mat4 {
-    glam::Mat4::from_translation(Vec3::new(0.3, -0.2, 0.0))
+    glam::Mat4::from_translation(glam::Vec3::new(0.3, -0.2, 0.0))
         * glam::Mat4::from_rotation_z(30f32.to_radians())
-        * glam::Mat4::from_scale(Vec3::new(2.0, 3.0, 1.0))
+        * glam::Mat4::from_scale(glam::Vec3::new(2.0, 3.0, 1.0))
 }
 
 /// A scene object from the reference file's description of a Mitsuba plugin: nested

@@ -28,7 +28,7 @@ impl SpotEmitter {
             return Err("to_world must be invertible".into());
         }
         Ok(Self {
-            position: to_world.transform_point3(Vec3::ZERO),
+            position: to_world.transform_point3a(Vec3::ZERO),
             to_local,
             intensity,
             falloff,

@@ -75,7 +75,7 @@ fn check_area(what: &str, geometry: Geometry, two_sided: bool, ref_p: Vec3) {
 fn area_emitter_on_a_rectangle_samples_its_density() {
     // Large and close, so that most of the density is away from its discontinuous edge
     // (which the harness's per-bin integration resolves only approximately).
-    let m = Mat4::from_rotation_x(0.4) * Mat4::from_scale(Vec3::new(3.0, 2.0, 1.0));
+    let m = Mat4::from_rotation_x(0.4) * Mat4::from_scale(glam::Vec3::new(3.0, 2.0, 1.0));
     let rect = Geometry::Mesh(Mesh::rectangle(&m, false).unwrap());
     check_area("rectangle", rect, false, Vec3::new(0.3, -0.2, 0.6));
 }
@@ -118,7 +118,7 @@ fn area_emitter_on_a_cylinder_samples_by_area() {
 
 #[test]
 fn two_sided_area_emitter_on_a_disk_samples_its_density() {
-    let m = Mat4::from_translation(Vec3::new(0.0, 0.5, 0.0)) * Mat4::from_rotation_y(1.2);
+    let m = Mat4::from_translation(glam::Vec3::new(0.0, 0.5, 0.0)) * Mat4::from_rotation_y(1.2);
     let d = Disk::new(&m, false).unwrap();
     // The reference point is behind the disk's normal: only a two-sided light reaches it.
     let behind = Vec3::new(-1.0, 0.3, 0.0);
@@ -227,7 +227,7 @@ fn envmap_follows_mitsuba_orientation() {
     // A rotation of the map rotates its directions.
     let r = Mat4::from_rotation_y(1.0);
     let rotated = EnvironmentMap::new(w, h, &pixels, 1.0, &r).unwrap();
-    let rd = r.transform_vector3(d);
+    let rd = r.transform_vector3a(d);
     assert!((rotated.eval(Vec3::ZERO, -rd) - Vec3::new(1.0, 2.0, 3.0)).length() < 1e-3);
 }
 
@@ -248,8 +248,8 @@ fn irradiance(e: &dyn Emitter, p: Vec3, n: Vec3, samples: usize) -> Stats {
 fn irradiance_matches_closed_forms() {
     // Disk of radius R at height h facing the point: E = L π R² / (h² + R²).
     let (r, h, l) = (0.7f32, 1.3f32, 2.0f32);
-    let m = Mat4::from_translation(Vec3::new(0.0, 0.0, h))
-        * Mat4::from_scale(Vec3::splat(r))
+    let m = Mat4::from_translation(glam::Vec3::new(0.0, 0.0, h))
+        * Mat4::from_scale(glam::Vec3::splat(r))
         * Mat4::from_rotation_x(PI);
     let scene = lit_shape(Geometry::Disk(Disk::new(&m, false).unwrap()), false);
     let e = irradiance(scene.emitters()[0].as_ref(), Vec3::ZERO, Vec3::Z, 40_000);
@@ -328,7 +328,8 @@ fn spot_falloff_is_mitsubas_curve() {
 #[test]
 fn spot_light_shines_along_its_axis_with_the_inverse_square_law() {
     // At (0, 0, 2), aimed down −z by a rotation about x.
-    let to_world = Mat4::from_translation(Vec3::new(0.0, 0.0, 2.0)) * Mat4::from_rotation_x(PI);
+    let to_world =
+        Mat4::from_translation(glam::Vec3::new(0.0, 0.0, 2.0)) * Mat4::from_rotation_x(PI);
     let falloff = SpotFalloff::new(30.0, Some(10.0)).unwrap();
     let e = SpotEmitter::new(&to_world, Spectrum::new(4.0, 2.0, 1.0), falloff).unwrap();
     let (ds, w) = e.sample_direction(Vec3::ZERO, Vec2::ZERO).unwrap();

@@ -11,7 +11,7 @@
 
 use super::{LocalGeometry, PositionSample};
 use crate::math::{Frame, Mat4, Ray, Vec2, Vec3};
-use glam::{DVec3, Mat3};
+use glam::{DVec3, Mat3A as Mat3};
 use std::f32::consts::TAU;
 
 /// A cylinder in world space.
@@ -70,7 +70,7 @@ impl Cylinder {
             return Err("to_world must be invertible".into());
         }
         Ok(Self {
-            origin: to_world.transform_point3(p0),
+            origin: to_world.transform_point3a(p0),
             rotation,
             radius,
             length,
@@ -218,7 +218,7 @@ mod tests {
             ([-2.0, 2.0, 3.0], -0.5, None),
         ];
         for (scale, z, want) in cases {
-            let m = Mat4::from_scale(Vec3::from_array(scale));
+            let m = Mat4::from_scale(glam::Vec3::from_array(scale));
             let c = Cylinder::new(Vec3::ZERO, Vec3::Z, 1.0, &m, false).unwrap();
             let ray = Ray::new(Vec3::new(3.0, 0.2 * scale[0].abs(), z), -Vec3::X);
             let got = c.intersect(&ray).map(|t| c.local_geometry(ray.at(t)));
@@ -242,10 +242,10 @@ mod tests {
         assert!(err(Cylinder::new(Vec3::ZERO, Vec3::Z, -1.0, &m, false)).contains("radius"));
         assert!(err(Cylinder::new(Vec3::ZERO, Vec3::Z, 0.0, &m, false)).contains("radius"));
         assert!(err(Cylinder::new(Vec3::Z, Vec3::Z, 1.0, &m, false)).contains("distinct"));
-        let across = Mat4::from_scale(Vec3::new(1.0, 2.0, 1.0));
+        let across = Mat4::from_scale(glam::Vec3::new(1.0, 2.0, 1.0));
         assert!(err(Cylinder::new(Vec3::ZERO, Vec3::Z, 1.0, &across, false)).contains("uniform"));
         // A scale along the axis only stretches the tube.
-        let along = Mat4::from_scale(Vec3::new(2.0, 2.0, 5.0));
+        let along = Mat4::from_scale(glam::Vec3::new(2.0, 2.0, 5.0));
         let c = Cylinder::new(Vec3::ZERO, Vec3::Z, 1.0, &along, false).unwrap();
         assert!((c.surface_area() - TAU * 2.0 * 5.0).abs() < 1e-4);
     }
@@ -284,11 +284,11 @@ mod tests {
             t_max in prop_oneof![Just(f32::INFINITY), 0.5f32..6.0],
         ) {
             prop_assume!((p1 - p0).length() > 0.2 && d.length() > 0.1);
-            let m = Mat4::from_translation(shift)
-                * Mat4::from_axis_angle(Vec3::new(1.0, 2.0, -0.5).normalize(), angle)
-                * Mat4::from_scale(Vec3::splat(scale));
+            let m = Mat4::from_translation(glam::Vec3::from(shift))
+                * Mat4::from_axis_angle(glam::Vec3::new(1.0, 2.0, -0.5).normalize(), angle)
+                * Mat4::from_scale(glam::Vec3::splat(scale));
             let c = Cylinder::new(p0, p1, r, &m, false).unwrap();
-            let (w0, w1) = (m.transform_point3(p0).as_dvec3(), m.transform_point3(p1).as_dvec3());
+            let (w0, w1) = (m.transform_point3a(p0).as_dvec3(), m.transform_point3a(p1).as_dvec3());
             let tube = Implicit { p0: w0, axis: w1 - w0, r: (r * scale) as f64 };
             let ray = Ray { o, d: d.normalize(), t_max };
             let at = |t: f64| ray.o.as_dvec3() + t * ray.d.as_dvec3();

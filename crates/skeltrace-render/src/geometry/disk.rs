@@ -62,7 +62,7 @@ impl Disk {
     /// Uniform point (Shirley–Chiu concentric mapping, as Mitsuba).
     pub fn sample_position(&self, u: Vec2) -> PositionSample {
         let q = concentric_disk(u);
-        let g = self.local_geometry(transform_point(&self.to_world, q.extend(0.0)));
+        let g = self.local_geometry(transform_point(&self.to_world, Vec3::new(q.x, q.y, 0.0)));
         PositionSample {
             p: g.p,
             n: g.n,

@@ -4,6 +4,8 @@ use super::transform::{transform_normal, transform_point};
 use super::{face_forward, LocalGeometry, PositionSample};
 use crate::emitters::AliasTable;
 use crate::math::{Frame, Mat4, Vec2, Vec3};
+/// The vector type of mesh files (`skeltrace_scene`), converted on construction.
+type FileVec3 = glam::Vec3;
 use skeltrace_scene::TriangleMesh;
 
 /// A world-space triangle mesh with an area distribution for uniform point sampling.
@@ -67,7 +69,7 @@ impl Mesh {
         validate_attributes(&positions, normals.as_deref(), uvs.as_deref(), &indices)?;
         let positions: Vec<Vec3> = positions
             .iter()
-            .map(|&p| transform_point(to_world, p))
+            .map(|&p| transform_point(to_world, p.into()))
             .collect();
         if let Some(i) = positions.iter().position(|p| !p.is_finite()) {
             return Err(format!("vertex {i} is not finite after to_world"));
@@ -84,7 +86,10 @@ impl Mesh {
             None
         } else {
             Some(match normals {
-                Some(ns) => ns.iter().map(|&n| transform_normal(to_world, n)).collect(),
+                Some(ns) => ns
+                    .iter()
+                    .map(|&n| transform_normal(to_world, n.into()))
+                    .collect(),
                 None => vertex_normals(&positions, &indices),
             })
         };
@@ -124,10 +129,10 @@ impl Mesh {
     /// `uv = ((x + 1) / 2, (y + 1) / 2)`, then `to_world`.
     pub fn rectangle(to_world: &Mat4, flip_normals: bool) -> Result<Self, String> {
         let positions = vec![
-            Vec3::new(-1.0, -1.0, 0.0),
-            Vec3::new(1.0, -1.0, 0.0),
-            Vec3::new(1.0, 1.0, 0.0),
-            Vec3::new(-1.0, 1.0, 0.0),
+            FileVec3::new(-1.0, -1.0, 0.0),
+            FileVec3::new(1.0, -1.0, 0.0),
+            FileVec3::new(1.0, 1.0, 0.0),
+            FileVec3::new(-1.0, 1.0, 0.0),
         ];
         let uvs = positions
             .iter()
@@ -135,7 +140,7 @@ impl Mesh {
             .collect();
         let data = TriangleMesh {
             positions,
-            normals: Some(vec![Vec3::Z; 4]),
+            normals: Some(vec![FileVec3::Z; 4]),
             uvs: Some(uvs),
             indices: vec![[0, 1, 2], [2, 3, 0]],
             degenerate_dropped: 0,
@@ -157,9 +162,9 @@ impl Mesh {
     /// face mapped onto `[0, 1]²` exactly as Mitsuba 3's cube plugin does, then `to_world`.
     pub fn cube(to_world: &Mat4, flip_normals: bool) -> Result<Self, String> {
         // Faces in Mitsuba's vertex order: -y, +y, +x, +z, -x, -z; four corners each.
-        const FACES: [(Vec3, [[f32; 3]; 4]); 6] = [
+        const FACES: [(FileVec3, [[f32; 3]; 4]); 6] = [
             (
-                Vec3::NEG_Y,
+                FileVec3::NEG_Y,
                 [
                     [1., -1., -1.],
                     [1., -1., 1.],
@@ -168,19 +173,19 @@ impl Mesh {
                 ],
             ),
             (
-                Vec3::Y,
+                FileVec3::Y,
                 [[1., 1., -1.], [-1., 1., -1.], [-1., 1., 1.], [1., 1., 1.]],
             ),
             (
-                Vec3::X,
+                FileVec3::X,
                 [[1., -1., -1.], [1., 1., -1.], [1., 1., 1.], [1., -1., 1.]],
             ),
             (
-                Vec3::Z,
+                FileVec3::Z,
                 [[1., -1., 1.], [1., 1., 1.], [-1., 1., 1.], [-1., -1., 1.]],
             ),
             (
-                Vec3::NEG_X,
+                FileVec3::NEG_X,
                 [
                     [-1., -1., 1.],
                     [-1., 1., 1.],
@@ -189,7 +194,7 @@ impl Mesh {
                 ],
             ),
             (
-                Vec3::NEG_Z,
+                FileVec3::NEG_Z,
                 [
                     [1., 1., -1.],
                     [1., -1., -1.],
@@ -204,7 +209,7 @@ impl Mesh {
         for (f, (n, corners)) in FACES.iter().enumerate() {
             let base = 4 * f as u32;
             for (c, uv) in corners.iter().zip(CORNER_UVS) {
-                data.positions.push(Vec3::from(*c));
+                data.positions.push(FileVec3::from(*c));
                 normals.push(*n);
                 uvs.push(Vec2::from(uv));
             }
@@ -386,8 +391,8 @@ fn triangle_area(positions: &[Vec3], t: &[u32; 3]) -> f32 {
 
 /// Checks indices, attribute counts and finiteness before anything is transformed.
 fn validate_attributes(
-    positions: &[Vec3],
-    normals: Option<&[Vec3]>,
+    positions: &[FileVec3],
+    normals: Option<&[FileVec3]>,
     uvs: Option<&[Vec2]>,
     indices: &[[u32; 3]],
 ) -> Result<(), String> {
@@ -447,7 +452,12 @@ mod tests {
 
     fn unit_square() -> TriangleMesh {
         TriangleMesh {
-            positions: vec![Vec3::ZERO, Vec3::X, Vec3::new(1.0, 1.0, 0.0), Vec3::Y],
+            positions: vec![
+                FileVec3::ZERO,
+                FileVec3::X,
+                FileVec3::new(1.0, 1.0, 0.0),
+                FileVec3::Y,
+            ],
             normals: None,
             uvs: None,
             indices: vec![[0, 1, 2], [0, 2, 3]],
@@ -457,7 +467,7 @@ mod tests {
 
     #[test]
     fn rectangle_matches_mitsuba_parameterisation() {
-        let m = Mat4::from_scale(Vec3::new(2.0, 3.0, 1.0));
+        let m = Mat4::from_scale(glam::Vec3::new(2.0, 3.0, 1.0));
         let r = Mesh::rectangle(&m, false).unwrap();
         assert!((r.surface_area() - 24.0).abs() < 1e-5);
         for prim in 0..2 {
@@ -491,8 +501,8 @@ mod tests {
             let r = Mesh::rectangle(&to_world, flip).unwrap();
             let s = r.sample_position(Vec2::from(u));
             // The local point of the sample: uv maps [0, 1]² onto [-1, 1]².
-            let local = to_world.inverse().transform_point3(s.p);
-            let expected = (s.uv * 2.0 - 1.0).extend(0.0);
+            let local = to_world.inverse().transform_point3a(s.p);
+            let expected = Vec3::from((s.uv * 2.0 - 1.0).extend(0.0));
             proptest::prop_assert!((local - expected).length() < 1e-3, "{local} vs {expected}");
             // The triangle under the point, and its geometry there.
             let (prim, b) = if s.uv.x >= s.uv.y {
@@ -528,12 +538,12 @@ mod tests {
         // Two triangles of areas 1 and 3: the second should get 3/4 of the samples.
         let data = TriangleMesh {
             positions: vec![
-                Vec3::ZERO,
-                Vec3::new(2.0, 0.0, 0.0),
-                Vec3::new(0.0, 1.0, 0.0),
-                Vec3::new(10.0, 0.0, 0.0),
-                Vec3::new(12.0, 0.0, 0.0),
-                Vec3::new(10.0, 3.0, 0.0),
+                FileVec3::ZERO,
+                FileVec3::new(2.0, 0.0, 0.0),
+                FileVec3::new(0.0, 1.0, 0.0),
+                FileVec3::new(10.0, 0.0, 0.0),
+                FileVec3::new(12.0, 0.0, 0.0),
+                FileVec3::new(10.0, 3.0, 0.0),
             ],
             indices: vec![[0, 1, 2], [3, 4, 5]],
             ..Default::default()
@@ -563,7 +573,12 @@ mod tests {
         let err = Mesh::new(out, &Mat4::IDENTITY, false, false).unwrap_err();
         assert!(err.contains("triangle 1 uses vertex 7"), "{err}");
         let mut flat = unit_square();
-        flat.positions = vec![Vec3::ZERO, Vec3::X, Vec3::new(2.0, 0.0, 0.0), Vec3::X * 3.0];
+        flat.positions = vec![
+            FileVec3::ZERO,
+            FileVec3::X,
+            FileVec3::new(2.0, 0.0, 0.0),
+            FileVec3::X * 3.0,
+        ];
         let err = Mesh::new(flat, &Mat4::IDENTITY, false, false).unwrap_err();
         assert!(err.contains("zero area"), "{err}");
         let mut one_flat = unit_square();
@@ -606,7 +621,7 @@ mod tests {
     fn only_triangles_with_equal_vertex_normals_are_flat() {
         let curved = Mesh::new(
             TriangleMesh {
-                normals: Some(vec![Vec3::Z, Vec3::X, Vec3::Z, Vec3::Z]),
+                normals: Some(vec![FileVec3::Z, FileVec3::X, FileVec3::Z, FileVec3::Z]),
                 ..unit_square()
             },
             &Mat4::IDENTITY,

@@ -109,26 +109,22 @@ impl Geometry {
     /// every hit, and inlining lets the compiler fold it into the integrator's bounce.
     #[inline(always)]
     pub fn interaction(&self, ray: &Ray, hit: &PrimitiveHit, shape: u32) -> SurfaceInteraction {
-        let local = match self {
-            Geometry::Mesh(m) => m.local_geometry(hit.prim, hit.b),
-            Geometry::Sphere(s) => s.local_geometry(ray.at(hit.t)),
-            Geometry::Disk(d) => d.local_geometry(ray.at(hit.t)),
-            Geometry::Cylinder(c) => c.local_geometry(ray.at(hit.t)),
-        };
-        let sh_frame = local
-            .sh_frame
-            .unwrap_or_else(|| Frame::from_normal(local.sh_n));
-        SurfaceInteraction {
-            p: local.p,
-            t: hit.t,
-            n: local.n,
-            sh_frame,
-            uv: local.uv,
-            dp_du: local.dp_du,
-            dp_dv: local.dp_dv,
-            wi: sh_frame.to_local(-ray.d),
-            shape,
-            prim: hit.prim,
+        // Each arm finishes its own interaction: merging the arms' local geometry first put
+        // it on the stack, and reading its frame back field by field from the wider copies
+        // stalled store forwarding (a third of this function's time on the Cornell box).
+        match self {
+            Geometry::Mesh(m) => {
+                local_to_interaction(m.local_geometry(hit.prim, hit.b), ray, hit, shape)
+            }
+            Geometry::Sphere(s) => {
+                local_to_interaction(s.local_geometry(ray.at(hit.t)), ray, hit, shape)
+            }
+            Geometry::Disk(d) => {
+                local_to_interaction(d.local_geometry(ray.at(hit.t)), ray, hit, shape)
+            }
+            Geometry::Cylinder(c) => {
+                local_to_interaction(c.local_geometry(ray.at(hit.t)), ray, hit, shape)
+            }
         }
     }
 
@@ -190,6 +186,31 @@ pub(crate) struct LocalGeometry {
     pub sh_frame: Option<Frame>,
 }
 
+/// The surface interaction at `local`, hit by `ray` at `hit` on shape `shape`.
+#[inline(always)]
+fn local_to_interaction(
+    local: LocalGeometry,
+    ray: &Ray,
+    hit: &PrimitiveHit,
+    shape: u32,
+) -> SurfaceInteraction {
+    let sh_frame = local
+        .sh_frame
+        .unwrap_or_else(|| Frame::from_normal(local.sh_n));
+    SurfaceInteraction {
+        p: local.p,
+        t: hit.t,
+        n: local.n,
+        sh_frame,
+        uv: local.uv,
+        dp_du: local.dp_du,
+        dp_dv: local.dp_dv,
+        wi: sh_frame.to_local(-ray.d),
+        shape,
+        prim: hit.prim,
+    }
+}
+
 /// An area density at `p` (normal `n`) as a solid-angle density at `ref_p`:
 /// `pdf_area · dist² / cos θ` with `cos θ = |n·to| / dist`, computed as
 /// `pdf_area · dist² · dist / |n·to|`, one division instead of two (it runs at every emitter
@@ -225,9 +246,9 @@ mod tests {
     fn motion(axis: [f32; 3], angle: f32, s: f32, t: [f32; 3]) -> Mat4 {
         let axis = Vec3::from_array(axis).normalize_or(Vec3::Z);
         Mat4::from_scale_rotation_translation(
-            Vec3::splat(s),
-            Quat::from_axis_angle(axis, angle),
-            Vec3::from_array(t),
+            glam::Vec3::splat(s),
+            Quat::from_axis_angle(axis.into(), angle),
+            glam::Vec3::from_array(t),
         )
     }
 
@@ -316,7 +337,7 @@ mod tests {
             let (e0, e1) = (positions[1] - positions[0], positions[2] - positions[0]);
             prop_assume!(e0.cross(e1).length() > 0.05);
             let data = TriangleMesh {
-                positions,
+                positions: positions.iter().map(|&p| p.into()).collect(),
                 normals: None,
                 uvs: Some(uvs.to_vec()),
                 indices: vec![[0, 1, 2]],
@@ -331,7 +352,7 @@ mod tests {
     /// `coordinate_system` of the face normal, before `flip_normals`.
     #[test]
     fn mesh_without_usable_uvs_uses_mitsubas_stand_in() {
-        let positions = vec![
+        let positions = [
             Vec3::ZERO,
             Vec3::new(2.0, 0.0, 1.0),
             Vec3::new(0.0, 1.0, 0.0),
@@ -346,7 +367,7 @@ mod tests {
             (Some(vec![Vec2::ZERO, Vec2::ONE, Vec2::splat(2.0)]), false),
         ] {
             let data = TriangleMesh {
-                positions: positions.clone(),
+                positions: positions.iter().map(|&p| p.into()).collect(),
                 normals: None,
                 uvs,
                 indices: vec![[0, 1, 2]],

@@ -150,9 +150,9 @@ fn next_event_estimation_converges_to_bsdf_sampling() {
         Arc::new(Lambert(Vec3::splat(0.5))),
         None,
     );
-    let lamp = Mat4::from_translation(Vec3::new(0.0, 0.99, 0.0))
+    let lamp = Mat4::from_translation(glam::Vec3::new(0.0, 0.99, 0.0))
         * Mat4::from_rotation_x(std::f32::consts::FRAC_PI_2)
-        * Mat4::from_scale(Vec3::splat(0.3));
+        * Mat4::from_scale(glam::Vec3::splat(0.3));
     let light = AreaLight {
         radiance: Vec3::splat(5.0),
         two_sided: false,
@@ -319,8 +319,8 @@ fn hidden_emitters_are_black_to_the_camera_but_still_light_the_scene() {
 /// and a sphere, under a constant sky.
 fn lamp_and_sky_scene() -> Scene {
     let mut b = SceneBuilder::new();
-    let ground =
-        Mat4::from_rotation_x(-std::f32::consts::FRAC_PI_2) * Mat4::from_scale(Vec3::splat(2.0));
+    let ground = Mat4::from_rotation_x(-std::f32::consts::FRAC_PI_2)
+        * Mat4::from_scale(glam::Vec3::splat(2.0));
     b.add_shape(
         Geometry::Mesh(Mesh::rectangle(&ground, false).unwrap()),
         Arc::new(Lambert(Vec3::splat(0.6))),
@@ -332,9 +332,9 @@ fn lamp_and_sky_scene() -> Scene {
         Arc::new(Lambert(Vec3::splat(0.8))),
         None,
     );
-    let lamp = Mat4::from_translation(Vec3::new(-0.3, 1.5, 0.0))
+    let lamp = Mat4::from_translation(glam::Vec3::new(-0.3, 1.5, 0.0))
         * Mat4::from_rotation_x(std::f32::consts::FRAC_PI_2)
-        * Mat4::from_scale(Vec3::splat(0.4));
+        * Mat4::from_scale(glam::Vec3::splat(0.4));
     let light = AreaLight {
         radiance: Vec3::splat(4.0),
         two_sided: false,

@@ -460,7 +460,7 @@ impl Loader<'_> {
                 let intensity = obj.rgb("intensity")?.unwrap_or([1.0; 3]);
                 let position = match obj.vector("position")? {
                     Some(p) => Vec3::new(p[0] as f32, p[1] as f32, p[2] as f32),
-                    None => obj.transform("to_world")?.transform_point3(Vec3::ZERO),
+                    None => obj.transform("to_world")?.transform_point3a(Vec3::ZERO),
                 };
                 Arc::new(PointEmitter::new(position, Vec3::from(intensity)))
             }
@@ -527,7 +527,7 @@ impl Loader<'_> {
             }
             point_or(obj, "direction", Vec3::Z)?
         } else {
-            obj.transform("to_world")?.transform_vector3(Vec3::Z)
+            obj.transform("to_world")?.transform_vector3a(Vec3::Z)
         };
         DirectionalEmitter::new(direction, Vec3::from(irradiance)).map_err(|e| obj.error(e))
     }

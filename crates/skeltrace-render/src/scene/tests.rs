@@ -211,8 +211,8 @@ fn a_bare_obj_becomes_a_lit_scene_with_a_camera() {
     let (lo, hi) = scene.bounds();
     let centre = (lo + hi) * 0.5;
     // The camera looks (local +z) at the centre of the bounds from outside them.
-    let origin = m.transform_point3(Vec3::ZERO);
-    let dir = m.transform_vector3(Vec3::Z).normalize();
+    let origin = m.transform_point3a(Vec3::ZERO);
+    let dir = m.transform_vector3a(Vec3::Z).normalize();
     assert!((centre - origin).normalize().dot(dir) > 0.9999);
     assert!(origin.cmplt(lo).any() || origin.cmpgt(hi).any());
 }
@@ -284,7 +284,7 @@ fn envmaps_load_from_image_files_with_scale_and_rotation() {
         theta.cos(),
         -theta.sin() * phi.cos(),
     );
-    let d = Mat4::from_rotation_y(std::f32::consts::FRAC_PI_2).transform_vector3(local);
+    let d = Mat4::from_rotation_y(std::f32::consts::FRAC_PI_2).transform_vector3a(local);
     assert!((env.eval(Vec3::ZERO, -d) - Vec3::new(2.0, 1.0, 0.5)).length() < 1e-3);
     std::fs::remove_dir_all(&dir).unwrap();
     let missing = r#"<scene version="3.0.0"><emitter type="envmap"><string name="filename" value="none.exr"/></emitter></scene>"#;

@@ -26,7 +26,7 @@ impl OrthographicSensor {
     pub fn new(to_world: Mat4, aspect: f32, near_clip: f32, far_clip: f32) -> Self {
         Self {
             to_world,
-            d: to_world.transform_vector3(Vec3::Z).normalize(),
+            d: to_world.transform_vector3a(Vec3::Z).normalize(),
             aspect,
             near_clip,
             far_clip,
@@ -63,7 +63,7 @@ impl OrthographicSensor {
         Ray {
             o: self
                 .to_world
-                .transform_point3(Vec3::new(x, y, self.near_clip)),
+                .transform_point3a(Vec3::new(x, y, self.near_clip)),
             d: self.d,
             t_max: self.far_clip - self.near_clip,
         }
@@ -89,10 +89,13 @@ mod tests {
             let view = Vec3::new(u() - 0.5, u() - 0.5, u() - 0.5).normalize();
             let rigid = look_at(origin, origin + view, Vec3::new(u() - 0.5, 1.0, u() - 0.5));
             let (sx, sy, sz) = (0.1 + 5.0 * u(), 0.1 + 5.0 * u(), 0.2 + 2.0 * u());
-            let to_world = rigid * Mat4::from_scale(Vec3::new(sx, sy, sz));
+            let to_world = rigid * Mat4::from_scale(glam::Vec3::new(sx, sy, sz));
             let (aspect, near) = (0.4 + 2.0 * u(), 0.01 + u());
             let cam = OrthographicSensor::new(to_world, aspect, near, 100.0);
-            let (left, up) = (rigid.x_axis.truncate(), rigid.y_axis.truncate());
+            let (left, up) = (
+                Vec3::from(rigid.x_axis.truncate()),
+                Vec3::from(rigid.y_axis.truncate()),
+            );
             let top_left = origin + view * (near * sz) + left * sx + up * (sy / aspect);
             for _ in 0..50 {
                 let pos = Vec2::new(u(), u());

@@ -153,8 +153,8 @@ impl PerspectiveSensor {
     pub fn sample_ray(&self, film_pos: Vec2) -> Ray {
         let d_cam = self.image_plane_point(film_pos).normalize();
         let inv_z = 1.0 / d_cam.z;
-        let d = self.to_world.transform_vector3(d_cam).normalize();
-        let o = self.to_world.w_axis.truncate() + d * (self.near_clip * inv_z);
+        let d = self.to_world.transform_vector3a(d_cam).normalize();
+        let o = Vec3::from(self.to_world.w_axis.truncate()) + d * (self.near_clip * inv_z);
         Ray {
             o,
             d,
@@ -184,7 +184,7 @@ impl PerspectiveSensor {
 
     /// The camera's position, world space.
     pub fn position(&self) -> Vec3 {
-        self.to_world.w_axis.truncate()
+        Vec3::from(self.to_world.w_axis.truncate())
     }
 }
 
@@ -203,7 +203,7 @@ mod tests {
     /// Projects a world point to normalised film coordinates: the inverse of `sample_ray`,
     /// written independently from the pinhole model (film right = camera −x, down = −y).
     fn project(cam: &PerspectiveSensor, p: Vec3) -> Vec2 {
-        let q = cam.to_world.inverse().transform_point3(p);
+        let q = cam.to_world.inverse().transform_point3a(p);
         let (u, v) = (q.x / q.z, q.y / q.z);
         Vec2::new(
             0.5 * (1.0 - u / cam.tan_half_fov_x),

@@ -77,8 +77,8 @@ impl ThinLensSensor {
         let inv_z = 1.0 / d_cam.z;
         let to_world = self.pinhole.camera_to_world();
         let (near_clip, far_clip) = self.pinhole.clip_range();
-        let d = to_world.transform_vector3(d_cam).normalize();
-        let o = to_world.transform_point3(lens) + d * (near_clip * inv_z);
+        let d = to_world.transform_vector3a(d_cam).normalize();
+        let o = to_world.transform_point3a(lens) + d * (near_clip * inv_z);
         Ray {
             o,
             d,

@@ -2,7 +2,7 @@
 
 use super::Texture;
 use crate::interaction::SurfaceInteraction;
-use crate::math::{Spectrum, Vec3};
+use crate::math::Spectrum;
 
 /// A uniform texture.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -17,7 +17,7 @@ impl Texture for ConstantTexture {
     /// (what a `<float>` becomes) gives its value exactly.
     #[inline]
     fn eval_1(&self, _si: &SurfaceInteraction) -> f32 {
-        let Vec3 { x, y, z } = self.0;
+        let [x, y, z] = self.0.to_array();
         if x == y && y == z {
             x
         } else {
