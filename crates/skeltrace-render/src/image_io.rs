@@ -1,9 +1,10 @@
 //! Reading and writing RGB images: textures, environment maps and rendered films.
 //!
-//! Pixels are stored as linear RGB floats, row 0 at the top of the image. 8- and 16-bit files
-//! (PNG, JPEG) are taken to be sRGB-encoded and are decoded to linear unless the caller asks for
-//! the raw values (Mitsuba's `raw` texture flag); floating-point files (OpenEXR, Radiance HDR)
-//! are linear already. Writers go through a temporary file in the destination directory that
+//! Pixels are stored as linear RGB floats, row 0 at the top of the image, or, for textures read
+//! from 8-bit files, as each channel's byte and a table of the 256 values they stand for. 8- and
+//! 16-bit files (PNG, JPEG) are taken to be sRGB-encoded and are decoded to linear unless the
+//! caller asks for the raw values (Mitsuba's `raw` texture flag); floating-point files
+//! (OpenEXR, Radiance HDR) are linear already. Writers go through a temporary file in the destination directory that
 //! is renamed into place, so a failed write never leaves a half-written image behind.
 
 use std::path::{Path, PathBuf};
@@ -90,62 +91,192 @@ pub fn linear_to_srgb(v: f32) -> f32 {
     }
 }
 
+/// An 8-bit image held as its codes: each channel of each pixel is a byte indexing one table
+/// of 256 values, a quarter of the memory of float pixels. Texture lookups land at random
+/// places of large images, so their cost is cache misses, which this cuts.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PalettedImage {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// The value of every code: sRGB-decoded to linear, or only scaled to `[0, 1]` (raw).
+    pub table: Box<[f32; 256]>,
+    /// `width * height` pixels' codes, row by row from the top.
+    pub codes: Vec<[u8; 3]>,
+}
+
+impl PalettedImage {
+    /// Pixel `i` in row-major order.
+    #[inline]
+    pub fn get(&self, i: usize) -> [f32; 3] {
+        self.codes[i].map(|c| self.table[usize::from(c)])
+    }
+}
+
+/// An image as read for a texture: 8-bit files keep their codes (see [`read_texels`]).
+#[derive(Clone, Debug, PartialEq)]
+pub enum TexelImage {
+    /// An 8-bit file (PNG, JPEG): codes into a table of 256 values.
+    Paletted(PalettedImage),
+    /// Any other file (16-bit PNG, OpenEXR, Radiance HDR): float pixels.
+    Full(RgbImage),
+}
+
+impl TexelImage {
+    /// Width in pixels.
+    pub fn width(&self) -> u32 {
+        match self {
+            TexelImage::Paletted(img) => img.width,
+            TexelImage::Full(img) => img.width,
+        }
+    }
+
+    /// Height in pixels.
+    pub fn height(&self) -> u32 {
+        match self {
+            TexelImage::Paletted(img) => img.height,
+            TexelImage::Full(img) => img.height,
+        }
+    }
+
+    /// The number of pixels.
+    pub fn len(&self) -> usize {
+        match self {
+            TexelImage::Paletted(img) => img.codes.len(),
+            TexelImage::Full(img) => img.data.len(),
+        }
+    }
+
+    /// Whether the image has no pixels.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Pixel `i` in row-major order, as a float triple whichever the storage.
+    #[inline]
+    pub fn get(&self, i: usize) -> [f32; 3] {
+        match self {
+            TexelImage::Paletted(img) => img.get(i),
+            TexelImage::Full(img) => img.data[i],
+        }
+    }
+
+    /// The image as float pixels.
+    pub fn into_rgb(self) -> RgbImage {
+        match self {
+            TexelImage::Paletted(img) => RgbImage {
+                width: img.width,
+                height: img.height,
+                data: (0..img.codes.len()).map(|i| img.get(i)).collect(),
+            },
+            TexelImage::Full(img) => img,
+        }
+    }
+}
+
+impl From<RgbImage> for TexelImage {
+    fn from(img: RgbImage) -> Self {
+        TexelImage::Full(img)
+    }
+}
+
 /// Reads an image as linear RGB; 8- and 16-bit files are sRGB-decoded.
 pub fn read_rgb(path: &Path) -> Result<RgbImage, ImageError> {
     read_rgb_with(path, false)
 }
 
 /// Reads an image as RGB; with `raw`, 8- and 16-bit values are only scaled to `[0, 1]`
-/// (no sRGB decoding), as for textures holding non-colour data.
+/// (no sRGB decoding), as for textures holding non-colour data. The floats of
+/// [`read_texels`], so a texture's values are the same whichever reads it.
 pub fn read_rgb_with(path: &Path, raw: bool) -> Result<RgbImage, ImageError> {
-    let decode_error = |e: &dyn std::fmt::Display| ImageError::Decode {
-        path: path.to_path_buf(),
-        message: e.to_string(),
-    };
-    let reader = image::ImageReader::open(path).map_err(|error| ImageError::Io {
-        path: path.to_path_buf(),
-        error,
-    })?;
-    let reader = reader
-        .with_guessed_format()
-        .map_err(|error| ImageError::Io {
-            path: path.to_path_buf(),
-            error,
-        })?;
-    let img = reader.decode().map_err(|e| decode_error(&e))?;
-    let linear_file = matches!(
-        img.color(),
-        image::ColorType::Rgb32F | image::ColorType::Rgba32F
-    );
-    let decode = !raw && !linear_file;
-    let (width, height) = (img.width(), img.height());
-    let color = img.color();
-    let data = if decode && color.bytes_per_pixel() == color.channel_count() {
-        // 8-bit channels take one of 256 values: decode through a table rather than a
-        // `powf` per channel, which dominated the loading of textured scenes.
-        let table = srgb_table();
-        img.to_rgb8()
-            .pixels()
-            .map(|p| p.0.map(|v| table[usize::from(v)]))
-            .collect()
-    } else {
-        let buf = img.to_rgb32f();
-        let decoded = |p: &image::Rgb<f32>| if decode { p.0.map(srgb_to_linear) } else { p.0 };
-        buf.pixels().map(decoded).collect()
-    };
-    Ok(RgbImage {
-        width,
-        height,
-        data,
-    })
+    read_texels(path, raw).map(TexelImage::into_rgb)
 }
 
-/// The linear value of every 8-bit sRGB code: `srgb_to_linear` of the float that the
-/// decoder's own 8-bit to float conversion gives, so that the table changes no bit.
-fn srgb_table() -> [f32; 256] {
-    let codes = image::RgbImage::from_fn(256, 1, |x, _| image::Rgb([x as u8; 3]));
-    let floats = image::DynamicImage::ImageRgb8(codes).to_rgb32f();
-    std::array::from_fn(|i| srgb_to_linear(floats.get_pixel(i as u32, 0).0[0]))
+/// Reads an image for a texture: 8-bit files (grey or RGB, with or without alpha, which is
+/// dropped) as their codes and a table, so that their float pixels are never built (they
+/// were four times the memory, and finding the codes again from them took longer than the
+/// rest of a texture's loading); other files as floats.
+pub fn read_texels(path: &Path, raw: bool) -> Result<TexelImage, ImageError> {
+    use image::ColorType;
+    let img = decode(path)?;
+    let color = img.color();
+    if matches!(
+        color,
+        ColorType::L8 | ColorType::La8 | ColorType::Rgb8 | ColorType::Rgba8
+    ) {
+        let rgb = img.into_rgb8();
+        return Ok(TexelImage::Paletted(PalettedImage {
+            width: rgb.width(),
+            height: rgb.height(),
+            table: Box::new(code_table(color, raw)),
+            codes: rgb.as_raw().as_chunks::<3>().0.to_vec(),
+        }));
+    }
+    let linear_file = matches!(color, ColorType::Rgb32F | ColorType::Rgba32F);
+    let srgb_decode = !raw && !linear_file;
+    let buf = img.to_rgb32f();
+    let decoded = |p: &image::Rgb<f32>| {
+        if srgb_decode {
+            p.0.map(srgb_to_linear)
+        } else {
+            p.0
+        }
+    };
+    Ok(TexelImage::Full(RgbImage {
+        width: buf.width(),
+        height: buf.height(),
+        data: buf.pixels().map(decoded).collect(),
+    }))
+}
+
+/// The decoded file, its format guessed from its contents.
+fn decode(path: &Path) -> Result<image::DynamicImage, ImageError> {
+    let io_error = |error| ImageError::Io {
+        path: path.to_path_buf(),
+        error,
+    };
+    image::ImageReader::open(path)
+        .map_err(io_error)?
+        .with_guessed_format()
+        .map_err(io_error)?
+        .decode()
+        .map_err(|e| ImageError::Decode {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        })
+}
+
+/// The value of every 8-bit code of a file in `layout`, as reading it to floats gives it.
+/// With sRGB decoding, the codes are taken to RGB bytes (a copy for RGB files, channel
+/// replication for grey ones), then to floats by the decoder's RGB conversion, then decoded;
+/// raw, they are taken to floats from the file's own layout, which for grey files multiplies
+/// by 1/255 where RGB divides by 255 (the last bit differs for some codes). Decoding through
+/// a table rather than a `powf` per channel: the latter dominated loading textured scenes.
+fn code_table(layout: image::ColorType, raw: bool) -> [f32; 256] {
+    use image::{ColorType, DynamicImage as D, ImageBuffer};
+    let code = |x: u32| x as u8;
+    let probe = match if raw { layout } else { ColorType::Rgb8 } {
+        ColorType::L8 => D::ImageLuma8(ImageBuffer::from_fn(256, 1, |x, _| image::Luma([code(x)]))),
+        ColorType::La8 => D::ImageLumaA8(ImageBuffer::from_fn(256, 1, |x, _| {
+            image::LumaA([code(x); 2])
+        })),
+        ColorType::Rgb8 => D::ImageRgb8(ImageBuffer::from_fn(256, 1, |x, _| {
+            image::Rgb([code(x); 3])
+        })),
+        _ => D::ImageRgba8(ImageBuffer::from_fn(256, 1, |x, _| {
+            image::Rgba([code(x); 4])
+        })),
+    };
+    let floats = probe.to_rgb32f();
+    std::array::from_fn(|i| {
+        let v = floats.get_pixel(i as u32, 0).0[0];
+        if raw {
+            v
+        } else {
+            srgb_to_linear(v)
+        }
+    })
 }
 
 /// Writes linear float RGB to an OpenEXR file, atomically.
@@ -310,6 +441,58 @@ mod tests {
         }
     }
 
+    /// A random 8-bit image in one of the four 8-bit layouts (grey, grey + alpha, RGB, RGBA).
+    fn eight_bit_image_strategy() -> impl Strategy<Value = image::DynamicImage> {
+        (1u32..9, 1u32..9, 0usize..4).prop_flat_map(|(w, h, layout)| {
+            let channels = [1, 2, 3, 4][layout];
+            prop::collection::vec(any::<u8>(), (w * h) as usize * channels).prop_map(move |bytes| {
+                use image::DynamicImage as D;
+                match channels {
+                    1 => D::ImageLuma8(image::ImageBuffer::from_raw(w, h, bytes).unwrap()),
+                    2 => D::ImageLumaA8(image::ImageBuffer::from_raw(w, h, bytes).unwrap()),
+                    3 => D::ImageRgb8(image::ImageBuffer::from_raw(w, h, bytes).unwrap()),
+                    _ => D::ImageRgba8(image::ImageBuffer::from_raw(w, h, bytes).unwrap()),
+                }
+            })
+        })
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(24))]
+
+        /// An 8-bit PNG (or JPEG, for the layouts it holds) is read as codes whose values are,
+        /// bit for bit, those of converting the decoded file to floats with the `image` crate
+        /// and sRGB-decoding them (unless raw), as `read_rgb_with` did before the codes were
+        /// kept, and as it still does.
+        #[test]
+        fn eight_bit_files_are_paletted_with_the_float_values(
+            img in eight_bit_image_strategy(), jpeg: bool, raw: bool,
+        ) {
+            let dir = scratch_dir("paletted");
+            let jpeg = jpeg && matches!(img.color(), image::ColorType::L8 | image::ColorType::Rgb8);
+            let path = dir.join(if jpeg { "img.jpg" } else { "img.png" });
+            img.save(&path).unwrap();
+            // `read_rgb_with` before the codes were kept: raw, the decoder's float conversion;
+            // otherwise that of the RGB bytes, sRGB-decoded.
+            let decoded = image::open(&path).unwrap();
+            let want: Vec<[f32; 3]> = if raw {
+                decoded.to_rgb32f().pixels().map(|p| p.0).collect()
+            } else {
+                let rgb = image::DynamicImage::ImageRgb8(decoded.to_rgb8()).to_rgb32f();
+                rgb.pixels().map(|p| p.0.map(srgb_to_linear)).collect()
+            };
+            let bits = |px: &[[f32; 3]]| px.iter().flatten().map(|v| v.to_bits()).collect::<Vec<_>>();
+            let texels = read_texels(&path, raw).unwrap();
+            let TexelImage::Paletted(paletted) = &texels else {
+                return Err(TestCaseError::fail(format!("{:?} not paletted", img.color())));
+            };
+            prop_assert_eq!((paletted.width, paletted.height), (img.width(), img.height()));
+            let got: Vec<[f32; 3]> = (0..texels.len()).map(|i| texels.get(i)).collect();
+            prop_assert_eq!(bits(&got), bits(&want));
+            prop_assert_eq!(bits(&read_rgb_with(&path, raw).unwrap().data), bits(&want));
+        }
+    }
+
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(16))]
 
@@ -435,6 +618,10 @@ mod tests {
         let png16 = dir.join("grey16.png");
         grey16.save(&png16).unwrap();
         let decoded = read_rgb(&png16).unwrap();
+        // Only 8-bit files are held as codes.
+        for path in [&png16, &hdr_path] {
+            assert!(matches!(read_texels(path, false), Ok(TexelImage::Full(_))));
+        }
         let raw = read_rgb_with(&png16, true).unwrap();
         for (i, (d, r)) in decoded.data.iter().zip(&raw.data).enumerate() {
             let (x, y) = (i as u32 % 3, i as u32 / 3);

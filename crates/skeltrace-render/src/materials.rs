@@ -12,7 +12,7 @@ use crate::bsdfs::{
     BlendBsdf, Bsdf, BumpMap, Conductor, Dielectric, Diffuse, Mask, NormalMap, Plastic,
     RoughConductor, RoughDielectric, RoughPlastic, ThinDielectric, TwoSided,
 };
-use crate::image_io::{self, RgbImage};
+use crate::image_io::{self, TexelImage};
 use crate::math::{Spectrum, Vec3};
 use crate::textures::{BitmapTexture, Checkerboard, ConstantTexture, Texture};
 use skeltrace_scene::{resolve, Object, ObjectKind, SceneError, Value};
@@ -49,7 +49,8 @@ pub struct MaterialLoader {
     /// Built BSDFs by object identity; the `Arc<Object>` keeps the address from being reused.
     bsdfs: HashMap<usize, (Arc<Object>, Arc<dyn Bsdf>)>,
     textures: HashMap<usize, (Arc<Object>, Arc<dyn Texture>)>,
-    bitmaps: HashMap<(PathBuf, bool), Arc<RgbImage>>,
+    /// Images by path and `raw` flag, 8-bit ones as codes (see [`image_io::read_texels`]).
+    bitmaps: HashMap<(PathBuf, bool), Arc<TexelImage>>,
     /// Rough coatings by (distribution, roughness bits, IOR bits).
     coatings: HashMap<(MicrofacetType, u32, u32), Arc<CoatingTables>>,
     /// Problems that were tolerated because the loader is lenient, in the order met.
@@ -167,12 +168,12 @@ impl MaterialLoader {
         owner: &Object,
         filename: &str,
         raw: bool,
-    ) -> Result<Arc<RgbImage>, SceneError> {
+    ) -> Result<Arc<TexelImage>, SceneError> {
         let path = resolve(&self.base_dir, filename);
         if let Some(img) = self.bitmaps.get(&(path.clone(), raw)) {
             return Ok(img.clone());
         }
-        let img = image_io::read_rgb_with(&path, raw).map_err(|e| owner.error(e.to_string()))?;
+        let img = image_io::read_texels(&path, raw).map_err(|e| owner.error(e.to_string()))?;
         let img = Arc::new(img);
         self.bitmaps.insert((path, raw), img.clone());
         Ok(img)
@@ -533,13 +534,45 @@ pub(crate) mod tests {
         assert!(loader.warnings.is_empty(), "{:?}", loader.warnings);
         let want = ["dielectric", "diffuse", "roughconductor", "twosided"];
         assert_eq!(plugins.into_iter().collect::<Vec<_>>(), want);
-        // Three distinct JPEG textures, each read once, sRGB-decoded into [0, 1].
+        // Three distinct JPEG textures, each read once as 8-bit codes, sRGB-decoded into
+        // [0, 1].
         assert_eq!(loader.bitmaps.len(), 3);
         for img in loader.bitmaps.values() {
-            let flat = img.data.iter().flatten();
-            assert!(flat.clone().all(|v| (0.0..=1.0).contains(v)));
-            assert!(flat.clone().any(|&v| v > 0.05) && flat.clone().any(|&v| v < 0.95));
+            let TexelImage::Paletted(img) = &**img else {
+                panic!("an 8-bit JPEG held as floats");
+            };
+            let flat = || {
+                img.codes
+                    .iter()
+                    .flatten()
+                    .map(|&c| img.table[usize::from(c)])
+            };
+            assert!(flat().all(|v| (0.0..=1.0).contains(&v)));
+            assert!(flat().any(|v| v > 0.05) && flat().any(|v| v < 0.95));
         }
+    }
+
+    /// An image is read once per path and `raw` flag, however many textures use it, and
+    /// the flag gives the raw or the sRGB-decoded values.
+    #[test]
+    fn bitmaps_are_read_once_per_path_and_mode() {
+        let dir = std::env::temp_dir().join(format!("skeltrace-bitmaps-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let rgb = image::RgbImage::from_fn(4, 2, |x, y| {
+            image::Rgb([60 * x + 30 * y, 255 - 20 * x, 7 * y].map(|c| c as u8))
+        });
+        rgb.save(dir.join("c.png")).unwrap();
+        let owner = object(ObjectKind::Texture, "bitmap", vec![]);
+        let mut loader = MaterialLoader::new(&dir, false);
+        let mut load = |raw| loader.bitmap(&owner, "c.png", raw).unwrap();
+        let (srgb, raw) = (load(false), load(true));
+        assert!(Arc::ptr_eq(&srgb, &load(false)) && Arc::ptr_eq(&raw, &load(true)));
+        for (i, codes) in rgb.pixels().enumerate() {
+            let v = codes.0.map(|c| f32::from(c) / 255.0);
+            assert_eq!(raw.get(i), v);
+            assert_eq!(srgb.get(i), v.map(image_io::srgb_to_linear));
+        }
+        assert_eq!(loader.bitmaps.len(), 2);
     }
 
     /// The XML snippets in the plugins' documentation are valid scenes that the loader builds

@@ -10,7 +10,9 @@
 //!
 //! As in Mitsuba 3, `v = 0` is the image's top row and texel `(i, j)` has its centre at
 //! `((i + ½) / width, (j + ½) / height)`; 8- and 16-bit images are converted to linear RGB when
-//! loaded, so interpolation happens in linear space.
+//! loaded, so interpolation happens in linear space. 8-bit images keep a byte per channel,
+//! indexing the linear values of the 256 codes: lookups land at random places of large images,
+//! so their cost is cache misses, which a quarter of the memory of floats cuts.
 //!
 //! ```xml
 //! <texture type="bitmap" name="reflectance">
@@ -20,7 +22,7 @@
 //! ```
 
 use super::{Texture, UvTransform};
-use crate::image_io::RgbImage;
+use crate::image_io::TexelImage;
 use crate::interaction::SurfaceInteraction;
 use crate::materials::{choice, MaterialLoader};
 use crate::math::{luminance, Spectrum, Vec2, Vec3};
@@ -82,7 +84,8 @@ impl WrapMode {
 /// A texture looked up in an RGB image.
 #[derive(Debug)]
 pub struct BitmapTexture {
-    texels: Texels,
+    /// Shared with the loader's cache, so an image used by several textures is held once.
+    texels: Arc<TexelImage>,
     width: u32,
     height: u32,
     filter: FilterType,
@@ -94,20 +97,17 @@ pub struct BitmapTexture {
 impl BitmapTexture {
     /// A texture over `image` (which must have at least one pixel).
     pub fn new(
-        image: Arc<RgbImage>,
+        image: Arc<TexelImage>,
         filter: FilterType,
         wrap: WrapMode,
         to_uv: UvTransform,
     ) -> Self {
-        let sum = image
-            .data
-            .iter()
-            .fold(Vec3::ZERO, |acc, p| acc + Vec3::from_array(*p));
-        let mean = sum / image.data.len().max(1) as f32;
+        let sum = (0..image.len()).fold(Vec3::ZERO, |acc, i| acc + Vec3::from_array(image.get(i)));
+        let mean = sum / image.len().max(1) as f32;
         Self {
-            width: image.width,
-            height: image.height,
-            texels: Texels::new(image),
+            width: image.width(),
+            height: image.height(),
+            texels: image,
             filter,
             wrap,
             to_uv,
@@ -145,7 +145,7 @@ impl BitmapTexture {
         )?;
         let raw = obj.bool_or("raw", false)?;
         let image = loader.bitmap(obj, filename, raw)?;
-        if image.data.is_empty() {
+        if image.is_empty() {
             return Err(obj.error(format!("'{filename}' has no pixels")));
         }
         let to_uv = UvTransform::new(obj.transform("to_uv")?);
@@ -156,7 +156,7 @@ impl BitmapTexture {
         let (w, h) = (self.width as i64, self.height as i64);
         let x = self.wrap.wrap(x, w);
         let y = self.wrap.wrap(y, h);
-        self.texels.get(y * self.width as usize + x)
+        Vec3::from_array(self.texels.get(y * self.width as usize + x))
     }
 
     /// The texels at `(x, y)`, `(x + 1, y)`, `(x, y + 1)` and `(x + 1, y + 1)`, wrapped.
@@ -165,7 +165,7 @@ impl BitmapTexture {
         let (x0, x1) = self.wrap.wrap_pair(x, w);
         let (y0, y1) = self.wrap.wrap_pair(y, h);
         let (row0, row1) = (y0 * self.width as usize, y1 * self.width as usize);
-        let t = |i: usize| self.texels.get(i);
+        let t = |i: usize| Vec3::from_array(self.texels.get(i));
         [t(row0 + x0), t(row0 + x1), t(row1 + x0), t(row1 + x1)]
     }
 
@@ -189,72 +189,6 @@ impl BitmapTexture {
             }
         }
     }
-}
-
-/// A texture's texels, in row-major order.
-#[derive(Debug)]
-enum Texels {
-    /// At most 256 distinct channel values (every 8-bit image): a byte per channel into
-    /// one palette, a quarter of the memory of `f32` texels. Lookups land at random places
-    /// of large images, so their cost is cache misses, which this cuts; the values, and so
-    /// the images rendered, are the same bit for bit.
-    Paletted {
-        palette: Box<[f32; 256]>,
-        codes: Vec<[u8; 3]>,
-    },
-    /// Anything else (HDR and 16-bit images), as loaded.
-    Full(Arc<RgbImage>),
-}
-
-impl Texels {
-    fn new(image: Arc<RgbImage>) -> Self {
-        paletted(&image.data).unwrap_or(Texels::Full(image))
-    }
-
-    /// Texel `i` in row-major order.
-    #[inline]
-    fn get(&self, i: usize) -> Vec3 {
-        match self {
-            Texels::Paletted { palette, codes } => {
-                let [r, g, b] = codes[i].map(|c| palette[usize::from(c)]);
-                Vec3::new(r, g, b)
-            }
-            Texels::Full(image) => Vec3::from_array(image.data[i]),
-        }
-    }
-}
-
-/// [`Texels::Paletted`] of `data`: its distinct channel values (as bit patterns) and each
-/// texel's indices into them; `None` beyond 256 values. An open-addressing table of the values seen keeps this
-/// to a few nanoseconds per channel.
-fn paletted(data: &[[f32; 3]]) -> Option<Texels> {
-    const SLOTS: usize = 1024;
-    const EMPTY: u16 = u16::MAX;
-    let (mut keys, mut slot_codes) = ([0u32; SLOTS], [EMPTY; SLOTS]);
-    let mut palette = Box::new([0f32; 256]);
-    let mut count = 0u16;
-    let mut codes = Vec::with_capacity(data.len());
-    for texel in data {
-        let mut texel_codes = [0u8; 3];
-        for (v, code) in texel.iter().zip(&mut texel_codes) {
-            let bits = v.to_bits();
-            let mut slot = (bits.wrapping_mul(0x9E37_79B1) >> 22) as usize;
-            while slot_codes[slot] != EMPTY && keys[slot] != bits {
-                slot = (slot + 1) % SLOTS;
-            }
-            if slot_codes[slot] == EMPTY {
-                if count == 256 {
-                    return None;
-                }
-                palette[usize::from(count)] = *v;
-                (keys[slot], slot_codes[slot]) = (bits, count);
-                count += 1;
-            }
-            *code = slot_codes[slot] as u8;
-        }
-        codes.push(texel_codes);
-    }
-    Some(Texels::Paletted { palette, codes })
 }
 
 impl Texture for BitmapTexture {
@@ -288,17 +222,22 @@ impl Texture for BitmapTexture {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::image_io::{PalettedImage, RgbImage};
     use proptest::prelude::*;
 
-    fn image(w: u32, h: u32) -> Arc<RgbImage> {
+    fn image(w: u32, h: u32) -> RgbImage {
         let data = (0..w * h)
             .map(|i| [i as f32, (i * i) as f32 * 0.1, 1.0 - i as f32])
             .collect();
-        Arc::new(RgbImage {
+        RgbImage {
             width: w,
             height: h,
             data,
-        })
+        }
+    }
+
+    fn texture(img: TexelImage, filter: FilterType, wrap: WrapMode) -> BitmapTexture {
+        BitmapTexture::new(Arc::new(img), filter, wrap, UvTransform::IDENTITY)
     }
 
     proptest! {
@@ -336,8 +275,7 @@ mod tests {
             x in 0u32..4, y in 0u32..3, fu in 0.0f32..1.0, fv in 0.0f32..1.0
         ) {
             let img = image(4, 3);
-            let tex = BitmapTexture::new(img.clone(), FilterType::Bilinear, WrapMode::Clamp,
-                UvTransform::IDENTITY);
+            let tex = texture(img.clone().into(), FilterType::Bilinear, WrapMode::Clamp);
             let centre = Vec2::new((x as f32 + 0.5) / 4.0, (y as f32 + 0.5) / 3.0);
             let want = Vec3::from_array(img.pixel(x, y));
             prop_assert!((tex.lookup(centre) - want).abs().max_element() < 1e-4);
@@ -346,31 +284,39 @@ mod tests {
             let hi = img.data.iter().fold(Vec3::NEG_INFINITY, |a, p| a.max(Vec3::from_array(*p)));
             prop_assert!(v.cmpge(lo - 1e-4).all() && v.cmple(hi + 1e-4).all());
         }
-    }
 
-    proptest! {
-        /// Images with at most 256 distinct channel values are held as palettes and look up
-        /// the same values, bit for bit, as the `f32` texels; the 257th value keeps them
-        /// `f32`.
+        /// A texture over an 8-bit image's codes evaluates, bit for bit, as one over the
+        /// float pixels those codes stand for: value, luminance gradient and mean.
         #[test]
-        fn paletted_texels_are_the_image_values(
-            w in 1u32..40, h in 1u32..40, distinct in 1usize..=257, seed: u64,
+        fn paletted_and_float_texels_give_the_same_bits(
+            w in 1u32..7, h in 1u32..7, seed: u64, uvs in prop::collection::vec((-2.0f32..3.0, -2.0f32..3.0), 8),
         ) {
-            let values: Vec<f32> = (0..distinct).map(|i| (i as f32 * 0.37).sin() * 3.0).collect();
-            let pick = |i: u64| values[(i.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ seed) as usize % distinct];
-            let mut data: Vec<[f32; 3]> = (0..u64::from(w * h))
-                .map(|i| std::array::from_fn(|c| pick(3 * i + c as u64)))
-                .collect();
-            // Every value present, so that 257 really is too many.
-            for (i, v) in values.iter().enumerate().take(data.len() * 3) {
-                data[i / 3][i % 3] = *v;
-            }
-            let present = data.iter().flatten().map(|v| v.to_bits()).collect::<std::collections::HashSet<_>>().len();
-            let img = Arc::new(RgbImage { width: w, height: h, data });
-            let texels = Texels::new(img.clone());
-            prop_assert_eq!(matches!(texels, Texels::Paletted { .. }), present <= 256);
-            for (i, p) in img.data.iter().enumerate() {
-                prop_assert_eq!(texels.get(i).to_array().map(f32::to_bits), p.map(f32::to_bits));
+            let mut state = seed;
+            let mut next = move || {
+                state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                (state >> 33) as u32
+            };
+            let table: Box<[f32; 256]> = Box::new(std::array::from_fn(|_| next() as f32 / 3e9));
+            let codes: Vec<[u8; 3]> = (0..w * h).map(|_| [0; 3].map(|_: u8| next() as u8)).collect();
+            let floats = RgbImage {
+                width: w,
+                height: h,
+                data: codes.iter().map(|c| c.map(|c| table[usize::from(c)])).collect(),
+            };
+            let paletted = TexelImage::Paletted(PalettedImage { width: w, height: h, table, codes });
+            let bits = |v: Vec3| v.to_array().map(f32::to_bits);
+            for filter in [FilterType::Bilinear, FilterType::Nearest] {
+                for wrap in [WrapMode::Repeat, WrapMode::Mirror, WrapMode::Clamp] {
+                    let a = texture(paletted.clone(), filter, wrap);
+                    let b = texture(floats.clone().into(), filter, wrap);
+                    prop_assert_eq!(bits(a.mean()), bits(b.mean()));
+                    for &(u, v) in &uvs {
+                        let si = SurfaceInteraction::at_uv(Vec2::new(u, v));
+                        prop_assert_eq!(bits(a.eval(&si)), bits(b.eval(&si)));
+                        let grad = |t: &BitmapTexture| t.eval_1_grad(&si).map(|g| g.to_array().map(f32::to_bits));
+                        prop_assert_eq!(grad(&a), grad(&b));
+                    }
+                }
             }
         }
     }
@@ -378,12 +324,7 @@ mod tests {
     #[test]
     fn v_zero_is_the_top_row() {
         let img = image(2, 2);
-        let tex = BitmapTexture::new(
-            img.clone(),
-            FilterType::Nearest,
-            WrapMode::Repeat,
-            UvTransform::IDENTITY,
-        );
+        let tex = texture(img.clone().into(), FilterType::Nearest, WrapMode::Repeat);
         assert_eq!(
             tex.lookup(Vec2::new(0.1, 0.1)),
             Vec3::from_array(img.pixel(0, 0))
