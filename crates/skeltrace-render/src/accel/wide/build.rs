@@ -1156,4 +1156,51 @@ mod tests {
         }
         assert!(hits > 500, "only {hits} hits");
     }
+
+    /// FNV-1a over the bits of every node (boxes and children), every pack's vertices and
+    /// every lane's ids, in memory order: equal only for the same tree.
+    fn fingerprint(bvh: &WideBvh) -> u64 {
+        let mut hash = 0xcbf2_9ce4_8422_2325u64;
+        let mut eat = |word: u32| {
+            for byte in word.to_le_bytes() {
+                hash = (hash ^ byte as u64).wrapping_mul(0x0000_0100_0000_01b3);
+            }
+        };
+        for node in bvh.nodes.iter() {
+            for (plane, lane) in (0..6).flat_map(|p| (0..LANES).map(move |l| (p, l))) {
+                eat(node.bounds[plane].lane(lane).to_bits());
+            }
+            node.children.iter().for_each(|c| eat(c.0));
+        }
+        for (pack, lane, k) in (0..bvh.packs.len())
+            .flat_map(|p| (0..LANES).flat_map(move |l| (0..3).map(move |k| (p, l, k))))
+        {
+            let v = bvh.packs[pack].vertex(lane, k);
+            v.to_array().iter().for_each(|x| eat(x.to_bits()));
+        }
+        for &(shape, prim) in &bvh.ids {
+            eat(shape);
+            eat(prim);
+        }
+        eat(bvh.root.map_or(u32::MAX, |r| r.0));
+        hash
+    }
+
+    /// The trees of seeded scenes are those the builder made before its speed-ups (commit
+    /// 510d586): the build may get faster but must take the same decisions, bit for bit.
+    /// Covers object and spatial splits, the parallel path (over [`PARALLEL_MIN`]
+    /// references) and the median splits below the SAH depth. A deliberate change of the
+    /// tree must update these fingerprints (and say why).
+    #[test]
+    fn trees_keep_their_fingerprints() {
+        for (seed, n, max_sah_depth, split_budget, want) in [
+            (11, 9000, MAX_SAH_DEPTH, SPLIT_BUDGET, 0xe163_14f5_de82_13be),
+            (12, 2000, MAX_SAH_DEPTH, 0.0, 0x1730_14d7_3d13_7ede),
+            (13, 1500, 5, SPLIT_BUDGET, 0x1507_094c_4e11_5499),
+        ] {
+            let (triangles, ids) = sliver_scene(seed, n);
+            let bvh = build_with(&triangles, &ids, max_sah_depth, split_budget);
+            assert_eq!(fingerprint(&bvh), want, "seed {seed}");
+        }
+    }
 }
