@@ -239,11 +239,15 @@ impl RangeBounds {
         centroids: Aabb::EMPTY,
     };
 
-    fn merge(self, o: RangeBounds) -> RangeBounds {
-        RangeBounds {
-            bounds: self.bounds.union(o.bounds),
-            centroids: self.centroids.union(o.centroids),
-        }
+    #[inline]
+    fn add(&mut self, r: &Reference) {
+        self.bounds = self.bounds.union(r.bounds);
+        self.centroids = self.centroids.grow(r.centroid());
+    }
+
+    fn merge(&mut self, o: &RangeBounds) {
+        self.bounds = self.bounds.union(o.bounds);
+        self.centroids = self.centroids.union(o.centroids);
     }
 }
 
@@ -260,14 +264,21 @@ impl Bins {
         bounds: [[Aabb::EMPTY; BINS]; 3],
     };
 
-    fn merge(mut self, o: Bins) -> Bins {
+    #[inline]
+    fn add(&mut self, r: &Reference, binning: &Binning) {
+        for (a, b) in binning.bins(r.centroid()).into_iter().enumerate() {
+            self.count[a][b] += 1;
+            self.bounds[a][b] = self.bounds[a][b].union(r.bounds);
+        }
+    }
+
+    fn merge(&mut self, o: &Bins) {
         for a in 0..3 {
             for b in 0..BINS {
                 self.count[a][b] += o.count[a][b];
                 self.bounds[a][b] = self.bounds[a][b].union(o.bounds[a][b]);
             }
         }
-        self
     }
 }
 
@@ -287,7 +298,7 @@ impl SpatialBins {
         bounds: [[Aabb::EMPTY; SPATIAL_BINS]; 3],
     };
 
-    fn merge(mut self, o: SpatialBins) -> SpatialBins {
+    fn merge(&mut self, o: &SpatialBins) {
         for a in 0..3 {
             for b in 0..SPATIAL_BINS {
                 self.entries[a][b] += o.entries[a][b];
@@ -295,7 +306,6 @@ impl SpatialBins {
                 self.bounds[a][b] = self.bounds[a][b].union(o.bounds[a][b]);
             }
         }
-        self
     }
 }
 
@@ -327,6 +337,15 @@ impl Binning {
     #[inline]
     fn bin(&self, c: Vec3, axis: usize) -> usize {
         (((c[axis] - self.lo[axis]) * self.scale[axis]) as usize).min(self.count - 1)
+    }
+
+    /// [`Binning::bin`] on the three axes at once (the same arithmetic, lane by lane).
+    #[inline]
+    fn bins(&self, c: Vec3) -> [usize; 3] {
+        let b = ((c - self.lo) * self.scale).as_uvec3();
+        b.min(glam::UVec3::splat(self.count as u32 - 1))
+            .to_array()
+            .map(|b| b as usize)
     }
 
     /// The plane between bins `bin − 1` and `bin` (about; [`Binning::bin`] decides which
@@ -376,35 +395,54 @@ struct Split {
     counts: (usize, usize),
 }
 
-/// The best split of `sides` (per axis, per first bin of the right side, the left and right
-/// box and reference count), if any leaves references on both sides; `n` is the node's
-/// count, `area` its box's half area, `max_duplicates` the most references a split may
-/// add.
-fn sweep(
+/// The best split at the planes between the first `bins` bins of each axis, if any leaves
+/// references on both sides: a sweep over the bins' boxes (`bounds`) and the counts of
+/// references on the left of the planes after each bin (`left_counts`) and on the right of
+/// those before it (`right_counts`; the two are equal for object splits). `n` is the node's
+/// count, `area` its box's half area, `max_duplicates` the most references a split may add.
+/// Planes are tried in order of axis, then of bin, the first of equal costs kept.
+#[allow(clippy::too_many_arguments)]
+fn sweep<const B: usize>(
     kind: SplitKind,
     bins: usize,
-    sides: impl Fn(usize, usize) -> (Side, Side),
+    bounds: &[[Aabb; B]; 3],
+    left_counts: &[[usize; B]; 3],
+    right_counts: &[[usize; B]; 3],
     n: usize,
     area: f32,
     max_duplicates: usize,
 ) -> Option<Split> {
     let mut best: Option<Split> = None;
+    // The box and reference count of the bins `b..` of the current axis, at `b`.
+    let mut suffix = [(Aabb::EMPTY, 0); B];
     for axis in 0..3 {
-        for bin in 1..bins {
-            let ((left, nl), (right, nr)) = sides(axis, bin);
+        let mut right = (Aabb::EMPTY, 0);
+        for b in (1..bins).rev() {
+            right = (
+                right.0.union(bounds[axis][b]),
+                right.1 + right_counts[axis][b],
+            );
+            suffix[b] = right;
+        }
+        let mut left = (Aabb::EMPTY, 0);
+        for (bin, &(right, nr)) in suffix.iter().enumerate().take(bins).skip(1) {
+            left = (
+                left.0.union(bounds[axis][bin - 1]),
+                left.1 + left_counts[axis][bin - 1],
+            );
+            let nl = left.1;
             if nl == 0 || nr == 0 || nl + nr > n + max_duplicates {
                 continue;
             }
-            let cost =
-                NODE_COST + (left.half_area() * blocks(nl) + right.half_area() * blocks(nr)) / area;
+            let cost = NODE_COST
+                + (left.0.half_area() * blocks(nl) + right.half_area() * blocks(nr)) / area;
             if best.as_ref().is_none_or(|s| cost < s.cost) {
-                let overlap = left.intersect(right).half_area();
                 best = Some(Split {
                     kind,
                     axis,
                     bin,
                     cost,
-                    overlap,
+                    overlap: left.0.intersect(right).half_area(),
                     counts: (nl, nr),
                 });
             }
@@ -413,38 +451,13 @@ fn sweep(
     best
 }
 
-/// The box and reference count of one side of a split.
-type Side = (Aabb, usize);
-
-/// Prefix unions and sums of per-bin boxes and counts, from the left (`prefix[b]` covers
-/// bins `..b`) and from the right (`suffix[b]` covers bins `b..`).
-fn prefix_suffix<const B: usize>(
-    bounds: &[Aabb; B],
-    left_counts: &[usize; B],
-    right_counts: &[usize; B],
-    bins: usize,
-) -> ([Side; B], [Side; B]) {
-    let mut prefix = [(Aabb::EMPTY, 0); B];
-    let mut suffix = [(Aabb::EMPTY, 0); B];
-    let mut acc = (Aabb::EMPTY, 0);
-    for b in 1..bins {
-        acc = (acc.0.union(bounds[b - 1]), acc.1 + left_counts[b - 1]);
-        prefix[b] = acc;
-    }
-    let mut acc = (Aabb::EMPTY, 0);
-    for b in (1..bins).rev() {
-        acc = (acc.0.union(bounds[b]), acc.1 + right_counts[b]);
-        suffix[b] = acc;
-    }
-    (prefix, suffix)
-}
-
 /// `fold` over `refs` into `init()`, in parallel chunks merged by `merge` for long ranges.
+#[inline]
 fn fold_references<T: Send>(
     refs: &[Reference],
     init: impl Fn() -> T + Sync,
     fold: impl Fn(&mut T, &Reference) + Sync,
-    merge: impl Fn(T, T) -> T + Sync,
+    merge: impl Fn(&mut T, &T) + Sync,
 ) -> T {
     let run = |chunk: &[Reference]| {
         let mut acc = init();
@@ -454,7 +467,12 @@ fn fold_references<T: Send>(
         acc
     };
     if refs.len() > PARALLEL_MIN {
-        refs.par_chunks(PARALLEL_MIN).map(run).reduce(&init, &merge)
+        refs.par_chunks(PARALLEL_MIN)
+            .map(run)
+            .reduce(&init, |mut a, b| {
+                merge(&mut a, &b);
+                a
+            })
     } else {
         run(refs)
     }
@@ -475,10 +493,7 @@ impl Builder<'_> {
         fold_references(
             refs,
             || RangeBounds::EMPTY,
-            |r, x| {
-                r.bounds = r.bounds.union(x.bounds);
-                r.centroids = r.centroids.grow(x.centroid());
-            },
+            RangeBounds::add,
             RangeBounds::merge,
         )
     }
@@ -493,26 +508,20 @@ impl Builder<'_> {
         let bins = fold_references(
             refs,
             || Bins::EMPTY,
-            |bins, r| {
-                for a in 0..3 {
-                    let b = binning.bin(r.centroid(), a);
-                    bins.count[a][b] += 1;
-                    bins.bounds[a][b] = bins.bounds[a][b].union(r.bounds);
-                }
-            },
+            |bins, r| bins.add(r, binning),
             Bins::merge,
         );
-        let sides: [_; 3] = std::array::from_fn(|a| {
-            prefix_suffix(
-                &bins.bounds[a],
-                &bins.count[a],
-                &bins.count[a],
-                binning.count,
-            )
-        });
         let area = range.bounds.half_area().max(f32::MIN_POSITIVE);
-        let side = |a: usize, b: usize| (sides[a].0[b], sides[a].1[b]);
-        sweep(SplitKind::Object, binning.count, side, refs.len(), area, 0)
+        sweep(
+            SplitKind::Object,
+            binning.count,
+            &bins.bounds,
+            &bins.count,
+            &bins.count,
+            refs.len(),
+            area,
+            0,
+        )
     }
 
     /// The best spatial split (Stich et al. 2009): each reference chopped into the spatial
@@ -547,20 +556,13 @@ impl Builder<'_> {
             },
             SpatialBins::merge,
         );
-        let sides: [_; 3] = std::array::from_fn(|a| {
-            prefix_suffix(
-                &bins.bounds[a],
-                &bins.entries[a],
-                &bins.exits[a],
-                SPATIAL_BINS,
-            )
-        });
         let area = bounds.half_area().max(f32::MIN_POSITIVE);
-        let side = |a: usize, b: usize| (sides[a].0[b], sides[a].1[b]);
         sweep(
             SplitKind::Spatial,
             SPATIAL_BINS,
-            side,
+            &bins.bounds,
+            &bins.entries,
+            &bins.exits,
             refs.len(),
             area,
             budget,
@@ -748,7 +750,7 @@ fn binary_tree(triangles: &[[Vec3; 3]], max_sah_depth: usize, split_budget: f32)
         &refs,
         || Aabb::EMPTY,
         |b, r| *b = b.union(r.bounds),
-        Aabb::union,
+        |a, b| *a = a.union(*b),
     );
     let builder = Builder {
         triangles,
