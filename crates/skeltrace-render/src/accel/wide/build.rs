@@ -572,21 +572,32 @@ impl Builder<'_> {
 
     /// Splits `refs` at `split` of `binning`, cutting the references across the plane in
     /// two; a part left empty by rounding is dropped (the other then holds all of the
-    /// reference's triangle part).
+    /// reference's triangle part). Returns the two sides and their bounds.
     fn spatial_partition(
         &self,
         refs: &[Reference],
         binning: &Binning,
         split: &Split,
-    ) -> (Vec<Reference>, Vec<Reference>) {
+    ) -> [(Vec<Reference>, RangeBounds); 2] {
         let (axis, plane) = (split.axis, binning.plane(split.axis, split.bin));
-        let mut left = Vec::with_capacity(split.counts.0);
-        let mut right = Vec::with_capacity(split.counts.1);
+        let mut sides = [
+            (Vec::with_capacity(split.counts.0), RangeBounds::EMPTY),
+            (Vec::with_capacity(split.counts.1), RangeBounds::EMPTY),
+        ];
+        let [left, right] = &mut sides;
+        let mut push_left = |r: Reference| {
+            left.1.add(&r);
+            left.0.push(r);
+        };
+        let mut push_right = |r: Reference| {
+            right.1.add(&r);
+            right.0.push(r);
+        };
         for r in refs {
             if binning.bin(r.bounds.hi, axis) < split.bin {
-                left.push(*r);
+                push_left(*r);
             } else if binning.bin(r.bounds.lo, axis) >= split.bin {
-                right.push(*r);
+                push_right(*r);
             } else {
                 let triangle = &self.triangles[r.triangle as usize];
                 let part = |lo, hi| Reference {
@@ -595,18 +606,18 @@ impl Builder<'_> {
                 };
                 let (l, h) = (part(f32::NEG_INFINITY, plane), part(plane, f32::INFINITY));
                 match (l.bounds.is_empty(), h.bounds.is_empty()) {
-                    (true, false) => right.push(h),
-                    (false, true) => left.push(l),
+                    (true, false) => push_right(h),
+                    (false, true) => push_left(l),
                     (false, false) => {
-                        left.push(l);
-                        right.push(h);
+                        push_left(l);
+                        push_right(h);
                     }
                     // Both empty can only come from rounding: keep the reference whole.
-                    (true, true) => left.push(*r),
+                    (true, true) => push_left(*r),
                 }
             }
         }
-        (left, right)
+        sides
     }
 
     /// Splits `refs` at the median centroid along the widest centroid axis; returns the
@@ -649,10 +660,16 @@ impl Builder<'_> {
         }
     }
 
-    /// The subtree over `refs`, which may add up to `budget` references by spatial splits.
-    fn build(&self, refs: &mut [Reference], budget: usize, depth: usize) -> BinaryNode {
+    /// The subtree over `refs`, whose bounds are `range`, which may add up to `budget`
+    /// references by spatial splits.
+    fn build(
+        &self,
+        refs: &mut [Reference],
+        range: &RangeBounds,
+        budget: usize,
+        depth: usize,
+    ) -> BinaryNode {
         let n = refs.len();
-        let range = self.range_bounds(refs);
         let leaf = |refs: &[Reference]| BinaryNode::Leaf {
             bounds: range.bounds,
             triangles: refs.iter().map(|r| r.triangle).collect(),
@@ -664,56 +681,73 @@ impl Builder<'_> {
             if n <= MAX_LEAF {
                 return leaf(refs);
             }
-            let mid = self.median_split(refs, &range);
-            let (left, right) = refs.split_at_mut(mid);
-            return self.inner(range.bounds, left, right, budget, depth);
+            let mid = self.median_split(refs, range);
+            return self.halves(range.bounds, refs, mid, budget, depth);
         }
-        let (split, binning) = self.best_split(refs, &range, budget);
-        let mid = match split {
-            Some(s) if n <= MAX_LEAF && s.cost >= blocks(n) => return leaf(refs),
+        let (split, binning) = self.best_split(refs, range, budget);
+        match split {
+            Some(s) if n <= MAX_LEAF && s.cost >= blocks(n) => leaf(refs),
             Some(
                 s @ Split {
                     kind: SplitKind::Spatial,
                     ..
                 },
             ) => {
-                let (mut left, mut right) = self.spatial_partition(refs, &binning, &s);
+                let [(mut left, l), (mut right, r)] = self.spatial_partition(refs, &binning, &s);
                 let budget = budget.saturating_sub(left.len() + right.len() - n);
-                return self.inner(range.bounds, &mut left, &mut right, budget, depth);
+                self.inner(
+                    range.bounds,
+                    (&mut left, &l),
+                    (&mut right, &r),
+                    budget,
+                    depth,
+                )
             }
-            Some(s) => partition(refs, |r| binning.bin(r.centroid(), s.axis) < s.bin),
+            Some(s) => {
+                let (mid, [l, r]) = partition(refs, |r| binning.bin(r.centroid(), s.axis) < s.bin);
+                let (left, right) = refs.split_at_mut(mid);
+                self.inner(range.bounds, (left, &l), (right, &r), budget, depth)
+            }
             // All centroids equal: any halving is as good as another.
-            None if n > MAX_LEAF => n / 2,
-            None => return leaf(refs),
-        };
-        let (left, right) = refs.split_at_mut(mid);
-        self.inner(range.bounds, left, right, budget, depth)
+            None if n > MAX_LEAF => self.halves(range.bounds, refs, n / 2, budget, depth),
+            None => leaf(refs),
+        }
     }
 
-    /// The node over two sides, built in parallel for big nodes; the duplication budget is
-    /// shared in proportion to their sizes (as Embree does), so the tree does not depend on
-    /// the threads' timing.
+    /// The node over `refs[..mid]` and `refs[mid..]`, whose box is `bounds`.
+    fn halves(
+        &self,
+        bounds: Aabb,
+        refs: &mut [Reference],
+        mid: usize,
+        budget: usize,
+        depth: usize,
+    ) -> BinaryNode {
+        let (left, right) = refs.split_at_mut(mid);
+        let (l, r) = (self.range_bounds(left), self.range_bounds(right));
+        self.inner(bounds, (left, &l), (right, &r), budget, depth)
+    }
+
+    /// The node over two sides (references and their bounds), built in parallel for big
+    /// nodes; the duplication budget is shared in proportion to their sizes (as Embree
+    /// does), so the tree does not depend on the threads' timing.
     fn inner(
         &self,
         bounds: Aabb,
-        left: &mut [Reference],
-        right: &mut [Reference],
+        (left, left_range): (&mut [Reference], &RangeBounds),
+        (right, right_range): (&mut [Reference], &RangeBounds),
         budget: usize,
         depth: usize,
     ) -> BinaryNode {
         let (nl, n) = (left.len(), left.len() + right.len());
         let left_budget = (budget as u64 * nl as u64 / n as u64) as usize;
         let right_budget = budget - left_budget;
+        let mut build_left = || self.build(left, left_range, left_budget, depth + 1);
+        let mut build_right = || self.build(right, right_range, right_budget, depth + 1);
         let children = if n > PARALLEL_MIN {
-            rayon::join(
-                || self.build(left, left_budget, depth + 1),
-                || self.build(right, right_budget, depth + 1),
-            )
+            rayon::join(build_left, build_right)
         } else {
-            (
-                self.build(left, left_budget, depth + 1),
-                self.build(right, right_budget, depth + 1),
-            )
+            (build_left(), build_right())
         };
         BinaryNode::Inner {
             bounds,
@@ -722,16 +756,27 @@ impl Builder<'_> {
     }
 }
 
-/// Reorders `v` so that the elements satisfying `left` come first; returns their count.
-fn partition<T>(v: &mut [T], left: impl Fn(&T) -> bool) -> usize {
+/// Reorders `refs` so that those going `left` come first, by one pass swapping each to the
+/// end of the left run (the order of each side, which the leaves keep, is that pass's);
+/// returns the left side's length and the bounds of both sides.
+fn partition(
+    refs: &mut [Reference],
+    left: impl Fn(&Reference) -> bool,
+) -> (usize, [RangeBounds; 2]) {
     let mut mid = 0;
-    for i in 0..v.len() {
-        if left(&v[i]) {
-            v.swap(i, mid);
+    let mut sides = [RangeBounds::EMPTY; 2];
+    for i in 0..refs.len() {
+        let r = refs[i];
+        if left(&r) {
+            sides[0].add(&r);
+            refs[i] = refs[mid];
+            refs[mid] = r;
             mid += 1;
+        } else {
+            sides[1].add(&r);
         }
     }
-    mid
+    (mid, sides)
 }
 
 /// The binary tree over `triangles` (not empty), with spatial splits adding at most
@@ -746,18 +791,14 @@ fn binary_tree(triangles: &[[Vec3; 3]], max_sah_depth: usize, split_budget: f32)
         .collect();
     let n = refs.len();
     let budget = ((n as f64 * split_budget as f64) as usize).min(MAX_TRIANGLES.saturating_sub(n));
-    let root = fold_references(
-        &refs,
-        || Aabb::EMPTY,
-        |b, r| *b = b.union(r.bounds),
-        |a, b| *a = a.union(*b),
-    );
-    let builder = Builder {
+    let mut builder = Builder {
         triangles,
-        root_area: root.half_area(),
+        root_area: 0.0,
         max_sah_depth,
     };
-    builder.build(&mut refs, budget, 0)
+    let range = builder.range_bounds(&refs);
+    builder.root_area = range.bounds.half_area();
+    builder.build(&mut refs, &range, budget, 0)
 }
 
 /// Collapses the binary tree into eight-wide nodes, in depth-first order, and lays the
