@@ -30,6 +30,7 @@ use super::traverse::Node;
 use super::{ChildRef, WideBvh, MAX_TRIANGLES};
 use crate::math::Vec3;
 use rayon::prelude::*;
+use std::ops::RangeInclusive;
 
 /// Centroid bins per axis, at most: a node of `n` triangles uses `n` bins (at least
 /// [`MIN_BINS`]), so that the small nodes, which are most of them, sweep fewer empty bins
@@ -163,6 +164,12 @@ impl Reference {
     fn centroid(&self) -> Vec3 {
         self.bounds.lo + self.bounds.hi
     }
+
+    /// The coordinate of [`Reference::centroid`] along `axis`.
+    #[inline]
+    fn centroid_on(&self, axis: usize) -> f32 {
+        self.bounds.lo[axis] + self.bounds.hi[axis]
+    }
 }
 
 /// The box of the part of `triangle` with `lo <= p[axis] <= hi` (`lo <= hi`), empty if there is none: the
@@ -171,16 +178,29 @@ impl Reference {
 /// `lo` or `hi`. The crossings are widened by their rounding, so the box contains the exact
 /// part.
 pub(crate) fn clip_triangle(triangle: &[Vec3; 3], axis: usize, lo: f32, hi: f32) -> Aabb {
+    vertices_between(triangle, axis, lo, hi)
+        .union(plane_crossings(triangle, axis, lo))
+        .union(plane_crossings(triangle, axis, hi))
+}
+
+/// The box of the vertices of `triangle` with `lo <= p[axis] <= hi`.
+#[inline]
+fn vertices_between(triangle: &[Vec3; 3], axis: usize, lo: f32, hi: f32) -> Aabb {
+    triangle
+        .iter()
+        .filter(|p| (lo..=hi).contains(&p[axis]))
+        .fold(Aabb::EMPTY, |b, &p| b.grow(p))
+}
+
+/// The box of the points where the edges of `triangle` cross the plane `p[axis] = plane`
+/// strictly between their ends ([`crossing`]); empty if none (always for an infinite plane).
+#[inline]
+fn plane_crossings(triangle: &[Vec3; 3], axis: usize, plane: f32) -> Aabb {
     let mut bounds = Aabb::EMPTY;
     for k in 0..3 {
         let (p, q) = (triangle[k], triangle[(k + 1) % 3]);
-        if (lo..=hi).contains(&p[axis]) {
-            bounds = bounds.grow(p);
-        }
-        for plane in [lo, hi] {
-            if p[axis].min(q[axis]) < plane && plane < p[axis].max(q[axis]) {
-                bounds = bounds.union(crossing(p, q, axis, plane));
-            }
+        if p[axis].min(q[axis]) < plane && plane < p[axis].max(q[axis]) {
+            bounds = bounds.union(crossing(p, q, axis, plane));
         }
     }
     bounds
@@ -334,12 +354,13 @@ impl Binning {
         }
     }
 
+    /// The bin of coordinate `c` along `axis`.
     #[inline]
-    fn bin(&self, c: Vec3, axis: usize) -> usize {
-        (((c[axis] - self.lo[axis]) * self.scale[axis]) as usize).min(self.count - 1)
+    fn bin(&self, c: f32, axis: usize) -> usize {
+        (((c - self.lo[axis]) * self.scale[axis]) as usize).min(self.count - 1)
     }
 
-    /// [`Binning::bin`] on the three axes at once (the same arithmetic, lane by lane).
+    /// The bins of a point on the three axes: [`Binning::bin`] lane by lane.
     #[inline]
     fn bins(&self, c: Vec3) -> [usize; 3] {
         let b = ((c - self.lo) * self.scale).as_uvec3();
@@ -352,6 +373,30 @@ impl Binning {
     /// reference lies where).
     fn plane(&self, axis: usize, bin: usize) -> f32 {
         self.lo[axis] + bin as f32 / self.scale[axis]
+    }
+
+    /// Calls `part` with each bin of `bins` along `axis` and the box of the part of
+    /// `triangle` in it: [`clip_triangle`] to the bin's [`Binning::slab`], with the crossings
+    /// of each plane computed once for the two bins sharing it.
+    fn clip(
+        &self,
+        triangle: &[Vec3; 3],
+        axis: usize,
+        bins: RangeInclusive<usize>,
+        mut part: impl FnMut(usize, Aabb),
+    ) {
+        let mut below = plane_crossings(triangle, axis, self.slab(axis, *bins.start()).0);
+        for bin in bins {
+            let (lo, hi) = self.slab(axis, bin);
+            let above = plane_crossings(triangle, axis, hi);
+            part(
+                bin,
+                vertices_between(triangle, axis, lo, hi)
+                    .union(below)
+                    .union(above),
+            );
+            below = above;
+        }
     }
 
     /// The span of bin `bin` along `axis`, unbounded at the ends so that no part is lost to
@@ -538,8 +583,8 @@ impl Builder<'_> {
             refs,
             || SpatialBins::EMPTY,
             |bins, r| {
-                for a in 0..3 {
-                    let (first, last) = (binning.bin(r.bounds.lo, a), binning.bin(r.bounds.hi, a));
+                let (firsts, lasts) = (binning.bins(r.bounds.lo), binning.bins(r.bounds.hi));
+                for (a, (first, last)) in firsts.into_iter().zip(lasts).enumerate() {
                     bins.entries[a][first] += 1;
                     bins.exits[a][last] += 1;
                     if first == last {
@@ -547,11 +592,9 @@ impl Builder<'_> {
                         continue;
                     }
                     let triangle = &self.triangles[r.triangle as usize];
-                    for b in first..=last {
-                        let (lo, hi) = binning.slab(a, b);
-                        let part = clip_triangle(triangle, a, lo, hi).intersect(r.bounds);
-                        bins.bounds[a][b] = bins.bounds[a][b].union(part);
-                    }
+                    binning.clip(triangle, a, first..=last, |b, part| {
+                        bins.bounds[a][b] = bins.bounds[a][b].union(part.intersect(r.bounds));
+                    });
                 }
             },
             SpatialBins::merge,
@@ -594,9 +637,9 @@ impl Builder<'_> {
             right.0.push(r);
         };
         for r in refs {
-            if binning.bin(r.bounds.hi, axis) < split.bin {
+            if binning.bin(r.bounds.hi[axis], axis) < split.bin {
                 push_left(*r);
-            } else if binning.bin(r.bounds.lo, axis) >= split.bin {
+            } else if binning.bin(r.bounds.lo[axis], axis) >= split.bin {
                 push_right(*r);
             } else {
                 let triangle = &self.triangles[r.triangle as usize];
@@ -704,7 +747,8 @@ impl Builder<'_> {
                 )
             }
             Some(s) => {
-                let (mid, [l, r]) = partition(refs, |r| binning.bin(r.centroid(), s.axis) < s.bin);
+                let (mid, [l, r]) =
+                    partition(refs, |r| binning.bin(r.centroid_on(s.axis), s.axis) < s.bin);
                 let (left, right) = refs.split_at_mut(mid);
                 self.inner(range.bounds, (left, &l), (right, &r), budget, depth)
             }
@@ -766,8 +810,10 @@ fn partition(
     let mut mid = 0;
     let mut sides = [RangeBounds::EMPTY; 2];
     for i in 0..refs.len() {
+        // Tested in place: the axis picked at run time would send a copy through memory.
+        let goes_left = left(&refs[i]);
         let r = refs[i];
-        if left(&r) {
+        if goes_left {
             sides[0].add(&r);
             refs[i] = refs[mid];
             refs[mid] = r;
@@ -827,7 +873,7 @@ impl Collapser<'_> {
                 ChildRef::leaf(first, triangles.len())
             }
             BinaryNode::Inner { children, .. } => {
-                ChildRef::node(self.node(children.iter().collect()))
+                ChildRef::node(self.node(&[&children[0], &children[1]]))
             }
         }
     }
@@ -851,9 +897,12 @@ impl Collapser<'_> {
 
     /// A wide node over `children`, after opening the largest interior ones until there
     /// are eight; returns its index.
-    fn node(&mut self, mut children: Vec<&BinaryNode>) -> usize {
-        while children.len() < LANES {
-            let widest = children
+    fn node(&mut self, first: &[&BinaryNode]) -> usize {
+        let mut children = [first[0]; LANES];
+        children[..first.len()].copy_from_slice(first);
+        let mut len = first.len();
+        while len < LANES {
+            let widest = children[..len]
                 .iter()
                 .enumerate()
                 .filter(|(_, c)| matches!(c, BinaryNode::Inner { .. }))
@@ -868,7 +917,8 @@ impl Collapser<'_> {
                 break;
             };
             children[i] = &grand[0];
-            children.push(&grand[1]);
+            children[len] = &grand[1];
+            len += 1;
         }
         let index = self.nodes.len();
         // Empty slots keep the empty box, which no ray meets.
@@ -880,9 +930,10 @@ impl Collapser<'_> {
             children: refs,
         });
         // Leaves first, so that sibling leaves lie in the same packs.
-        let is_leaf = |c: &&BinaryNode| matches!(c, BinaryNode::Leaf { .. });
-        let (leaves, inner): (Vec<_>, Vec<_>) = children.into_iter().partition(is_leaf);
-        for (lane, c) in leaves.into_iter().chain(inner).enumerate() {
+        let is_leaf = |c: &&&BinaryNode| matches!(c, BinaryNode::Leaf { .. });
+        let leaves = children[..len].iter().filter(is_leaf);
+        let inner = children[..len].iter().filter(|c| !is_leaf(c));
+        for (lane, c) in leaves.chain(inner).enumerate() {
             let b = c.bounds();
             for a in 0..3 {
                 bounds[a][lane] = b.lo[a];
@@ -937,10 +988,10 @@ fn build_with(
         lanes: Vec::with_capacity(2 * triangles.len()),
     };
     // The root is always a node, so that rays missing the scene's box stop at once.
-    let root = collapser.node(match &tree {
-        BinaryNode::Inner { children, .. } => children.iter().collect(),
-        leaf => vec![leaf],
-    });
+    let root = match &tree {
+        BinaryNode::Inner { children, .. } => collapser.node(&[&children[0], &children[1]]),
+        leaf => collapser.node(&[leaf]),
+    };
     let Collapser {
         nodes,
         mut lane_ids,
