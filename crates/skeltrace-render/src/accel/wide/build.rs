@@ -458,42 +458,46 @@ fn sweep<const B: usize>(
     max_duplicates: usize,
 ) -> Option<Split> {
     let mut best: Option<Split> = None;
-    // The box and reference count of the bins `b..` of the current axis, at `b`.
-    let mut suffix = [(Aabb::EMPTY, 0); B];
+    // At `b`, for the plane before bin `b` of the current axis: the right side's term of the
+    // cost (half area times blocks) and its reference count.
+    let mut suffix = [(0.0, 0); B];
     for axis in 0..3 {
-        let mut right = (Aabb::EMPTY, 0);
+        let (mut right, mut nr) = (Aabb::EMPTY, 0);
         for b in (1..bins).rev() {
-            right = (
-                right.0.union(bounds[axis][b]),
-                right.1 + right_counts[axis][b],
-            );
-            suffix[b] = right;
+            right = right.union(bounds[axis][b]);
+            nr += right_counts[axis][b];
+            suffix[b] = (right.half_area() * blocks(nr), nr);
         }
-        let mut left = (Aabb::EMPTY, 0);
-        for (bin, &(right, nr)) in suffix.iter().enumerate().take(bins).skip(1) {
-            left = (
-                left.0.union(bounds[axis][bin - 1]),
-                left.1 + left_counts[axis][bin - 1],
-            );
-            let nl = left.1;
+        let (mut left, mut nl) = (Aabb::EMPTY, 0);
+        for (bin, &(right_cost, nr)) in suffix.iter().enumerate().take(bins).skip(1) {
+            left = left.union(bounds[axis][bin - 1]);
+            nl += left_counts[axis][bin - 1];
             if nl == 0 || nr == 0 || nl + nr > n + max_duplicates {
                 continue;
             }
-            let cost = NODE_COST
-                + (left.0.half_area() * blocks(nl) + right.half_area() * blocks(nr)) / area;
+            let cost = NODE_COST + (left.half_area() * blocks(nl) + right_cost) / area;
             if best.as_ref().is_none_or(|s| cost < s.cost) {
                 best = Some(Split {
                     kind,
                     axis,
                     bin,
                     cost,
-                    overlap: left.0.intersect(right).half_area(),
+                    overlap: 0.0,
                     counts: (nl, nr),
                 });
             }
         }
     }
-    best
+    // Only the best split's overlap is needed: its sides' boxes again, rather than at every
+    // improvement on the way.
+    best.map(|s| {
+        let side = |b: &[Aabb]| b.iter().fold(Aabb::EMPTY, |u, &b| u.union(b));
+        let (left, right) = bounds[s.axis][..bins].split_at(s.bin);
+        Split {
+            overlap: side(left).intersect(side(right)).half_area(),
+            ..s
+        }
+    })
 }
 
 /// `fold` over `refs` into `init()`, in parallel chunks merged by `merge` for long ranges.
