@@ -443,19 +443,17 @@ struct Split {
 /// The best split at the planes between the first `bins` bins of each axis, if any leaves
 /// references on both sides: a sweep over the bins' boxes (`bounds`) and the counts of
 /// references on the left of the planes after each bin (`left_counts`) and on the right of
-/// those before it (`right_counts`; the two are equal for object splits). `n` is the node's
-/// count, `area` its box's half area, `max_duplicates` the most references a split may add.
+/// those before it (`right_counts`; the two are equal for object splits). `area` is the
+/// node's box's half area, `max_refs` the most references the two sides may hold together.
 /// Planes are tried in order of axis, then of bin, the first of equal costs kept.
-#[allow(clippy::too_many_arguments)]
 fn sweep<const B: usize>(
     kind: SplitKind,
     bins: usize,
     bounds: &[[Aabb; B]; 3],
     left_counts: &[[usize; B]; 3],
     right_counts: &[[usize; B]; 3],
-    n: usize,
     area: f32,
-    max_duplicates: usize,
+    max_refs: usize,
 ) -> Option<Split> {
     let mut best: Option<Split> = None;
     // At `b`, for the plane before bin `b` of the current axis: the right side's term of the
@@ -472,7 +470,7 @@ fn sweep<const B: usize>(
         for (bin, &(right_cost, nr)) in suffix.iter().enumerate().take(bins).skip(1) {
             left = left.union(bounds[axis][bin - 1]);
             nl += left_counts[axis][bin - 1];
-            if nl == 0 || nr == 0 || nl + nr > n + max_duplicates {
+            if nl == 0 || nr == 0 || nl + nr > max_refs {
                 continue;
             }
             let cost = NODE_COST + (left.half_area() * blocks(nl) + right_cost) / area;
@@ -567,9 +565,8 @@ impl Builder<'_> {
             &bins.bounds,
             &bins.count,
             &bins.count,
-            refs.len(),
             area,
-            0,
+            refs.len(),
         )
     }
 
@@ -610,9 +607,8 @@ impl Builder<'_> {
             &bins.bounds,
             &bins.entries,
             &bins.exits,
-            refs.len(),
             area,
-            budget,
+            refs.len() + budget,
         )
         .map(|s| (s, binning))
     }
@@ -1109,6 +1105,36 @@ mod tests {
                         prop_assert!(inside(&p, 1e-12 * scale), "sample {:?} outside {:?}", p, clipped);
                     }
                 }
+            }
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(2000))]
+
+        /// Clipping to a run of bins gives, bin by bin, the bits of [`clip_triangle`] to the
+        /// bin's slab (the spatial binning relies on it for the same trees).
+        #[test]
+        fn clipping_to_bins_matches_clipping_to_each_slab(
+            t in [point(), point(), point()],
+            axis in 0usize..3,
+            extent in [point(), point()],
+            count in 1usize..=SPATIAL_BINS,
+            ends in (0usize..SPATIAL_BINS, 0usize..SPATIAL_BINS),
+        ) {
+            let extent = Aabb { lo: extent[0].min(extent[1]), hi: extent[0].max(extent[1]) };
+            let binning = Binning::new(extent, count);
+            let (first, last) = (ends.0.min(ends.1) % count, ends.0.max(ends.1) % count);
+            let (first, last) = (first.min(last), first.max(last));
+            let mut seen = Vec::new();
+            binning.clip(&t, axis, first..=last, |b, part| seen.push((b, part)));
+            prop_assert_eq!(seen.len(), last - first + 1);
+            for (k, (b, part)) in seen.into_iter().enumerate() {
+                prop_assert_eq!(b, first + k);
+                let (lo, hi) = binning.slab(axis, b);
+                let want = clip_triangle(&t, axis, lo, hi);
+                let bits = |a: Aabb| [a.lo.to_array(), a.hi.to_array()].map(|v| v.map(f32::to_bits));
+                prop_assert_eq!(bits(part), bits(want), "bin {} of {}..={}", b, first, last);
             }
         }
     }
