@@ -219,11 +219,13 @@ fn crossing(p: Vec3, q: Vec3, axis: usize, plane: f32) -> Aabb {
     Aabb { lo, hi }
 }
 
-/// A node of the binary tree: a leaf lists its triangles, each once.
+/// A node of the binary tree: a leaf lists its triangles, each once, in place (at most
+/// [`MAX_LEAF`]: one allocation fewer per leaf).
 enum BinaryNode {
     Leaf {
         bounds: Aabb,
-        triangles: Box<[u32]>,
+        count: usize,
+        triangles: [u32; MAX_LEAF],
     },
     Inner {
         bounds: Aabb,
@@ -713,9 +715,17 @@ impl Builder<'_> {
         depth: usize,
     ) -> BinaryNode {
         let n = refs.len();
-        let leaf = |refs: &[Reference]| BinaryNode::Leaf {
-            bounds: range.bounds,
-            triangles: refs.iter().map(|r| r.triangle).collect(),
+        let leaf = |refs: &[Reference]| {
+            debug_assert!(refs.len() <= MAX_LEAF);
+            let mut triangles = [0; MAX_LEAF];
+            for (t, r) in triangles.iter_mut().zip(refs) {
+                *t = r.triangle;
+            }
+            BinaryNode::Leaf {
+                bounds: range.bounds,
+                count: refs.len(),
+                triangles,
+            }
         };
         if n <= 1 {
             return leaf(refs);
@@ -864,13 +874,15 @@ impl Collapser<'_> {
     /// The reference to `node`'s contents: its lanes if a leaf, else a new wide node.
     fn child(&mut self, node: &BinaryNode) -> ChildRef {
         match node {
-            BinaryNode::Leaf { triangles, .. } => {
-                let first = self.place(triangles.len());
-                for &i in triangles.iter() {
+            BinaryNode::Leaf {
+                count, triangles, ..
+            } => {
+                let first = self.place(*count);
+                for &i in &triangles[..*count] {
                     self.lanes.push(self.triangles[i as usize]);
                     self.lane_ids.push(self.ids[i as usize]);
                 }
-                ChildRef::leaf(first, triangles.len())
+                ChildRef::leaf(first, *count)
             }
             BinaryNode::Inner { children, .. } => {
                 ChildRef::node(self.node(&[&children[0], &children[1]]))
