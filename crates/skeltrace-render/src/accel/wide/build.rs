@@ -256,16 +256,18 @@ struct RangeBounds {
 }
 
 impl RangeBounds {
-    const EMPTY: RangeBounds = RangeBounds {
-        bounds: Aabb::EMPTY,
-        centroids: Aabb::EMPTY,
-    };
-
     #[inline]
     fn add(&mut self, r: &Reference) {
         self.bounds = self.bounds.union(r.bounds);
         self.centroids = self.centroids.grow(r.centroid());
     }
+}
+
+impl Gather for RangeBounds {
+    const EMPTY: RangeBounds = RangeBounds {
+        bounds: Aabb::EMPTY,
+        centroids: Aabb::EMPTY,
+    };
 
     fn merge(&mut self, o: &RangeBounds) {
         self.bounds = self.bounds.union(o.bounds);
@@ -281,11 +283,6 @@ struct Bins {
 }
 
 impl Bins {
-    const EMPTY: Bins = Bins {
-        count: [[0; BINS]; 3],
-        bounds: [[Aabb::EMPTY; BINS]; 3],
-    };
-
     #[inline]
     fn add(&mut self, r: &Reference, binning: &Binning) {
         for (a, b) in binning.bins(r.centroid()).into_iter().enumerate() {
@@ -293,6 +290,13 @@ impl Bins {
             self.bounds[a][b] = self.bounds[a][b].union(r.bounds);
         }
     }
+}
+
+impl Gather for Bins {
+    const EMPTY: Bins = Bins {
+        count: [[0; BINS]; 3],
+        bounds: [[Aabb::EMPTY; BINS]; 3],
+    };
 
     fn merge(&mut self, o: &Bins) {
         for a in 0..3 {
@@ -313,7 +317,7 @@ struct SpatialBins {
     bounds: [[Aabb; SPATIAL_BINS]; 3],
 }
 
-impl SpatialBins {
+impl Gather for SpatialBins {
     const EMPTY: SpatialBins = SpatialBins {
         entries: [[0; SPATIAL_BINS]; 3],
         exits: [[0; SPATIAL_BINS]; 3],
@@ -500,30 +504,42 @@ fn sweep<const B: usize>(
     })
 }
 
-/// `fold` over `refs` into `init()`, in parallel chunks merged by `merge` for long ranges.
+/// What a pass over references gathers (boxes, bins): it starts empty, and what is gathered
+/// over two parts of a range merges into that of the whole.
+trait Gather: Send + Sized {
+    /// Nothing gathered yet.
+    const EMPTY: Self;
+
+    /// Adds what `o` gathered.
+    fn merge(&mut self, o: &Self);
+}
+
+/// `fold` over `refs` into `acc`, in place; long ranges in parallel chunks, each from
+/// [`Gather::EMPTY`], merged.
 #[inline]
-fn fold_references<T: Send>(
+fn fold_references<T: Gather>(
     refs: &[Reference],
-    init: impl Fn() -> T + Sync,
+    acc: &mut T,
     fold: impl Fn(&mut T, &Reference) + Sync,
-    merge: impl Fn(&mut T, &T) + Sync,
-) -> T {
-    let run = |chunk: &[Reference]| {
-        let mut acc = init();
-        for r in chunk {
-            fold(&mut acc, r);
-        }
-        acc
-    };
+) {
     if refs.len() > PARALLEL_MIN {
-        refs.par_chunks(PARALLEL_MIN)
-            .map(run)
-            .reduce(&init, |mut a, b| {
-                merge(&mut a, &b);
-                a
+        let chunks = refs
+            .par_chunks(PARALLEL_MIN)
+            .map(|chunk| {
+                let mut part = T::EMPTY;
+                chunk.iter().for_each(|r| fold(&mut part, r));
+                part
             })
+            .reduce(
+                || T::EMPTY,
+                |mut a, b| {
+                    a.merge(&b);
+                    a
+                },
+            );
+        acc.merge(&chunks);
     } else {
-        run(refs)
+        refs.iter().for_each(|r| fold(acc, r));
     }
 }
 
@@ -539,12 +555,9 @@ struct Builder<'a> {
 impl Builder<'_> {
     /// Boxes of the references, and of their centroids.
     fn range_bounds(&self, refs: &[Reference]) -> RangeBounds {
-        fold_references(
-            refs,
-            || RangeBounds::EMPTY,
-            RangeBounds::add,
-            RangeBounds::merge,
-        )
+        let mut range = RangeBounds::EMPTY;
+        fold_references(refs, &mut range, RangeBounds::add);
+        range
     }
 
     /// The best object split: by binned SAH over the references' centroids (Wald 2007).
@@ -554,12 +567,8 @@ impl Builder<'_> {
         range: &RangeBounds,
         binning: &Binning,
     ) -> Option<Split> {
-        let bins = fold_references(
-            refs,
-            || Bins::EMPTY,
-            |bins, r| bins.add(r, binning),
-            Bins::merge,
-        );
+        let mut bins = Bins::EMPTY;
+        fold_references(refs, &mut bins, |bins, r| bins.add(r, binning));
         let area = range.bounds.half_area().max(f32::MIN_POSITIVE);
         sweep(
             SplitKind::Object,
@@ -582,26 +591,22 @@ impl Builder<'_> {
         budget: usize,
     ) -> Option<(Split, Binning)> {
         let binning = Binning::new(bounds, SPATIAL_BINS);
-        let bins = fold_references(
-            refs,
-            || SpatialBins::EMPTY,
-            |bins, r| {
-                let (firsts, lasts) = (binning.bins(r.bounds.lo), binning.bins(r.bounds.hi));
-                for (a, (first, last)) in firsts.into_iter().zip(lasts).enumerate() {
-                    bins.entries[a][first] += 1;
-                    bins.exits[a][last] += 1;
-                    if first == last {
-                        bins.bounds[a][first] = bins.bounds[a][first].union(r.bounds);
-                        continue;
-                    }
-                    let triangle = &self.triangles[r.triangle as usize];
-                    binning.clip(triangle, a, first..=last, |b, part| {
-                        bins.bounds[a][b] = bins.bounds[a][b].union(part.intersect(r.bounds));
-                    });
+        let mut bins = SpatialBins::EMPTY;
+        fold_references(refs, &mut bins, |bins, r| {
+            let (firsts, lasts) = (binning.bins(r.bounds.lo), binning.bins(r.bounds.hi));
+            for (a, (first, last)) in firsts.into_iter().zip(lasts).enumerate() {
+                bins.entries[a][first] += 1;
+                bins.exits[a][last] += 1;
+                if first == last {
+                    bins.bounds[a][first] = bins.bounds[a][first].union(r.bounds);
+                    continue;
                 }
-            },
-            SpatialBins::merge,
-        );
+                let triangle = &self.triangles[r.triangle as usize];
+                binning.clip(triangle, a, first..=last, |b, part| {
+                    bins.bounds[a][b] = bins.bounds[a][b].union(part.intersect(r.bounds));
+                });
+            }
+        });
         let area = bounds.half_area().max(f32::MIN_POSITIVE);
         sweep(
             SplitKind::Spatial,
