@@ -22,6 +22,15 @@
 //! → 11.0 / 12.2 / 21.6 (noise); Veach Ajar 6.64 / 5.13 / 10.74 → 6.67 / 5.25 / 10.70, its
 //! 256² 16-spp render as fast (1.72 s → 1.71 s) with the same bits; blob 2.86 / 2.80 / 6.10
 //! → 3.40 / 3.01 / 6.60.
+//!
+//! Build speed: each axis's bins are swept in place (no prefix and suffix arrays), passes
+//! over references gather into the caller's accumulator ([`Gather`]), each side's bounds come
+//! from the partition pass, a spatial plane's crossings are computed once for the two bins
+//! sharing it, and leaves keep their triangles in place. Same trees bit for bit (the
+//! fingerprint test; whole-tree fingerprints of the blob, Veach Ajar and the Cornell box
+//! unchanged). Wide BVH built in (trace_speed `--stats`, best of 5, interleaved, 2 threads on
+//! a busy machine): blob 0.79 → 0.57 s, Veach Ajar 0.22 → 0.15 s; one thread 1.31 → 0.89 s
+//! and 0.32 → 0.21 s.
 
 use super::huge::HugeArray;
 use super::lanes::{F8, LANES};
