@@ -22,6 +22,15 @@
 //! → 11.0 / 12.2 / 21.6 (noise); Veach Ajar 6.64 / 5.13 / 10.74 → 6.67 / 5.25 / 10.70, its
 //! 256² 16-spp render as fast (1.72 s → 1.71 s) with the same bits; blob 2.86 / 2.80 / 6.10
 //! → 3.40 / 3.01 / 6.60.
+//!
+//! Build speed: each axis's bins are swept in place (no prefix and suffix arrays), passes
+//! over references gather into the caller's accumulator ([`Gather`]), each side's bounds come
+//! from the partition pass, a spatial plane's crossings are computed once for the two bins
+//! sharing it, and leaves keep their triangles in place. Same trees bit for bit (the
+//! fingerprint test; whole-tree fingerprints of the blob, Veach Ajar and the Cornell box
+//! unchanged). Wide BVH built in (trace_speed `--stats`, best of 5, interleaved, 2 threads on
+//! a busy machine): blob 0.79 → 0.57 s, Veach Ajar 0.22 → 0.15 s; one thread 1.31 → 0.89 s
+//! and 0.32 → 0.21 s.
 
 use super::huge::HugeArray;
 use super::lanes::{F8, LANES};
@@ -30,6 +39,7 @@ use super::traverse::Node;
 use super::{ChildRef, WideBvh, MAX_TRIANGLES};
 use crate::math::Vec3;
 use rayon::prelude::*;
+use std::ops::RangeInclusive;
 
 /// Centroid bins per axis, at most: a node of `n` triangles uses `n` bins (at least
 /// [`MIN_BINS`]), so that the small nodes, which are most of them, sweep fewer empty bins
@@ -163,6 +173,12 @@ impl Reference {
     fn centroid(&self) -> Vec3 {
         self.bounds.lo + self.bounds.hi
     }
+
+    /// The coordinate of [`Reference::centroid`] along `axis`.
+    #[inline]
+    fn centroid_on(&self, axis: usize) -> f32 {
+        self.bounds.lo[axis] + self.bounds.hi[axis]
+    }
 }
 
 /// The box of the part of `triangle` with `lo <= p[axis] <= hi` (`lo <= hi`), empty if there is none: the
@@ -171,16 +187,29 @@ impl Reference {
 /// `lo` or `hi`. The crossings are widened by their rounding, so the box contains the exact
 /// part.
 pub(crate) fn clip_triangle(triangle: &[Vec3; 3], axis: usize, lo: f32, hi: f32) -> Aabb {
+    vertices_between(triangle, axis, lo, hi)
+        .union(plane_crossings(triangle, axis, lo))
+        .union(plane_crossings(triangle, axis, hi))
+}
+
+/// The box of the vertices of `triangle` with `lo <= p[axis] <= hi`.
+#[inline]
+fn vertices_between(triangle: &[Vec3; 3], axis: usize, lo: f32, hi: f32) -> Aabb {
+    triangle
+        .iter()
+        .filter(|p| (lo..=hi).contains(&p[axis]))
+        .fold(Aabb::EMPTY, |b, &p| b.grow(p))
+}
+
+/// The box of the points where the edges of `triangle` cross the plane `p[axis] = plane`
+/// strictly between their ends ([`crossing`]); empty if none (always for an infinite plane).
+#[inline]
+fn plane_crossings(triangle: &[Vec3; 3], axis: usize, plane: f32) -> Aabb {
     let mut bounds = Aabb::EMPTY;
     for k in 0..3 {
         let (p, q) = (triangle[k], triangle[(k + 1) % 3]);
-        if (lo..=hi).contains(&p[axis]) {
-            bounds = bounds.grow(p);
-        }
-        for plane in [lo, hi] {
-            if p[axis].min(q[axis]) < plane && plane < p[axis].max(q[axis]) {
-                bounds = bounds.union(crossing(p, q, axis, plane));
-            }
+        if p[axis].min(q[axis]) < plane && plane < p[axis].max(q[axis]) {
+            bounds = bounds.union(crossing(p, q, axis, plane));
         }
     }
     bounds
@@ -199,11 +228,13 @@ fn crossing(p: Vec3, q: Vec3, axis: usize, plane: f32) -> Aabb {
     Aabb { lo, hi }
 }
 
-/// A node of the binary tree: a leaf lists its triangles, each once.
+/// A node of the binary tree: a leaf lists its triangles, each once, in place (at most
+/// [`MAX_LEAF`]: one allocation fewer per leaf).
 enum BinaryNode {
     Leaf {
         bounds: Aabb,
-        triangles: Box<[u32]>,
+        count: usize,
+        triangles: [u32; MAX_LEAF],
     },
     Inner {
         bounds: Aabb,
@@ -234,16 +265,22 @@ struct RangeBounds {
 }
 
 impl RangeBounds {
+    #[inline]
+    fn add(&mut self, r: &Reference) {
+        self.bounds = self.bounds.union(r.bounds);
+        self.centroids = self.centroids.grow(r.centroid());
+    }
+}
+
+impl Gather for RangeBounds {
     const EMPTY: RangeBounds = RangeBounds {
         bounds: Aabb::EMPTY,
         centroids: Aabb::EMPTY,
     };
 
-    fn merge(self, o: RangeBounds) -> RangeBounds {
-        RangeBounds {
-            bounds: self.bounds.union(o.bounds),
-            centroids: self.centroids.union(o.centroids),
-        }
+    fn merge(&mut self, o: &RangeBounds) {
+        self.bounds = self.bounds.union(o.bounds);
+        self.centroids = self.centroids.union(o.centroids);
     }
 }
 
@@ -255,19 +292,28 @@ struct Bins {
 }
 
 impl Bins {
+    #[inline]
+    fn add(&mut self, r: &Reference, binning: &Binning) {
+        for (a, b) in binning.bins(r.centroid()).into_iter().enumerate() {
+            self.count[a][b] += 1;
+            self.bounds[a][b] = self.bounds[a][b].union(r.bounds);
+        }
+    }
+}
+
+impl Gather for Bins {
     const EMPTY: Bins = Bins {
         count: [[0; BINS]; 3],
         bounds: [[Aabb::EMPTY; BINS]; 3],
     };
 
-    fn merge(mut self, o: Bins) -> Bins {
+    fn merge(&mut self, o: &Bins) {
         for a in 0..3 {
             for b in 0..BINS {
                 self.count[a][b] += o.count[a][b];
                 self.bounds[a][b] = self.bounds[a][b].union(o.bounds[a][b]);
             }
         }
-        self
     }
 }
 
@@ -280,14 +326,14 @@ struct SpatialBins {
     bounds: [[Aabb; SPATIAL_BINS]; 3],
 }
 
-impl SpatialBins {
+impl Gather for SpatialBins {
     const EMPTY: SpatialBins = SpatialBins {
         entries: [[0; SPATIAL_BINS]; 3],
         exits: [[0; SPATIAL_BINS]; 3],
         bounds: [[Aabb::EMPTY; SPATIAL_BINS]; 3],
     };
 
-    fn merge(mut self, o: SpatialBins) -> SpatialBins {
+    fn merge(&mut self, o: &SpatialBins) {
         for a in 0..3 {
             for b in 0..SPATIAL_BINS {
                 self.entries[a][b] += o.entries[a][b];
@@ -295,7 +341,6 @@ impl SpatialBins {
                 self.bounds[a][b] = self.bounds[a][b].union(o.bounds[a][b]);
             }
         }
-        self
     }
 }
 
@@ -324,15 +369,49 @@ impl Binning {
         }
     }
 
+    /// The bin of coordinate `c` along `axis`.
     #[inline]
-    fn bin(&self, c: Vec3, axis: usize) -> usize {
-        (((c[axis] - self.lo[axis]) * self.scale[axis]) as usize).min(self.count - 1)
+    fn bin(&self, c: f32, axis: usize) -> usize {
+        (((c - self.lo[axis]) * self.scale[axis]) as usize).min(self.count - 1)
+    }
+
+    /// The bins of a point on the three axes: [`Binning::bin`] lane by lane.
+    #[inline]
+    fn bins(&self, c: Vec3) -> [usize; 3] {
+        let b = ((c - self.lo) * self.scale).as_uvec3();
+        b.min(glam::UVec3::splat(self.count as u32 - 1))
+            .to_array()
+            .map(|b| b as usize)
     }
 
     /// The plane between bins `bin − 1` and `bin` (about; [`Binning::bin`] decides which
     /// reference lies where).
     fn plane(&self, axis: usize, bin: usize) -> f32 {
         self.lo[axis] + bin as f32 / self.scale[axis]
+    }
+
+    /// Calls `part` with each bin of `bins` along `axis` and the box of the part of
+    /// `triangle` in it: [`clip_triangle`] to the bin's [`Binning::slab`], with the crossings
+    /// of each plane computed once for the two bins sharing it.
+    fn clip(
+        &self,
+        triangle: &[Vec3; 3],
+        axis: usize,
+        bins: RangeInclusive<usize>,
+        mut part: impl FnMut(usize, Aabb),
+    ) {
+        let mut below = plane_crossings(triangle, axis, self.slab(axis, *bins.start()).0);
+        for bin in bins {
+            let (lo, hi) = self.slab(axis, bin);
+            let above = plane_crossings(triangle, axis, hi);
+            part(
+                bin,
+                vertices_between(triangle, axis, lo, hi)
+                    .union(below)
+                    .union(above),
+            );
+            below = above;
+        }
     }
 
     /// The span of bin `bin` along `axis`, unbounded at the ends so that no part is lost to
@@ -376,87 +455,100 @@ struct Split {
     counts: (usize, usize),
 }
 
-/// The best split of `sides` (per axis, per first bin of the right side, the left and right
-/// box and reference count), if any leaves references on both sides; `n` is the node's
-/// count, `area` its box's half area, `max_duplicates` the most references a split may
-/// add.
-fn sweep(
+/// The best split at the planes between the first `bins` bins of each axis, if any leaves
+/// references on both sides: a sweep over the bins' boxes (`bounds`) and the counts of
+/// references on the left of the planes after each bin (`left_counts`) and on the right of
+/// those before it (`right_counts`; the two are equal for object splits). `area` is the
+/// node's box's half area, `max_refs` the most references the two sides may hold together.
+/// Planes are tried in order of axis, then of bin, the first of equal costs kept.
+fn sweep<const B: usize>(
     kind: SplitKind,
     bins: usize,
-    sides: impl Fn(usize, usize) -> (Side, Side),
-    n: usize,
+    bounds: &[[Aabb; B]; 3],
+    left_counts: &[[usize; B]; 3],
+    right_counts: &[[usize; B]; 3],
     area: f32,
-    max_duplicates: usize,
+    max_refs: usize,
 ) -> Option<Split> {
     let mut best: Option<Split> = None;
+    // At `b`, for the plane before bin `b` of the current axis: the right side's term of the
+    // cost (half area times blocks) and its reference count.
+    let mut suffix = [(0.0, 0); B];
     for axis in 0..3 {
-        for bin in 1..bins {
-            let ((left, nl), (right, nr)) = sides(axis, bin);
-            if nl == 0 || nr == 0 || nl + nr > n + max_duplicates {
+        let (mut right, mut nr) = (Aabb::EMPTY, 0);
+        for b in (1..bins).rev() {
+            right = right.union(bounds[axis][b]);
+            nr += right_counts[axis][b];
+            suffix[b] = (right.half_area() * blocks(nr), nr);
+        }
+        let (mut left, mut nl) = (Aabb::EMPTY, 0);
+        for (bin, &(right_cost, nr)) in suffix.iter().enumerate().take(bins).skip(1) {
+            left = left.union(bounds[axis][bin - 1]);
+            nl += left_counts[axis][bin - 1];
+            if nl == 0 || nr == 0 || nl + nr > max_refs {
                 continue;
             }
-            let cost =
-                NODE_COST + (left.half_area() * blocks(nl) + right.half_area() * blocks(nr)) / area;
+            let cost = NODE_COST + (left.half_area() * blocks(nl) + right_cost) / area;
             if best.as_ref().is_none_or(|s| cost < s.cost) {
-                let overlap = left.intersect(right).half_area();
                 best = Some(Split {
                     kind,
                     axis,
                     bin,
                     cost,
-                    overlap,
+                    overlap: 0.0,
                     counts: (nl, nr),
                 });
             }
         }
     }
-    best
-}
-
-/// The box and reference count of one side of a split.
-type Side = (Aabb, usize);
-
-/// Prefix unions and sums of per-bin boxes and counts, from the left (`prefix[b]` covers
-/// bins `..b`) and from the right (`suffix[b]` covers bins `b..`).
-fn prefix_suffix<const B: usize>(
-    bounds: &[Aabb; B],
-    left_counts: &[usize; B],
-    right_counts: &[usize; B],
-    bins: usize,
-) -> ([Side; B], [Side; B]) {
-    let mut prefix = [(Aabb::EMPTY, 0); B];
-    let mut suffix = [(Aabb::EMPTY, 0); B];
-    let mut acc = (Aabb::EMPTY, 0);
-    for b in 1..bins {
-        acc = (acc.0.union(bounds[b - 1]), acc.1 + left_counts[b - 1]);
-        prefix[b] = acc;
-    }
-    let mut acc = (Aabb::EMPTY, 0);
-    for b in (1..bins).rev() {
-        acc = (acc.0.union(bounds[b]), acc.1 + right_counts[b]);
-        suffix[b] = acc;
-    }
-    (prefix, suffix)
-}
-
-/// `fold` over `refs` into `init()`, in parallel chunks merged by `merge` for long ranges.
-fn fold_references<T: Send>(
-    refs: &[Reference],
-    init: impl Fn() -> T + Sync,
-    fold: impl Fn(&mut T, &Reference) + Sync,
-    merge: impl Fn(T, T) -> T + Sync,
-) -> T {
-    let run = |chunk: &[Reference]| {
-        let mut acc = init();
-        for r in chunk {
-            fold(&mut acc, r);
+    // Only the best split's overlap is needed: its sides' boxes again, rather than at every
+    // improvement on the way.
+    best.map(|s| {
+        let side = |b: &[Aabb]| b.iter().fold(Aabb::EMPTY, |u, &b| u.union(b));
+        let (left, right) = bounds[s.axis][..bins].split_at(s.bin);
+        Split {
+            overlap: side(left).intersect(side(right)).half_area(),
+            ..s
         }
-        acc
-    };
+    })
+}
+
+/// What a pass over references gathers (boxes, bins): it starts empty, and what is gathered
+/// over two parts of a range merges into that of the whole.
+trait Gather: Send + Sized {
+    /// Nothing gathered yet.
+    const EMPTY: Self;
+
+    /// Adds what `o` gathered.
+    fn merge(&mut self, o: &Self);
+}
+
+/// `fold` over `refs` into `acc`, in place; long ranges in parallel chunks, each from
+/// [`Gather::EMPTY`], merged.
+#[inline]
+fn fold_references<T: Gather>(
+    refs: &[Reference],
+    acc: &mut T,
+    fold: impl Fn(&mut T, &Reference) + Sync,
+) {
     if refs.len() > PARALLEL_MIN {
-        refs.par_chunks(PARALLEL_MIN).map(run).reduce(&init, &merge)
+        let chunks = refs
+            .par_chunks(PARALLEL_MIN)
+            .map(|chunk| {
+                let mut part = T::EMPTY;
+                chunk.iter().for_each(|r| fold(&mut part, r));
+                part
+            })
+            .reduce(
+                || T::EMPTY,
+                |mut a, b| {
+                    a.merge(&b);
+                    a
+                },
+            );
+        acc.merge(&chunks);
     } else {
-        run(refs)
+        refs.iter().for_each(|r| fold(acc, r));
     }
 }
 
@@ -472,15 +564,9 @@ struct Builder<'a> {
 impl Builder<'_> {
     /// Boxes of the references, and of their centroids.
     fn range_bounds(&self, refs: &[Reference]) -> RangeBounds {
-        fold_references(
-            refs,
-            || RangeBounds::EMPTY,
-            |r, x| {
-                r.bounds = r.bounds.union(x.bounds);
-                r.centroids = r.centroids.grow(x.centroid());
-            },
-            RangeBounds::merge,
-        )
+        let mut range = RangeBounds::EMPTY;
+        fold_references(refs, &mut range, RangeBounds::add);
+        range
     }
 
     /// The best object split: by binned SAH over the references' centroids (Wald 2007).
@@ -490,29 +576,18 @@ impl Builder<'_> {
         range: &RangeBounds,
         binning: &Binning,
     ) -> Option<Split> {
-        let bins = fold_references(
-            refs,
-            || Bins::EMPTY,
-            |bins, r| {
-                for a in 0..3 {
-                    let b = binning.bin(r.centroid(), a);
-                    bins.count[a][b] += 1;
-                    bins.bounds[a][b] = bins.bounds[a][b].union(r.bounds);
-                }
-            },
-            Bins::merge,
-        );
-        let sides: [_; 3] = std::array::from_fn(|a| {
-            prefix_suffix(
-                &bins.bounds[a],
-                &bins.count[a],
-                &bins.count[a],
-                binning.count,
-            )
-        });
+        let mut bins = Bins::EMPTY;
+        fold_references(refs, &mut bins, |bins, r| bins.add(r, binning));
         let area = range.bounds.half_area().max(f32::MIN_POSITIVE);
-        let side = |a: usize, b: usize| (sides[a].0[b], sides[a].1[b]);
-        sweep(SplitKind::Object, binning.count, side, refs.len(), area, 0)
+        sweep(
+            SplitKind::Object,
+            binning.count,
+            &bins.bounds,
+            &bins.count,
+            &bins.count,
+            area,
+            refs.len(),
+        )
     }
 
     /// The best spatial split (Stich et al. 2009): each reference chopped into the spatial
@@ -525,66 +600,63 @@ impl Builder<'_> {
         budget: usize,
     ) -> Option<(Split, Binning)> {
         let binning = Binning::new(bounds, SPATIAL_BINS);
-        let bins = fold_references(
-            refs,
-            || SpatialBins::EMPTY,
-            |bins, r| {
-                for a in 0..3 {
-                    let (first, last) = (binning.bin(r.bounds.lo, a), binning.bin(r.bounds.hi, a));
-                    bins.entries[a][first] += 1;
-                    bins.exits[a][last] += 1;
-                    if first == last {
-                        bins.bounds[a][first] = bins.bounds[a][first].union(r.bounds);
-                        continue;
-                    }
-                    let triangle = &self.triangles[r.triangle as usize];
-                    for b in first..=last {
-                        let (lo, hi) = binning.slab(a, b);
-                        let part = clip_triangle(triangle, a, lo, hi).intersect(r.bounds);
-                        bins.bounds[a][b] = bins.bounds[a][b].union(part);
-                    }
+        let mut bins = SpatialBins::EMPTY;
+        fold_references(refs, &mut bins, |bins, r| {
+            let (firsts, lasts) = (binning.bins(r.bounds.lo), binning.bins(r.bounds.hi));
+            for (a, (first, last)) in firsts.into_iter().zip(lasts).enumerate() {
+                bins.entries[a][first] += 1;
+                bins.exits[a][last] += 1;
+                if first == last {
+                    bins.bounds[a][first] = bins.bounds[a][first].union(r.bounds);
+                    continue;
                 }
-            },
-            SpatialBins::merge,
-        );
-        let sides: [_; 3] = std::array::from_fn(|a| {
-            prefix_suffix(
-                &bins.bounds[a],
-                &bins.entries[a],
-                &bins.exits[a],
-                SPATIAL_BINS,
-            )
+                let triangle = &self.triangles[r.triangle as usize];
+                binning.clip(triangle, a, first..=last, |b, part| {
+                    bins.bounds[a][b] = bins.bounds[a][b].union(part.intersect(r.bounds));
+                });
+            }
         });
         let area = bounds.half_area().max(f32::MIN_POSITIVE);
-        let side = |a: usize, b: usize| (sides[a].0[b], sides[a].1[b]);
         sweep(
             SplitKind::Spatial,
             SPATIAL_BINS,
-            side,
-            refs.len(),
+            &bins.bounds,
+            &bins.entries,
+            &bins.exits,
             area,
-            budget,
+            refs.len() + budget,
         )
         .map(|s| (s, binning))
     }
 
     /// Splits `refs` at `split` of `binning`, cutting the references across the plane in
     /// two; a part left empty by rounding is dropped (the other then holds all of the
-    /// reference's triangle part).
+    /// reference's triangle part). Returns the two sides and their bounds.
     fn spatial_partition(
         &self,
         refs: &[Reference],
         binning: &Binning,
         split: &Split,
-    ) -> (Vec<Reference>, Vec<Reference>) {
+    ) -> [(Vec<Reference>, RangeBounds); 2] {
         let (axis, plane) = (split.axis, binning.plane(split.axis, split.bin));
-        let mut left = Vec::with_capacity(split.counts.0);
-        let mut right = Vec::with_capacity(split.counts.1);
+        let mut sides = [
+            (Vec::with_capacity(split.counts.0), RangeBounds::EMPTY),
+            (Vec::with_capacity(split.counts.1), RangeBounds::EMPTY),
+        ];
+        let [left, right] = &mut sides;
+        let mut push_left = |r: Reference| {
+            left.1.add(&r);
+            left.0.push(r);
+        };
+        let mut push_right = |r: Reference| {
+            right.1.add(&r);
+            right.0.push(r);
+        };
         for r in refs {
-            if binning.bin(r.bounds.hi, axis) < split.bin {
-                left.push(*r);
-            } else if binning.bin(r.bounds.lo, axis) >= split.bin {
-                right.push(*r);
+            if binning.bin(r.bounds.hi[axis], axis) < split.bin {
+                push_left(*r);
+            } else if binning.bin(r.bounds.lo[axis], axis) >= split.bin {
+                push_right(*r);
             } else {
                 let triangle = &self.triangles[r.triangle as usize];
                 let part = |lo, hi| Reference {
@@ -593,18 +665,18 @@ impl Builder<'_> {
                 };
                 let (l, h) = (part(f32::NEG_INFINITY, plane), part(plane, f32::INFINITY));
                 match (l.bounds.is_empty(), h.bounds.is_empty()) {
-                    (true, false) => right.push(h),
-                    (false, true) => left.push(l),
+                    (true, false) => push_right(h),
+                    (false, true) => push_left(l),
                     (false, false) => {
-                        left.push(l);
-                        right.push(h);
+                        push_left(l);
+                        push_right(h);
                     }
                     // Both empty can only come from rounding: keep the reference whole.
-                    (true, true) => left.push(*r),
+                    (true, true) => push_left(*r),
                 }
             }
         }
-        (left, right)
+        sides
     }
 
     /// Splits `refs` at the median centroid along the widest centroid axis; returns the
@@ -647,13 +719,27 @@ impl Builder<'_> {
         }
     }
 
-    /// The subtree over `refs`, which may add up to `budget` references by spatial splits.
-    fn build(&self, refs: &mut [Reference], budget: usize, depth: usize) -> BinaryNode {
+    /// The subtree over `refs`, whose bounds are `range`, which may add up to `budget`
+    /// references by spatial splits.
+    fn build(
+        &self,
+        refs: &mut [Reference],
+        range: &RangeBounds,
+        budget: usize,
+        depth: usize,
+    ) -> BinaryNode {
         let n = refs.len();
-        let range = self.range_bounds(refs);
-        let leaf = |refs: &[Reference]| BinaryNode::Leaf {
-            bounds: range.bounds,
-            triangles: refs.iter().map(|r| r.triangle).collect(),
+        let leaf = |refs: &[Reference]| {
+            debug_assert!(refs.len() <= MAX_LEAF);
+            let mut triangles = [0; MAX_LEAF];
+            for (t, r) in triangles.iter_mut().zip(refs) {
+                *t = r.triangle;
+            }
+            BinaryNode::Leaf {
+                bounds: range.bounds,
+                count: refs.len(),
+                triangles,
+            }
         };
         if n <= 1 {
             return leaf(refs);
@@ -662,56 +748,74 @@ impl Builder<'_> {
             if n <= MAX_LEAF {
                 return leaf(refs);
             }
-            let mid = self.median_split(refs, &range);
-            let (left, right) = refs.split_at_mut(mid);
-            return self.inner(range.bounds, left, right, budget, depth);
+            let mid = self.median_split(refs, range);
+            return self.halves(range.bounds, refs, mid, budget, depth);
         }
-        let (split, binning) = self.best_split(refs, &range, budget);
-        let mid = match split {
-            Some(s) if n <= MAX_LEAF && s.cost >= blocks(n) => return leaf(refs),
+        let (split, binning) = self.best_split(refs, range, budget);
+        match split {
+            Some(s) if n <= MAX_LEAF && s.cost >= blocks(n) => leaf(refs),
             Some(
                 s @ Split {
                     kind: SplitKind::Spatial,
                     ..
                 },
             ) => {
-                let (mut left, mut right) = self.spatial_partition(refs, &binning, &s);
+                let [(mut left, l), (mut right, r)] = self.spatial_partition(refs, &binning, &s);
                 let budget = budget.saturating_sub(left.len() + right.len() - n);
-                return self.inner(range.bounds, &mut left, &mut right, budget, depth);
+                self.inner(
+                    range.bounds,
+                    (&mut left, &l),
+                    (&mut right, &r),
+                    budget,
+                    depth,
+                )
             }
-            Some(s) => partition(refs, |r| binning.bin(r.centroid(), s.axis) < s.bin),
+            Some(s) => {
+                let (mid, [l, r]) =
+                    partition(refs, |r| binning.bin(r.centroid_on(s.axis), s.axis) < s.bin);
+                let (left, right) = refs.split_at_mut(mid);
+                self.inner(range.bounds, (left, &l), (right, &r), budget, depth)
+            }
             // All centroids equal: any halving is as good as another.
-            None if n > MAX_LEAF => n / 2,
-            None => return leaf(refs),
-        };
-        let (left, right) = refs.split_at_mut(mid);
-        self.inner(range.bounds, left, right, budget, depth)
+            None if n > MAX_LEAF => self.halves(range.bounds, refs, n / 2, budget, depth),
+            None => leaf(refs),
+        }
     }
 
-    /// The node over two sides, built in parallel for big nodes; the duplication budget is
-    /// shared in proportion to their sizes (as Embree does), so the tree does not depend on
-    /// the threads' timing.
+    /// The node over `refs[..mid]` and `refs[mid..]`, whose box is `bounds`.
+    fn halves(
+        &self,
+        bounds: Aabb,
+        refs: &mut [Reference],
+        mid: usize,
+        budget: usize,
+        depth: usize,
+    ) -> BinaryNode {
+        let (left, right) = refs.split_at_mut(mid);
+        let (l, r) = (self.range_bounds(left), self.range_bounds(right));
+        self.inner(bounds, (left, &l), (right, &r), budget, depth)
+    }
+
+    /// The node over two sides (references and their bounds), built in parallel for big
+    /// nodes; the duplication budget is shared in proportion to their sizes (as Embree
+    /// does), so the tree does not depend on the threads' timing.
     fn inner(
         &self,
         bounds: Aabb,
-        left: &mut [Reference],
-        right: &mut [Reference],
+        (left, left_range): (&mut [Reference], &RangeBounds),
+        (right, right_range): (&mut [Reference], &RangeBounds),
         budget: usize,
         depth: usize,
     ) -> BinaryNode {
         let (nl, n) = (left.len(), left.len() + right.len());
         let left_budget = (budget as u64 * nl as u64 / n as u64) as usize;
         let right_budget = budget - left_budget;
+        let mut build_left = || self.build(left, left_range, left_budget, depth + 1);
+        let mut build_right = || self.build(right, right_range, right_budget, depth + 1);
         let children = if n > PARALLEL_MIN {
-            rayon::join(
-                || self.build(left, left_budget, depth + 1),
-                || self.build(right, right_budget, depth + 1),
-            )
+            rayon::join(build_left, build_right)
         } else {
-            (
-                self.build(left, left_budget, depth + 1),
-                self.build(right, right_budget, depth + 1),
-            )
+            (build_left(), build_right())
         };
         BinaryNode::Inner {
             bounds,
@@ -720,16 +824,29 @@ impl Builder<'_> {
     }
 }
 
-/// Reorders `v` so that the elements satisfying `left` come first; returns their count.
-fn partition<T>(v: &mut [T], left: impl Fn(&T) -> bool) -> usize {
+/// Reorders `refs` so that those going `left` come first, by one pass swapping each to the
+/// end of the left run (the order of each side, which the leaves keep, is that pass's);
+/// returns the left side's length and the bounds of both sides.
+fn partition(
+    refs: &mut [Reference],
+    left: impl Fn(&Reference) -> bool,
+) -> (usize, [RangeBounds; 2]) {
     let mut mid = 0;
-    for i in 0..v.len() {
-        if left(&v[i]) {
-            v.swap(i, mid);
+    let mut sides = [RangeBounds::EMPTY; 2];
+    for i in 0..refs.len() {
+        // Tested in place: the axis picked at run time would send a copy through memory.
+        let goes_left = left(&refs[i]);
+        let r = refs[i];
+        if goes_left {
+            sides[0].add(&r);
+            refs[i] = refs[mid];
+            refs[mid] = r;
             mid += 1;
+        } else {
+            sides[1].add(&r);
         }
     }
-    mid
+    (mid, sides)
 }
 
 /// The binary tree over `triangles` (not empty), with spatial splits adding at most
@@ -744,18 +861,14 @@ fn binary_tree(triangles: &[[Vec3; 3]], max_sah_depth: usize, split_budget: f32)
         .collect();
     let n = refs.len();
     let budget = ((n as f64 * split_budget as f64) as usize).min(MAX_TRIANGLES.saturating_sub(n));
-    let root = fold_references(
-        &refs,
-        || Aabb::EMPTY,
-        |b, r| *b = b.union(r.bounds),
-        Aabb::union,
-    );
-    let builder = Builder {
+    let mut builder = Builder {
         triangles,
-        root_area: root.half_area(),
+        root_area: 0.0,
         max_sah_depth,
     };
-    builder.build(&mut refs, budget, 0)
+    let range = builder.range_bounds(&refs);
+    builder.root_area = range.bounds.half_area();
+    builder.build(&mut refs, &range, budget, 0)
 }
 
 /// Collapses the binary tree into eight-wide nodes, in depth-first order, and lays the
@@ -775,16 +888,18 @@ impl Collapser<'_> {
     /// The reference to `node`'s contents: its lanes if a leaf, else a new wide node.
     fn child(&mut self, node: &BinaryNode) -> ChildRef {
         match node {
-            BinaryNode::Leaf { triangles, .. } => {
-                let first = self.place(triangles.len());
-                for &i in triangles.iter() {
+            BinaryNode::Leaf {
+                count, triangles, ..
+            } => {
+                let first = self.place(*count);
+                for &i in &triangles[..*count] {
                     self.lanes.push(self.triangles[i as usize]);
                     self.lane_ids.push(self.ids[i as usize]);
                 }
-                ChildRef::leaf(first, triangles.len())
+                ChildRef::leaf(first, *count)
             }
             BinaryNode::Inner { children, .. } => {
-                ChildRef::node(self.node(children.iter().collect()))
+                ChildRef::node(self.node(&[&children[0], &children[1]]))
             }
         }
     }
@@ -808,9 +923,12 @@ impl Collapser<'_> {
 
     /// A wide node over `children`, after opening the largest interior ones until there
     /// are eight; returns its index.
-    fn node(&mut self, mut children: Vec<&BinaryNode>) -> usize {
-        while children.len() < LANES {
-            let widest = children
+    fn node(&mut self, first: &[&BinaryNode]) -> usize {
+        let mut children = [first[0]; LANES];
+        children[..first.len()].copy_from_slice(first);
+        let mut len = first.len();
+        while len < LANES {
+            let widest = children[..len]
                 .iter()
                 .enumerate()
                 .filter(|(_, c)| matches!(c, BinaryNode::Inner { .. }))
@@ -825,7 +943,8 @@ impl Collapser<'_> {
                 break;
             };
             children[i] = &grand[0];
-            children.push(&grand[1]);
+            children[len] = &grand[1];
+            len += 1;
         }
         let index = self.nodes.len();
         // Empty slots keep the empty box, which no ray meets.
@@ -837,9 +956,10 @@ impl Collapser<'_> {
             children: refs,
         });
         // Leaves first, so that sibling leaves lie in the same packs.
-        let is_leaf = |c: &&BinaryNode| matches!(c, BinaryNode::Leaf { .. });
-        let (leaves, inner): (Vec<_>, Vec<_>) = children.into_iter().partition(is_leaf);
-        for (lane, c) in leaves.into_iter().chain(inner).enumerate() {
+        let is_leaf = |c: &&&BinaryNode| matches!(c, BinaryNode::Leaf { .. });
+        let leaves = children[..len].iter().filter(is_leaf);
+        let inner = children[..len].iter().filter(|c| !is_leaf(c));
+        for (lane, c) in leaves.chain(inner).enumerate() {
             let b = c.bounds();
             for a in 0..3 {
                 bounds[a][lane] = b.lo[a];
@@ -894,10 +1014,10 @@ fn build_with(
         lanes: Vec::with_capacity(2 * triangles.len()),
     };
     // The root is always a node, so that rays missing the scene's box stop at once.
-    let root = collapser.node(match &tree {
-        BinaryNode::Inner { children, .. } => children.iter().collect(),
-        leaf => vec![leaf],
-    });
+    let root = match &tree {
+        BinaryNode::Inner { children, .. } => collapser.node(&[&children[0], &children[1]]),
+        leaf => collapser.node(&[leaf]),
+    };
     let Collapser {
         nodes,
         mut lane_ids,
@@ -1011,6 +1131,36 @@ mod tests {
                         prop_assert!(inside(&p, 1e-12 * scale), "sample {:?} outside {:?}", p, clipped);
                     }
                 }
+            }
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(2000))]
+
+        /// Clipping to a run of bins gives, bin by bin, the bits of [`clip_triangle`] to the
+        /// bin's slab (the spatial binning relies on it for the same trees).
+        #[test]
+        fn clipping_to_bins_matches_clipping_to_each_slab(
+            t in [point(), point(), point()],
+            axis in 0usize..3,
+            extent in [point(), point()],
+            count in 1usize..=SPATIAL_BINS,
+            ends in (0usize..SPATIAL_BINS, 0usize..SPATIAL_BINS),
+        ) {
+            let extent = Aabb { lo: extent[0].min(extent[1]), hi: extent[0].max(extent[1]) };
+            let binning = Binning::new(extent, count);
+            let (first, last) = (ends.0.min(ends.1) % count, ends.0.max(ends.1) % count);
+            let (first, last) = (first.min(last), first.max(last));
+            let mut seen = Vec::new();
+            binning.clip(&t, axis, first..=last, |b, part| seen.push((b, part)));
+            prop_assert_eq!(seen.len(), last - first + 1);
+            for (k, (b, part)) in seen.into_iter().enumerate() {
+                prop_assert_eq!(b, first + k);
+                let (lo, hi) = binning.slab(axis, b);
+                let want = clip_triangle(&t, axis, lo, hi);
+                let bits = |a: Aabb| [a.lo.to_array(), a.hi.to_array()].map(|v| v.map(f32::to_bits));
+                prop_assert_eq!(bits(part), bits(want), "bin {} of {}..={}", b, first, last);
             }
         }
     }
@@ -1155,5 +1305,52 @@ mod tests {
             assert_eq!(bvh.occluded(&ray), want.is_some(), "{ray:?}");
         }
         assert!(hits > 500, "only {hits} hits");
+    }
+
+    /// FNV-1a over the bits of every node (boxes and children), every pack's vertices and
+    /// every lane's ids, in memory order: equal only for the same tree.
+    fn fingerprint(bvh: &WideBvh) -> u64 {
+        let mut hash = 0xcbf2_9ce4_8422_2325u64;
+        let mut eat = |word: u32| {
+            for byte in word.to_le_bytes() {
+                hash = (hash ^ byte as u64).wrapping_mul(0x0000_0100_0000_01b3);
+            }
+        };
+        for node in bvh.nodes.iter() {
+            for (plane, lane) in (0..6).flat_map(|p| (0..LANES).map(move |l| (p, l))) {
+                eat(node.bounds[plane].lane(lane).to_bits());
+            }
+            node.children.iter().for_each(|c| eat(c.0));
+        }
+        for (pack, lane, k) in (0..bvh.packs.len())
+            .flat_map(|p| (0..LANES).flat_map(move |l| (0..3).map(move |k| (p, l, k))))
+        {
+            let v = bvh.packs[pack].vertex(lane, k);
+            v.to_array().iter().for_each(|x| eat(x.to_bits()));
+        }
+        for &(shape, prim) in &bvh.ids {
+            eat(shape);
+            eat(prim);
+        }
+        eat(bvh.root.map_or(u32::MAX, |r| r.0));
+        hash
+    }
+
+    /// The trees of seeded scenes are those the builder made before its speed-ups (commit
+    /// 510d586): the build may get faster but must take the same decisions, bit for bit.
+    /// Covers object and spatial splits, the parallel path (over [`PARALLEL_MIN`]
+    /// references) and the median splits below the SAH depth. A deliberate change of the
+    /// tree must update these fingerprints (and say why).
+    #[test]
+    fn trees_keep_their_fingerprints() {
+        for (seed, n, max_sah_depth, split_budget, want) in [
+            (11, 9000, MAX_SAH_DEPTH, SPLIT_BUDGET, 0xe163_14f5_de82_13be),
+            (12, 2000, MAX_SAH_DEPTH, 0.0, 0x1730_14d7_3d13_7ede),
+            (13, 1500, 5, SPLIT_BUDGET, 0x1507_094c_4e11_5499),
+        ] {
+            let (triangles, ids) = sliver_scene(seed, n);
+            let bvh = build_with(&triangles, &ids, max_sah_depth, split_budget);
+            assert_eq!(fingerprint(&bvh), want, "seed {seed}");
+        }
     }
 }
