@@ -60,8 +60,8 @@ pub(crate) fn edge_f64(ax: f32, ay: f32, bx: f32, by: f32) -> f32 {
 }
 
 impl WatertightRay {
-    /// Prepares `ray`. The dominant axis is chosen without branches: on incoherent rays a
-    /// branch on it is mispredicted about every other ray.
+    /// Prepares `ray`. The dominant axis is chosen without branches, since on incoherent
+    /// rays a branch on it goes either way at random.
     #[inline]
     pub fn new(ray: &Ray) -> Self {
         let a = ray.d.abs();

@@ -4,9 +4,10 @@ use super::transform::{transform_normal, transform_point};
 use super::{face_forward, LocalGeometry, PositionSample};
 use crate::emitters::AliasTable;
 use crate::math::{Frame, Mat4, Vec2, Vec3};
+use skeltrace_scene::TriangleMesh;
+
 /// The vector type of mesh files (`skeltrace_scene`), converted on construction.
 type FileVec3 = glam::Vec3;
-use skeltrace_scene::TriangleMesh;
 
 /// A world-space triangle mesh with an area distribution for uniform point sampling.
 #[derive(Debug)]
