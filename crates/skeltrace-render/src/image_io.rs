@@ -4,8 +4,9 @@
 //! from 8-bit files, as each channel's byte and a table of the 256 values they stand for. 8- and
 //! 16-bit files (PNG, JPEG) are taken to be sRGB-encoded and are decoded to linear unless the
 //! caller asks for the raw values (Mitsuba's `raw` texture flag); floating-point files
-//! (OpenEXR, Radiance HDR) are linear already. Writers go through a temporary file in the destination directory that
-//! is renamed into place, so a failed write never leaves a half-written image behind.
+//! (OpenEXR, Radiance HDR) are linear already. Writers go through a temporary file in the
+//! destination directory that is renamed into place, so a failed write never leaves a
+//! half-written image behind.
 
 use std::path::{Path, PathBuf};
 

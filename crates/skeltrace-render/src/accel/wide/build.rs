@@ -181,11 +181,11 @@ impl Reference {
     }
 }
 
-/// The box of the part of `triangle` with `lo <= p[axis] <= hi` (`lo <= hi`), empty if there is none: the
-/// box of the clipped polygon, whose vertices are the triangle's vertices in the slab and
-/// its edges' crossings of the two planes (Sutherland–Hodgman). A half-space has an infinite
-/// `lo` or `hi`. The crossings are widened by their rounding, so the box contains the exact
-/// part.
+/// The box of the part of `triangle` with `lo <= p[axis] <= hi` (`lo <= hi`), empty if
+/// there is none: the box of the clipped polygon, whose vertices are the triangle's
+/// vertices in the slab and its edges' crossings of the two planes (Sutherland–Hodgman). A
+/// half-space has an infinite `lo` or `hi`. The crossings are widened by their rounding, so
+/// the box contains the exact part.
 pub(crate) fn clip_triangle(triangle: &[Vec3; 3], axis: usize, lo: f32, hi: f32) -> Aabb {
     vertices_between(triangle, axis, lo, hi)
         .union(plane_crossings(triangle, axis, lo))
