@@ -3,7 +3,9 @@
 //!
 //! Primary rays come from the scene's camera; secondary rays leave their hit points in
 //! uniformly random directions (incoherent, like diffuse bounces); shadow rays join hit
-//! points to uniformly sampled points of the emitters.
+//! points to uniformly sampled points of the emitters. Each set is timed twice: one query
+//! per ray, and (`x16`) through the packet queries the renderer uses
+//! (`Scene::intersect_packet`, `Scene::occluded_packet`), 16 consecutive rays at a time.
 //!
 //! ```text
 //! cargo run --release -p skeltrace-render [--features embree] --example trace_speed \
@@ -15,7 +17,7 @@
 //! SAH cost: figures free of the machine's noise, for comparing builds.
 
 use rayon::prelude::*;
-use skeltrace_render::accel::{AccelBackend, WideAccel};
+use skeltrace_render::accel::{AccelBackend, WideAccel, PACKET};
 use skeltrace_render::math::{Ray, Vec2, Vec3};
 use skeltrace_render::scene::{Scene, SceneOptions};
 use skeltrace_render::sensors::Camera;
@@ -48,6 +50,19 @@ fn measure(rays: &[Ray], query: impl Fn(&Ray) -> bool + Sync) -> (f64, f64, usiz
     let parallel = rays.len() as f64 / t.elapsed().as_secs_f64() / 1e6;
     assert_eq!(hits, par_hits);
     (single, parallel, hits)
+}
+
+/// [`measure`] of a packet query: `query` takes up to [`PACKET`] consecutive rays (as the
+/// renderer's packets of one pixel block's samples) and returns how many it hit.
+fn measure_packets(rays: &[Ray], query: impl Fn(&[Ray]) -> u32 + Sync) -> (f64, f64, usize) {
+    let t = Instant::now();
+    let hits: u32 = rays.chunks(PACKET).map(&query).sum();
+    let single = rays.len() as f64 / t.elapsed().as_secs_f64() / 1e6;
+    let t = Instant::now();
+    let par_hits: u32 = rays.par_chunks(PACKET).map(&query).sum();
+    let parallel = rays.len() as f64 / t.elapsed().as_secs_f64() / 1e6;
+    assert_eq!(hits, par_hits);
+    (single, parallel, hits as usize)
 }
 
 /// The wide BVH's traversal work per ray on the three sets of rays.
@@ -139,18 +154,26 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         print_stats(&scene, [&primary, &secondary, &shadow])?;
     }
     println!("threads: {}", rayon::current_num_threads());
-    for (what, rays, occlusion) in [
-        ("closest hit, primary", &primary, false),
-        ("closest hit, secondary", &secondary, false),
-        ("occlusion, shadow", &shadow, true),
+    for (what, rays, occlusion, packets) in [
+        ("closest hit, primary", &primary, false, false),
+        ("closest hit, secondary", &secondary, false, false),
+        ("occlusion, shadow", &shadow, true, false),
+        ("closest hit, primary x16", &primary, false, true),
+        ("closest hit, secondary x16", &secondary, false, true),
+        ("occlusion, shadow x16", &shadow, true, true),
     ] {
-        let (single, parallel, hit) = if occlusion {
-            measure(rays, |r| scene.occluded(r))
-        } else {
-            measure(rays, |r| scene.intersect(r).is_some())
+        let (single, parallel, hit) = match (occlusion, packets) {
+            (true, false) => measure(rays, |r| scene.occluded(r)),
+            (false, false) => measure(rays, |r| scene.intersect(r).is_some()),
+            (true, true) => measure_packets(rays, |p| scene.occluded_packet(p).count_ones()),
+            (false, true) => measure_packets(rays, |p| {
+                let mut out = [const { None }; PACKET];
+                scene.intersect_packet(p, &mut out[..p.len()]);
+                out.iter().filter(|h| h.is_some()).count() as u32
+            }),
         };
         println!(
-            "{what:24} {:>8} rays: {single:6.2} Mrays/s (1 thread), {parallel:6.2} Mrays/s (all), {:.1}% hit",
+            "{what:27} {:>8} rays: {single:6.2} Mrays/s (1 thread), {parallel:6.2} Mrays/s (all), {:.1}% hit",
             rays.len(),
             100.0 * hit as f64 / rays.len() as f64
         );
