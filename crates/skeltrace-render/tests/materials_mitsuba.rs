@@ -1,0 +1,35 @@
+//! Agreement with Mitsuba 3 of meshes, textures and materials, one small scene each in
+//! `tests/data/materials` (references and generated inputs by
+//! `scripts/mitsuba_materials_reference.py`):
+//! - `meshes`: a binary PLY and an OBJ (vertex normals and uvs), each with and without
+//!   `face_normals`, a `cube` and a `disk`, and one-sided area lights (a `rectangle`, an OBJ
+//!   mesh) turned to face down by `flip_normals`;
+//! - `textures`: `bitmap` wrap modes (repeat, mirror, clamp), filters (bilinear, nearest),
+//!   `raw`, sRGB PNG and JPEG, a `checkerboard` with `to_uv`, and a `roughconductor` with a
+//!   textured `alpha`;
+//! - `metals`: conductor presets (Au, Cu, Ag, Cr, Al), smooth, rough (GGX, Beckmann) and
+//!   anisotropic; dielectrics with named IORs (water in air, BK7); a `plastic` with a bitmap
+//!   `diffuse_reflectance`; a `twosided` with a different BSDF on each face.
+//!
+//! Criterion: see `common/mod.rs`. Each test checks its power with the scene subtly wrong:
+//! the smooth PLY given `face_normals`, the first panel's wrap mode `mirror` instead of
+//! `repeat`, the smooth gold sphere made copper.
+
+mod common;
+
+use common::assert_agrees_with_mitsuba;
+
+#[test]
+fn meshes_agree_with_mitsuba() {
+    assert_agrees_with_mitsuba("materials", "meshes", &[("blob_face_normals", "true")]);
+}
+
+#[test]
+fn textures_agree_with_mitsuba() {
+    assert_agrees_with_mitsuba("materials", "textures", &[("wrap_first", "mirror")]);
+}
+
+#[test]
+fn metals_agree_with_mitsuba() {
+    assert_agrees_with_mitsuba("materials", "metals", &[("gold", "Cu")]);
+}
