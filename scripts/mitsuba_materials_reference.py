@@ -4,7 +4,7 @@
 crates/skeltrace-render/tests/data/materials:
 - meshes: binary PLY and OBJ meshes with vertex normals and uvs, with and without
   `face_normals`; `cube`, `disk`; one-sided area lights turned by `flip_normals` (a
-  `rectangle` and an OBJ mesh);
+  `rectangle` and an OBJ mesh), and a coarse PLY lamp with vertex normals;
 - textures: `bitmap` wrap modes, filters, `raw`, PNG and JPEG; `checkerboard` with `to_uv`;
   a `roughconductor` with a textured `alpha`;
 - metals: named conductor presets, rough and anisotropic conductors, dielectrics with named
@@ -164,6 +164,7 @@ def write_images():
 def write_inputs():
     """The meshes and images the scenes read."""
     write_ply(DATA / "blob.ply", *blob())
+    write_ply(DATA / "lamp.ply", *blob(5, 3))
     pos, normals, uv, tris = torus()
     write_obj(DATA / "torus.obj", pos, tris, normals, uv)
     write_obj(DATA / "torus_quads.obj", *twisted_quads(pos, 14, 8), uv=uv)

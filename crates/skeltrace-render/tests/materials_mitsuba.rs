@@ -2,8 +2,11 @@
 //! `tests/data/materials` (references and generated inputs by
 //! `scripts/mitsuba_materials_reference.py`):
 //! - `meshes`: a binary PLY and an OBJ (vertex normals and uvs), each with and without
-//!   `face_normals`, a `cube` and a `disk`, and one-sided area lights (a `rectangle`, an OBJ
-//!   mesh) turned to face down by `flip_normals`;
+//!   `face_normals`, an OBJ of non-planar quads without normals, a `cube` and a `disk`,
+//!   one-sided area lights (a `rectangle`, an OBJ mesh) turned to face down by
+//!   `flip_normals`, and a coarse emitting PLY with vertex normals (Mitsuba's emitter
+//!   sampling takes the cosine to the interpolated normal, so `face_normals` changes its
+//!   light by a few percent);
 //! - `textures`: `bitmap` wrap modes (repeat, mirror, clamp), filters (bilinear, nearest),
 //!   `raw`, sRGB PNG and JPEG, a `checkerboard` with `to_uv`, and a `roughconductor` with a
 //!   textured `alpha`;
@@ -12,7 +15,7 @@
 //!   `diffuse_reflectance`; a `twosided` with a different BSDF on each face.
 //!
 //! Criterion: see `common/mod.rs`. Each test checks its power with the scene subtly wrong:
-//! the smooth PLY given `face_normals`, the first panel's wrap mode `mirror` instead of
+//! the emitting PLY given `face_normals`, the first panel's wrap mode `mirror` instead of
 //! `repeat`, the smooth gold sphere made copper.
 
 mod common;
@@ -21,7 +24,7 @@ use common::assert_agrees_with_mitsuba;
 
 #[test]
 fn meshes_agree_with_mitsuba() {
-    assert_agrees_with_mitsuba("materials", "meshes", &[("blob_face_normals", "true")]);
+    assert_agrees_with_mitsuba("materials", "meshes", &[("lamp_face_normals", "true")]);
 }
 
 #[test]

@@ -2,10 +2,13 @@
      that the uvs show), each once smooth and once with face_normals; a textured cube and
      disk against the wall; an OBJ torus of non-planar quads without normals (fan
      triangulation, computed vertex normals), under a nonlinear rough plastic. Two one-sided area lights face down only through flip_normals:
-     a rectangle and an OBJ hexagon, both facing up as written. -->
+     a rectangle and an OBJ hexagon, both facing up as written. A coarse PLY lamp with
+     vertex normals, which Mitsuba's area light sampling uses (its pdf takes the cosine to
+     the shading normal, unlike the face normals' hits). -->
 <scene version="3.0.0">
 	<default name="blob_face_normals" value="false"/>
 	<default name="light_flip" value="true"/>
+	<default name="lamp_face_normals" value="false"/>
 	<include filename="room.xml"/>
 	<texture type="checkerboard" id="checks">
 		<rgb name="color0" value="0.8, 0.75, 0.2"/>
@@ -32,6 +35,15 @@
 			<translate x="-1.6" y="2.6" z="0.8"/>
 		</transform>
 		<emitter type="area"><rgb name="radiance" value="3, 5, 8"/></emitter>
+	</shape>
+	<shape type="ply">
+		<string name="filename" value="lamp.ply"/>
+		<boolean name="face_normals" value="$lamp_face_normals"/>
+		<transform name="to_world">
+			<scale value="0.25"/>
+			<translate x="1.5" y="2.6" z="-1.2"/>
+		</transform>
+		<emitter type="area"><rgb name="radiance" value="5, 3, 2"/></emitter>
 	</shape>
 	<shape type="ply">
 		<string name="filename" value="blob.ply"/>
