@@ -5,6 +5,8 @@ crates/skeltrace-render/tests/data/materials:
 - meshes: binary PLY and OBJ meshes with vertex normals and uvs, with and without
   `face_normals`; `cube`, `disk`; one-sided area lights turned by `flip_normals` (a
   `rectangle` and an OBJ mesh), and a coarse PLY lamp with vertex normals;
+- winding: meshes whose triangles wind against their (outward) vertex normals, a lamp
+  among them, and a glass PLY with vertex normals;
 - textures: `bitmap` wrap modes, filters, `raw`, PNG and JPEG; `checkerboard` with `to_uv`;
   a `roughconductor` with a textured `alpha`;
 - metals: named conductor presets, rough and anisotropic conductors, dielectrics with named
@@ -35,7 +37,7 @@ from mitsuba_tiles import add_reference_args, scene_reference  # noqa: E402
 DATA = (
     pathlib.Path(__file__).resolve().parent.parent / "crates/skeltrace-render/tests/data/materials"
 )
-SCENES = ["meshes", "textures", "metals"]
+SCENES = ["meshes", "winding", "textures", "metals"]
 SPP = 256
 TILE = 8
 
@@ -165,8 +167,11 @@ def write_inputs():
     """The meshes and images the scenes read."""
     write_ply(DATA / "blob.ply", *blob())
     write_ply(DATA / "lamp.ply", *blob(5, 3))
+    for name, (pos, normals, uv, tris) in [("blob", blob()), ("lamp", blob(5, 3))]:
+        write_ply(DATA / f"{name}_reversed.ply", pos, normals, uv, tris[:, ::-1])
     pos, normals, uv, tris = torus()
     write_obj(DATA / "torus.obj", pos, tris, normals, uv)
+    write_obj(DATA / "torus_reversed.obj", pos, tris[:, ::-1], normals, uv)
     write_obj(DATA / "torus_quads.obj", *twisted_quads(pos, 14, 8), uv=uv)
     write_obj(DATA / "hexagon.obj", *hexagon())
     write_images()

@@ -7,6 +7,9 @@
 //!   `flip_normals`, and a coarse emitting PLY with vertex normals (Mitsuba's emitter
 //!   sampling takes the cosine to the interpolated normal, so `face_normals` changes its
 //!   light by a few percent);
+//! - `winding`: meshes whose triangles wind against their outward vertex normals (a rough
+//!   plastic, a rough conductor, an emitting lamp), which face as the shading normals say,
+//!   and a glass mesh with vertex normals;
 //! - `textures`: `bitmap` wrap modes (repeat, mirror, clamp), filters (bilinear, nearest),
 //!   `raw`, sRGB PNG and JPEG, a `checkerboard` with `to_uv`, and a `roughconductor` with a
 //!   textured `alpha`;
@@ -15,7 +18,8 @@
 //!   `diffuse_reflectance`; a `twosided` with a different BSDF on each face.
 //!
 //! Criterion: see `common/mod.rs`. Each test checks its power with the scene subtly wrong:
-//! the emitting PLY given `face_normals`, the first panel's wrap mode `mirror` instead of
+//! the emitting PLY given `face_normals`, the reversed plastic blob given `face_normals`
+//! (which then face inward), the first panel's wrap mode `mirror` instead of
 //! `repeat`, the smooth gold sphere made copper.
 
 mod common;
@@ -25,6 +29,11 @@ use common::assert_agrees_with_mitsuba;
 #[test]
 fn meshes_agree_with_mitsuba() {
     assert_agrees_with_mitsuba("materials", "meshes", &[("lamp_face_normals", "true")]);
+}
+
+#[test]
+fn reversed_windings_agree_with_mitsuba() {
+    assert_agrees_with_mitsuba("materials", "winding", &[("blob_face_normals", "true")]);
 }
 
 #[test]
