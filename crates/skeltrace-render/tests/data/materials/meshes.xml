@@ -1,10 +1,11 @@
 <!-- Meshes: a binary PLY blob and an OBJ torus (vertex normals and uvs, checkerboarded so
-     that the uvs show), each once smooth and once with face_normals; a textured cube and
-     disk against the wall; an OBJ torus of non-planar quads without normals (fan
-     triangulation, computed vertex normals), under a nonlinear rough plastic. Two one-sided area lights face down only through flip_normals:
-     a rectangle and an OBJ hexagon, both facing up as written. A coarse PLY lamp with
-     vertex normals, which Mitsuba's area light sampling uses (its pdf takes the cosine to
-     the shading normal, unlike the face normals' hits). -->
+     that the uvs show), each once smooth and once with face_normals (the OBJ's second copy
+     also keeps its texture coordinates unflipped: flip_tex_coords false); a textured cube
+     and disk against the wall; an OBJ torus of non-planar quads without normals (fan
+     triangulation, computed vertex normals) under a nonlinear rough plastic. Two one-sided
+     area lights face down only through flip_normals: a rectangle and an OBJ hexagon, both
+     facing up as written. A coarse PLY lamp with vertex normals, which Mitsuba's area
+     light sampling uses (its pdf takes the cosine to the shading normal). -->
 <scene version="3.0.0">
 	<default name="blob_face_normals" value="false"/>
 	<default name="light_flip" value="true"/>
@@ -80,6 +81,7 @@
 	<shape type="obj">
 		<string name="filename" value="torus.obj"/>
 		<boolean name="face_normals" value="true"/>
+		<boolean name="flip_tex_coords" value="false"/>
 		<transform name="to_world">
 			<rotate x="1" angle="50"/>
 			<scale value="0.45"/>
