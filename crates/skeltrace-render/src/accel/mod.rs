@@ -49,7 +49,12 @@ pub const PACKET: usize = 16;
 /// thread, best of 6: 0.91 s against 1.03 s). Packet traversals of the wide BVH and
 /// Embree's 16-ray packets were measured and dropped: faster on coherent camera and shadow
 /// rays alone, but no faster or slower in the render, whose packets are incoherent after
-/// the first bounce.
+/// the first bounce. Interleaving the packet's single-ray walks of the wide BVH (one node
+/// or leaf of each ray in turn, so that the node one ray has prefetched arrives while the
+/// others work) was slower too (eighth session, one thread, CPU time, best of 5: Cornell box
+/// 1.25×, Veach Ajar 1.18×). In the trace_speed example's packet timing even pairs of rays
+/// lost to one ray at a time on Veach Ajar's secondary rays, which points at branch
+/// prediction: a walk's branches follow from its own history, not from an interleaving.
 pub trait Accel: Send + Sync {
     /// The closest hit with `t` in `(0, ray.t_max)`.
     fn closest_hit(&self, ray: &Ray) -> Option<Hit>;
