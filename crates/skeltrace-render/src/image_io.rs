@@ -1,10 +1,11 @@
 //! Reading and writing RGB images: textures, environment maps and rendered films.
 //!
 //! Pixels are stored as linear RGB floats, row 0 at the top of the image, or, for textures read
-//! from 8-bit files, as each channel's byte and a table of the 256 values they stand for. 8- and
-//! 16-bit files (PNG, JPEG) are taken to be sRGB-encoded and are decoded to linear unless the
-//! caller asks for the raw values (Mitsuba's `raw` texture flag); floating-point files
-//! (OpenEXR, Radiance HDR) are linear already. Writers go through a temporary file in the
+//! from 8-bit files, as each channel's byte and a table of the 256 values they stand for. The
+//! formats are Mitsuba 3's: 8- and 16-bit files (PNG, JPEG, TGA, BMP, PPM/PGM) are taken to
+//! be sRGB-encoded and are decoded to linear unless the caller asks for the raw values
+//! (Mitsuba's `raw` texture flag); floating-point files (OpenEXR, Radiance HDR, PFM) are
+//! linear already. Writers go through a temporary file in the
 //! destination directory that is renamed into place, so a failed write never leaves a
 //! half-written image behind.
 
@@ -54,7 +55,8 @@ pub enum ImageError {
         /// The operating system's error (not a `source`: the message already shows it).
         error: std::io::Error,
     },
-    /// The file is not an image in a supported format (PNG, JPEG, OpenEXR, Radiance HDR).
+    /// The file is not an image in a supported format (PNG, JPEG, TGA, BMP, PPM/PGM,
+    /// OpenEXR, Radiance HDR, PFM).
     #[error("{}: cannot decode image: {message}", path.display())]
     Decode {
         /// The file.
@@ -237,6 +239,17 @@ fn decode(path: &Path) -> Result<image::DynamicImage, ImageError> {
         path: path.to_path_buf(),
         error,
     };
+    let mut magic = [0u8; 3];
+    let is_pfm = std::fs::File::open(path)
+        .and_then(|mut f| std::io::Read::read_exact(&mut f, &mut magic))
+        .is_ok_and(|()| matches!(&magic, b"PF\n" | b"Pf\n"));
+    if is_pfm {
+        let bytes = std::fs::read(path).map_err(io_error)?;
+        return decode_pfm(&bytes).map_err(|message| ImageError::Decode {
+            path: path.to_path_buf(),
+            message,
+        });
+    }
     image::ImageReader::open(path)
         .map_err(io_error)?
         .with_guessed_format()
@@ -246,6 +259,78 @@ fn decode(path: &Path) -> Result<image::DynamicImage, ImageError> {
             path: path.to_path_buf(),
             message: e.to_string(),
         })
+}
+
+/// A portable float map (the `image` crate has no PFM decoder): the header `PF` (RGB) or
+/// `Pf` (grey), the width and height, and a scale whose sign gives the byte order
+/// (negative: little endian), each on its own line; then the rows of 32-bit floats from the
+/// bottom of the image up.
+fn decode_pfm(bytes: &[u8]) -> Result<image::DynamicImage, String> {
+    let mut fields = Vec::with_capacity(4);
+    let mut rest = bytes;
+    while fields.len() < 4 {
+        let token_start = rest
+            .iter()
+            .position(|b| !b.is_ascii_whitespace())
+            .ok_or("PFM header ends early")?;
+        rest = &rest[token_start..];
+        let len = rest
+            .iter()
+            .position(|b| b.is_ascii_whitespace())
+            .ok_or("PFM header ends early")?;
+        fields.push(std::str::from_utf8(&rest[..len]).map_err(|_| "PFM header is not text")?);
+        // Exactly one whitespace byte ends the header before the data.
+        rest = &rest[len + 1..];
+    }
+    let channels = if fields[0] == "PF" { 3 } else { 1 };
+    let number = |i: usize, what: &str| -> Result<u32, String> {
+        match fields[i].parse::<u32>() {
+            Ok(n) if n > 0 => Ok(n),
+            _ => Err(format!(
+                "PFM {what} '{}' is not a positive integer",
+                fields[i]
+            )),
+        }
+    };
+    let (width, height) = (number(1, "width")?, number(2, "height")?);
+    let scale: f32 = fields[3]
+        .parse()
+        .map_err(|_| format!("PFM scale '{}' is not a number", fields[3]))?;
+    let row_len = width as usize * channels;
+    let count = row_len
+        .checked_mul(height as usize)
+        .filter(|n| n.checked_mul(4).is_some_and(|b| b <= rest.len()))
+        .ok_or_else(|| {
+            format!(
+                "PFM data holds {} bytes, {width} × {height} × {channels} floats need more",
+                rest.len()
+            )
+        })?;
+    let float = |b: &[u8; 4]| {
+        if scale < 0.0 {
+            f32::from_le_bytes(*b)
+        } else {
+            f32::from_be_bytes(*b)
+        }
+    };
+    let floats: Vec<f32> = rest[..count * 4]
+        .as_chunks::<4>()
+        .0
+        .iter()
+        .map(float)
+        .collect();
+    // Rows bottom-up in the file, top-down here; grey replicated to RGB.
+    let data: Vec<f32> = floats
+        .chunks_exact(row_len)
+        .rev()
+        .flat_map(|row| {
+            row.chunks_exact(channels)
+                .flat_map(|p| [p[0], p[channels / 2], p[channels - 1]])
+        })
+        .collect();
+    image::ImageBuffer::from_raw(width, height, data)
+        .map(image::DynamicImage::ImageRgb32F)
+        .ok_or_else(|| "PFM size overflows".to_string())
 }
 
 /// The value of every 8-bit code of a file in `layout`, as reading it to floats gives it.
@@ -461,17 +546,25 @@ mod tests {
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(24))]
 
-        /// An 8-bit PNG (or JPEG, for the layouts it holds) is read as codes whose values are,
-        /// bit for bit, those of converting the decoded file to floats with the `image` crate
-        /// and sRGB-decoding them (unless raw), as `read_rgb_with` did before the codes were
-        /// kept, and as it still does.
+        /// An 8-bit PNG, TGA or BMP (or JPEG, PGM or PPM, for the layouts they hold) is read
+        /// as codes whose values are, bit for bit, those of converting the decoded file to
+        /// floats with the `image` crate and sRGB-decoding them (unless raw), as
+        /// `read_rgb_with` did before the codes were kept, and as it still does.
         #[test]
         fn eight_bit_files_are_paletted_with_the_float_values(
-            img in eight_bit_image_strategy(), jpeg: bool, raw: bool,
+            img in eight_bit_image_strategy(), format in 0usize..5, raw: bool,
         ) {
             let dir = scratch_dir("paletted");
-            let jpeg = jpeg && matches!(img.color(), image::ColorType::L8 | image::ColorType::Rgb8);
-            let path = dir.join(if jpeg { "img.jpg" } else { "img.png" });
+            let (grey, rgb) = (img.color() == image::ColorType::L8, img.color() == image::ColorType::Rgb8);
+            let name = match format {
+                1 if grey || rgb => "img.jpg",
+                2 => "img.tga",
+                3 => "img.bmp",
+                4 if grey => "img.pgm",
+                4 if rgb => "img.ppm",
+                _ => "img.png",
+            };
+            let path = dir.join(name);
             img.save(&path).unwrap();
             // `read_rgb_with` before the codes were kept: raw, the decoder's float conversion;
             // otherwise that of the RGB bytes, sRGB-decoded.
@@ -533,20 +626,21 @@ mod tests {
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(150))]
 
-        /// A corrupted EXR, PNG, HDR or JPEG is read or refused with an error naming the
+        /// A corrupted EXR, PNG, HDR, JPEG or PFM is read or refused with an error naming the
         /// file; never a panic (textures and environment maps come from users' scenes).
         #[test]
         fn corrupted_images_give_an_error_naming_the_file_never_a_panic(
             img in image_strategy(4.0),
-            format in 0usize..4,
+            format in 0usize..5,
             m in skeltrace_testdata::corrupt::mutation(),
         ) {
             let dir = scratch_dir("corrupt");
-            let name = ["c.exr", "c.png", "c.hdr", "c.jpg"][format];
+            let name = ["c.exr", "c.png", "c.hdr", "c.jpg", "c.pfm"][format];
             let path = dir.join(name);
             match format {
                 0 => write_exr(&path, &img).unwrap(),
                 1 => write_png(&path, &img, 0.0).unwrap(),
+                4 => std::fs::write(&path, pfm_bytes(&img, false, true)).unwrap(),
                 _ => {
                     let flat: Vec<f32> = img.data.iter().flatten().copied().collect();
                     let hdr = image::DynamicImage::ImageRgb32F(rgb_buffer(&path, &img, flat).unwrap());
@@ -564,6 +658,65 @@ mod tests {
                 let msg = e.to_string();
                 prop_assert!(msg.contains(name), "{msg:?} names the file");
             }
+        }
+    }
+
+    /// `img` as a PFM file: colour (`PF`) or, when `grey`, its first channel (`Pf`); little
+    /// or big endian; rows from the bottom up.
+    fn pfm_bytes(img: &RgbImage, grey: bool, little_endian: bool) -> Vec<u8> {
+        let tag = if grey { "Pf" } else { "PF" };
+        let scale = if little_endian { "-1.0" } else { "1.0" };
+        let mut bytes = format!("{tag}\n{} {}\n{scale}\n", img.width, img.height).into_bytes();
+        for row in img.data.chunks(img.width as usize).rev() {
+            for p in row {
+                for &v in if grey { &p[..1] } else { &p[..] } {
+                    bytes.extend(if little_endian {
+                        v.to_le_bytes()
+                    } else {
+                        v.to_be_bytes()
+                    });
+                }
+            }
+        }
+        bytes
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(32))]
+
+        /// PFM files (colour or grey, either byte order) are read exactly, top row first,
+        /// and linear (no sRGB decoding), raw or not.
+        #[test]
+        fn pfm_files_are_read_exactly(img in image_strategy(100.0), grey: bool, le: bool, raw: bool) {
+            let dir = scratch_dir("pfm");
+            let path = dir.join("img.pfm");
+            std::fs::write(&path, pfm_bytes(&img, grey, le)).unwrap();
+            let back = read_rgb_with(&path, raw).unwrap();
+            let want: Vec<[f32; 3]> = if grey {
+                img.data.iter().map(|p| [p[0]; 3]).collect()
+            } else {
+                img.data.clone()
+            };
+            prop_assert_eq!(back, RgbImage { data: want, ..img });
+        }
+    }
+
+    #[test]
+    fn broken_pfm_headers_are_named() {
+        let dir = scratch_dir("pfm-bad");
+        let path = dir.join("bad.pfm");
+        let img = RgbImage::new(3, 2);
+        let good = pfm_bytes(&img, false, true);
+        for (bytes, says) in [
+            (b"PF\n0 2\n-1.0\n".to_vec(), "width '0'"),
+            (b"PF\n3 x\n-1.0\n".to_vec(), "height 'x'"),
+            (b"PF\n3 2\nscale\n".to_vec(), "scale 'scale'"),
+            (b"PF\n3 2".to_vec(), "ends early"),
+            (good[..good.len() - 1].to_vec(), "floats need more"),
+        ] {
+            std::fs::write(&path, bytes).unwrap();
+            let msg = read_rgb(&path).unwrap_err().to_string();
+            assert!(msg.contains("bad.pfm") && msg.contains(says), "{msg}");
         }
     }
 

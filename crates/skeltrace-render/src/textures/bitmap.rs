@@ -2,7 +2,7 @@
 //!
 //! | Parameter | Type | Default | Meaning |
 //! |---|---|---|---|
-//! | `filename` | string | — | Image file (PNG, JPEG, OpenEXR, Radiance HDR), relative to the scene |
+//! | `filename` | string | — | Image file (PNG, JPEG, TGA, BMP, PPM/PGM, OpenEXR, Radiance HDR, PFM), relative to the scene |
 //! | `filter_type` | string | `bilinear` | `bilinear` interpolation or `nearest` texel |
 //! | `wrap_mode` | string | `repeat` | Outside `[0, 1]²`: `repeat`, `mirror` or `clamp` |
 //! | `raw` | boolean | false | Use 8/16-bit values as they are instead of sRGB-decoding them |
