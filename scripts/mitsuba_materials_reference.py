@@ -149,8 +149,11 @@ def hexagon():
 
 
 def write_images():
-    """tiles.png: 4 x 4 sRGB colours; photo.jpg: a smooth 16 x 16 sRGB image (4:4:4, so that
-    decoders differ only by IDCT rounding); roughness.png: 8 x 8 grey stripes for `alpha`."""
+    """tiles.png: 4 x 4 sRGB colours; photo.jpg: a smooth 16 x 16 sRGB image; roughness.png:
+    8 x 8 grey stripes for `alpha`. The JPEG is 4:4:4, where skeltrace's decoder (zune-jpeg)
+    and Mitsuba's (libjpeg-turbo) differ only by IDCT rounding; with 4:2:0 chroma, zune-jpeg
+    rounds twice while upsampling and shifts every colour by a third of a code (a known
+    difference, not hidden here: this scene tests the texture, not the decoder)."""
     rng = np.random.default_rng(3)
     tiles = rng.integers(20, 236, size=(4, 4, 3), dtype=np.uint8)
     Image.fromarray(tiles, "RGB").save(DATA / "tiles.png")

@@ -14,7 +14,7 @@
 //!   `raw`, sRGB PNG and JPEG, a `checkerboard` with `to_uv`, and a `roughconductor` with a
 //!   textured `alpha`;
 //! - `metals`: conductor presets (Au, Cu, Ag, Cr, Al), smooth, rough (GGX, Beckmann) and
-//!   anisotropic; dielectrics with named IORs (water in air, BK7); a `plastic` with a bitmap
+//!   anisotropic (on a flat plate, whose shading frame is exact); dielectrics with named IORs (water in air, BK7); a `plastic` with a bitmap
 //!   `diffuse_reflectance`; a `twosided` with a different BSDF on each face.
 //!
 //! Criterion: see `common/mod.rs`. Each test checks its power with the scene subtly wrong:
