@@ -3,8 +3,9 @@
 (crates/skeltrace-render/tests/materials_mitsuba.rs), scenes in
 crates/skeltrace-render/tests/data/materials:
 - meshes: binary PLY and OBJ meshes with vertex normals and uvs, with and without
-  `face_normals`; `cube`, `disk`; one-sided area lights turned by `flip_normals` (a
-  `rectangle` and an OBJ mesh), and a coarse PLY lamp with vertex normals;
+  `face_normals`; an OBJ of non-planar quads without normals; `cube`, `disk`; one-sided
+  area lights turned by `flip_normals` (a `rectangle` and an OBJ mesh), and a coarse PLY
+  lamp with vertex normals;
 - winding: meshes whose triangles wind against their (outward) vertex normals, a lamp
   among them, and a glass PLY with vertex normals;
 - textures: `bitmap` wrap modes, filters, `raw`, PNG and JPEG; `checkerboard` with `to_uv`;
@@ -44,9 +45,8 @@ TILE = 8
 
 def blob(nu=10, nv=6):
     """A low-poly bumpy sphere (radius 1 ± 0.15): positions, vertex normals (see
-    `vertex_normals`), longitude-latitude uvs, and
-    counter-clockwise triangles. The seam and the poles repeat vertices so that uvs are
-    continuous on every triangle."""
+    `vertex_normals`), longitude-latitude uvs, and counter-clockwise triangles. The seam and
+    the poles repeat vertices so that uvs are continuous on every triangle."""
     theta = np.linspace(0, np.pi, nv + 1)
     phi = np.linspace(0, 2 * np.pi, nu + 1)
     t, p = np.meshgrid(theta, phi, indexing="ij")
@@ -152,8 +152,8 @@ def write_images():
     """tiles.png: 4 x 4 sRGB colours; photo.jpg: a smooth 16 x 16 sRGB image; roughness.png:
     8 x 8 grey stripes for `alpha`. The JPEG is 4:4:4, where skeltrace's decoder (zune-jpeg)
     and Mitsuba's (libjpeg-turbo) differ only by IDCT rounding; with 4:2:0 chroma, zune-jpeg
-    rounds twice while upsampling and shifts every colour by a third of a code (a known
-    difference, not hidden here: this scene tests the texture, not the decoder)."""
+    rounds twice while upsampling and shifts every colour by a third of a code, a decoder
+    difference reported apart from this texture test."""
     rng = np.random.default_rng(3)
     tiles = rng.integers(20, 236, size=(4, 4, 3), dtype=np.uint8)
     Image.fromarray(tiles, "RGB").save(DATA / "tiles.png")
@@ -168,9 +168,8 @@ def write_images():
 
 def write_inputs():
     """The meshes and images the scenes read."""
-    write_ply(DATA / "blob.ply", *blob())
-    write_ply(DATA / "lamp.ply", *blob(5, 3))
     for name, (pos, normals, uv, tris) in [("blob", blob()), ("lamp", blob(5, 3))]:
+        write_ply(DATA / f"{name}.ply", pos, normals, uv, tris)
         write_ply(DATA / f"{name}_reversed.ply", pos, normals, uv, tris[:, ::-1])
     pos, normals, uv, tris = torus()
     write_obj(DATA / "torus.obj", pos, tris, normals, uv)
