@@ -20,7 +20,7 @@
 //! Criterion: see `common/mod.rs`. Each test checks its power with the scene subtly wrong:
 //! the emitting PLY given `face_normals`, the reversed plastic blob given `face_normals`
 //! (which then face inward), the first panel's wrap mode `mirror` instead of
-//! `repeat`, the smooth gold sphere made copper.
+//! `repeat`, the gold (the smooth sphere and the twosided's back) made copper.
 
 mod common;
 

@@ -74,7 +74,7 @@
 	<bsdf type="twosided" id="two_faces">
 		<bsdf type="diffuse"><rgb name="reflectance" value="0.7, 0.15, 0.1"/></bsdf>
 		<bsdf type="roughconductor">
-			<string name="material" value="Au"/>
+			<string name="material" value="$gold"/>
 			<float name="alpha" value="0.15"/>
 		</bsdf>
 	</bsdf>
