@@ -6,6 +6,7 @@ crates/skeltrace-render/tests/data/materials:
   `face_normals`; an OBJ of non-planar quads without normals; `cube`, `disk`; one-sided
   area lights turned by `flip_normals` (a `rectangle` and an OBJ mesh), and a coarse PLY
   lamp with vertex normals;
+- groups: an OBJ without normals in three groups, which Mitsuba loads as one mesh;
 - winding: meshes whose triangles wind against their (outward) vertex normals, a lamp
   among them, and a glass PLY with vertex normals;
 - textures: `bitmap` wrap modes, filters, `raw`, PNG and JPEG; `checkerboard` with `to_uv`;
@@ -38,7 +39,7 @@ from mitsuba_tiles import add_reference_args, scene_reference  # noqa: E402
 DATA = (
     pathlib.Path(__file__).resolve().parent.parent / "crates/skeltrace-render/tests/data/materials"
 )
-SCENES = ["meshes", "winding", "textures", "metals"]
+SCENES = ["meshes", "groups", "winding", "textures", "metals"]
 SPP = 256
 TILE = 8
 
@@ -114,15 +115,21 @@ def write_ply(path, pos, normals, uv, tris):
             f.write(struct.pack("<B3i", 3, *t))
 
 
-def write_obj(path, pos, faces, normals=None, uv=None):
+def write_obj(path, pos, faces, normals=None, uv=None, groups=1):
     """An OBJ with `v`, and `vt` (v flipped, since Mitsuba flips OBJ texture coordinates by
-    default) and `vn` when given; faces (any vertex count) index all three alike."""
+    default) and `vn` when given; faces (any vertex count) index all three alike, in
+    `groups` runs of equal length, each opened by `g` and `usemtl` when there are several
+    (Mitsuba's `obj` shape loads them as one mesh)."""
     lines = [f"v {x:.6f} {y:.6f} {z:.6f}" for x, y, z in pos]
     lines += [f"vt {u:.6f} {1 - v:.6f}" for u, v in ([] if uv is None else uv)]
     lines += [f"vn {x:.6f} {y:.6f} {z:.6f}" for x, y, z in ([] if normals is None else normals)]
     slashes = {(False, False): "{0}", (False, True): "{0}/{0}", (True, True): "{0}/{0}/{0}"}
     corner = slashes[(normals is not None, uv is not None)]
-    lines += ["f " + " ".join(corner.format(i + 1) for i in f) for f in faces]
+    run = -(-len(faces) // groups)
+    for k, f in enumerate(faces):
+        if groups > 1 and k % run == 0:
+            lines += [f"g part{k // run}", f"usemtl m{k // run}"]
+        lines.append("f " + " ".join(corner.format(i + 1) for i in f))
     path.write_text("\n".join(lines) + "\n")
 
 
@@ -174,7 +181,7 @@ def write_inputs():
     pos, normals, uv, tris = torus()
     write_obj(DATA / "torus.obj", pos, tris, normals, uv)
     write_obj(DATA / "torus_reversed.obj", pos, tris[:, ::-1], normals, uv)
-    write_obj(DATA / "torus_quads.obj", *twisted_quads(pos, 14, 8), uv=uv)
+    write_obj(DATA / "torus_quads.obj", *twisted_quads(pos, 14, 8), uv=uv, groups=3)
     write_obj(DATA / "hexagon.obj", *hexagon())
     write_images()
 

@@ -7,6 +7,9 @@
 //!   `flip_normals`, and a coarse emitting PLY with vertex normals (Mitsuba's emitter
 //!   sampling takes the cosine to the interpolated normal, so `face_normals` changes its
 //!   light by a few percent);
+//! - `groups`: an OBJ without normals in three groups, one mesh for Mitsuba, whose computed
+//!   vertex normals are smooth across the groups' borders (they were split there before
+//!   `ObjFile::merged` joined the vertices groups share: 13 tile-channels failed);
 //! - `winding`: meshes whose triangles wind against their outward vertex normals (a rough
 //!   plastic, a rough conductor, an emitting lamp), which face as the shading normals say,
 //!   and a glass mesh with vertex normals;
@@ -14,13 +17,15 @@
 //!   `raw`, sRGB PNG and JPEG, a `checkerboard` with `to_uv`, and a `roughconductor` with a
 //!   textured `alpha`;
 //! - `metals`: conductor presets (Au, Cu, Ag, Cr, Al), smooth, rough (GGX, Beckmann) and
-//!   anisotropic (on a flat plate, whose shading frame is exact); dielectrics with named IORs (water in air, BK7); a `plastic` with a bitmap
-//!   `diffuse_reflectance`; a `twosided` with a different BSDF on each face.
+//!   anisotropic (on a flat plate, whose shading frame is exact); dielectrics with named
+//!   IORs (water in air, BK7); a `plastic` with a bitmap `diffuse_reflectance`; a
+//!   `twosided` with a different BSDF on each face.
 //!
 //! Criterion: see `common/mod.rs`. Each test checks its power with the scene subtly wrong:
-//! the emitting PLY given `face_normals`, the reversed plastic blob given `face_normals`
-//! (which then face inward), the first panel's wrap mode `mirror` instead of
-//! `repeat`, the gold (the smooth sphere and the twosided's back) made copper.
+//! the emitting PLY given `face_normals`, the copper torus's roughness 0.07 instead of 0.05,
+//! the reversed plastic blob given `face_normals` (which then face inward), the first
+//! panel's wrap mode `mirror` instead of `repeat`, the gold (the smooth sphere and the
+//! twosided's back) made copper.
 
 mod common;
 
@@ -29,6 +34,11 @@ use common::assert_agrees_with_mitsuba;
 #[test]
 fn meshes_agree_with_mitsuba() {
     assert_agrees_with_mitsuba("materials", "meshes", &[("lamp_face_normals", "true")]);
+}
+
+#[test]
+fn obj_groups_agree_with_mitsuba() {
+    assert_agrees_with_mitsuba("materials", "groups", &[("alpha", "0.07")]);
 }
 
 #[test]

@@ -26,6 +26,9 @@ pub struct ObjGroup {
     pub material: Option<String>,
     /// The group's triangles, with their own vertex arrays.
     pub mesh: TriangleMesh,
+    /// The file's indices of each vertex of `mesh`, by which [`ObjFile::merged`] joins the
+    /// vertices that groups share.
+    pub corners: Vec<Corner>,
 }
 
 /// A parsed OBJ file.
@@ -39,21 +42,35 @@ pub struct ObjFile {
 }
 
 impl ObjFile {
-    /// All groups in one mesh (what Mitsuba's `obj` shape loads). Normals and texture
-    /// coordinates are kept only if every group has them.
+    /// All groups in one mesh (what Mitsuba's `obj` shape loads), one vertex per distinct
+    /// `(v, vt, vn)` triple of the whole file, as Mitsuba's: a vertex on the border of two
+    /// groups is shared by the triangles of both, so that the vertex normals computed for a
+    /// file without `vn` are smooth across the border. Normals and texture coordinates are
+    /// kept only if every group has them.
     pub fn merged(&self) -> TriangleMesh {
         let mut out = TriangleMesh::default();
         let all_normals = self.groups.iter().all(|g| g.mesh.normals.is_some());
         let all_uvs = self.groups.iter().all(|g| g.mesh.uvs.is_some());
         let (mut normals, mut uvs) = (Vec::new(), Vec::new());
+        let mut merged_index: HashMap<Corner, u32> = HashMap::new();
         for g in &self.groups {
-            let base = out.positions.len() as u32;
-            out.positions.extend_from_slice(&g.mesh.positions);
+            let mut merged_vertex = |(i, corner): (usize, &Corner)| {
+                *merged_index.entry(*corner).or_insert_with(|| {
+                    out.positions.push(g.mesh.positions[i]);
+                    normals.extend(g.mesh.normals.as_ref().map(|n| n[i]));
+                    uvs.extend(g.mesh.uvs.as_ref().map(|uv| uv[i]));
+                    (out.positions.len() - 1) as u32
+                })
+            };
+            let local: Vec<u32> = g
+                .corners
+                .iter()
+                .enumerate()
+                .map(&mut merged_vertex)
+                .collect();
             out.indices
-                .extend(g.mesh.indices.iter().map(|t| t.map(|i| i + base)));
+                .extend(g.mesh.indices.iter().map(|t| t.map(|i| local[i as usize])));
             out.degenerate_dropped += g.mesh.degenerate_dropped;
-            normals.extend(g.mesh.normals.iter().flatten());
-            uvs.extend(g.mesh.uvs.iter().flatten());
         }
         out.normals = all_normals.then_some(normals);
         out.uvs = all_uvs.then_some(uvs);
@@ -62,13 +79,14 @@ impl ObjFile {
 }
 
 /// A vertex of a face: indices (0-based) into the file's `v`, `vt` and `vn` arrays.
-type Corner = (u32, Option<u32>, Option<u32>);
+pub type Corner = (u32, Option<u32>, Option<u32>);
 
 /// One group being built.
 struct GroupBuilder {
     name: String,
     material: Option<String>,
     vertices: HashMap<Corner, u32>,
+    corners: Vec<Corner>,
     positions: Vec<Vec3>,
     uvs: Vec<Option<Vec2>>,
     normals: Vec<Option<Vec3>>,
@@ -81,6 +99,7 @@ impl GroupBuilder {
             name,
             material,
             vertices: HashMap::new(),
+            corners: Vec::new(),
             positions: Vec::new(),
             uvs: Vec::new(),
             normals: Vec::new(),
@@ -98,6 +117,7 @@ impl GroupBuilder {
         self.normals
             .push(corner.2.map(|n| file.normals[n as usize]));
         self.vertices.insert(corner, i);
+        self.corners.push(corner);
         i
     }
 
@@ -112,6 +132,7 @@ impl GroupBuilder {
                 indices: self.triangles.indices,
                 degenerate_dropped: self.triangles.dropped,
             },
+            corners: self.corners,
         }
     }
 }
@@ -344,6 +365,47 @@ mod tests {
         );
         assert_eq!(f.mtllibs, vec!["a.mtl", "b.mtl"]);
         assert_eq!(f.merged().len(), 4);
+    }
+
+    proptest::proptest! {
+        /// Group statements anywhere among the faces of a quad grid (with texture
+        /// coordinates, with or without normals) leave the merged mesh as it is without
+        /// them: the vertices that groups share stay shared, as in Mitsuba's single mesh.
+        #[test]
+        fn groups_do_not_split_the_merged_mesh(
+            cols in 1usize..5,
+            rows in 1usize..4,
+            with_normals: bool,
+            breaks in proptest::collection::vec(0usize..20, 1..4),
+        ) {
+            let mut head = String::new();
+            for y in 0..=rows {
+                for x in 0..=cols {
+                    head += &format!("v {x} {y} {}\nvt {x} {y}\nvn 0 0.{x} 1\n", (x * y) % 3);
+                }
+            }
+            let vertex = |x: usize, y: usize| {
+                let i = y * (cols + 1) + x + 1;
+                if with_normals { format!("{i}/{i}/{i}") } else { format!("{i}/{i}") }
+            };
+            let (mut plain, mut grouped) = (head.clone(), head);
+            for (k, (x, y)) in (0..rows).flat_map(|y| (0..cols).map(move |x| (x, y))).enumerate() {
+                let face = format!(
+                    "f {} {} {} {}\n",
+                    vertex(x, y),
+                    vertex(x + 1, y),
+                    vertex(x + 1, y + 1),
+                    vertex(x, y + 1)
+                );
+                if breaks.contains(&k) {
+                    grouped += &format!("g part{k}\nusemtl m{k}\n");
+                }
+                plain += &face;
+                grouped += &face;
+            }
+            let merged = |text: &str| obj(text).unwrap().merged();
+            proptest::prop_assert_eq!(merged(&grouped), merged(&plain));
+        }
     }
 
     #[test]
