@@ -7,8 +7,6 @@
      facing up as written. A coarse PLY lamp with vertex normals, which Mitsuba's area
      light sampling uses (its pdf takes the cosine to the shading normal). -->
 <scene version="3.0.0">
-	<default name="blob_face_normals" value="false"/>
-	<default name="light_flip" value="true"/>
 	<default name="lamp_face_normals" value="false"/>
 	<include filename="room.xml"/>
 	<texture type="checkerboard" id="checks">
@@ -20,7 +18,7 @@
 		<ref name="diffuse_reflectance" id="checks"/>
 	</bsdf>
 	<shape type="rectangle">
-		<boolean name="flip_normals" value="$light_flip"/>
+		<boolean name="flip_normals" value="true"/>
 		<transform name="to_world">
 			<scale x="0.8" y="0.6"/>
 			<rotate x="1" angle="-90"/>
@@ -48,7 +46,7 @@
 	</shape>
 	<shape type="ply">
 		<string name="filename" value="blob.ply"/>
-		<boolean name="face_normals" value="$blob_face_normals"/>
+		<boolean name="face_normals" value="false"/>
 		<transform name="to_world">
 			<rotate y="1" angle="30"/>
 			<scale value="0.5"/>

@@ -5,7 +5,6 @@
      each face. Lit by an area light above and a sky. -->
 <scene version="3.0.0">
 	<default name="gold" value="Au"/>
-	<default name="copper_alpha" value="0.2"/>
 	<include filename="room.xml"/>
 	<emitter type="constant"><rgb name="radiance" value="0.3, 0.32, 0.36"/></emitter>
 	<shape type="rectangle">
@@ -28,7 +27,7 @@
 		<bsdf type="roughconductor">
 			<string name="material" value="Cu"/>
 			<string name="distribution" value="ggx"/>
-			<float name="alpha" value="$copper_alpha"/>
+			<float name="alpha" value="0.2"/>
 		</bsdf>
 	</shape>
 	<shape type="sphere">
