@@ -444,13 +444,35 @@ impl Loader<'_> {
             return Ok(None);
         }
         self.check(e, &["radiance"])?;
-        let radiance = e
-            .rgb("radiance")?
-            .ok_or_else(|| e.error("missing required property 'radiance'"))?;
+        let radiance = match e.value("radiance") {
+            Some(Value::Object(tex)) if tex.kind == ObjectKind::Texture => {
+                self.textured_radiance(e, tex)?
+            }
+            _ => e
+                .rgb("radiance")?
+                .map(Vec3::from)
+                .ok_or_else(|| e.error("missing required property 'radiance'"))?,
+        };
         Ok(Some(AreaLight {
-            radiance: Vec3::from(radiance),
+            radiance,
             two_sided: false,
         }))
+    }
+
+    /// A textured `radiance` of the area light `e`, which skeltrace does not render (Mitsuba
+    /// does): an error, or when lenient a warning and the texture's mean as a constant.
+    fn textured_radiance(&mut self, e: &Object, tex: &Arc<Object>) -> Result<Vec3, SceneError> {
+        let err = e.property_error(
+            "radiance",
+            "a textured area-light radiance is not supported",
+        );
+        if !self.options.lenient {
+            return Err(err);
+        }
+        let mean = self.materials.texture_object(tex, Vec3::ONE)?.mean();
+        self.warnings
+            .push(format!("{err}; using the texture's mean {mean}"));
+        Ok(mean)
     }
 
     fn emitter(&mut self, obj: &Arc<Object>) -> Result<(), SceneError> {

@@ -171,6 +171,42 @@ fn unknown_plugins_list_what_is_supported() {
     );
 }
 
+/// A textured area-light radiance is refused, with the property named; lenient loading
+/// keeps the light with the texture's mean and says so.
+#[test]
+fn textured_area_radiance_is_an_error_or_its_mean_when_lenient() {
+    let xml = r#"<scene version="3.0.0">
+    <shape type="rectangle">
+        <emitter type="area">
+            <texture type="checkerboard" name="radiance">
+                <rgb name="color0" value="1, 2, 3"/>
+                <rgb name="color1" value="3, 4, 9"/>
+            </texture>
+        </emitter>
+    </shape>
+</scene>"#;
+    let err = error_of(xml, &MemorySource::new());
+    assert!(
+        err.contains("builtin.xml:4") && err.contains("radiance") && err.contains("textured"),
+        "{err}"
+    );
+    let root = load_str(xml, Path::new(builtin::PATH), &[], &MemorySource::new()).unwrap();
+    let lenient = SceneOptions {
+        lenient: true,
+        ..Default::default()
+    };
+    let scene = Scene::from_object(&root, Path::new(""), &MemorySource::new(), lenient).unwrap();
+    assert!(
+        scene.warnings.iter().any(|w| w.contains("texture's mean")),
+        "{:?}",
+        scene.warnings
+    );
+    let [light] = scene.emitters() else {
+        panic!("expected one emitter, found {}", scene.emitters().len());
+    };
+    assert_eq!(light.eval(Vec3::Z, Vec3::Z), Vec3::new(2.0, 3.0, 6.0));
+}
+
 #[test]
 fn misspelt_properties_are_errors() {
     let xml = r#"<scene version="3.0.0">
