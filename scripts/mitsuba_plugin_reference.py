@@ -1,11 +1,16 @@
 #!/usr/bin/env python3
 """Mitsuba 3 references for skeltrace's plugin agreement test (crates/skeltrace-render/tests/
-plugins_mitsuba.rs): one small scene per plugin of issue 3 (directional, spot, null,
-cylinder, shapegroup + instance) in crates/skeltrace-render/tests/data/plugins.
+plugins_mitsuba.rs): small scenes in crates/skeltrace-render/tests/data/plugins, one per
+plugin of issue 3 (directional, spot, null, cylinder, shapegroup + instance) and three that
+combine the plugins no whole render compared before: envmap (an environment map with plastic,
+rough plastic and rough conductor spheres), glass (point and sphere lights, rough, smooth and
+thin dielectrics) and blend (constant and disk lights, blendbsdf, mask, bitmap textures,
+two-sided with two BSDFs).
 
-For each scene, renders `--seeds` independent images (Mitsuba seeds 0, 1, ...) and writes
-beside the scene `<name>.exr` (their mean) and `<name>.json` (settings and per-tile standard
-errors), as scripts/mitsuba_tiles.py describes.
+First writes the images those scenes read (`sky.exr`, `tiles.png`, `mask.png`; procedural and
+deterministic, see `write_inputs`), then, for each scene, renders `--seeds` independent images
+(Mitsuba seeds 0, 1, ...) and writes beside the scene `<name>.exr` (their mean) and
+`<name>.json` (settings and per-tile standard errors), as scripts/mitsuba_tiles.py describes.
 
 Usage: scripts/mitsuba_plugin_reference.py [--variant llvm_ad_rgb|scalar_rgb] [--seeds N]
                                            [scene ...]
@@ -19,12 +24,76 @@ import sys
 os.environ.setdefault("DRJIT_LIBLLVM_PATH", "/usr/lib/x86_64-linux-gnu/libLLVM.so.19.1")
 
 import mitsuba as mi  # noqa: E402
+import numpy as np  # noqa: E402
 from mitsuba_tiles import add_reference_args, scene_reference  # noqa: E402
 
 DATA = pathlib.Path(__file__).resolve().parent.parent / "crates/skeltrace-render/tests/data/plugins"
-SCENES = ["directional", "spot", "null", "cylinder", "instance"]
+SCENES = ["directional", "spot", "null", "cylinder", "instance", "envmap", "glass", "blend"]
 SPP = 256
+# Scenes whose noise (caustics through glass, a small sun) needs more samples per seed for the
+# reference's standard errors to stay well below skeltrace's.
+SPP_OF = {"envmap": 1024, "glass": 1024, "blend": 512}
 TILE = 8
+
+
+def envmap_directions(width, height):
+    """Unit directions (height x width x 3) of the texels of a `width x height` map in the
+    envmap's local frame, at Mitsuba's texel positions: u = (i + 1/2) / width,
+    v = j / (height - 1); theta = v pi, phi = 2 pi u, d = (sin th sin ph, cos th, -sin th cos ph).
+    """
+    u = (np.arange(width) + 0.5) / width
+    v = np.arange(height) / (height - 1)
+    phi, theta = np.meshgrid(2 * np.pi * u, np.pi * v)
+    return np.stack(
+        [np.sin(theta) * np.sin(phi), np.cos(theta), -np.sin(theta) * np.cos(phi)], axis=-1
+    )
+
+
+def sky(width=64, height=32):
+    """A sky: a gradient from a pale horizon to a blue zenith above a dark ground, and a sun
+    of radiance 120 and 7 degrees' radius at 35 degrees' elevation, so that most of the
+    light comes from a few texels."""
+    d = envmap_directions(width, height)
+    up = np.clip(d[..., 1:2], 0, 1)
+    horizon, zenith = np.array([1.0, 0.9, 0.75]), np.array([0.2, 0.4, 0.9])
+    img = horizon + (zenith - horizon) * np.sqrt(up)
+    img[d[..., 1] < 0] = [0.12, 0.1, 0.08]
+    elevation, azimuth = np.radians(35), np.radians(160)
+    sun = np.array(
+        [
+            np.cos(elevation) * np.sin(azimuth),
+            np.sin(elevation),
+            -np.cos(elevation) * np.cos(azimuth),
+        ]
+    )
+    img[d @ sun > np.cos(np.radians(7))] = [120.0, 110.0, 95.0]
+    return img.astype(np.float32)
+
+
+def tiles(width=16, height=8, seed=3):
+    """An 8-bit sRGB colour texture: random colours in 2 x 2 texel blocks, with a dark-to-light
+    ramp in the bottom rows (so that sRGB decoding shows)."""
+    rng = np.random.default_rng(seed)
+    blocks = rng.integers(20, 256, size=(height // 2, width // 2, 3))
+    img = np.repeat(np.repeat(blocks, 2, axis=0), 2, axis=1)
+    img[-2:] = np.linspace(0, 255, width)[None, :, None]
+    return img.astype(np.uint8)
+
+
+def mask(size=32):
+    """An 8-bit grey opacity: opaque and transparent rings on the left half, a left-to-right
+    ramp on the right half (sRGB-decoded when read, as the opacity of an 8-bit image)."""
+    y, x = (np.mgrid[0:size, 0:size] + 0.5) / size
+    rings = (np.floor(np.hypot(x - 0.5, y - 0.5) * 10) % 2 == 0) * 255.0
+    ramp = (x - 0.5) * 2 * 255
+    return np.where(x < 0.5, rings, ramp).round().astype(np.uint8)
+
+
+def write_inputs():
+    """Writes the images the scenes read into DATA."""
+    mi.Bitmap(sky()).write(str(DATA / "sky.exr"))
+    mi.Bitmap(tiles(), pixel_format=mi.Bitmap.PixelFormat.RGB).write(str(DATA / "tiles.png"))
+    mi.Bitmap(mask(), pixel_format=mi.Bitmap.PixelFormat.Y).write(str(DATA / "mask.png"))
 
 
 def main():
@@ -38,8 +107,9 @@ def main():
     if unknown:
         parser.error(f"unknown scenes {sorted(unknown)} (known: {', '.join(SCENES)})")
     mi.set_variant(args.variant)
+    write_inputs()
     for name in args.scenes or SCENES:
-        scene_reference(DATA, name, SPP, TILE, args.seeds, args.variant)
+        scene_reference(DATA, name, SPP_OF.get(name, SPP), TILE, args.seeds, args.variant)
     return 0
 
 

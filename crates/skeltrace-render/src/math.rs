@@ -62,6 +62,25 @@ impl Frame {
         Self { s, t, n }
     }
 
+    /// Mitsuba's shading frame around unit normal `n`: the first tangent is `dp_du` made
+    /// orthogonal to `n` and normalised, the second `n × s` (`initialize_sh_frame`), so that
+    /// anisotropic BSDFs line up with the texture coordinates; [`Frame::from_normal`] when
+    /// `dp_du` is (nearly) parallel to `n` or zero, as at a sphere's poles.
+    #[inline]
+    pub fn from_normal_tangent(n: Vec3, dp_du: Vec3) -> Self {
+        let s = dp_du - n * n.dot(dp_du);
+        let len2 = s.length_squared();
+        if !(len2 > 1e-12 * dp_du.length_squared()) || !len2.is_normal() {
+            return Self::from_normal(n);
+        }
+        let s = s / len2.sqrt();
+        Self {
+            s,
+            t: n.cross(s),
+            n,
+        }
+    }
+
     /// World direction to local coordinates.
     #[inline]
     pub fn to_local(&self, v: Vec3) -> Vec3 {

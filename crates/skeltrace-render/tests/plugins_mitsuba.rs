@@ -1,13 +1,20 @@
-//! Agreement with Mitsuba 3 of the plugins of issue 3, one small scene each in
-//! `tests/data/plugins` (references by `scripts/mitsuba_plugin_reference.py`): the
-//! `directional` and `spot` emitters, the `null` BSDF, the `cylinder` shape (textured, placed
-//! by `p0`/`p1` and by `to_world`, and carrying an area light), and `shapegroup` +
-//! `instance`.
+//! Agreement with Mitsuba 3 of whole renders of small scenes in `tests/data/plugins`
+//! (references, and the images the scenes read, by `scripts/mitsuba_plugin_reference.py`):
+//! one per plugin of issue 3, the `directional` and `spot` emitters, the `null` BSDF, the
+//! `cylinder` shape (textured, placed by `p0`/`p1` and by `to_world`, and carrying an area
+//! light), and `shapegroup` + `instance`; and three that combine plugins: `envmap` (an
+//! importance-sampled environment map, rotated and scaled, over `plastic`, `roughplastic`
+//! GGX `nonlinear`, Beckmann and anisotropic `roughconductor` spheres), `glass` (a `point`
+//! light and a `sphere` area light, `roughdielectric`, `dielectric` and `thindielectric`)
+//! and `blend` (a `constant` emitter and a `disk` area light, `blendbsdf` with a
+//! `checkerboard` weight, `mask` with a `bitmap` opacity, an sRGB `bitmap` reflectance, and
+//! `twosided` with two different BSDFs).
 //!
 //! Criterion: see `common/mod.rs`. Each test checks its power with the scene subtly wrong:
 //! the light's direction turned by a few degrees, the spot's beam width 3° wider, the null
 //! surfaces made thin dielectrics (which reflect a few percent), the emitting tube's radius
-//! (so its power) 7% larger, one instance scaled 5% larger.
+//! (so its power) 7% larger, one instance scaled 5% larger, the rough plastic's roughness
+//! 0.2 → 0.25, the rough glass's IOR 1.5 → 1.55, the blend's larger weight 0.8 → 0.7.
 
 mod common;
 
@@ -36,4 +43,19 @@ fn cylinder_agrees_with_mitsuba() {
 #[test]
 fn instances_agree_with_mitsuba() {
     assert_agrees_with_mitsuba("plugins", "instance", &[("scale", "1.37")]);
+}
+
+#[test]
+fn envmap_and_plastics_agree_with_mitsuba() {
+    assert_agrees_with_mitsuba("plugins", "envmap", &[("plastic_alpha", "0.25")]);
+}
+
+#[test]
+fn glass_and_point_light_agree_with_mitsuba() {
+    assert_agrees_with_mitsuba("plugins", "glass", &[("rough_ior", "1.55")]);
+}
+
+#[test]
+fn blend_mask_and_bitmaps_agree_with_mitsuba() {
+    assert_agrees_with_mitsuba("plugins", "blend", &[("weight1", "0.7")]);
 }

@@ -202,33 +202,79 @@ fn envmap_samples_its_density() {
     );
 }
 
+/// Texture coordinates `(u, v)` of Mitsuba's `envmap` for the direction `d` toward the
+/// environment (identity `to_world`).
+fn mitsuba_uv(d: Vec3) -> (f32, f32) {
+    (
+        (d.x.atan2(-d.z) / (2.0 * PI)).rem_euclid(1.0),
+        d.y.acos() / PI,
+    )
+}
+
+/// The direction toward the environment of Mitsuba's texture coordinates `(u, v)`:
+/// θ = vπ, φ = 2πu, d = (sinθ sinφ, cosθ, −sinθ cosφ).
+fn mitsuba_direction(u: f32, v: f32) -> Vec3 {
+    let (theta, phi) = (v * PI, u * 2.0 * PI);
+    Vec3::new(
+        theta.sin() * phi.sin(),
+        theta.cos(),
+        -theta.sin() * phi.cos(),
+    )
+}
+
 #[test]
 fn envmap_follows_mitsuba_orientation() {
-    // One bright texel at column 3 of 16, row 2 of 8: u = 3.5/16, v = 2.5/8. Mitsuba's
-    // direction for (u, v): θ = vπ, φ = 2πu, d = (sinθ sinφ, cosθ, −sinθ cosφ).
+    // One bright texel at column 3 of 16, row 2 of 8: Mitsuba places it at u = 3.5/16,
+    // v = 2/7 (rows span the poles).
     let (w, h) = (16usize, 8usize);
     let mut pixels = vec![[0.0f32; 3]; w * h];
     pixels[2 * w + 3] = [1.0, 2.0, 3.0];
     let e = EnvironmentMap::new(w, h, &pixels, 1.0, &Mat4::IDENTITY).unwrap();
-    let (theta, phi) = (2.5 / 8.0 * PI, 3.5 / 16.0 * 2.0 * PI);
-    let d = Vec3::new(
-        theta.sin() * phi.sin(),
-        theta.cos(),
-        -theta.sin() * phi.cos(),
-    );
-    // At a texel centre the bilinear lookup returns the texel.
+    let d = mitsuba_direction(3.5 / 16.0, 2.0 / 7.0);
+    // At a texel position the bilinear lookup returns the texel.
     assert!((e.eval(Vec3::ZERO, -d) - Vec3::new(1.0, 2.0, 3.0)).length() < 1e-3);
-    // Every sample lands on that texel's footprint.
+    // Every sample lands where the lookup interpolates that texel: within a texel of it.
     let mut rng = Pcg32::new(5);
     for _ in 0..100 {
-        let (ds, _) = e.sample_direction(Vec3::ZERO, rng.next_2d()).unwrap();
-        assert!(ds.d.dot(d) > (0.5f32).cos(), "{:?} far from {d:?}", ds.d);
+        let (ds, w) = e.sample_direction(Vec3::ZERO, rng.next_2d()).unwrap();
+        let (u, v) = mitsuba_uv(ds.d);
+        assert!((2.5 / 16.0..=4.5 / 16.0).contains(&u), "u = {u}");
+        assert!((1.0 / 7.0..=3.0 / 7.0).contains(&v), "v = {v}");
+        assert!(w.max_element() > 0.0);
     }
     // A rotation of the map rotates its directions.
     let r = Mat4::from_rotation_y(1.0);
     let rotated = EnvironmentMap::new(w, h, &pixels, 1.0, &r).unwrap();
     let rd = r.transform_vector3a(d);
     assert!((rotated.eval(Vec3::ZERO, -rd) - Vec3::new(1.0, 2.0, 3.0)).length() < 1e-3);
+}
+
+/// Radiance of an 8 × 4 map whose texel `(i, j)` is `(i, j, 1)`, against Mitsuba 3.9.1's
+/// `envmap.eval` (scalar_rgb) for the same bitmap at the same texture coordinates: the
+/// interpolation in `v` runs between rows at `j / (h − 1)`, in `u` between columns at
+/// `(i + ½) / w`, wrapping from the last column to the first.
+#[test]
+fn envmap_interpolates_as_mitsuba() {
+    let (w, h) = (8usize, 4usize);
+    let pixels: Vec<[f32; 3]> = (0..w * h)
+        .map(|k| [(k % w) as f32, (k / w) as f32, 1.0])
+        .collect();
+    let e = EnvironmentMap::new(w, h, &pixels, 1.0, &Mat4::IDENTITY).unwrap();
+    let mitsuba = [
+        ((0.1, 0.1), [0.3, 0.3]),
+        ((0.3, 0.5), [1.9, 1.5]),
+        ((0.55, 0.8), [3.9, 2.4]),
+        ((0.97, 0.3), [5.18, 0.9]),
+        ((0.01, 0.99), [2.94, 2.97]),
+    ];
+    for ((u, v), [r, g]) in mitsuba {
+        let got = e.eval(Vec3::ZERO, -mitsuba_direction(u, v));
+        let want = Vec3::new(r, g, 1.0);
+        assert!(
+            (got - want).abs().max_element() < 2e-3,
+            "({u}, {v}): {got} vs {want}"
+        );
+    }
 }
 
 /// Monte Carlo irradiance at `p` with normal `n` from next-event samples of `e`.

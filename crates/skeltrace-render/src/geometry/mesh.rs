@@ -363,7 +363,7 @@ impl Face {
             n,
             dp_du,
             dp_dv,
-            sh_frame: sh_n.map(Frame::from_normal),
+            sh_frame: sh_n.map(|n| Frame::from_normal_tangent(n, dp_du)),
         }
     }
 }

@@ -182,8 +182,19 @@ pub(crate) struct LocalGeometry {
     /// Position derivatives along `u` and `v` (see [`SurfaceInteraction::dp_du`]).
     pub dp_du: Vec3,
     pub dp_dv: Vec3,
-    /// `Frame::from_normal(sh_n)`, when the shape has it at hand (flat mesh faces).
+    /// `Frame::from_normal_tangent(sh_n, dp_du)`, when the shape has it at hand (flat mesh
+    /// faces).
     pub sh_frame: Option<Frame>,
+}
+
+impl LocalGeometry {
+    /// The shading frame: Mitsuba's, whose first tangent follows `dp_du` (see
+    /// [`Frame::from_normal_tangent`]).
+    #[inline(always)]
+    fn shading_frame(&self) -> Frame {
+        self.sh_frame
+            .unwrap_or_else(|| Frame::from_normal_tangent(self.sh_n, self.dp_du))
+    }
 }
 
 /// The surface interaction at `local`, hit by `ray` at `hit` on shape `shape`.
@@ -194,9 +205,7 @@ fn local_to_interaction(
     hit: &PrimitiveHit,
     shape: u32,
 ) -> SurfaceInteraction {
-    let sh_frame = local
-        .sh_frame
-        .unwrap_or_else(|| Frame::from_normal(local.sh_n));
+    let sh_frame = local.shading_frame();
     SurfaceInteraction {
         p: local.p,
         t: hit.t,
@@ -279,6 +288,57 @@ mod tests {
             "moved {moved}, predicted {predicted} (error {err})"
         );
         Ok(())
+    }
+
+    /// Mitsuba 3.9.1's shading frames (scalar_rgb, `scene.ray_intersect`): the first
+    /// tangent of a sphere's frame at the hit of the ray from (0.3, 0.45, 5) along
+    /// (0, −0.1, −1) on the sphere of radius 0.7 around (0.2, 0.1, 0), and of the cube's
+    /// `+z` face, whose `dp_du` is `+y`.
+    #[test]
+    fn shading_frames_follow_dp_du_as_mitsuba() {
+        let sphere = Sphere::new(Vec3::new(0.2, 0.1, 0.0), 0.7, &Mat4::IDENTITY, false).unwrap();
+        let ray = Ray::new(
+            Vec3::new(0.3, 0.45, 5.0),
+            Vec3::new(0.0, -0.1, -1.0).normalize(),
+        );
+        let t = sphere.intersect(&ray).unwrap();
+        let f = sphere.local_geometry(ray.at(t)).shading_frame();
+        assert!((f.n - Vec3::new(0.142857, -0.115993, 0.982923)).length() < 1e-4);
+        assert!(
+            (f.s - Vec3::new(0.630337, 0.776321, 0.0)).length() < 1e-4,
+            "{}",
+            f.s
+        );
+        let cube = Mesh::cube(&Mat4::IDENTITY, false).unwrap();
+        let top = (0..12)
+            .map(|prim| cube.local_geometry(prim, Vec2::splat(0.3)))
+            .find(|g| g.n.z > 0.9)
+            .unwrap();
+        assert!((top.shading_frame().s - Vec3::Y).length() < 1e-6);
+    }
+
+    proptest! {
+        /// The frame is orthonormal, right-handed, and its first tangent is `dp_du`'s part
+        /// orthogonal to the normal, on every shape.
+        #[test]
+        fn shading_frames_are_orthonormal_along_dp_du(
+            m in rigid(), flip: bool, u in unit2(), kind in 0usize..4
+        ) {
+            let g = match kind {
+                0 => Geometry::Sphere(Sphere::new(Vec3::ZERO, 1.0, &m, flip).unwrap()),
+                1 => Geometry::Disk(Disk::new(&m, flip).unwrap()),
+                2 => Geometry::Cylinder(Cylinder::new(Vec3::ZERO, Vec3::Z, 0.5, &m, flip).unwrap()),
+                _ => Geometry::Mesh(Mesh::rectangle(&m, flip).unwrap()),
+            };
+            let local = local_at(&g, u);
+            let f = local.shading_frame();
+            prop_assert!((f.n - local.sh_n).length() < 1e-6);
+            prop_assert!((f.s.length() - 1.0).abs() < 1e-5 && f.s.dot(f.n).abs() < 1e-5);
+            prop_assert!((f.t - f.n.cross(f.s)).length() < 1e-5);
+            let tangential = local.dp_du - f.n * f.n.dot(local.dp_du);
+            prop_assert!(tangential.cross(f.s).length() <= 1e-4 * tangential.length());
+            prop_assert!(tangential.dot(f.s) > 0.0);
+        }
     }
 
     fn unit2() -> impl Strategy<Value = Vec2> {

@@ -274,9 +274,10 @@ fn envmaps_load_from_image_files_with_scale_and_rotation() {
     let root = load_str(xml, &dir.join("scene.xml"), &[], &source).unwrap();
     let scene = Scene::from_object(&root, &dir, &source, SceneOptions::default()).unwrap();
     let env = scene.environment().unwrap();
-    // Texel (2, 1): u = 2.5/8, v = 1.5/4; Mitsuba's local direction, then the rotation.
+    // Texel (2, 1): u = 2.5/8, v = 1/3 (Mitsuba's rows span the poles); Mitsuba's local
+    // direction, then the rotation.
     let (theta, phi) = (
-        1.5 / 4.0 * std::f32::consts::PI,
+        1.0 / 3.0 * std::f32::consts::PI,
         2.5 / 8.0 * std::f32::consts::TAU,
     );
     let local = Vec3::new(
