@@ -25,7 +25,7 @@ os.environ.setdefault("DRJIT_LIBLLVM_PATH", "/usr/lib/x86_64-linux-gnu/libLLVM.s
 
 import mitsuba as mi  # noqa: E402
 import numpy as np  # noqa: E402
-from mitsuba_tiles import add_reference_args, scene_reference  # noqa: E402
+from mitsuba_tiles import add_reference_args, render_seeds, write_reference  # noqa: E402
 
 DATA = pathlib.Path(__file__).resolve().parent.parent / "crates/skeltrace-render/tests/data/plugins"
 SCENES = ["directional", "spot", "null", "cylinder", "instance", "envmap", "glass", "blend"]
@@ -34,6 +34,11 @@ SPP = 256
 # reference's standard errors to stay well below skeltrace's.
 SPP_OF = {"envmap": 1024, "glass": 1024, "blend": 512}
 TILE = 8
+# Scene parameters Mitsuba renders with instead of the scene's defaults. Mitsuba 3.9's
+# checkerboard answers eval_1 (what blendbsdf reads its weight with) with the colours swapped
+# (color1 where its eval gives color0); skeltrace does not copy that, so the reference swaps
+# them back to show the scene as written.
+DEFINES = {"blend": {"weight0": "0.8", "weight1": "0.1"}}
 
 
 def envmap_directions(width, height):
@@ -51,8 +56,9 @@ def envmap_directions(width, height):
 
 def sky(width=64, height=32):
     """A sky: a gradient from a pale horizon to a blue zenith above a dark ground, and a sun
-    of radiance 120 and 7 degrees' radius at 35 degrees' elevation, so that most of the
-    light comes from a few texels."""
+    of radiance 40 and 12 degrees' radius at 35 degrees' elevation, so that most of the light
+    comes from a few texels (a smaller, brighter sun makes the smooth plastic's highlight a
+    rare event within a pixel, too noisy for the test's 128 samples per pixel)."""
     d = envmap_directions(width, height)
     up = np.clip(d[..., 1:2], 0, 1)
     horizon, zenith = np.array([1.0, 0.9, 0.75]), np.array([0.2, 0.4, 0.9])
@@ -66,7 +72,7 @@ def sky(width=64, height=32):
             -np.cos(elevation) * np.cos(azimuth),
         ]
     )
-    img[d @ sun > np.cos(np.radians(7))] = [120.0, 110.0, 95.0]
+    img[d @ sun > np.cos(np.radians(12))] = [40.0, 37.0, 32.0]
     return img.astype(np.float32)
 
 
@@ -96,6 +102,16 @@ def write_inputs():
     mi.Bitmap(mask(), pixel_format=mi.Bitmap.PixelFormat.Y).write(str(DATA / "mask.png"))
 
 
+def reference(name, spp, seeds, variant):
+    """Renders scene `name` (with its DEFINES) with `seeds` seeds and writes its reference
+    beside it."""
+    defines = DEFINES.get(name, {})
+    scene = mi.load_file(str(DATA / f"{name}.xml"), **defines)
+    images, elapsed = render_seeds(scene, spp, seeds)
+    settings = {"scene": f"{name}.xml", **({"defines": defines} if defines else {})}
+    write_reference(DATA, name, images, spp, TILE, elapsed, variant, settings)
+
+
 def main():
     parser = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
@@ -109,7 +125,7 @@ def main():
     mi.set_variant(args.variant)
     write_inputs()
     for name in args.scenes or SCENES:
-        scene_reference(DATA, name, SPP_OF.get(name, SPP), TILE, args.seeds, args.variant)
+        reference(name, SPP_OF.get(name, SPP), args.seeds, args.variant)
     return 0
 
 

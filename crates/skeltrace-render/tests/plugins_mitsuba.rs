@@ -14,7 +14,7 @@
 //! the light's direction turned by a few degrees, the spot's beam width 3° wider, the null
 //! surfaces made thin dielectrics (which reflect a few percent), the emitting tube's radius
 //! (so its power) 7% larger, one instance scaled 5% larger, the rough plastic's roughness
-//! 0.2 → 0.25, the rough glass's IOR 1.5 → 1.55, the blend's larger weight 0.8 → 0.7.
+//! 0.2 → 0.25, the rough glass's IOR 1.5 → 1.6, the blend's larger weight 0.8 → 0.7.
 
 mod common;
 
@@ -52,7 +52,7 @@ fn envmap_and_plastics_agree_with_mitsuba() {
 
 #[test]
 fn glass_and_point_light_agree_with_mitsuba() {
-    assert_agrees_with_mitsuba("plugins", "glass", &[("rough_ior", "1.55")]);
+    assert_agrees_with_mitsuba("plugins", "glass", &[("rough_ior", "1.6")]);
 }
 
 #[test]

@@ -4,6 +4,7 @@
      opacity, mask.png) whose two faces are different BSDFs (twosided). Both images are
      written by scripts/mitsuba_plugin_reference.py. -->
 <scene version="3.0.0">
+	<default name="weight0" value="0.1"/>
 	<default name="weight1" value="0.8"/>
 	<include filename="room.xml"/>
 	<emitter type="constant">
@@ -26,7 +27,7 @@
 		</transform>
 		<bsdf type="blendbsdf">
 			<texture type="checkerboard" name="weight">
-				<float name="color0" value="0.1"/>
+				<float name="color0" value="$weight0"/>
 				<float name="color1" value="$weight1"/>
 				<transform name="to_uv"><scale x="4" y="4"/></transform>
 			</texture>

@@ -1,6 +1,6 @@
-<!-- Glass lit by a point light and a spherical area light: a rough dielectric sphere (GGX), a
-     smooth dielectric sphere and a thin dielectric pane in front of a checkered cube, so that
-     paths cross several interfaces (max_depth 6). -->
+<!-- Glass lit by a point light and a spherical area light: a rough dielectric sphere (GGX) in
+     front of a checkered cube, whose refracted image moves with the IOR, a smooth dielectric
+     sphere and a thin dielectric pane, so that paths cross several interfaces (max_depth 6). -->
 <scene version="3.0.0">
 	<default name="rough_ior" value="1.5"/>
 	<default name="max_depth" value="6"/>
@@ -10,18 +10,18 @@
 		<rgb name="intensity" value="12, 11, 9"/>
 	</emitter>
 	<shape type="sphere">
-		<point name="center" x="1.6" y="2.6" z="0.8"/>
-		<float name="radius" value="0.45"/>
+		<point name="center" x="2.0" y="3.6" z="2.4"/>
+		<float name="radius" value="0.8"/>
 		<emitter type="area">
-			<rgb name="radiance" value="8, 8.5, 10"/>
+			<rgb name="radiance" value="4, 4.3, 5"/>
 		</emitter>
 	</shape>
 	<shape type="sphere">
-		<point name="center" x="-1.1" y="0.6" z="0.2"/>
+		<point name="center" x="-0.9" y="0.6" z="0.7"/>
 		<float name="radius" value="0.6"/>
 		<bsdf type="roughdielectric">
 			<string name="distribution" value="ggx"/>
-			<float name="alpha" value="0.2"/>
+			<float name="alpha" value="0.1"/>
 			<float name="int_ior" value="$rough_ior"/>
 		</bsdf>
 	</shape>
@@ -45,9 +45,9 @@
 	</shape>
 	<shape type="cube">
 		<transform name="to_world">
-			<scale value="0.4"/>
+			<scale value="0.5"/>
 			<rotate y="1" angle="30"/>
-			<translate x="0.1" y="0.4" z="-0.9"/>
+			<translate x="-0.9" y="0.5" z="-0.9"/>
 		</transform>
 		<bsdf type="diffuse">
 			<texture type="checkerboard" name="reflectance">
