@@ -70,7 +70,9 @@ impl Frame {
     pub fn from_normal_tangent(n: Vec3, dp_du: Vec3) -> Self {
         let s = dp_du - n * n.dot(dp_du);
         let len2 = s.length_squared();
-        if !(len2 > 1e-12 * dp_du.length_squared()) || !len2.is_normal() {
+        // Also false for a NaN `dp_du`.
+        let usable = len2 > 1e-12 * dp_du.length_squared() && len2.is_normal();
+        if !usable {
             return Self::from_normal(n);
         }
         let s = s / len2.sqrt();
