@@ -254,6 +254,35 @@ fn twosided_mirrors_the_lower_side() {
     check_reciprocity("twosided diffuse", &bsdf);
 }
 
+/// Named nested BSDFs (`name="material"`, as exporters write them) are a `twosided`'s faces
+/// in file order, as in Mitsuba, which loads this very snippet: the first a diffuse front,
+/// the second the back.
+#[test]
+fn twosided_takes_named_nested_bsdfs() {
+    let xml = r#"<scene version="3.0.0">
+        <bsdf type="twosided">
+            <bsdf type="diffuse" name="material"><rgb name="reflectance" value="0.2, 0.4, 0.6"/></bsdf>
+            <bsdf type="diffuse" name="other"><rgb name="reflectance" value="0.9"/></bsdf>
+        </bsdf>
+    </scene>"#;
+    let path = std::path::Path::new("/nowhere/twosided.xml");
+    let scene = skeltrace_scene::load_str(xml, path, &[], &skeltrace_scene::FsSource).unwrap();
+    let obj = scene.children_of(ObjectKind::Bsdf).next().unwrap().clone();
+    let bsdf = MaterialLoader::new("/nowhere", false).bsdf(&obj).unwrap();
+    let (wo, wi) = (Vec3::new(0.0, 0.6, 0.8), Vec3::new(0.6, 0.0, 0.8));
+    let cos_over_pi = 0.8 / std::f32::consts::PI;
+    let front = bsdf.eval(&si(), wo, wi);
+    assert!(
+        (front - Vec3::new(0.2, 0.4, 0.6) * cos_over_pi).length() < 1e-6,
+        "{front}"
+    );
+    let back = bsdf.eval(&si(), -wo, -wi);
+    assert!(
+        (back - Vec3::splat(0.9) * cos_over_pi).length() < 1e-6,
+        "{back}"
+    );
+}
+
 // ------------------------------------------------------------------------------------------
 // Building BSDFs from scene objects
 // ------------------------------------------------------------------------------------------

@@ -18,7 +18,7 @@ use super::{Bsdf, BsdfFlags, BsdfSample, Diffuse};
 use crate::interaction::SurfaceInteraction;
 use crate::materials::{nested_bsdf_objects, MaterialLoader};
 use crate::math::{Spectrum, Vec2, Vec3};
-use skeltrace_scene::{Object, ObjectKind, SceneError};
+use skeltrace_scene::{Object, SceneError};
 use std::sync::Arc;
 
 /// Plugins that transmit light (a mask lets light through its holes), which Mitsuba's
@@ -78,8 +78,12 @@ impl TwoSided {
         obj: &Object,
         loader: &mut MaterialLoader,
     ) -> Result<Arc<dyn Bsdf>, SceneError> {
-        loader.check_properties(obj, &[])?;
-        let nested: Vec<_> = obj.children_of(ObjectKind::Bsdf).cloned().collect();
+        // Nested BSDFs may be named (`<bsdf type="diffuse" name="material">`, as exporters
+        // write them): Mitsuba takes them in file order whatever their names.
+        let named = nested_bsdf_objects(obj);
+        let names: Vec<&str> = named.iter().filter_map(|(name, _)| *name).collect();
+        loader.check_properties(obj, &names)?;
+        let nested: Vec<Arc<Object>> = named.into_iter().map(|(_, o)| o.clone()).collect();
         if let Some(t) = nested.iter().find(|b| transmits(b)) {
             return Err(obj.error(format!(
                 "cannot wrap '{}': only BSDFs without transmission can be made two-sided",

@@ -1,7 +1,8 @@
 <!-- Textures and BSDF combinators under a sky (constant) and a disk area light: a floor slab
      whose blendbsdf mixes diffuse and a rough conductor by a checkerboard weight, a sphere
      with an sRGB bitmap reflectance (tiles.png), and a cut-out pane (mask with a bitmap
-     opacity, mask.png) whose two faces are different BSDFs (twosided). Both images are
+     opacity, mask.png) whose two faces are different BSDFs (twosided; the camera sees the
+     back, a Beckmann rough plastic). Both images are
      written by scripts/mitsuba_plugin_reference.py. -->
 <scene version="3.0.0">
 	<default name="weight0" value="0.1"/>
@@ -53,7 +54,7 @@
 	<shape type="rectangle">
 		<transform name="to_world">
 			<scale x="0.75" y="0.75"/>
-			<rotate y="1" angle="25"/>
+			<rotate y="1" angle="205"/>
 			<translate x="-1.0" y="0.8" z="0.6"/>
 		</transform>
 		<bsdf type="mask">
@@ -65,6 +66,8 @@
 					<rgb name="reflectance" value="0.2, 0.7, 0.3"/>
 				</bsdf>
 				<bsdf type="roughplastic">
+					<string name="distribution" value="beckmann"/>
+					<float name="alpha" value="0.15"/>
 					<rgb name="diffuse_reflectance" value="0.8, 0.3, 0.6"/>
 				</bsdf>
 			</bsdf>

@@ -1,6 +1,6 @@
 <!-- Glass lit by a point light and a spherical area light: a rough dielectric sphere (GGX) in
      front of a checkered cube, whose refracted image moves with the IOR, a smooth dielectric
-     sphere and a thin dielectric pane, so that paths cross several interfaces (max_depth 6). -->
+     sphere (its reflection textured) and a thin dielectric pane, so that paths cross several interfaces (max_depth 6). -->
 <scene version="3.0.0">
 	<default name="rough_ior" value="1.5"/>
 	<default name="max_depth" value="6"/>
@@ -31,6 +31,11 @@
 		<bsdf type="dielectric">
 			<float name="int_ior" value="1.5"/>
 			<rgb name="specular_transmittance" value="0.9, 0.95, 1"/>
+			<texture type="checkerboard" name="specular_reflectance">
+				<rgb name="color0" value="1, 1, 1"/>
+				<rgb name="color1" value="0.2, 0.5, 1"/>
+				<transform name="to_uv"><scale x="6" y="3"/></transform>
+			</texture>
 		</bsdf>
 	</shape>
 	<shape type="rectangle">
