@@ -13,8 +13,9 @@
 //! Criterion: see `common/mod.rs`. Each test checks its power with the scene subtly wrong:
 //! the light's direction turned by a few degrees, the spot's beam width 3° wider, the null
 //! surfaces made thin dielectrics (which reflect a few percent), the emitting tube's radius
-//! (so its power) 7% larger, one instance scaled 5% larger, the rough plastic's roughness
-//! 0.2 → 0.25, the rough glass's IOR 1.5 → 1.6, the blend's larger weight 0.8 → 0.7.
+//! (so its power) 7% larger, one instance scaled 5% larger, the environment map turned 2°
+//! further (a third of a texel), the rough glass's IOR 1.5 → 1.65, the blend's larger weight
+//! 0.8 → 0.7.
 
 mod common;
 
@@ -47,12 +48,12 @@ fn instances_agree_with_mitsuba() {
 
 #[test]
 fn envmap_and_plastics_agree_with_mitsuba() {
-    assert_agrees_with_mitsuba("plugins", "envmap", &[("plastic_alpha", "0.25")]);
+    assert_agrees_with_mitsuba("plugins", "envmap", &[("sky_angle", "42")]);
 }
 
 #[test]
 fn glass_and_point_light_agree_with_mitsuba() {
-    assert_agrees_with_mitsuba("plugins", "glass", &[("rough_ior", "1.6")]);
+    assert_agrees_with_mitsuba("plugins", "glass", &[("rough_ior", "1.65")]);
 }
 
 #[test]

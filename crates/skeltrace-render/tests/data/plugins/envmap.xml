@@ -4,13 +4,13 @@
      spheres: smooth plastic, rough plastic (GGX, nonlinear), a Beckmann rough conductor and an
      anisotropic GGX one. -->
 <scene version="3.0.0">
-	<default name="plastic_alpha" value="0.2"/>
+	<default name="sky_angle" value="40"/>
 	<include filename="room.xml"/>
 	<emitter type="envmap">
 		<string name="filename" value="sky.exr"/>
 		<float name="scale" value="1.5"/>
 		<transform name="to_world">
-			<rotate y="1" angle="40"/>
+			<rotate y="1" angle="$sky_angle"/>
 		</transform>
 	</emitter>
 	<shape type="sphere">
@@ -26,7 +26,7 @@
 		<float name="radius" value="0.55"/>
 		<bsdf type="roughplastic">
 			<string name="distribution" value="ggx"/>
-			<float name="alpha" value="$plastic_alpha"/>
+			<float name="alpha" value="0.2"/>
 			<rgb name="diffuse_reflectance" value="0.1, 0.3, 0.75"/>
 			<boolean name="nonlinear" value="true"/>
 		</bsdf>
