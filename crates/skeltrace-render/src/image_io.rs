@@ -231,14 +231,19 @@ pub fn read_texels(path: &Path, raw: bool) -> Result<TexelImage, ImageError> {
     }))
 }
 
-/// The decoded file, its format guessed from its contents.
+/// The decoded file, its format guessed from its contents (from its extension when they do
+/// not tell).
 fn decode(path: &Path) -> Result<image::DynamicImage, ImageError> {
     let io_error = |error| ImageError::Io {
         path: path.to_path_buf(),
         error,
     };
-    image::ImageReader::open(path)
-        .map_err(io_error)?
+    let bytes = with_radiance_signature(std::fs::read(path).map_err(io_error)?);
+    let mut reader = image::ImageReader::new(std::io::Cursor::new(bytes));
+    if let Ok(format) = image::ImageFormat::from_path(path) {
+        reader.set_format(format);
+    }
+    reader
         .with_guessed_format()
         .map_err(io_error)?
         .decode()
@@ -246,6 +251,17 @@ fn decode(path: &Path) -> Result<image::DynamicImage, ImageError> {
             path: path.to_path_buf(),
             message: e.to_string(),
         })
+}
+
+/// The bytes of an image file, a Radiance HDR file's `#?RGBE` signature replaced by
+/// `#?RADIANCE`, the only one the decoder accepts. Both are in use: Mitsuba 3 and other
+/// writers put `#?RGBE`, and readers such as Mitsuba's and stb_image take either.
+fn with_radiance_signature(bytes: Vec<u8>) -> Vec<u8> {
+    const RGBE: &[u8] = b"#?RGBE";
+    match bytes.strip_prefix(RGBE) {
+        Some(rest) if rest.first() == Some(&b'\n') => [b"#?RADIANCE".as_slice(), rest].concat(),
+        _ => bytes,
+    }
 }
 
 /// The value of every 8-bit code of a file in `layout`, as reading it to floats gives it.
@@ -595,6 +611,12 @@ mod tests {
             .unwrap();
         let hdr = read_rgb(&hdr_path).unwrap();
         assert_eq!((hdr.width, hdr.height), (4, 3));
+        // The same file with the `#?RGBE` signature Mitsuba 3 writes reads the same.
+        let bytes = std::fs::read(&hdr_path).unwrap();
+        let rest = bytes.strip_prefix(b"#?RADIANCE".as_slice()).unwrap();
+        let rgbe_path = dir.join("rgbe.hdr");
+        std::fs::write(&rgbe_path, [b"#?RGBE".as_slice(), rest].concat()).unwrap();
+        assert_eq!(read_rgb(&rgbe_path).unwrap(), hdr);
         for (p, q) in pixels.iter().zip(&hdr.data) {
             for c in 0..3 {
                 // RGBE keeps 8 bits of mantissa: relative error below 1/128.
