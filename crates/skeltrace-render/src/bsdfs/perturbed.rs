@@ -62,7 +62,9 @@ impl Frames {
 }
 
 /// Mitsuba's shading frame: the shading normal with `dp_du` made orthogonal to it as first
-/// tangent; ours, whose tangents are arbitrary, where `dp_du` is (numerically) normal.
+/// tangent, the interaction's own where `dp_du` is (numerically) normal. Shapes already give
+/// interactions this frame ([`Frame::from_normal_tangent`]); it is rebuilt here so that the
+/// perturbation does not depend on how an interaction's tangents were chosen.
 fn mitsuba_frame(si: &SurfaceInteraction) -> Frame {
     let n = si.sh_frame.n;
     let s = (si.dp_du - n * n.dot(si.dp_du)).normalize_or_zero();
