@@ -4,13 +4,15 @@ plugins_mitsuba.rs): small scenes in crates/skeltrace-render/tests/data/plugins,
 plugin of issue 3 (directional, spot, null, cylinder, shapegroup + instance) and three that
 combine the plugins no whole render compared before: envmap (an environment map with plastic,
 rough plastic and rough conductor spheres), glass (point and sphere lights, rough, smooth and
-thin dielectrics) and blend (constant and disk lights, blendbsdf, mask, bitmap textures,
-two-sided with two BSDFs).
+thin dielectrics), blend (constant and disk lights, blendbsdf, mask, bitmap textures,
+two-sided with two BSDFs) and mesh (an OBJ with normals and texture coordinates, smooth and
+rough conductors, an HDR environment map mirrored by a to_world matrix).
 
-First writes the images those scenes read (`sky.exr`, `tiles.png`, `mask.png`; procedural and
-deterministic, see `write_inputs`), then, for each scene, renders `--seeds` independent images
-(Mitsuba seeds 0, 1, ...) and writes beside the scene `<name>.exr` (their mean) and
-`<name>.json` (settings and per-tile standard errors), as scripts/mitsuba_tiles.py describes.
+First writes the files those scenes read (`sky.exr`, `sky.hdr`, `tiles.png`, `mask.png`,
+`torus.obj`; procedural and deterministic, see `write_inputs`), then, for each scene, renders
+`--seeds` independent images (Mitsuba seeds 0, 1, ...) and writes beside the scene
+`<name>.exr` (their mean) and `<name>.json` (settings and per-tile standard errors), as
+scripts/mitsuba_tiles.py describes. Some scenes are rendered with DEFINES.
 
 Usage: scripts/mitsuba_plugin_reference.py [--variant llvm_ad_rgb|scalar_rgb] [--seeds N]
                                            [scene ...]
@@ -28,11 +30,21 @@ import numpy as np  # noqa: E402
 from mitsuba_tiles import add_reference_args, render_seeds, write_reference  # noqa: E402
 
 DATA = pathlib.Path(__file__).resolve().parent.parent / "crates/skeltrace-render/tests/data/plugins"
-SCENES = ["directional", "spot", "null", "cylinder", "instance", "envmap", "glass", "blend"]
+SCENES = [
+    "directional",
+    "spot",
+    "null",
+    "cylinder",
+    "instance",
+    "envmap",
+    "glass",
+    "blend",
+    "mesh",
+]
 SPP = 256
 # Scenes whose noise (caustics through glass, a small sun) needs more samples per seed for the
 # reference's standard errors to stay well below skeltrace's.
-SPP_OF = {"envmap": 1024, "glass": 1024, "blend": 512}
+SPP_OF = {"envmap": 1024, "glass": 1024, "blend": 512, "mesh": 1024}
 TILE = 8
 # Scene parameters Mitsuba renders with instead of the scene's defaults. Mitsuba 3.9's
 # checkerboard answers eval_1 (what blendbsdf reads its weight with) with the colours swapped
@@ -95,9 +107,34 @@ def mask(size=32):
     return np.where(x < 0.5, rings, ramp).round().astype(np.uint8)
 
 
+def torus_obj(major=0.55, minor=0.22, segments=32, rings=12):
+    """An OBJ torus around the y axis with smooth vertex normals and texture coordinates
+    (u around the axis, v around the tube; seam vertices duplicated), as exporters write
+    meshes: `v`, `vt`, `vn` and `f a/a/a` faces."""
+    lines = ["# Torus written by scripts/mitsuba_plugin_reference.py"]
+    for i in range(segments + 1):
+        phi = 2 * np.pi * i / segments
+        for j in range(rings + 1):
+            theta = 2 * np.pi * j / rings
+            n = np.array([np.cos(theta) * np.cos(phi), np.sin(theta), np.cos(theta) * np.sin(phi)])
+            p = np.array([major * np.cos(phi), 0, major * np.sin(phi)]) + minor * n
+            lines.append("v {:.6f} {:.6f} {:.6f}".format(*p))
+            lines.append("vt {:.6f} {:.6f}".format(i / segments, j / rings))
+            lines.append("vn {:.6f} {:.6f} {:.6f}".format(*n))
+    for i in range(segments):
+        for j in range(rings):
+            a, b = i * (rings + 1) + j + 1, (i + 1) * (rings + 1) + j + 1
+            for f in ([a, a + 1, b + 1], [a, b + 1, b]):
+                lines.append("f " + " ".join(f"{k}/{k}/{k}" for k in f))
+    return "\n".join(lines) + "\n"
+
+
 def write_inputs():
-    """Writes the images the scenes read into DATA."""
+    """Writes the images and the mesh the scenes read into DATA."""
     mi.Bitmap(sky()).write(str(DATA / "sky.exr"))
+    # The same sky as Radiance HDR: Mitsuba writes it with the "#?RGBE" signature.
+    mi.Bitmap(sky()).write(str(DATA / "sky.hdr"))
+    (DATA / "torus.obj").write_text(torus_obj())
     mi.Bitmap(tiles(), pixel_format=mi.Bitmap.PixelFormat.RGB).write(str(DATA / "tiles.png"))
     mi.Bitmap(mask(), pixel_format=mi.Bitmap.PixelFormat.Y).write(str(DATA / "mask.png"))
 

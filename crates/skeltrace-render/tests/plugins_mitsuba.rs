@@ -8,14 +8,17 @@
 //! light and a `sphere` area light, `roughdielectric`, `dielectric` and `thindielectric`)
 //! and `blend` (a `constant` emitter and a `disk` area light, `blendbsdf` with a
 //! `checkerboard` weight, `mask` with a `bitmap` opacity, an sRGB `bitmap` reflectance, and
-//! `twosided` with two different BSDFs).
+//! `twosided` with two different BSDFs), and `mesh` (an OBJ with vertex normals and texture
+//! coordinates, a smooth and a two-sided rough `conductor`, under an environment map read from
+//! a Radiance HDR file with Mitsuba's `#?RGBE` signature and mirrored by a `to_world`
+//! matrix).
 //!
 //! Criterion: see `common/mod.rs`. Each test checks its power with the scene subtly wrong:
 //! the light's direction turned by a few degrees, the spot's beam width 3° wider, the null
 //! surfaces made thin dielectrics (which reflect a few percent), the emitting tube's radius
 //! (so its power) 7% larger, one instance scaled 5% larger, the environment map turned 2°
 //! further (a third of a texel), the rough glass's IOR 1.5 → 1.65, the blend's larger weight
-//! 0.8 → 0.7.
+//! 0.8 → 0.7, the HDR sky 4% brighter.
 
 mod common;
 
@@ -59,4 +62,9 @@ fn glass_and_point_light_agree_with_mitsuba() {
 #[test]
 fn blend_mask_and_bitmaps_agree_with_mitsuba() {
     assert_agrees_with_mitsuba("plugins", "blend", &[("weight1", "0.7")]);
+}
+
+#[test]
+fn obj_mesh_and_hdr_envmap_agree_with_mitsuba() {
+    assert_agrees_with_mitsuba("plugins", "mesh", &[("sky_scale", "0.83")]);
 }
