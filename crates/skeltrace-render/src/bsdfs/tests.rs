@@ -261,7 +261,9 @@ fn twosided_mirrors_the_lower_side() {
 fn twosided_takes_named_nested_bsdfs() {
     let xml = r#"<scene version="3.0.0">
         <bsdf type="twosided">
-            <bsdf type="diffuse" name="material"><rgb name="reflectance" value="0.2, 0.4, 0.6"/></bsdf>
+            <bsdf type="diffuse" name="material">
+                <rgb name="reflectance" value="0.2, 0.4, 0.6"/>
+            </bsdf>
             <bsdf type="diffuse" name="other"><rgb name="reflectance" value="0.9"/></bsdf>
         </bsdf>
     </scene>"#;
