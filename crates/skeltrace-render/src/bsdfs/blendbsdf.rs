@@ -88,7 +88,11 @@ impl Bsdf for BlendBsdf {
         // The chosen BSDF's eval is weight × pdf; the other one is evaluated.
         let f = s.weight * (s.pdf * prob[i]) + self.nested[other].eval(si, wo, s.wi) * prob[other];
         let pdf = s.pdf * prob[i] + self.nested[other].pdf(si, wo, s.wi) * prob[other];
-        (pdf > 0.0).then(|| BsdfSample::smooth(s.wi, f / pdf, pdf))
+        // The relative IOR stays the chosen lobe's (a refraction's), for Russian roulette.
+        (pdf > 0.0).then(|| BsdfSample {
+            eta: s.eta,
+            ..BsdfSample::smooth(s.wi, f / pdf, pdf)
+        })
     }
 
     fn eval(&self, si: &SurfaceInteraction, wo: Vec3, wi: Vec3) -> Spectrum {

@@ -813,3 +813,45 @@ fn path_integrator_sees_through_a_transparent_mask() {
         );
     }
 }
+
+/// A blend's sample keeps the relative IOR of the lobe it came from: a refraction through
+/// its rough dielectric has the dielectric's, a diffuse bounce 1.
+#[test]
+fn blend_samples_keep_the_chosen_lobes_relative_ior() {
+    let blend = wrapper(
+        "blendbsdf",
+        vec![("weight", Value::Float(0.3))],
+        vec![
+            rough_dielectric_object(0.2),
+            diffuse_object([0.5, 0.5, 0.5]),
+        ],
+    );
+    let rd = build_object(rough_dielectric_object(0.2));
+    let (si, wo) = (si(), Vec3::new(0.6, 0.0, 0.8));
+    let mut rng = Pcg32::new(5);
+    let mut refracted = 0;
+    for _ in 0..2000 {
+        let (u1, u2) = (rng.next_1d(), rng.next_2d());
+        let Some(s) = blend.sample(&si, wo, u1, u2) else {
+            continue;
+        };
+        if s.wi.z < 0.0 {
+            // u1 ≥ 0.3 chose the dielectric, with u1 rescaled to [0, 1).
+            let alone = rd.sample(&si, wo, (u1 - 0.3) / 0.7, u2).unwrap();
+            assert!(
+                (s.eta - alone.eta).abs() < 1e-6 && alone.eta > 1.4,
+                "{} vs {}",
+                s.eta,
+                alone.eta
+            );
+            refracted += 1;
+        } else {
+            assert!(
+                s.eta == 1.0 || (s.eta - 1.0).abs() < 1e-6,
+                "reflection with eta {}",
+                s.eta
+            );
+        }
+    }
+    assert!(refracted > 500, "{refracted} refractions");
+}
