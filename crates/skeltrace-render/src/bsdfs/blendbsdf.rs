@@ -9,8 +9,7 @@
 //! ([`Texture::eval_1`]) clamped to [0, 1]. Sampling picks one BSDF with probability
 //! `1 − w` or `w` and samples it; a sample from a lobe with a density is then given the
 //! blend's full density `(1 − w) p₀ + w p₁` and weight `f / p`, so that the returned pdf is
-//! [`pdf`](Bsdf::pdf), as Mitsuba 3.9.1's is too (earlier versions returned the chosen BSDF's
-//! own pdf). A delta sample keeps its weight, its probability scaled by the choice's, and
+//! [`pdf`](Bsdf::pdf), as Mitsuba 3.9.1's is too (measured on its samples). A delta sample keeps its weight, its probability scaled by the choice's, and
 //! every sample its lobe's relative IOR. A blend of a transmissive BSDF renders as the
 //! equivalent single BSDF (a rough dielectric blended with black diffuse as one with
 //! reflectance and transmittance scaled by `1 − w`); Mitsuba 3.9.1's renders a rough glass
