@@ -233,25 +233,25 @@ pub fn read_texels(path: &Path, raw: bool) -> Result<TexelImage, ImageError> {
     }))
 }
 
-/// The decoded file, its format guessed from its contents.
+/// The decoded file, its format guessed from its contents (from its extension when they do
+/// not tell).
 fn decode(path: &Path) -> Result<image::DynamicImage, ImageError> {
     let io_error = |error| ImageError::Io {
         path: path.to_path_buf(),
         error,
     };
-    let mut magic = [0u8; 3];
-    let is_pfm = std::fs::File::open(path)
-        .and_then(|mut f| std::io::Read::read_exact(&mut f, &mut magic))
-        .is_ok_and(|()| matches!(&magic, b"PF\n" | b"Pf\n"));
-    if is_pfm {
-        let bytes = std::fs::read(path).map_err(io_error)?;
+    let bytes = std::fs::read(path).map_err(io_error)?;
+    if bytes.starts_with(b"PF\n") || bytes.starts_with(b"Pf\n") {
         return decode_pfm(&bytes).map_err(|message| ImageError::Decode {
             path: path.to_path_buf(),
             message,
         });
     }
-    image::ImageReader::open(path)
-        .map_err(io_error)?
+    let mut reader = image::ImageReader::new(std::io::Cursor::new(with_radiance_signature(bytes)));
+    if let Ok(format) = image::ImageFormat::from_path(path) {
+        reader.set_format(format);
+    }
+    reader
         .with_guessed_format()
         .map_err(io_error)?
         .decode()
@@ -331,6 +331,17 @@ fn decode_pfm(bytes: &[u8]) -> Result<image::DynamicImage, String> {
     image::ImageBuffer::from_raw(width, height, data)
         .map(image::DynamicImage::ImageRgb32F)
         .ok_or_else(|| "PFM size overflows".to_string())
+}
+
+/// The bytes of an image file, a Radiance HDR file's `#?RGBE` signature replaced by
+/// `#?RADIANCE`, the only one the decoder accepts. Both are in use: Mitsuba 3 and other
+/// writers put `#?RGBE`, and readers such as Mitsuba's and stb_image take either.
+fn with_radiance_signature(bytes: Vec<u8>) -> Vec<u8> {
+    const RGBE: &[u8] = b"#?RGBE";
+    match bytes.strip_prefix(RGBE) {
+        Some(rest) if rest.first() == Some(&b'\n') => [b"#?RADIANCE".as_slice(), rest].concat(),
+        _ => bytes,
+    }
 }
 
 /// The value of every 8-bit code of a file in `layout`, as reading it to floats gives it.
@@ -748,6 +759,12 @@ mod tests {
             .unwrap();
         let hdr = read_rgb(&hdr_path).unwrap();
         assert_eq!((hdr.width, hdr.height), (4, 3));
+        // The same file with the `#?RGBE` signature Mitsuba 3 writes reads the same.
+        let bytes = std::fs::read(&hdr_path).unwrap();
+        let rest = bytes.strip_prefix(b"#?RADIANCE".as_slice()).unwrap();
+        let rgbe_path = dir.join("rgbe.hdr");
+        std::fs::write(&rgbe_path, [b"#?RGBE".as_slice(), rest].concat()).unwrap();
+        assert_eq!(read_rgb(&rgbe_path).unwrap(), hdr);
         for (p, q) in pixels.iter().zip(&hdr.data) {
             for c in 0..3 {
                 // RGBE keeps 8 bits of mantissa: relative error below 1/128.

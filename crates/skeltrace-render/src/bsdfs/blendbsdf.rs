@@ -9,9 +9,11 @@
 //! ([`Texture::eval_1`]) clamped to [0, 1]. Sampling picks one BSDF with probability
 //! `1 − w` or `w` and samples it; a sample from a lobe with a density is then given the
 //! blend's full density `(1 − w) p₀ + w p₁` and weight `f / p`, so that the returned pdf is
-//! [`pdf`](Bsdf::pdf) (Mitsuba returns the chosen BSDF's own pdf and weight, which mismatches
-//! its `pdf` in multiple importance sampling). A delta sample keeps its weight, its
-//! probability scaled by the choice's.
+//! [`pdf`](Bsdf::pdf), as Mitsuba 3.9.1's is too (measured on its samples). A delta sample keeps its weight, its probability scaled by the choice's, and
+//! every sample its lobe's relative IOR. A blend of a transmissive BSDF renders as the
+//! equivalent single BSDF (a rough dielectric blended with black diffuse as one with
+//! reflectance and transmittance scaled by `1 − w`); Mitsuba 3.9.1's renders a rough glass
+//! sphere about 2% brighter than its own equivalent, which skeltrace does not copy.
 //!
 //! ```xml
 //! <bsdf type="blendbsdf">
@@ -88,7 +90,11 @@ impl Bsdf for BlendBsdf {
         // The chosen BSDF's eval is weight × pdf; the other one is evaluated.
         let f = s.weight * (s.pdf * prob[i]) + self.nested[other].eval(si, wo, s.wi) * prob[other];
         let pdf = s.pdf * prob[i] + self.nested[other].pdf(si, wo, s.wi) * prob[other];
-        (pdf > 0.0).then(|| BsdfSample::smooth(s.wi, f / pdf, pdf))
+        // The relative IOR stays the chosen lobe's (a refraction's), for Russian roulette.
+        (pdf > 0.0).then(|| BsdfSample {
+            eta: s.eta,
+            ..BsdfSample::smooth(s.wi, f / pdf, pdf)
+        })
     }
 
     fn eval(&self, si: &SurfaceInteraction, wo: Vec3, wi: Vec3) -> Spectrum {
