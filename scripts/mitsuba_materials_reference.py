@@ -12,7 +12,9 @@ crates/skeltrace-render/tests/data/materials:
 - textures: `bitmap` wrap modes, filters, `raw`, PNG and JPEG; `checkerboard` with `to_uv`;
   a `roughconductor` with a textured `alpha`;
 - metals: named conductor presets, rough and anisotropic conductors, dielectrics with named
-  IORs, a textured `plastic`, a `twosided` with two different BSDFs.
+  IORs, a textured `plastic`, a `twosided` with two different BSDFs;
+- anisotropic: an anisotropic rough conductor on a PLY, an OBJ and a sphere (shading frames
+  that follow dp_du).
 
 First writes the generated inputs beside the scenes (meshes and images, so that they can be
 regenerated), then for each scene renders `--seeds` independent images and writes
@@ -39,7 +41,7 @@ from mitsuba_tiles import add_reference_args, scene_reference  # noqa: E402
 DATA = (
     pathlib.Path(__file__).resolve().parent.parent / "crates/skeltrace-render/tests/data/materials"
 )
-SCENES = ["meshes", "groups", "winding", "textures", "metals"]
+SCENES = ["meshes", "groups", "winding", "textures", "metals", "anisotropic"]
 SPP = 256
 TILE = 8
 

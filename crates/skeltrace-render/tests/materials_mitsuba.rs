@@ -19,13 +19,17 @@
 //! - `metals`: conductor presets (Au, Cu, Ag, Cr, Al), smooth, rough (GGX, Beckmann) and
 //!   anisotropic (on a flat plate, whose shading frame is exact); dielectrics with named
 //!   IORs (water in air, BK7); a `plastic` with a bitmap `diffuse_reflectance`; a
-//!   `twosided` with a different BSDF on each face.
+//!   `twosided` with a different BSDF on each face;
+//! - `anisotropic`: an anisotropic GGX aluminium on a PLY blob, an OBJ torus (vertex normals
+//!   and uvs) and a sphere, whose highlights follow the shading frame's tangent (Mitsuba's
+//!   dp_du made orthogonal to the shading normal); before the frames followed dp_du, 69 of
+//!   192 tile-channels were more than 4 standard errors off (8 × 512 spp).
 //!
 //! Criterion: see `common/mod.rs`. Each test checks its power with the scene subtly wrong:
 //! the emitting PLY given `face_normals`, the copper torus's roughness 0.07 instead of 0.05,
 //! the reversed plastic blob given `face_normals` (which then face inward), the first
 //! panel's wrap mode `mirror` instead of `repeat`, the gold (the smooth sphere and the
-//! twosided's back) made copper.
+//! twosided's back) made copper, `alpha_u` 0.05 instead of 0.03.
 
 mod common;
 
@@ -54,4 +58,9 @@ fn textures_agree_with_mitsuba() {
 #[test]
 fn metals_agree_with_mitsuba() {
     assert_agrees_with_mitsuba("materials", "metals", &[("gold", "Cu")]);
+}
+
+#[test]
+fn anisotropic_frames_agree_with_mitsuba() {
+    assert_agrees_with_mitsuba("materials", "anisotropic", &[("alpha_u", "0.05")]);
 }
