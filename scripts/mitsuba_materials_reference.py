@@ -8,7 +8,7 @@ crates/skeltrace-render/tests/data/materials:
   lamp with vertex normals;
 - groups: an OBJ without normals in three groups, which Mitsuba loads as one mesh;
 - winding: meshes whose triangles wind against their (outward) vertex normals, a lamp
-  among them, and a glass PLY with vertex normals;
+  among them;
 - textures: `bitmap` wrap modes, filters, `raw`, PNG and JPEG; `checkerboard` with `to_uv`;
   a `roughconductor` with a textured `alpha`;
 - metals: named conductor presets, rough and anisotropic conductors, dielectrics with named
@@ -42,7 +42,7 @@ DATA = (
     pathlib.Path(__file__).resolve().parent.parent / "crates/skeltrace-render/tests/data/materials"
 )
 SCENES = ["meshes", "groups", "winding", "textures", "metals", "anisotropic"]
-SPP = 256
+SPP = 1024
 TILE = 8
 
 

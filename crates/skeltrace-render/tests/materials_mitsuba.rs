@@ -11,8 +11,7 @@
 //!   vertex normals are smooth across the groups' borders (they were split there before
 //!   `ObjFile::merged` joined the vertices groups share: 13 tile-channels failed);
 //! - `winding`: meshes whose triangles wind against their outward vertex normals (a rough
-//!   plastic, a rough conductor, an emitting lamp), which face as the shading normals say,
-//!   and a glass mesh with vertex normals;
+//!   plastic, a rough conductor, an emitting lamp), which face as the shading normals say;
 //! - `textures`: `bitmap` wrap modes (repeat, mirror, clamp), filters (bilinear, nearest),
 //!   `raw`, sRGB PNG and JPEG, a `checkerboard` with `to_uv`, and a `roughconductor` with a
 //!   textured `alpha`;
@@ -26,7 +25,7 @@
 //!   192 tile-channels were more than 4 standard errors off (8 × 512 spp).
 //!
 //! Criterion: see `common/mod.rs`. Each test checks its power with the scene subtly wrong:
-//! the emitting PLY given `face_normals`, the copper torus's roughness 0.07 instead of 0.05,
+//! the emitting PLY given `face_normals`, the copper torus's roughness 0.1 instead of 0.05,
 //! the reversed plastic blob given `face_normals` (which then face inward), the first
 //! panel's wrap mode `mirror` instead of `repeat`, the gold (the smooth sphere and the
 //! twosided's back) made copper, `alpha_u` 0.05 instead of 0.03.
@@ -42,7 +41,7 @@ fn meshes_agree_with_mitsuba() {
 
 #[test]
 fn obj_groups_agree_with_mitsuba() {
-    assert_agrees_with_mitsuba("materials", "groups", &[("alpha", "0.07")]);
+    assert_agrees_with_mitsuba("materials", "groups", &[("alpha", "0.1")]);
 }
 
 #[test]

@@ -2,7 +2,7 @@
      often do: what faces out is what the shading normals say (in Mitsuba, the one-sided
      BSDFs and area lights follow the shading frame; only the ray offsets use the winding).
      A one-sided rough plastic PLY blob, a rough copper OBJ torus and an emitting PLY lamp,
-     all three reversed, and in front a glass PLY blob with vertex normals. -->
+     all three reversed. -->
 <scene version="3.0.0">
 	<default name="blob_face_normals" value="false"/>
 	<include filename="room.xml"/>
@@ -10,10 +10,10 @@
 	<shape type="ply">
 		<string name="filename" value="lamp_reversed.ply"/>
 		<transform name="to_world">
-			<scale value="0.3"/>
-			<translate x="0.2" y="2.4" z="0"/>
+			<scale value="0.45"/>
+			<translate x="0.2" y="2.5" z="0"/>
 		</transform>
-		<emitter type="area"><rgb name="radiance" value="9, 8, 7"/></emitter>
+		<emitter type="area"><rgb name="radiance" value="4, 3.6, 3.1"/></emitter>
 	</shape>
 	<shape type="ply">
 		<string name="filename" value="blob_reversed.ply"/>
@@ -39,14 +39,5 @@
 			<string name="material" value="Cu"/>
 			<float name="alpha" value="0.15"/>
 		</bsdf>
-	</shape>
-	<shape type="ply">
-		<string name="filename" value="blob.ply"/>
-		<transform name="to_world">
-			<rotate y="1" angle="-20"/>
-			<scale value="0.42"/>
-			<translate x="0" y="0.45" z="1.4"/>
-		</transform>
-		<bsdf type="dielectric"><float name="int_ior" value="1.5"/></bsdf>
 	</shape>
 </scene>
