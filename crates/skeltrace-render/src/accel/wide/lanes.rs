@@ -12,12 +12,6 @@ pub(crate) const LANES: usize = 8;
 pub(crate) use imp::{F8, M8};
 
 impl F8 {
-    /// Lane `i`.
-    #[inline(always)]
-    pub fn lane(self, i: usize) -> f32 {
-        self.to_array()[i]
-    }
-
     /// The minimum of the lanes where `m` is set, and the first such lane; `None` if no lane
     /// is set.
     #[inline]
@@ -115,6 +109,26 @@ mod imp {
             // SAFETY: AVX is enabled; the store writes the eight floats of `a`.
             unsafe { _mm256_storeu_ps(a.as_mut_ptr(), self.0) };
             a
+        }
+
+        /// Lane `i`, moved within the register with AVX2: through memory (`to_array()[i]`),
+        /// the load of a hit's barycentrics waited on the vector's store, which took a
+        /// quarter of the closest-hit time of some builds (eighth session, `perf annotate`).
+        #[inline(always)]
+        pub fn lane(self, i: usize) -> f32 {
+            #[cfg(target_feature = "avx2")]
+            {
+                debug_assert!(i < LANES);
+                // SAFETY: AVX2 is enabled (cfg); the index is reduced to a lane.
+                unsafe {
+                    let index = _mm256_set1_epi32((i % LANES) as i32);
+                    _mm256_cvtss_f32(_mm256_permutevar8x32_ps(self.0, index))
+                }
+            }
+            #[cfg(not(target_feature = "avx2"))]
+            {
+                self.to_array()[i]
+            }
         }
 
         /// Lane-wise absolute value.
@@ -254,6 +268,12 @@ mod imp {
         #[inline(always)]
         pub fn to_array(self) -> [f32; LANES] {
             self.0
+        }
+
+        /// Lane `i`.
+        #[inline(always)]
+        pub fn lane(self, i: usize) -> f32 {
+            self.0[i]
         }
 
         /// `f` of each pair of lanes.
