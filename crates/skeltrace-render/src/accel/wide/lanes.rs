@@ -438,6 +438,9 @@ mod tests {
         #[test]
         fn lanes_compute_the_scalar_results(a in lanes(), b in lanes()) {
             let (x, y) = (F8::from_array(a), F8::from_array(b));
+            for (i, v) in a.iter().enumerate() {
+                prop_assert_eq!(x.lane(i).to_bits(), v.to_bits(), "lane {}", i);
+            }
             let each = |f: &dyn Fn(f32, f32) -> f32| std::array::from_fn(|i| f(a[i], b[i]));
             prop_assert!(same(x + y, each(&|p, q| p + q)));
             prop_assert!(same(x - y, each(&|p, q| p - q)));
