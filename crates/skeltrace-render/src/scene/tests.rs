@@ -158,17 +158,22 @@ fn unknown_plugins_list_what_is_supported() {
         "{err}"
     );
     // Lenient loading skips them with a warning.
-    let root = load_str(xml, Path::new(builtin::PATH), &[], &MemorySource::new()).unwrap();
-    let lenient = SceneOptions {
-        lenient: true,
-        ..Default::default()
-    };
-    let scene = Scene::from_object(&root, Path::new(""), &MemorySource::new(), lenient).unwrap();
+    let scene = load_lenient(xml);
     assert!(
         scene.warnings.iter().any(|w| w.contains("projector")),
         "{:?}",
         scene.warnings
     );
+}
+
+/// The scene of `xml` loaded with `--lenient`.
+fn load_lenient(xml: &str) -> Scene {
+    let root = load_str(xml, Path::new(builtin::PATH), &[], &MemorySource::new()).unwrap();
+    let lenient = SceneOptions {
+        lenient: true,
+        ..Default::default()
+    };
+    Scene::from_object(&root, Path::new(""), &MemorySource::new(), lenient).unwrap()
 }
 
 /// A textured area-light radiance is refused, with the property named; lenient loading
@@ -190,12 +195,7 @@ fn textured_area_radiance_is_an_error_or_its_mean_when_lenient() {
         err.contains("builtin.xml:4") && err.contains("radiance") && err.contains("textured"),
         "{err}"
     );
-    let root = load_str(xml, Path::new(builtin::PATH), &[], &MemorySource::new()).unwrap();
-    let lenient = SceneOptions {
-        lenient: true,
-        ..Default::default()
-    };
-    let scene = Scene::from_object(&root, Path::new(""), &MemorySource::new(), lenient).unwrap();
+    let scene = load_lenient(xml);
     assert!(
         scene.warnings.iter().any(|w| w.contains("texture's mean")),
         "{:?}",
