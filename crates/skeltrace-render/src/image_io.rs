@@ -247,6 +247,15 @@ fn decode(path: &Path) -> Result<image::DynamicImage, ImageError> {
             message,
         });
     }
+    if image::guess_format(&bytes).is_ok_and(|f| f == image::ImageFormat::Jpeg) {
+        let decoded = decode_jpeg(&bytes).map_err(|message| ImageError::Decode {
+            path: path.to_path_buf(),
+            message,
+        })?;
+        if let Some(img) = decoded {
+            return Ok(img);
+        }
+    }
     let mut reader = image::ImageReader::new(std::io::Cursor::new(with_radiance_signature(bytes)));
     if let Ok(format) = image::ImageFormat::from_path(path) {
         reader.set_format(format);
@@ -259,6 +268,32 @@ fn decode(path: &Path) -> Result<image::DynamicImage, ImageError> {
             path: path.to_path_buf(),
             message: e.to_string(),
         })
+}
+
+/// An 8-bit grey or RGB JPEG decoded with the `jpeg-decoder` crate, whose chroma upsampling
+/// is libjpeg-turbo's (Mitsuba's decoder) to within a tenth of a code on 4:2:0 files, the
+/// commonest kind: the `image` crate's zune-jpeg rounds the upsampled chroma twice and
+/// shifts every pixel by about +0.36 / −0.26 / +0.46 codes (R / G / B; eighth session,
+/// against libjpeg-turbo on a noisy colour image), 0.3-0.9 % in linear terms. `None` for the
+/// other layouts (CMYK, 16-bit), which the `image` crate reads.
+fn decode_jpeg(bytes: &[u8]) -> Result<Option<image::DynamicImage>, String> {
+    use jpeg_decoder::PixelFormat;
+    let mut decoder = jpeg_decoder::Decoder::new(bytes);
+    let pixels = decoder.decode().map_err(|e| e.to_string())?;
+    let info = decoder.info().ok_or("JPEG without a frame header")?;
+    let (w, h) = (u32::from(info.width), u32::from(info.height));
+    let image = match info.pixel_format {
+        PixelFormat::L8 => {
+            image::ImageBuffer::from_raw(w, h, pixels).map(image::DynamicImage::ImageLuma8)
+        }
+        PixelFormat::RGB24 => {
+            image::ImageBuffer::from_raw(w, h, pixels).map(image::DynamicImage::ImageRgb8)
+        }
+        PixelFormat::L16 | PixelFormat::CMYK32 => return Ok(None),
+    };
+    image
+        .map(Some)
+        .ok_or_else(|| "JPEG pixel data shorter than its size".to_string())
 }
 
 /// A portable float map (the `image` crate has no PFM decoder): the header `PF` (RGB) or
@@ -560,7 +595,8 @@ mod tests {
         /// An 8-bit PNG, TGA or BMP (or JPEG, PGM or PPM, for the layouts they hold) is read
         /// as codes whose values are, bit for bit, those of converting the decoded file to
         /// floats with the `image` crate and sRGB-decoding them (unless raw), as
-        /// `read_rgb_with` did before the codes were kept, and as it still does.
+        /// `read_rgb_with` did before the codes were kept, and as it still does. (Which
+        /// decoder gives the bytes is `jpegs_decode_as_libjpeg_turbo`'s business.)
         #[test]
         fn eight_bit_files_are_paletted_with_the_float_values(
             img in eight_bit_image_strategy(), format in 0usize..5, raw: bool,
@@ -579,7 +615,7 @@ mod tests {
             img.save(&path).unwrap();
             // `read_rgb_with` before the codes were kept: raw, the decoder's float conversion;
             // otherwise that of the RGB bytes, sRGB-decoded.
-            let decoded = image::open(&path).unwrap();
+            let decoded = decode(&path).unwrap();
             let want: Vec<[f32; 3]> = if raw {
                 decoded.to_rgb32f().pixels().map(|p| p.0).collect()
             } else {
@@ -728,6 +764,39 @@ mod tests {
             std::fs::write(&path, bytes).unwrap();
             let msg = read_rgb(&path).unwrap_err().to_string();
             assert!(msg.contains("bad.pfm") && msg.contains(says), "{msg}");
+        }
+    }
+
+    /// JPEGs decode as libjpeg-turbo (Mitsuba's decoder) decodes them: on a noisy colour
+    /// image with 4:2:0 chroma, every channel's mean code within 0.15 of libjpeg-turbo's
+    /// (the `image` crate's decoder was 0.26-0.46 off) and no code more than 3 away; with
+    /// 4:4:4 chroma, means within 0.05. References by `scripts/jpeg_reference.py`.
+    #[test]
+    fn jpegs_decode_as_libjpeg_turbo() {
+        let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/jpeg");
+        for (name, mean_bound) in [("c420", 0.15), ("c444", 0.05)] {
+            let want = image::open(data.join(format!("{name}_libjpeg.png"))).unwrap();
+            let TexelImage::Paletted(got) =
+                read_texels(&data.join(format!("{name}.jpg")), true).unwrap()
+            else {
+                panic!("{name}.jpg is not read as 8-bit codes");
+            };
+            let want = want.to_rgb8();
+            assert_eq!((got.width, got.height), want.dimensions());
+            let mut sum = [0i64; 3];
+            for (g, w) in got.codes.iter().zip(want.pixels()) {
+                for c in 0..3 {
+                    let d = i64::from(g[c]) - i64::from(w.0[c]);
+                    assert!(d.abs() <= 3, "{name}: code off by {d}");
+                    sum[c] += d;
+                }
+            }
+            let n = got.codes.len() as f64;
+            let means = sum.map(|s| s as f64 / n);
+            assert!(
+                means.iter().all(|m| m.abs() <= mean_bound),
+                "{name}: mean shifts {means:?}"
+            );
         }
     }
 
