@@ -159,10 +159,10 @@ def hexagon():
 
 def write_images():
     """tiles.png: 4 x 4 sRGB colours; photo.jpg: a smooth 16 x 16 sRGB image; roughness.png:
-    8 x 8 grey stripes for `alpha`. The JPEG is 4:4:4, where skeltrace's decoder (zune-jpeg)
-    and Mitsuba's (libjpeg-turbo) differ only by IDCT rounding; with 4:2:0 chroma, zune-jpeg
-    rounds twice while upsampling and shifts every colour by a third of a code, a decoder
-    difference reported apart from this texture test."""
+    8 x 8 grey stripes for `alpha`. The JPEG is 4:4:4: chroma upsampling (4:2:0) is tested
+    apart, against libjpeg-turbo's decode, by image_io's `jpegs_decode_as_libjpeg_turbo`
+    (scripts/jpeg_reference.py); the image crate's decoder, which skeltrace used when this
+    scene was made, was a third of a code off there."""
     rng = np.random.default_rng(3)
     tiles = rng.integers(20, 236, size=(4, 4, 3), dtype=np.uint8)
     Image.fromarray(tiles, "RGB").save(DATA / "tiles.png")
