@@ -61,23 +61,6 @@ impl Frames {
     }
 }
 
-/// Mitsuba's shading frame: the shading normal with `dp_du` made orthogonal to it as first
-/// tangent, the interaction's own where `dp_du` is (numerically) normal. Shapes already give
-/// interactions this frame ([`Frame::from_normal_tangent`]); it is rebuilt here so that the
-/// perturbation does not depend on how an interaction's tangents were chosen.
-fn mitsuba_frame(si: &SurfaceInteraction) -> Frame {
-    let n = si.sh_frame.n;
-    let s = (si.dp_du - n * n.dot(si.dp_du)).normalize_or_zero();
-    if s == Vec3::ZERO {
-        return si.sh_frame;
-    }
-    Frame {
-        s,
-        t: n.cross(s),
-        n,
-    }
-}
-
 /// `tan² θ` of a local direction (infinite at grazing angles).
 #[inline]
 fn tan_theta_2(w: Vec3) -> f32 {
@@ -130,7 +113,9 @@ impl<P: Perturbation> Perturbed<P> {
 
     /// The frames at `si` for the viewer direction `wo_base` (in `base` coordinates).
     fn frames(&self, si: &SurfaceInteraction, wo: Vec3) -> (Frames, Vec3) {
-        let base = mitsuba_frame(si);
+        // Mitsuba's frame, rebuilt so that the perturbation does not depend on how the
+        // interaction's tangents were chosen (shapes give this one already).
+        let base = Frame::from_normal_tangent(si.sh_frame.n, si.dp_du);
         let wo_base = base.to_local(si.to_world(wo));
         let mut n = self.perturbation.normal(si, &base);
         if self.flip_invalid_normals && wo_base.z * wo_base.dot(n) <= 0.0 {
