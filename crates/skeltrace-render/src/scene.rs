@@ -11,6 +11,7 @@ use crate::emitters::{AreaEmitter, DirectionSample, Emitter};
 use crate::geometry::Geometry;
 use crate::interaction::SurfaceInteraction;
 use crate::math::{Ray, Spectrum, Vec2, Vec3};
+use crate::textures::TextureParam;
 use skeltrace_scene::Object;
 use std::sync::Arc;
 
@@ -34,10 +35,10 @@ pub struct SceneBuilder {
 }
 
 /// An area light to attach to a shape.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 pub struct AreaLight {
-    /// Emitted radiance.
-    pub radiance: Spectrum,
+    /// Emitted radiance: a colour, or a texture over the shape's uv.
+    pub radiance: TextureParam,
     /// Whether both sides emit (Mitsuba's `area` is one-sided).
     pub two_sided: bool,
 }

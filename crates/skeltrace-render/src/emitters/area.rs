@@ -1,11 +1,14 @@
-//! Mitsuba's `area` emitter: constant `radiance` leaving a shape's surface.
+//! Mitsuba's `area` emitter: `radiance` (a colour, or a texture over the shape's uv)
+//! leaving a shape's surface.
 
 use super::{DirectionSample, Emitter, EmitterFlags};
 use crate::geometry::Geometry;
+use crate::interaction::SurfaceInteraction;
 use crate::math::{Spectrum, Vec2, Vec3};
+use crate::textures::TextureParam;
 use std::sync::Arc;
 
-/// Uniform radiance on a shape, sampled uniformly by area (as Mitsuba does for meshes), or
+/// Radiance on a shape, sampled uniformly by area (as Mitsuba does for meshes), or
 /// by the cone a sphere subtends (see [`Geometry::sample_direction`]).
 ///
 /// One-sided as in Mitsuba (light leaves the side the normal points to) unless `two_sided`,
@@ -13,17 +16,27 @@ use std::sync::Arc;
 #[derive(Debug)]
 pub struct AreaEmitter {
     shape: Arc<Geometry>,
-    radiance: Spectrum,
+    radiance: TextureParam,
     two_sided: bool,
 }
 
 impl AreaEmitter {
-    /// An emitter of `radiance` on `shape`.
-    pub fn new(shape: Arc<Geometry>, radiance: Spectrum, two_sided: bool) -> Self {
+    /// An emitter of `radiance` (a texture over the shape's uv) on `shape`.
+    pub fn new(shape: Arc<Geometry>, radiance: TextureParam, two_sided: bool) -> Self {
         Self {
             shape,
             radiance,
             two_sided,
+        }
+    }
+
+    /// The radiance at texture coordinates `uv`. Points are sampled by area whatever the
+    /// texture, as Mitsuba's `area` samples them.
+    #[inline]
+    fn radiance_at(&self, uv: Vec2) -> Spectrum {
+        match &self.radiance {
+            TextureParam::Constant(value) => *value,
+            TextureParam::Varying(texture) => texture.eval(&SurfaceInteraction::at_uv(uv)),
         }
     }
 
@@ -53,7 +66,7 @@ impl Emitter for AreaEmitter {
             pdf: ps.pdf,
             delta: false,
         };
-        Some((ds, self.radiance * ps.pdf.recip()))
+        Some((ds, self.radiance_at(ps.uv) * ps.pdf.recip()))
     }
 
     fn pdf_direction(&self, ref_p: Vec3, ds: &DirectionSample) -> f32 {
@@ -63,9 +76,9 @@ impl Emitter for AreaEmitter {
         self.shape.pdf_direction(ref_p, ds.p, ds.n)
     }
 
-    fn eval(&self, n: Vec3, wo: Vec3) -> Spectrum {
+    fn eval(&self, n: Vec3, uv: Vec2, wo: Vec3) -> Spectrum {
         if self.emits_toward(n, wo) {
-            self.radiance
+            self.radiance_at(uv)
         } else {
             Spectrum::ZERO
         }

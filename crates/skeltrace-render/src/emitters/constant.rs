@@ -29,7 +29,7 @@ impl Emitter for ConstantEmitter {
         1.0 / (4.0 * PI)
     }
 
-    fn eval(&self, _n: Vec3, _wo: Vec3) -> Spectrum {
+    fn eval(&self, _n: Vec3, _uv: Vec2, _wo: Vec3) -> Spectrum {
         self.radiance
     }
 

@@ -146,7 +146,7 @@ impl Emitter for EnvironmentMap {
         self.solid_angle_pdf(self.distribution.pdf(self.cell_of(uv)), sin_theta)
     }
 
-    fn eval(&self, _n: Vec3, wo: Vec3) -> Spectrum {
+    fn eval(&self, _n: Vec3, _uv: Vec2, wo: Vec3) -> Spectrum {
         self.lookup(self.uv_of(-wo))
     }
 

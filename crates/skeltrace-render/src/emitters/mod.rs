@@ -75,9 +75,10 @@ pub trait Emitter: Send + Sync + std::fmt::Debug {
     fn pdf_direction(&self, ref_p: Vec3, ds: &DirectionSample) -> f32;
 
     /// Radiance leaving the emitter toward unit direction `wo`. For surface emitters `n` is
-    /// the normal at the emitting point; for infinite emitters `n` is ignored and `-wo` is
-    /// the direction toward the environment. Zero for delta emitters.
-    fn eval(&self, n: Vec3, wo: Vec3) -> Spectrum;
+    /// the normal and `uv` the texture coordinates at the emitting point (a textured
+    /// radiance is evaluated there); for infinite emitters both are ignored and `-wo` is the
+    /// direction toward the environment. Zero for delta emitters.
+    fn eval(&self, n: Vec3, uv: Vec2, wo: Vec3) -> Spectrum;
 
     /// The emitter's kind.
     fn flags(&self) -> EmitterFlags;
@@ -101,7 +102,7 @@ impl<T: DeltaEmitter> Emitter for T {
         0.0
     }
 
-    fn eval(&self, _n: Vec3, _wo: Vec3) -> Spectrum {
+    fn eval(&self, _n: Vec3, _uv: Vec2, _wo: Vec3) -> Spectrum {
         Spectrum::ZERO
     }
 

@@ -8,6 +8,7 @@ use crate::math::Mat4;
 use crate::sampler::Sampler;
 use crate::scene::{AreaLight, Scene, SceneBuilder};
 use crate::test_util::{Lambert, Stats};
+use crate::textures::TextureParam;
 use std::f32::consts::PI;
 use std::sync::Arc;
 
@@ -28,7 +29,7 @@ fn chi2() -> Chi2Test {
 fn lit_shape(geometry: Geometry, two_sided: bool) -> Scene {
     let mut b = SceneBuilder::new();
     let light = AreaLight {
-        radiance: Spectrum::splat(2.0),
+        radiance: TextureParam::Constant(Spectrum::splat(2.0)),
         two_sided,
     };
     b.add_shape(geometry, Arc::new(Lambert(Spectrum::ZERO)), Some(light));
@@ -140,8 +141,8 @@ fn one_sided_area_emitter_is_dark_from_behind() {
             .normalize();
         assert_eq!(pdf_by_ray(&scene, behind, d), 0.0);
     }
-    assert_eq!(e.eval(Vec3::Z, -Vec3::Z), Spectrum::ZERO);
-    assert_eq!(e.eval(Vec3::Z, Vec3::Z), Spectrum::splat(2.0));
+    assert_eq!(e.eval(Vec3::Z, Vec2::ZERO, -Vec3::Z), Spectrum::ZERO);
+    assert_eq!(e.eval(Vec3::Z, Vec2::ZERO, Vec3::Z), Spectrum::splat(2.0));
 }
 
 #[test]
@@ -232,7 +233,7 @@ fn envmap_follows_mitsuba_orientation() {
     let e = EnvironmentMap::new(w, h, &pixels, 1.0, &Mat4::IDENTITY).unwrap();
     let d = mitsuba_direction(3.5 / 16.0, 2.0 / 7.0);
     // At a texel position the bilinear lookup returns the texel.
-    assert!((e.eval(Vec3::ZERO, -d) - Vec3::new(1.0, 2.0, 3.0)).length() < 1e-3);
+    assert!((e.eval(Vec3::ZERO, Vec2::ZERO, -d) - Vec3::new(1.0, 2.0, 3.0)).length() < 1e-3);
     // Every sample lands where the lookup interpolates that texel: within a texel of it.
     let mut rng = Pcg32::new(5);
     for _ in 0..100 {
@@ -246,7 +247,7 @@ fn envmap_follows_mitsuba_orientation() {
     let r = Mat4::from_rotation_y(1.0);
     let rotated = EnvironmentMap::new(w, h, &pixels, 1.0, &r).unwrap();
     let rd = r.transform_vector3a(d);
-    assert!((rotated.eval(Vec3::ZERO, -rd) - Vec3::new(1.0, 2.0, 3.0)).length() < 1e-3);
+    assert!((rotated.eval(Vec3::ZERO, Vec2::ZERO, -rd) - Vec3::new(1.0, 2.0, 3.0)).length() < 1e-3);
 }
 
 /// Radiance of an 8 × 4 map whose texel `(i, j)` is `(i, j, 1)`, against Mitsuba 3.9.1's
@@ -268,7 +269,7 @@ fn envmap_interpolates_as_mitsuba() {
         ((0.01, 0.99), [2.94, 2.97]),
     ];
     for ((u, v), [r, g]) in mitsuba {
-        let got = e.eval(Vec3::ZERO, -mitsuba_direction(u, v));
+        let got = e.eval(Vec3::ZERO, Vec2::ZERO, -mitsuba_direction(u, v));
         let want = Vec3::new(r, g, 1.0);
         assert!(
             (got - want).abs().max_element() < 2e-3,
@@ -319,7 +320,7 @@ fn irradiance_matches_closed_forms() {
     let e = irradiance(&p, Vec3::ZERO, Vec3::Z, 10);
     let want = 3.0 * (2.0 / 5f32.sqrt()) / 5.0;
     assert!((e.mean() - want as f64).abs() < 1e-5);
-    assert!(p.flags().delta && p.eval(Vec3::Z, Vec3::Z) == Spectrum::ZERO);
+    assert!(p.flags().delta && p.eval(Vec3::Z, Vec2::ZERO, Vec3::Z) == Spectrum::ZERO);
 }
 
 #[test]
@@ -332,7 +333,7 @@ fn envmap_power_matches_its_integral() {
         let (_, w) = e.sample_direction(Vec3::ZERO, rng.next_2d()).unwrap();
         is.add(w.y as f64);
         let d = uniform_sphere(rng.next_2d());
-        uni.add((e.eval(Vec3::ZERO, -d).y * 4.0 * PI) as f64);
+        uni.add((e.eval(Vec3::ZERO, Vec2::ZERO, -d).y * 4.0 * PI) as f64);
     }
     let diff = (is.mean() - uni.mean()).abs();
     let se = (is.std_error().powi(2) + uni.std_error().powi(2)).sqrt();
@@ -394,7 +395,7 @@ fn spot_light_shines_along_its_axis_with_the_inverse_square_law() {
     assert!(e
         .sample_direction(Vec3::new(0.0, 0.0, 3.0), Vec2::ZERO)
         .is_none());
-    assert_eq!(e.eval(Vec3::Z, Vec3::Z), Spectrum::ZERO);
+    assert_eq!(e.eval(Vec3::Z, Vec2::ZERO, Vec3::Z), Spectrum::ZERO);
     assert!(e.flags().delta && !e.flags().infinite);
 }
 
@@ -411,7 +412,7 @@ fn directional_light_arrives_from_one_direction_at_full_irradiance() {
         assert_eq!(w, Spectrum::new(3.0, 2.0, 1.0));
         assert_eq!(e.pdf_direction(p, &ds), 0.0);
     }
-    assert_eq!(e.eval(Vec3::Z, Vec3::Y), Spectrum::ZERO);
+    assert_eq!(e.eval(Vec3::Z, Vec2::ZERO, Vec3::Y), Spectrum::ZERO);
     assert!(e.flags().delta && !e.flags().infinite);
     assert!(DirectionalEmitter::new(Vec3::ZERO, Spectrum::ONE).is_err());
     assert!(DirectionalEmitter::new(Vec3::new(f32::NAN, 1.0, 0.0), Spectrum::ONE).is_err());

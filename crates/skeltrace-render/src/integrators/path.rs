@@ -33,7 +33,7 @@ use crate::accel::PACKET;
 use crate::bsdfs::Bsdf;
 use crate::emitters::{DirectionSample, Emitter};
 use crate::interaction::SurfaceInteraction;
-use crate::math::{Ray, Spectrum, Vec3};
+use crate::math::{Ray, Spectrum, Vec2, Vec3};
 use crate::sampler::Sampler;
 use crate::samplers::PixelSampler;
 use crate::scene::Scene;
@@ -177,7 +177,7 @@ impl<S: DirectionStrategy> PathIntegrator<S> {
             if let (Some(env), true) = (scene.environment(), show_emission) {
                 let ds = DirectionSample::at_infinity(ray.o, ray.d, 0.0);
                 let w = self.emission_weight(scene, &path.prev, &ds, env);
-                path.result += path.beta * env.eval(Vec3::ZERO, -ray.d) * w;
+                path.result += path.beta * env.eval(Vec3::ZERO, Vec2::ZERO, -ray.d) * w;
             }
             return false;
         };
@@ -192,7 +192,7 @@ impl<S: DirectionStrategy> PathIntegrator<S> {
                 delta: false,
             };
             let w = self.emission_weight(scene, &path.prev, &ds, emitter);
-            path.result += path.beta * emitter.eval(si.sh_frame.n, -ray.d) * w;
+            path.result += path.beta * emitter.eval(si.sh_frame.n, si.uv, -ray.d) * w;
         }
         depth + 1 < self.max_depth
     }

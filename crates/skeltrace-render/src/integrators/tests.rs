@@ -9,6 +9,7 @@ use crate::geometry::{Geometry, Mesh, Sphere};
 use crate::math::{Mat4, Vec3};
 use crate::scene::{AreaLight, SceneBuilder};
 use crate::test_util::{Lambert, Stats};
+use crate::textures::TextureParam;
 use std::sync::Arc;
 
 fn path(max_depth: u32, nee: bool) -> PathIntegrator {
@@ -94,7 +95,7 @@ fn emitting_enclosure_sums_the_geometric_series() {
     let mut b = SceneBuilder::new();
     let s = Sphere::new(Vec3::ZERO, 1.0, &Mat4::IDENTITY, true).unwrap();
     let light = AreaLight {
-        radiance: Vec3::splat(le),
+        radiance: TextureParam::Constant(Vec3::splat(le)),
         two_sided: false,
     };
     b.add_shape(
@@ -154,7 +155,7 @@ fn next_event_estimation_converges_to_bsdf_sampling() {
         * Mat4::from_rotation_x(std::f32::consts::FRAC_PI_2)
         * Mat4::from_scale(glam::Vec3::splat(0.3));
     let light = AreaLight {
-        radiance: Vec3::splat(5.0),
+        radiance: TextureParam::Constant(Vec3::splat(5.0)),
         two_sided: false,
     };
     b.add_shape(
@@ -336,7 +337,7 @@ fn lamp_and_sky_scene() -> Scene {
         * Mat4::from_rotation_x(std::f32::consts::FRAC_PI_2)
         * Mat4::from_scale(glam::Vec3::splat(0.4));
     let light = AreaLight {
-        radiance: Vec3::splat(4.0),
+        radiance: TextureParam::Constant(Vec3::splat(4.0)),
         two_sided: false,
     };
     b.add_shape(

@@ -17,7 +17,7 @@ use crate::geometry::{Cylinder, Disk, Geometry, Mesh, Sphere};
 use crate::image_io;
 use crate::materials::MaterialLoader;
 use crate::math::{Mat4, Spectrum, Vec3};
-use crate::textures::ConstantTexture;
+use crate::textures::{ConstantTexture, TextureParam};
 use skeltrace_scene::{
     load_mesh, mtl, obj, resolve, serialized, FileSource, Loc, Object, ObjectKind, Properties,
     SceneError, TriangleMesh, Value,
@@ -446,33 +446,18 @@ impl Loader<'_> {
         self.check(e, &["radiance"])?;
         let radiance = match e.value("radiance") {
             Some(Value::Object(tex)) if tex.kind == ObjectKind::Texture => {
-                self.textured_radiance(e, tex)?
+                TextureParam::new(self.materials.texture_object(tex, Vec3::ONE)?)
             }
-            _ => e
-                .rgb("radiance")?
-                .map(Vec3::from)
-                .ok_or_else(|| e.error("missing required property 'radiance'"))?,
+            _ => TextureParam::Constant(
+                e.rgb("radiance")?
+                    .map(Vec3::from)
+                    .ok_or_else(|| e.error("missing required property 'radiance'"))?,
+            ),
         };
         Ok(Some(AreaLight {
             radiance,
             two_sided: false,
         }))
-    }
-
-    /// A textured `radiance` of the area light `e`, which skeltrace does not render (Mitsuba
-    /// does): an error, or when lenient a warning and the texture's mean as a constant.
-    fn textured_radiance(&mut self, e: &Object, tex: &Arc<Object>) -> Result<Vec3, SceneError> {
-        let err = e.property_error(
-            "radiance",
-            "a textured area-light radiance is not supported",
-        );
-        if !self.options.lenient {
-            return Err(err);
-        }
-        let mean = self.materials.texture_object(tex, Vec3::ONE)?.mean();
-        self.warnings
-            .push(format!("{err}; using the texture's mean {mean}"));
-        Ok(mean)
     }
 
     fn emitter(&mut self, obj: &Arc<Object>) -> Result<(), SceneError> {
@@ -627,7 +612,7 @@ impl Loader<'_> {
         let light =
             m.ke.filter(|ke| ke.iter().any(|&k| k > 0.0))
                 .map(|ke| AreaLight {
-                    radiance: Spectrum::from(ke),
+                    radiance: TextureParam::Constant(Spectrum::from(ke)),
                     two_sided: true,
                 });
         Ok((bsdf, light))

@@ -176,10 +176,10 @@ fn load_lenient(xml: &str) -> Scene {
     Scene::from_object(&root, Path::new(""), &MemorySource::new(), lenient).unwrap()
 }
 
-/// A textured area-light radiance is refused, with the property named; lenient loading
-/// keeps the light with the texture's mean and says so.
+/// A textured area-light radiance (Mitsuba's) is the texture at each point's uv: seen by a
+/// ray and in every emitter sample, whose weight times its density is the texture there.
 #[test]
-fn textured_area_radiance_is_an_error_or_its_mean_when_lenient() {
+fn textured_area_radiance_follows_its_texture() {
     let xml = r#"<scene version="3.0.0">
     <shape type="rectangle">
         <emitter type="area">
@@ -190,21 +190,44 @@ fn textured_area_radiance_is_an_error_or_its_mean_when_lenient() {
         </emitter>
     </shape>
 </scene>"#;
-    let err = error_of(xml, &MemorySource::new());
-    assert!(
-        err.contains("builtin.xml:4") && err.contains("radiance") && err.contains("textured"),
-        "{err}"
-    );
-    let scene = load_lenient(xml);
-    assert!(
-        scene.warnings.iter().any(|w| w.contains("texture's mean")),
-        "{:?}",
-        scene.warnings
-    );
+    let root = load_str(xml, Path::new(builtin::PATH), &[], &MemorySource::new()).unwrap();
+    let scene = Scene::from_object(
+        &root,
+        Path::new(""),
+        &MemorySource::new(),
+        SceneOptions::default(),
+    )
+    .unwrap();
     let [light] = scene.emitters() else {
         panic!("expected one emitter, found {}", scene.emitters().len());
     };
-    assert_eq!(light.eval(Vec3::Z, Vec3::Z), Vec3::new(2.0, 3.0, 6.0));
+    // Mitsuba's checkerboard: color0 where the uv cells' parities agree, color1 elsewhere.
+    let checker = |uv: Vec2| {
+        let odd = |x: f32| (x * 2.0).floor() as i32 & 1;
+        if odd(uv.x) == odd(uv.y) {
+            Vec3::new(1.0, 2.0, 3.0)
+        } else {
+            Vec3::new(3.0, 4.0, 9.0)
+        }
+    };
+    for uv in [Vec2::new(0.25, 0.25), Vec2::new(0.75, 0.25)] {
+        assert_eq!(light.eval(Vec3::Z, uv, Vec3::Z), checker(uv), "at {uv}");
+    }
+    let mut rng = Pcg32::new(7);
+    let mut colours = std::collections::HashSet::new();
+    for _ in 0..64 {
+        let ref_p = Vec3::new(0.1, -0.2, 2.0);
+        let (ds, weight) = light.sample_direction(ref_p, rng.next_2d()).unwrap();
+        // The rectangle's uv of a point: (x, y) mapped from [-1, 1]² to [0, 1]².
+        let uv = Vec2::new(0.5 * (ds.p.x + 1.0), 0.5 * (ds.p.y + 1.0));
+        let radiance = weight * ds.pdf;
+        assert!(
+            (radiance - checker(uv)).length() < 1e-4,
+            "{radiance} at {uv}"
+        );
+        colours.insert(radiance.x.round() as i32);
+    }
+    assert_eq!(colours.len(), 2, "both colours are sampled");
 }
 
 #[test]
@@ -322,7 +345,7 @@ fn envmaps_load_from_image_files_with_scale_and_rotation() {
         -theta.sin() * phi.cos(),
     );
     let d = Mat4::from_rotation_y(std::f32::consts::FRAC_PI_2).transform_vector3a(local);
-    assert!((env.eval(Vec3::ZERO, -d) - Vec3::new(2.0, 1.0, 0.5)).length() < 1e-3);
+    assert!((env.eval(Vec3::ZERO, Vec2::ZERO, -d) - Vec3::new(2.0, 1.0, 0.5)).length() < 1e-3);
     std::fs::remove_dir_all(&dir).unwrap();
     let missing = r#"<scene version="3.0.0"><emitter type="envmap"><string name="filename" value="none.exr"/></emitter></scene>"#;
     let root = load_str(missing, Path::new("s.xml"), &[], &MemorySource::new()).unwrap();
