@@ -240,19 +240,16 @@ fn decode(path: &Path) -> Result<image::DynamicImage, ImageError> {
         path: path.to_path_buf(),
         error,
     };
+    let decode_error = |message| ImageError::Decode {
+        path: path.to_path_buf(),
+        message,
+    };
     let bytes = std::fs::read(path).map_err(io_error)?;
     if bytes.starts_with(b"PF\n") || bytes.starts_with(b"Pf\n") {
-        return decode_pfm(&bytes).map_err(|message| ImageError::Decode {
-            path: path.to_path_buf(),
-            message,
-        });
+        return decode_pfm(&bytes).map_err(decode_error);
     }
     if image::guess_format(&bytes).is_ok_and(|f| f == image::ImageFormat::Jpeg) {
-        let decoded = decode_jpeg(&bytes).map_err(|message| ImageError::Decode {
-            path: path.to_path_buf(),
-            message,
-        })?;
-        if let Some(img) = decoded {
+        if let Some(img) = decode_jpeg(&bytes).map_err(decode_error)? {
             return Ok(img);
         }
     }
@@ -264,10 +261,7 @@ fn decode(path: &Path) -> Result<image::DynamicImage, ImageError> {
         .with_guessed_format()
         .map_err(io_error)?
         .decode()
-        .map_err(|e| ImageError::Decode {
-            path: path.to_path_buf(),
-            message: e.to_string(),
-        })
+        .map_err(|e| decode_error(e.to_string()))
 }
 
 /// An 8-bit grey or RGB JPEG decoded with the `jpeg-decoder` crate, whose chroma upsampling
@@ -279,17 +273,20 @@ fn decode(path: &Path) -> Result<image::DynamicImage, ImageError> {
 fn decode_jpeg(bytes: &[u8]) -> Result<Option<image::DynamicImage>, String> {
     use jpeg_decoder::PixelFormat;
     let mut decoder = jpeg_decoder::Decoder::new(bytes);
-    let pixels = decoder.decode().map_err(|e| e.to_string())?;
+    // The header first, so that the other layouts are decoded once, by the image crate.
+    decoder.read_info().map_err(|e| e.to_string())?;
     let info = decoder.info().ok_or("JPEG without a frame header")?;
-    let (w, h) = (u32::from(info.width), u32::from(info.height));
-    let image = match info.pixel_format {
-        PixelFormat::L8 => {
-            image::ImageBuffer::from_raw(w, h, pixels).map(image::DynamicImage::ImageLuma8)
-        }
-        PixelFormat::RGB24 => {
-            image::ImageBuffer::from_raw(w, h, pixels).map(image::DynamicImage::ImageRgb8)
-        }
+    let grey = match info.pixel_format {
+        PixelFormat::L8 => true,
+        PixelFormat::RGB24 => false,
         PixelFormat::L16 | PixelFormat::CMYK32 => return Ok(None),
+    };
+    let pixels = decoder.decode().map_err(|e| e.to_string())?;
+    let (w, h) = (u32::from(info.width), u32::from(info.height));
+    let image = if grey {
+        image::ImageBuffer::from_raw(w, h, pixels).map(image::DynamicImage::ImageLuma8)
+    } else {
+        image::ImageBuffer::from_raw(w, h, pixels).map(image::DynamicImage::ImageRgb8)
     };
     image
         .map(Some)

@@ -3,7 +3,6 @@
 
 use super::{DirectionSample, Emitter, EmitterFlags};
 use crate::geometry::Geometry;
-use crate::interaction::SurfaceInteraction;
 use crate::math::{Spectrum, Vec2, Vec3};
 use crate::textures::TextureParam;
 use std::sync::Arc;
@@ -21,22 +20,13 @@ pub struct AreaEmitter {
 }
 
 impl AreaEmitter {
-    /// An emitter of `radiance` (a texture over the shape's uv) on `shape`.
+    /// An emitter of `radiance` (a texture over the shape's uv) on `shape`. Points are
+    /// sampled by area whatever the texture, as Mitsuba's `area` samples them.
     pub fn new(shape: Arc<Geometry>, radiance: TextureParam, two_sided: bool) -> Self {
         Self {
             shape,
             radiance,
             two_sided,
-        }
-    }
-
-    /// The radiance at texture coordinates `uv`. Points are sampled by area whatever the
-    /// texture, as Mitsuba's `area` samples them.
-    #[inline]
-    fn radiance_at(&self, uv: Vec2) -> Spectrum {
-        match &self.radiance {
-            TextureParam::Constant(value) => *value,
-            TextureParam::Varying(texture) => texture.eval(&SurfaceInteraction::at_uv(uv)),
         }
     }
 
@@ -66,7 +56,7 @@ impl Emitter for AreaEmitter {
             pdf: ps.pdf,
             delta: false,
         };
-        Some((ds, self.radiance_at(ps.uv) * ps.pdf.recip()))
+        Some((ds, self.radiance.eval_uv(ps.uv) * ps.pdf.recip()))
     }
 
     fn pdf_direction(&self, ref_p: Vec3, ds: &DirectionSample) -> f32 {
@@ -78,7 +68,7 @@ impl Emitter for AreaEmitter {
 
     fn eval(&self, n: Vec3, uv: Vec2, wo: Vec3) -> Spectrum {
         if self.emits_toward(n, wo) {
-            self.radiance_at(uv)
+            self.radiance.eval_uv(uv)
         } else {
             Spectrum::ZERO
         }

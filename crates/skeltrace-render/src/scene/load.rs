@@ -444,16 +444,10 @@ impl Loader<'_> {
             return Ok(None);
         }
         self.check(e, &["radiance"])?;
-        let radiance = match e.value("radiance") {
-            Some(Value::Object(tex)) if tex.kind == ObjectKind::Texture => {
-                TextureParam::new(self.materials.texture_object(tex, Vec3::ONE)?)
-            }
-            _ => TextureParam::Constant(
-                e.rgb("radiance")?
-                    .map(Vec3::from)
-                    .ok_or_else(|| e.error("missing required property 'radiance'"))?,
-            ),
-        };
+        if e.value("radiance").is_none() {
+            return Err(e.error("missing required property 'radiance'"));
+        }
+        let radiance = TextureParam::new(self.materials.texture(e, "radiance", Vec3::ONE)?);
         Ok(Some(AreaLight {
             radiance,
             two_sided: false,

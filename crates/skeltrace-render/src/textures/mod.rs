@@ -73,6 +73,17 @@ impl TextureParam {
             Self::Varying(texture) => texture.eval(si),
         }
     }
+
+    /// The value at texture coordinates `uv`, where nothing else of the point is known (an
+    /// emitter's sampled point): [`TextureParam::eval`] of [`SurfaceInteraction::at_uv`],
+    /// which a constant does not build.
+    #[inline]
+    pub fn eval_uv(&self, uv: Vec2) -> Spectrum {
+        match self {
+            Self::Constant(value) => *value,
+            Self::Varying(texture) => texture.eval(&SurfaceInteraction::at_uv(uv)),
+        }
+    }
 }
 
 /// The `to_uv` transform of Mitsuba's textures: an affine map of texture coordinates, given
