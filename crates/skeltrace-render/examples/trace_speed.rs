@@ -40,29 +40,23 @@ fn uniform_sphere(u: Vec2) -> Vec3 {
     Vec3::new(r * c, r * s, z)
 }
 
-/// Millions of rays per second of `query` over `rays`, single-threaded and parallel.
-fn measure(rays: &[Ray], query: impl Fn(&Ray) -> bool + Sync) -> (f64, f64, usize) {
+/// Millions of rays per second of `query` over `rays`, single-threaded and parallel, and
+/// the hits: `query` takes `chunk` consecutive rays at a time (one for the single-ray
+/// queries; [`PACKET`] for the packet queries, as the renderer sends a pixel block's
+/// samples) and returns how many it hit.
+fn measure(
+    rays: &[Ray],
+    chunk: usize,
+    query: impl Fn(&[Ray]) -> usize + Sync,
+) -> (f64, f64, usize) {
     let t = Instant::now();
-    let hits = rays.iter().filter(|r| query(r)).count();
+    let hits: usize = rays.chunks(chunk).map(&query).sum();
     let single = rays.len() as f64 / t.elapsed().as_secs_f64() / 1e6;
     let t = Instant::now();
-    let par_hits = rays.par_iter().filter(|r| query(r)).count();
+    let par_hits: usize = rays.par_chunks(chunk).map(&query).sum();
     let parallel = rays.len() as f64 / t.elapsed().as_secs_f64() / 1e6;
     assert_eq!(hits, par_hits);
     (single, parallel, hits)
-}
-
-/// [`measure`] of a packet query: `query` takes up to [`PACKET`] consecutive rays (as the
-/// renderer's packets of one pixel block's samples) and returns how many it hit.
-fn measure_packets(rays: &[Ray], query: impl Fn(&[Ray]) -> u32 + Sync) -> (f64, f64, usize) {
-    let t = Instant::now();
-    let hits: u32 = rays.chunks(PACKET).map(&query).sum();
-    let single = rays.len() as f64 / t.elapsed().as_secs_f64() / 1e6;
-    let t = Instant::now();
-    let par_hits: u32 = rays.par_chunks(PACKET).map(&query).sum();
-    let parallel = rays.len() as f64 / t.elapsed().as_secs_f64() / 1e6;
-    assert_eq!(hits, par_hits);
-    (single, parallel, hits as usize)
 }
 
 /// The wide BVH's traversal work per ray on the three sets of rays.
@@ -163,13 +157,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         ("occlusion, shadow x16", &shadow, true, true),
     ] {
         let (single, parallel, hit) = match (occlusion, packets) {
-            (true, false) => measure(rays, |r| scene.occluded(r)),
-            (false, false) => measure(rays, |r| scene.intersect(r).is_some()),
-            (true, true) => measure_packets(rays, |p| scene.occluded_packet(p).count_ones()),
-            (false, true) => measure_packets(rays, |p| {
+            (true, false) => measure(rays, 1, |r| usize::from(scene.occluded(&r[0]))),
+            (false, false) => measure(rays, 1, |r| usize::from(scene.intersect(&r[0]).is_some())),
+            (true, true) => measure(rays, PACKET, |p| {
+                scene.occluded_packet(p).count_ones() as usize
+            }),
+            (false, true) => measure(rays, PACKET, |p| {
                 let mut out = [const { None }; PACKET];
                 scene.intersect_packet(p, &mut out[..p.len()]);
-                out.iter().filter(|h| h.is_some()).count() as u32
+                out.iter().filter(|h| h.is_some()).count()
             }),
         };
         println!(
