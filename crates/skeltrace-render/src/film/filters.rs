@@ -149,6 +149,12 @@ impl Filter {
         }
     }
 
+    /// Whether the filter can be negative (`mitchell`, `catmullrom`, `lanczos`): only then
+    /// does a pixel's `Σ |w|` differ from its `Σ w`.
+    pub fn has_negative_lobes(&self) -> bool {
+        matches!(self, Filter::Mitchell { .. } | Filter::Lanczos { .. })
+    }
+
     /// How many pixels beyond a tile a sample inside it can reach (Mitsuba's border size).
     pub fn border_size(&self) -> u32 {
         (self.radius() - 0.5).ceil().max(0.0) as u32
@@ -205,9 +211,8 @@ mod tests {
         ]
     }
 
-    /// Whether the filter has negative lobes.
     fn rings(f: Filter) -> bool {
-        matches!(f, Filter::Mitchell { .. } | Filter::Lanczos { .. })
+        f.has_negative_lobes()
     }
 
     #[test]

@@ -18,6 +18,7 @@ pub use filters::Filter;
 
 use crate::image_io::RgbImage;
 use crate::math::{Spectrum, Vec2};
+use glam::Vec4;
 use skeltrace_scene::{Object, ObjectKind, SceneError};
 
 /// What a scene's `<film>` asks for.
@@ -279,8 +280,12 @@ pub struct ImageBlock {
     rect: PixelRect,
     border: u32,
     filter: Filter,
-    /// `(Σ w·r, Σ w·g, Σ w·b, Σ w, Σ |w|)` per pixel of the bordered block, row-major.
-    data: Vec<[f32; CHANNELS]>,
+    /// `(Σ w·r, Σ w·g, Σ w·b, Σ w)` per pixel of the bordered block, row-major: one
+    /// four-lane add per pixel a sample reaches.
+    sums: Vec<Vec4>,
+    /// `Σ |w|` per pixel, kept only for filters with negative lobes (empty otherwise, where
+    /// it is `Σ w`, bit for bit).
+    abs_weights: Vec<f32>,
     /// Scratch for [`ImageBlock::put`]: one sample's filter weights along x.
     weights_x: Vec<f32>,
 }
@@ -294,7 +299,12 @@ impl ImageBlock {
             rect,
             border,
             filter,
-            data: vec![[0.0; CHANNELS]; (w * h) as usize],
+            sums: vec![Vec4::ZERO; (w * h) as usize],
+            abs_weights: if filter.has_negative_lobes() {
+                vec![0.0; (w * h) as usize]
+            } else {
+                Vec::new()
+            },
             weights_x: Vec::new(),
         }
     }
@@ -308,6 +318,7 @@ impl ImageBlock {
     /// as black, so that one bad path cannot poison a pixel.
     pub fn put(&mut self, p: Vec2, l: Spectrum) {
         let l = if l.is_finite() { l } else { Spectrum::ZERO };
+        let weighted = Vec4::new(l.x, l.y, l.z, 1.0);
         let r = self.filter.radius();
         let border = self.border as i32;
         // The block's first (border) pixel and its extent, in frame coordinates.
@@ -332,14 +343,18 @@ impl ImageBlock {
                 continue;
             }
             let row = ((y - by) * stride - bx) as isize;
-            for (&wx, x) in self.weights_x.iter().zip(x_lo..) {
-                let w = wy * wx;
-                let cell = &mut self.data[(row + x as isize) as usize];
-                cell[0] += w * l.x;
-                cell[1] += w * l.y;
-                cell[2] += w * l.z;
-                cell[3] += w;
-                cell[4] += w.abs();
+            let start = (row + x_lo as isize) as usize;
+            let cells = &mut self.sums[start..start + self.weights_x.len()];
+            for (cell, &wx) in cells.iter_mut().zip(&self.weights_x) {
+                *cell += weighted * (wy * wx);
+            }
+            if let Some(abs) = self
+                .abs_weights
+                .get_mut(start..start + self.weights_x.len())
+            {
+                for (abs, &wx) in abs.iter_mut().zip(&self.weights_x) {
+                    *abs += (wy * wx).abs();
+                }
             }
         }
     }
@@ -391,7 +406,7 @@ impl Film {
         let crop = self.desc.crop;
         let ox = block.rect.x0 - block.border as i32;
         let oy = block.rect.y0 - block.border as i32;
-        for (i, cell) in block.data.iter().enumerate() {
+        for (i, cell) in block.sums.iter().enumerate() {
             let x = ox + (i as u32 % stride) as i32;
             let y = oy + (i as u32 / stride) as i32;
             if !crop.contains(x, y) {
@@ -399,9 +414,10 @@ impl Film {
             }
             let index = (y - crop.y0) as usize * crop.width as usize + (x - crop.x0) as usize;
             let acc = &mut self.data[index];
-            for c in 0..CHANNELS {
-                acc[c] += f64::from(cell[c]);
+            for (acc, &sum) in acc.iter_mut().zip(&cell.to_array()) {
+                *acc += f64::from(sum);
             }
+            acc[4] += f64::from(block.abs_weights.get(i).copied().unwrap_or(cell.w));
         }
     }
 
