@@ -53,27 +53,28 @@ pub fn fresnel_dielectric(cos_theta_i: f32, eta: f32) -> DielectricFresnel {
 /// medium), for `cos_theta_i ≥ 0`. The closed form is from Moeller's "Optics" (1988), as in
 /// Mitsuba; `eta = 0, k = 1` gives a perfect mirror.
 pub fn fresnel_conductor(cos_theta_i: f32, eta: f32, k: f32) -> f32 {
-    fresnel_conductor_rgb(cos_theta_i, Spectrum::splat(eta), Spectrum::splat(k)).x
-}
-
-/// [`fresnel_conductor`] per colour channel, the three at once: each lane takes the same
-/// IEEE operations as a scalar evaluation, so it is the scalar result bit for bit.
-pub fn fresnel_conductor_rgb(cos_theta_i: f32, eta: Spectrum, k: Spectrum) -> Spectrum {
     let cos2 = cos_theta_i * cos_theta_i;
     let sin2 = 1.0 - cos2;
     let sin4 = sin2 * sin2;
-    let temp1 = eta * eta - k * k - Spectrum::splat(sin2);
-    let a2pb2 = (temp1 * temp1 + 4.0 * k * k * eta * eta)
-        .max(Spectrum::ZERO)
-        .sqrt();
-    let a = (0.5 * (a2pb2 + temp1)).max(Spectrum::ZERO).sqrt();
-    let term1 = a2pb2 + Spectrum::splat(cos2);
+    let temp1 = eta * eta - k * k - sin2;
+    let a2pb2 = (temp1 * temp1 + 4.0 * k * k * eta * eta).max(0.0).sqrt();
+    let a = (0.5 * (a2pb2 + temp1)).max(0.0).sqrt();
+    let term1 = a2pb2 + cos2;
     let term2 = 2.0 * cos_theta_i * a;
     let r_s = (term1 - term2) / (term1 + term2);
-    let term3 = a2pb2 * cos2 + Spectrum::splat(sin4);
+    let term3 = a2pb2 * cos2 + sin4;
     let term4 = term2 * sin2;
     let r_p = r_s * (term3 - term4) / (term3 + term4);
     0.5 * (r_s + r_p)
+}
+
+/// [`fresnel_conductor`] per colour channel.
+pub fn fresnel_conductor_rgb(cos_theta_i: f32, eta: Spectrum, k: Spectrum) -> Spectrum {
+    Vec3::new(
+        fresnel_conductor(cos_theta_i, eta.x, k.x),
+        fresnel_conductor(cos_theta_i, eta.y, k.y),
+        fresnel_conductor(cos_theta_i, eta.z, k.z),
+    )
 }
 
 /// Hemispherical average of the dielectric Fresnel reflectance, `2 ∫ F(μ) μ dμ`, from the fits
