@@ -1,7 +1,7 @@
 //! What the backends' tests share: a seeded random scene of every shape kind, random rays
 //! through it, a brute-force oracle that tests every primitive, and a render comparison.
 
-use super::{Accel, AccelBackend, Hit, WatertightRay};
+use super::{Accel, AccelBackend, Hit, WatertightRay, PACKET};
 use crate::builtin;
 use crate::geometry::{Cylinder, Disk, Geometry, Mesh, PrimitiveHit, Sphere};
 use crate::image_io::RgbImage;
@@ -152,6 +152,45 @@ pub(crate) fn assert_matches_brute_force(build: impl Fn(&[Arc<Geometry>]) -> Box
             other => panic!("mismatch {other:?} for {ray:?}"),
         }
         assert_eq!(accel.occluded(&ray), want.is_some(), "{ray:?}");
+    }
+    assert_packets_match_single_rays(accel.as_ref());
+}
+
+/// Checks that `accel`'s packet queries give its single-ray results ray by ray (a tie at the
+/// same `t` may go to either primitive), on packets of every size from 1 to [`PACKET`] with
+/// a few rays that have NaN or infinite parts among them.
+fn assert_packets_match_single_rays(accel: &dyn Accel) {
+    let mut rays = random_rays(17, 1500);
+    for (i, ray) in rays.iter_mut().enumerate().filter(|(i, _)| i % 23 == 0) {
+        match i % 3 {
+            0 => ray.o.x = f32::NAN,
+            1 => ray.d.y = f32::INFINITY,
+            _ => ray.o.z = f32::NEG_INFINITY,
+        }
+    }
+    let (mut start, mut size) = (0, 1);
+    while start < rays.len() {
+        let packet = &rays[start..(start + size).min(rays.len())];
+        let mut hits = vec![None; packet.len()];
+        accel.closest_hits(packet, &mut hits);
+        let blocked = accel.occluded_rays(packet);
+        for (i, (ray, got)) in packet.iter().zip(&hits).enumerate() {
+            let want = accel.closest_hit(ray);
+            let same = |g: &Hit, w: &Hit| {
+                g.prim.t.to_bits() == w.prim.t.to_bits()
+                    && ((g.shape, g.prim.prim) != (w.shape, w.prim.prim)
+                        || (g.prim.b.x.to_bits(), g.prim.b.y.to_bits())
+                            == (w.prim.b.x.to_bits(), w.prim.b.y.to_bits()))
+            };
+            match (got, &want) {
+                (Some(g), Some(w)) => assert!(same(g, w), "{g:?} vs {w:?} for {ray:?}"),
+                (None, None) => {}
+                other => panic!("packet {other:?} for {ray:?}"),
+            }
+            assert_eq!(blocked >> i & 1 == 1, accel.occluded(ray), "{ray:?}");
+        }
+        start += size;
+        size = size % PACKET + 1;
     }
 }
 

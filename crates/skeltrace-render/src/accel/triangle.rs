@@ -59,25 +59,65 @@ pub(crate) fn edge_f64(ax: f32, ay: f32, bx: f32, by: f32) -> f32 {
     (ax as f64 * by as f64 - ay as f64 * bx as f64) as f32
 }
 
+/// What [`WatertightRay::new`] derives from a ray, as plain numbers: the dominant axis (as
+/// [`Axis`] codes 0, 1, 2 for X, Y, Z), the permuted origin and the shear. Computed with
+/// selects only, no branch and no table, so that a loop over a packet's rays runs in vector
+/// lanes (the wide BVH's packet setup) with each lane's bits those of the scalar call.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct WatertightSetup {
+    pub kz: u8,
+    pub o: [f32; 3],
+    pub shear: [f32; 3],
+}
+
+impl WatertightSetup {
+    /// The setup of the ray with origin `o` and direction `d`.
+    #[inline(always)]
+    pub fn new(o: [f32; 3], d: [f32; 3]) -> Self {
+        let a = d.map(f32::abs);
+        // `&` rather than `&&`: both sides are cheap, and a branch would stop vectorising.
+        let x_major = (a[0] > a[1]) & (a[0] > a[2]);
+        let y_major = !x_major & (a[1] > a[2]);
+        // The permutation puts the dominant axis last and keeps the cyclic order.
+        let permute = |v: [f32; 3]| {
+            if x_major {
+                [v[1], v[2], v[0]]
+            } else if y_major {
+                [v[2], v[0], v[1]]
+            } else {
+                v
+            }
+        };
+        let pd = permute(d);
+        Self {
+            kz: if x_major {
+                0
+            } else if y_major {
+                1
+            } else {
+                2
+            },
+            o: permute(o),
+            shear: [-pd[0] / pd[2], -pd[1] / pd[2], 1.0 / pd[2]],
+        }
+    }
+}
+
 impl WatertightRay {
     /// Prepares `ray`. The dominant axis is chosen without branches, since on incoherent
     /// rays a branch on it goes either way at random.
     #[inline]
     pub fn new(ray: &Ray) -> Self {
-        let a = ray.d.abs();
-        let x_major = a.x > a.y && a.x > a.z;
-        let y_major = !x_major && a.y > a.z;
-        let kz = [Axis::Z, Axis::Y, Axis::X][usize::from(x_major) * 2 + usize::from(y_major)];
-        let axes = kz.axes();
-        let permute = |v: Vec3| {
-            let v = v.to_array();
-            Vec3::new(v[axes[0]], v[axes[1]], v[axes[2]])
-        };
-        let d = permute(ray.d);
+        Self::from_setup(&WatertightSetup::new(ray.o.to_array(), ray.d.to_array()))
+    }
+
+    /// The ray of a [`WatertightSetup`].
+    #[inline(always)]
+    pub(crate) fn from_setup(setup: &WatertightSetup) -> Self {
         Self {
-            o: permute(ray.o),
-            kz,
-            shear: Vec3::new(-d.x / d.z, -d.y / d.z, 1.0 / d.z),
+            o: Vec3::from_array(setup.o),
+            kz: [Axis::X, Axis::Y, Axis::Z][usize::from(setup.kz.min(2))],
+            shear: Vec3::from_array(setup.shear),
         }
     }
 

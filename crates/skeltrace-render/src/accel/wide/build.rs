@@ -1042,6 +1042,7 @@ fn build_with(
 mod tests {
     use super::*;
     use crate::accel::test_scenes::{lcg, random_rays};
+    use crate::accel::wide::traverse::PreparedRay;
     use crate::accel::WatertightRay;
     use proptest::prelude::*;
 
@@ -1291,7 +1292,8 @@ mod tests {
                 .iter()
                 .filter_map(|t| wr.intersect(t, ray.t_max).map(|(t, _)| t))
                 .min_by(f32::total_cmp);
-            let got = bvh.closest_hit(&ray);
+            let prepared = PreparedRay::new(&ray);
+            let got = bvh.closest_hit(&ray, &prepared);
             assert_eq!(
                 got.as_ref().map(|h| h.t.to_bits()),
                 want.map(f32::to_bits),
@@ -1302,7 +1304,7 @@ mod tests {
                 assert_eq!(wr.intersect(t, ray.t_max).map(|(t, _)| t), Some(h.t));
                 hits += 1;
             }
-            assert_eq!(bvh.occluded(&ray), want.is_some(), "{ray:?}");
+            assert_eq!(bvh.occluded(&ray, &prepared), want.is_some(), "{ray:?}");
         }
         assert!(hits > 500, "only {hits} hits");
     }

@@ -29,17 +29,19 @@ mod build;
 mod huge;
 mod lanes;
 mod pack;
+mod packet;
 mod traverse;
 
 use super::analytic::AnalyticList;
-use super::{mesh_triangles, Accel, AccelError, Hit};
+use super::{mesh_triangles, Accel, AccelError, Hit, PACKET};
 use crate::geometry::{Geometry, PrimitiveHit};
 use crate::math::Ray;
 use huge::HugeArray;
 use pack::TrianglePack;
+use packet::PacketSetup;
 use std::sync::Arc;
-use traverse::Node;
 pub use traverse::TraversalStats;
+use traverse::{Node, PreparedRay};
 
 /// A child of a wide node: another node (its index), or a leaf (high bit set): a run of
 /// consecutive triangle lanes (lane `8 p + l` is lane `l` of pack `p`), the count less one
@@ -128,11 +130,12 @@ impl WideAccel {
     }
 }
 
-impl Accel for WideAccel {
-    fn closest_hit(&self, ray: &Ray) -> Option<Hit> {
-        let triangle = Self::traceable(ray)
-            .then(|| self.bvh.closest_hit(ray))
-            .flatten()
+impl WideAccel {
+    /// The closest hit of `ray`, prepared as `prepared` when it is traceable.
+    #[inline(always)]
+    fn closest_hit_prepared(&self, ray: &Ray, prepared: Option<PreparedRay>) -> Option<Hit> {
+        let triangle = prepared
+            .and_then(|p| self.bvh.closest_hit(ray, &p))
             .map(|h| {
                 let (shape, prim) = self.bvh.ids[h.index];
                 Hit {
@@ -147,8 +150,42 @@ impl Accel for WideAccel {
         self.analytic.closest_hit_before(ray, triangle)
     }
 
+    /// Whether `ray`, prepared as `prepared` when it is traceable, is blocked.
+    #[inline(always)]
+    fn occluded_prepared(&self, ray: &Ray, prepared: Option<PreparedRay>) -> bool {
+        prepared.is_some_and(|p| self.bvh.occluded(ray, &p)) || self.analytic.occluded(ray)
+    }
+}
+
+/// The packet queries prepare their rays together ([`PacketSetup`]); the single-ray ones
+/// one by one.
+impl Accel for WideAccel {
+    fn closest_hit(&self, ray: &Ray) -> Option<Hit> {
+        let prepared = Self::traceable(ray).then(|| PreparedRay::new(ray));
+        self.closest_hit_prepared(ray, prepared)
+    }
+
     fn occluded(&self, ray: &Ray) -> bool {
-        (Self::traceable(ray) && self.bvh.occluded(ray)) || self.analytic.occluded(ray)
+        let prepared = Self::traceable(ray).then(|| PreparedRay::new(ray));
+        self.occluded_prepared(ray, prepared)
+    }
+
+    fn closest_hits(&self, rays: &[Ray], hits: &mut [Option<Hit>]) {
+        debug_assert!(rays.len() <= PACKET && hits.len() == rays.len());
+        let setup = PacketSetup::new(rays);
+        for (i, (ray, hit)) in rays.iter().zip(hits).enumerate() {
+            let prepared = setup.traceable(i).then(|| setup.prepared(i, ray));
+            *hit = self.closest_hit_prepared(ray, prepared);
+        }
+    }
+
+    fn occluded_rays(&self, rays: &[Ray]) -> u32 {
+        debug_assert!(rays.len() <= PACKET);
+        let setup = PacketSetup::new(rays);
+        rays.iter().enumerate().fold(0, |mask, (i, ray)| {
+            let prepared = setup.traceable(i).then(|| setup.prepared(i, ray));
+            mask | (u32::from(self.occluded_prepared(ray, prepared)) << i)
+        })
     }
 }
 

@@ -3,7 +3,7 @@
 //! on each lane, so each lane gives the scalar test's `t` and barycentrics bit for bit.
 
 use super::lanes::{F8, LANES, M8};
-use crate::accel::triangle::{edge_f64, gamma, WatertightRay};
+use crate::accel::triangle::{edge_f64, gamma, WatertightRay, WatertightSetup};
 use crate::math::{Ray, Vec3};
 
 /// Up to eight triangles: `v[k][a]` holds coordinate `a` of vertex `k` of each lane. Unused
@@ -62,13 +62,27 @@ impl PackRay {
     /// Prepares `ray`, with [`WatertightRay::new`]'s permutation and shear.
     #[inline]
     pub fn new(ray: &Ray) -> Self {
-        let wr = WatertightRay::new(ray);
+        Self::from_setup(&WatertightSetup::new(ray.o.to_array(), ray.d.to_array()))
+    }
+
+    /// The ray of a [`WatertightSetup`] (computed apart, for a packet's rays together).
+    #[inline(always)]
+    pub fn from_setup(setup: &WatertightSetup) -> Self {
+        let wr = WatertightRay::from_setup(setup);
         let (o, s) = (wr.origin(), wr.shear());
         Self {
             axes: wr.axes(),
             o: [F8::splat(o.x), F8::splat(o.y), F8::splat(o.z)],
             shear: [F8::splat(s.x), F8::splat(s.y), F8::splat(s.z)],
         }
+    }
+
+    /// The bits of everything the ray holds, for tests that compare preparations.
+    #[cfg(test)]
+    pub fn fingerprint(&self) -> Vec<u32> {
+        let lanes = self.o.iter().chain(&self.shear).flat_map(|v| v.to_array());
+        let axes = self.axes.iter().map(|&i| i as u32);
+        lanes.map(f32::to_bits).chain(axes).collect()
     }
 
     /// Vertex `k` of every lane, permuted, relative to the origin and sheared in `x`, `y`.

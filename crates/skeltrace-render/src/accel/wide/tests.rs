@@ -217,7 +217,7 @@ fn stats_count_the_work_done() {
     for ray in random_rays(13, 300) {
         let hits_triangle = accel
             .bvh
-            .closest_hit(&ray)
+            .closest_hit(&ray, &PreparedRay::new(&ray))
             .is_some_and(|h| accel.bvh.ids[h.index] != (u32::MAX, u32::MAX));
         for occlusion in [false, true] {
             let s = accel.stats(&[ray], occlusion);

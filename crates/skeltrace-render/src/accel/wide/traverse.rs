@@ -6,7 +6,7 @@ use super::lanes::{F8, LANES, M8};
 use super::pack::PackRay;
 use super::{ChildRef, WideBvh};
 use crate::accel::triangle::gamma;
-use crate::math::{Ray, Vec2};
+use crate::math::{Ray, Vec2, Vec3};
 use skeltrace_memory::prefetch_lines;
 
 /// `1 + 2γ(3)`: the far slab distances grown by the rounding error of `(b − o) · (1/d)`, so
@@ -39,14 +39,31 @@ impl BoxRay {
     /// then ignores the NaN of `0 · ∞` (origin on the plane), which keeps the box.
     #[inline]
     pub fn new(ray: &Ray) -> Self {
-        let inv = ray.d.recip();
-        let near = |a: usize| if inv[a].is_sign_negative() { 3 + a } else { a };
+        Self::from_inverse(ray, ray.d.recip())
+    }
+
+    /// [`BoxRay::new`] given the inverse direction `inv` (`1 / ray.d`, computed apart, for a
+    /// packet's rays together).
+    #[inline(always)]
+    pub fn from_inverse(ray: &Ray, inv: Vec3) -> Self {
+        // Bit `a` set: the ray runs toward −a, so it meets the upper plane of axis `a` first.
+        let negative = |a: usize| ((inv.is_negative_bitmask() >> a) & 1) as usize;
+        let near = |a: usize| a + 3 * negative(a);
+        let far = |a: usize| a + 3 * (1 - negative(a));
         Self {
             o: [F8::splat(ray.o.x), F8::splat(ray.o.y), F8::splat(ray.o.z)],
             inv_d: [F8::splat(inv.x), F8::splat(inv.y), F8::splat(inv.z)],
             near: [near(0), near(1), near(2)],
-            far: [(near(0) + 3) % 6, (near(1) + 3) % 6, (near(2) + 3) % 6],
+            far: [far(0), far(1), far(2)],
         }
+    }
+
+    /// The bits of everything the ray holds, for tests that compare preparations.
+    #[cfg(test)]
+    pub fn fingerprint(&self) -> Vec<u32> {
+        let lanes = self.o.iter().chain(&self.inv_d).flat_map(|v| v.to_array());
+        let planes = self.near.iter().chain(&self.far).map(|&i| i as u32);
+        lanes.map(f32::to_bits).chain(planes).collect()
     }
 
     /// The children of `node` whose box the ray meets with `t` in `[0, t_max]`, and each
@@ -65,6 +82,24 @@ impl BoxRay {
             t_far = tf.min_or(t_far);
         }
         (t_near.le(t_far * F8::splat(ROBUST_FAR)), t_near)
+    }
+}
+
+/// A ray prepared for traversal: its box-test and triangle-test forms.
+pub(crate) struct PreparedRay {
+    pub boxes: BoxRay,
+    pub tri: PackRay,
+}
+
+impl PreparedRay {
+    /// Prepares `ray` alone ([`PacketSetup`](super::packet::PacketSetup) prepares a packet's
+    /// rays together, with the same bits).
+    #[inline(always)]
+    pub fn new(ray: &Ray) -> Self {
+        Self {
+            boxes: BoxRay::new(ray),
+            tri: PackRay::new(ray),
+        }
     }
 }
 
@@ -178,11 +213,11 @@ impl WideBvh {
     fn traverse<const NEAREST_FIRST: bool>(
         &self,
         ray: &Ray,
+        boxes: &BoxRay,
         mut leaf: impl FnMut(usize, M8, &mut f32) -> bool,
         mut visit: impl FnMut(M8),
     ) {
         let Some(root) = self.root else { return };
-        let boxes = BoxRay::new(ray);
         let mut t_max = ray.t_max;
         let mut items = [0; STACK_SIZE];
         let mut stack = Stack::new(&mut items);
@@ -229,10 +264,10 @@ impl WideBvh {
         }
     }
 
-    /// The closest triangle hit with `t` in `(0, ray.t_max)`.
+    /// The closest triangle hit with `t` in `(0, ray.t_max)`; `prepared` is `ray`'s.
     #[inline]
-    pub fn closest_hit(&self, ray: &Ray) -> Option<TriangleHit> {
-        self.closest_hit_visiting(ray, |_| {}, |_| {})
+    pub fn closest_hit(&self, ray: &Ray, prepared: &PreparedRay) -> Option<TriangleHit> {
+        self.closest_hit_visiting(ray, prepared, |_| {}, |_| {})
     }
 
     /// [`WideBvh::closest_hit`], calling `visit` on each node visited (see
@@ -241,13 +276,15 @@ impl WideBvh {
     fn closest_hit_visiting(
         &self,
         ray: &Ray,
+        prepared: &PreparedRay,
         visit: impl FnMut(M8),
         mut test: impl FnMut(usize),
     ) -> Option<TriangleHit> {
-        let tri = PackRay::new(ray);
+        let tri = &prepared.tri;
         let mut best = None;
         self.traverse::<true>(
             ray,
+            &prepared.boxes,
             |p, lanes, t_max| {
                 test(p);
                 let Some(hits) = tri.intersect(&self.packs[p], lanes, *t_max) else {
@@ -268,10 +305,10 @@ impl WideBvh {
         best
     }
 
-    /// Whether any triangle is hit with `t` in `(0, ray.t_max)`.
+    /// Whether any triangle is hit with `t` in `(0, ray.t_max)`; `prepared` is `ray`'s.
     #[inline]
-    pub fn occluded(&self, ray: &Ray) -> bool {
-        self.occluded_visiting(ray, |_| {}, |_| {})
+    pub fn occluded(&self, ray: &Ray, prepared: &PreparedRay) -> bool {
+        self.occluded_visiting(ray, prepared, |_| {}, |_| {})
     }
 
     /// [`WideBvh::occluded`], calling `visit` and `test` as
@@ -280,13 +317,15 @@ impl WideBvh {
     fn occluded_visiting(
         &self,
         ray: &Ray,
+        prepared: &PreparedRay,
         visit: impl FnMut(M8),
         mut test: impl FnMut(usize),
     ) -> bool {
-        let tri = PackRay::new(ray);
+        let tri = &prepared.tri;
         let mut hit = false;
         self.traverse::<false>(
             ray,
+            &prepared.boxes,
             |p, lanes, t_max| {
                 test(p);
                 hit = tri.intersect(&self.packs[p], lanes, *t_max).is_some();
@@ -312,9 +351,9 @@ impl WideBvh {
             // Two closures borrow `stats`; count packs apart.
             let mut packs = 0;
             if occlusion {
-                self.occluded_visiting(ray, visit, |_| packs += 1);
+                self.occluded_visiting(ray, &PreparedRay::new(ray), visit, |_| packs += 1);
             } else {
-                self.closest_hit_visiting(ray, visit, |_| packs += 1);
+                self.closest_hit_visiting(ray, &PreparedRay::new(ray), visit, |_| packs += 1);
             }
             stats.packs += packs;
         }

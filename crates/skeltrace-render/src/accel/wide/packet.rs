@@ -1,0 +1,132 @@
+//! The setup of a packet's rays for traversal, computed for all of them at once.
+//!
+//! On a small tree the setup is a large part of a query: the inverse direction and the
+//! watertight test's shear take four divisions, and the dominant axis, the permutation and
+//! the box planes' order a few dozen scalar instructions. Laid out by component, the
+//! packet's rays go through the same operations in vector lanes, each lane with the bits
+//! of [`PreparedRay::new`].
+
+use super::traverse::{BoxRay, PreparedRay};
+use crate::accel::triangle::WatertightSetup;
+use crate::accel::wide::pack::PackRay;
+use crate::accel::PACKET;
+use crate::math::{Ray, Vec3};
+
+/// The per-ray numbers of up to [`PACKET`] rays, by component.
+pub(crate) struct PacketSetup {
+    /// `1 / d`, by axis.
+    inv_d: [[f32; PACKET]; 3],
+    /// The watertight test's dominant axis, permuted origin and shear.
+    kz: [u8; PACKET],
+    o: [[f32; PACKET]; 3],
+    shear: [[f32; PACKET]; 3],
+    /// Whether the ray's origin and direction are finite (else it hits no triangle).
+    traceable: [bool; PACKET],
+}
+
+impl PacketSetup {
+    /// The setup of `rays` (at most [`PACKET`]).
+    #[inline(always)]
+    pub fn new(rays: &[Ray]) -> Self {
+        debug_assert!(rays.len() <= PACKET);
+        // By component, padded with a harmless ray, so that the loop below has a fixed trip
+        // count and runs in vector lanes.
+        let mut o = [[0.0f32; PACKET]; 3];
+        let mut d = [[1.0f32; PACKET]; 3];
+        for (i, ray) in rays.iter().enumerate() {
+            for a in 0..3 {
+                o[a][i] = ray.o[a];
+                d[a][i] = ray.d[a];
+            }
+        }
+        let mut setup = Self {
+            inv_d: [[0.0; PACKET]; 3],
+            kz: [0; PACKET],
+            o: [[0.0; PACKET]; 3],
+            shear: [[0.0; PACKET]; 3],
+            traceable: [false; PACKET],
+        };
+        for i in 0..PACKET {
+            let (oi, di) = ([o[0][i], o[1][i], o[2][i]], [d[0][i], d[1][i], d[2][i]]);
+            let w = WatertightSetup::new(oi, di);
+            setup.kz[i] = w.kz;
+            for (a, &da) in di.iter().enumerate() {
+                setup.inv_d[a][i] = 1.0 / da;
+                setup.o[a][i] = w.o[a];
+                setup.shear[a][i] = w.shear[a];
+            }
+            setup.traceable[i] = oi.iter().chain(&di).all(|x| x.is_finite());
+        }
+        setup
+    }
+
+    /// Whether ray `i` can hit a triangle ([`WideAccel`](super::WideAccel)'s `traceable`).
+    #[inline(always)]
+    pub fn traceable(&self, i: usize) -> bool {
+        self.traceable[i]
+    }
+
+    /// Ray `i` (which is `ray`) prepared for traversal.
+    #[inline(always)]
+    pub fn prepared(&self, i: usize, ray: &Ray) -> PreparedRay {
+        let inv = Vec3::new(self.inv_d[0][i], self.inv_d[1][i], self.inv_d[2][i]);
+        let w = WatertightSetup {
+            kz: self.kz[i],
+            o: [self.o[0][i], self.o[1][i], self.o[2][i]],
+            shear: [self.shear[0][i], self.shear[1][i], self.shear[2][i]],
+        };
+        PreparedRay {
+            boxes: BoxRay::from_inverse(ray, inv),
+            tri: PackRay::from_setup(&w),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// Components that are sometimes zeros of either sign, infinite or NaN.
+    fn component() -> impl Strategy<Value = f32> {
+        prop_oneof![
+            6 => -4.0f32..4.0,
+            1 => Just(0.0f32),
+            1 => Just(-0.0f32),
+            1 => Just(f32::INFINITY),
+            1 => Just(f32::NAN),
+        ]
+    }
+
+    fn ray() -> impl Strategy<Value = Ray> {
+        (
+            prop::array::uniform3(component()),
+            prop::array::uniform3(component()),
+        )
+            .prop_map(|(o, d)| Ray {
+                o: Vec3::from_array(o),
+                d: Vec3::from_array(d),
+                t_max: f32::INFINITY,
+            })
+    }
+
+    /// Everything a prepared ray holds, as bits.
+    fn bits(p: &PreparedRay) -> Vec<u32> {
+        [p.boxes.fingerprint(), p.tri.fingerprint()].concat()
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(500))]
+
+        /// Each ray of a packet is prepared with the bits of preparing it alone, and is
+        /// traceable exactly when its origin and direction are finite.
+        #[test]
+        fn a_packet_prepares_each_ray_as_alone(rays in prop::collection::vec(ray(), 1..=PACKET)) {
+            let setup = PacketSetup::new(&rays);
+            for (i, ray) in rays.iter().enumerate() {
+                prop_assert_eq!(bits(&setup.prepared(i, ray)), bits(&PreparedRay::new(ray)));
+                prop_assert_eq!(setup.traceable(i), ray.o.is_finite() && ray.d.is_finite());
+            }
+        }
+    }
+}
