@@ -130,8 +130,8 @@ pub struct Rendered {
 
 /// Bytes that [`render`] allocates for `camera`'s image (its crop window), plus the developed image and one
 /// encoded copy of it that writing it out needs: the film's `f64` sums (40 B per pixel), one
-/// pass of tile blocks with their filter borders (`f32` sums, 20 B per pixel), and 12 + 12 B
-/// per pixel for the RGB image and its copy. The scene is not counted. Callers compare it
+/// pass of tile blocks with their filter borders ([`ImageBlock::bytes_per_pixel`]), and
+/// 12 + 12 B per pixel for the RGB image and its copy. The scene is not counted. Callers compare it
 /// with the memory available before rendering, since the allocations happen at once.
 pub fn peak_memory_estimate(camera: &Camera, settings: &RenderSettings) -> u64 {
     let (width, height) = camera.film.image_size();
@@ -143,7 +143,7 @@ pub fn peak_memory_estimate(camera: &Camera, settings: &RenderSettings) -> u64 {
         .map(|r| (u64::from(r.width) + 2 * border) * (u64::from(r.height) + 2 * border))
         .sum();
     let pixels = u64::from(width) * u64::from(height);
-    pixels * (40 + 12 + 12) + blocks * 20
+    pixels * (40 + 12 + 12) + blocks * ImageBlock::bytes_per_pixel(&camera.film.filter)
 }
 
 /// Renders `camera`'s image with `radiance`, the estimate of the radiance arriving along a

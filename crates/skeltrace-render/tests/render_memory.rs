@@ -53,8 +53,15 @@ fn the_estimate_bounds_what_render_allocates() {
         Filter::Box { radius: 0.5 },
         Filter::Tent { radius: 1.0 },
         Filter::Gaussian { stddev: 0.5 },
+        Filter::Mitchell {
+            b: 1.0 / 3.0,
+            c: 1.0 / 3.0,
+        },
     ];
-    for (&(w, h), filter) in [(300, 200), (64, 513), (1000, 7)].iter().zip(filters) {
+    for (&(w, h), filter) in [(300, 200), (64, 513), (1000, 7), (97, 101)]
+        .iter()
+        .zip(filters)
+    {
         let camera = camera(w, h, filter);
         let settings = RenderSettings::new(RenderBudget::Spp(2));
         let estimate = peak_memory_estimate(&camera, &settings);

@@ -309,6 +309,13 @@ impl ImageBlock {
         }
     }
 
+    /// The bytes a block takes per pixel with `filter`: four `f32` sums, and `Σ |w|` for a
+    /// filter with negative lobes.
+    pub fn bytes_per_pixel(filter: &Filter) -> u64 {
+        let abs_weight = if filter.has_negative_lobes() { 4 } else { 0 };
+        std::mem::size_of::<Vec4>() as u64 + abs_weight
+    }
+
     fn stride(&self) -> u32 {
         self.rect.width + 2 * self.border
     }
