@@ -4,7 +4,9 @@
 //! with the watertight test of [`WatertightRay`](super::WatertightRay) on every lane
 //! ([`pack`]), so hits are those of the scalar test bit for bit; boxes are tested with Ize's
 //! robust slab test ([`traverse`]). The analytic shapes stay in a list, as for the other
-//! backends.
+//! backends. The packet queries prepare their rays together in vector lanes ([`packet`]),
+//! then walk the tree one ray at a time (one thread, best of 5: Cornell box 0.957×, Veach
+//! Ajar 0.983× the time of preparing each ray alone).
 //!
 //! Memory, not arithmetic, bounds big meshes: on a 1.2-million-triangle mesh a ray visits
 //! about six nodes and 1.2 packs (the `--stats` of the trace_speed example), nearly one path
