@@ -5,7 +5,7 @@
 //! A Dirac delta in direction: next-event estimation reaches it with certainty (density 1,
 //! weight `irradiance`, no MIS), and no ray ever hits it. Its shadow rays are unbounded
 //! (Mitsuba's stop at twice the scene's bounding-sphere radius, which is the same thing for a
-//! point inside the scene). It is not an environment ([`EmitterFlags::infinite`] is false),
+//! point inside the scene). It is not an environment ([`EmitterFlags::infinite`](super::EmitterFlags::infinite) is false),
 //! so a scene may have one alongside an `envmap` or `constant` emitter.
 
 use super::{DeltaEmitter, DirectionSample};

@@ -159,7 +159,7 @@ impl WideAccel {
     }
 }
 
-/// The packet queries prepare their rays together ([`PacketSetup`]); the single-ray ones
+/// The packet queries prepare their rays together (`packet::PacketSetup`); the single-ray ones
 /// one by one.
 impl Accel for WideAccel {
     fn closest_hit(&self, ray: &Ray) -> Option<Hit> {
