@@ -34,7 +34,8 @@ impl Axis {
         }
     }
 
-    /// The vertices of a triangle with their axes permuted (`x, y, z` of [`Axis::axes`]), with one branch.
+    /// The vertices of a triangle with their axes permuted (`x, y, z` of [`Axis::axes`]),
+    /// with one branch.
     #[inline(always)]
     fn permute3(self, v: &[Vec3; 3]) -> [Vec3; 3] {
         match self {

@@ -7,6 +7,7 @@
 //! of [`PreparedRay::new`].
 
 use super::traverse::{BoxRay, PreparedRay};
+use super::WideAccel;
 use crate::accel::triangle::WatertightSetup;
 use crate::accel::wide::pack::PackRay;
 use crate::accel::PACKET;
@@ -33,12 +34,6 @@ impl PacketSetup {
         // count and runs in vector lanes.
         let mut o = [[0.0f32; PACKET]; 3];
         let mut d = [[1.0f32; PACKET]; 3];
-        for (i, ray) in rays.iter().enumerate() {
-            for a in 0..3 {
-                o[a][i] = ray.o[a];
-                d[a][i] = ray.d[a];
-            }
-        }
         let mut setup = Self {
             inv_d: [[0.0; PACKET]; 3],
             kz: [0; PACKET],
@@ -46,6 +41,13 @@ impl PacketSetup {
             shear: [[0.0; PACKET]; 3],
             traceable: [false; PACKET],
         };
+        for (i, ray) in rays.iter().enumerate() {
+            for a in 0..3 {
+                o[a][i] = ray.o[a];
+                d[a][i] = ray.d[a];
+            }
+            setup.traceable[i] = WideAccel::traceable(ray);
+        }
         for i in 0..PACKET {
             let (oi, di) = ([o[0][i], o[1][i], o[2][i]], [d[0][i], d[1][i], d[2][i]]);
             let w = WatertightSetup::new(oi, di);
@@ -55,12 +57,11 @@ impl PacketSetup {
                 setup.o[a][i] = w.o[a];
                 setup.shear[a][i] = w.shear[a];
             }
-            setup.traceable[i] = oi.iter().chain(&di).all(|x| x.is_finite());
         }
         setup
     }
 
-    /// Whether ray `i` can hit a triangle ([`WideAccel`](super::WideAccel)'s `traceable`).
+    /// Whether ray `i` can hit a triangle (`WideAccel::traceable`).
     #[inline(always)]
     pub fn traceable(&self, i: usize) -> bool {
         self.traceable[i]
