@@ -1,8 +1,10 @@
 //! Integrators: estimators of the radiance arriving along a camera ray.
 
+mod guided;
 mod path;
 mod strategy;
 
+pub use guided::{GuidedSampling, GuidingSettings, ImportanceGuide, PowerCosineLobe};
 pub use path::PathIntegrator;
 pub use strategy::{BsdfSampling, DirectionStrategy};
 

@@ -1,0 +1,195 @@
+//! Guided direction sampling (paper Sec. 5, NOTES §7): at a surface point, a power-cosine
+//! lobe around the direction toward an *importance point* is mixed with BSDF sampling.
+//!
+//! The lobe alone is biased (it never reaches the far side of the hemisphere from its axis:
+//! AFIG 2012 saw fireflies and dark corners), so the strategy is a one-sample mixture: with
+//! probability `c` the lobe, otherwise the BSDF, and the density of a direction is
+//! `c·p_lobe + (1 − c)·p_bsdf` whichever technique drew it. The integrator uses that same
+//! density in its MIS weights against next-event estimation, so the estimate stays unbiased
+//! for any guide, even one that points away from the light. Where the guide has nothing to
+//! say, at BSDFs with a delta lobe, or at BSDFs without a lobe with a density, the strategy is
+//! plain BSDF sampling.
+//!
+//! Where the importance points come from is the guide's business ([`ImportanceGuide`]); the
+//! skeleton of the scene's void is one source (`skeltrace-guide`).
+
+use super::strategy::DirectionStrategy;
+use crate::bsdfs::{Bsdf, BsdfSample};
+use crate::interaction::SurfaceInteraction;
+use crate::math::{sin_cos_turns, Frame, Spectrum, Vec2, Vec3};
+use crate::sampler::Sampler;
+use std::f32::consts::TAU;
+use std::sync::Arc;
+
+/// A source of importance points: where paths leaving a surface point should head for.
+pub trait ImportanceGuide: Send + Sync + std::fmt::Debug {
+    /// The importance point (world space) for paths leaving `si`, or `None` where the guide
+    /// has none. Must depend on `si` alone: [`GuidedSampling`]'s `sample` and `pdf` both
+    /// ask, and they must agree.
+    fn importance_point(&self, si: &SurfaceInteraction) -> Option<Vec3>;
+}
+
+/// The power-cosine lobe `p(ω) = (s + 1)/(2π) · cos^s α` around a unit axis, `α` the angle
+/// between `ω` and the axis, zero for `α ≥ π/2` (the paper's normalisation, Sec. 5).
+#[derive(Clone, Copy, Debug)]
+pub struct PowerCosineLobe {
+    frame: Frame,
+    exponent: f32,
+}
+
+impl PowerCosineLobe {
+    /// The lobe of exponent `s ≥ 0` around unit vector `axis`.
+    pub fn new(axis: Vec3, exponent: f32) -> Self {
+        Self {
+            frame: Frame::from_normal(axis),
+            exponent,
+        }
+    }
+
+    /// A direction drawn with density [`PowerCosineLobe::pdf`] from `u ∈ [0, 1)²`:
+    /// `cos α = (1 − u.x)^(1/(s+1))` (inverting the lobe's CDF in `cos α`), `φ = 2π u.y`.
+    #[inline]
+    pub fn sample(&self, u: Vec2) -> Vec3 {
+        let cos_alpha = (1.0 - u.x).powf(1.0 / (self.exponent + 1.0));
+        let sin_alpha = (1.0 - cos_alpha * cos_alpha).max(0.0).sqrt();
+        let (s, c) = sin_cos_turns(u.y);
+        self.frame
+            .to_world(Vec3::new(sin_alpha * c, sin_alpha * s, cos_alpha))
+    }
+
+    /// The solid-angle density of unit direction `w`.
+    #[inline]
+    pub fn pdf(&self, w: Vec3) -> f32 {
+        let cos_alpha = w.dot(self.frame.n);
+        if cos_alpha <= 0.0 {
+            return 0.0;
+        }
+        (self.exponent + 1.0) / TAU * cos_alpha.powf(self.exponent)
+    }
+}
+
+/// The settings of [`GuidedSampling`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GuidingSettings {
+    /// Probability `c` of sampling the lobe instead of the BSDF, in `[0, 1)`.
+    pub guide_prob: f32,
+    /// The lobe's exponent `s` (the paper's "strength"): larger is narrower.
+    pub exponent: f32,
+}
+
+impl Default for GuidingSettings {
+    /// AFIG 2012's `c = 0.5`, `s = 2` (NOTES §7).
+    fn default() -> Self {
+        Self {
+            guide_prob: 0.5,
+            exponent: 2.0,
+        }
+    }
+}
+
+impl GuidingSettings {
+    /// Checks that `c ∈ [0, 1)` (a mixture that never samples the BSDF would be biased) and
+    /// `s ≥ 0`, both finite.
+    pub fn validate(&self) -> Result<(), String> {
+        if !(self.guide_prob >= 0.0 && self.guide_prob < 1.0) {
+            return Err(format!(
+                "the guiding probability must be in [0, 1) (1 would never sample the BSDF, \
+                 which is biased), found {}",
+                self.guide_prob
+            ));
+        }
+        if !(self.exponent >= 0.0 && self.exponent.is_finite()) {
+            return Err(format!(
+                "the lobe's exponent (skeleton strength) must be finite and >= 0, found {}",
+                self.exponent
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Mixture of a [`PowerCosineLobe`] toward the guide's importance point and BSDF sampling.
+#[derive(Clone, Debug)]
+pub struct GuidedSampling {
+    guide: Arc<dyn ImportanceGuide>,
+    settings: GuidingSettings,
+}
+
+impl GuidedSampling {
+    /// The strategy for `guide` with `settings` (checked by [`GuidingSettings::validate`]).
+    pub fn new(guide: Arc<dyn ImportanceGuide>, settings: GuidingSettings) -> Result<Self, String> {
+        settings.validate()?;
+        Ok(Self { guide, settings })
+    }
+
+    /// The lobe for paths leaving `si` through `bsdf` (local shading frame), or `None` where
+    /// the strategy is plain BSDF sampling.
+    #[inline]
+    fn lobe(&self, si: &SurfaceInteraction, bsdf: &dyn Bsdf) -> Option<PowerCosineLobe> {
+        let flags = bsdf.flags();
+        if flags.delta || !flags.smooth || self.settings.guide_prob <= 0.0 {
+            return None;
+        }
+        let target = self.guide.importance_point(si)?;
+        let axis = si.to_local(target - si.p).normalize_or_zero();
+        (axis != Vec3::ZERO).then(|| PowerCosineLobe::new(axis, self.settings.exponent))
+    }
+
+    /// The mixture density of `wi` given the lobe's and the BSDF's densities.
+    #[inline]
+    fn mixture_pdf(&self, lobe_pdf: f32, bsdf_pdf: f32) -> f32 {
+        let c = self.settings.guide_prob;
+        c * lobe_pdf + (1.0 - c) * bsdf_pdf
+    }
+}
+
+impl DirectionStrategy for GuidedSampling {
+    /// Draws the same three numbers as [`super::BsdfSampling`]: the first chooses the
+    /// technique and, rescaled, the BSDF's lobe; the pair gives the direction.
+    fn sample(
+        &self,
+        si: &SurfaceInteraction,
+        bsdf: &dyn Bsdf,
+        wo: Vec3,
+        sampler: &mut dyn Sampler,
+    ) -> Option<BsdfSample> {
+        let u1 = sampler.next_1d();
+        let u2 = sampler.next_2d();
+        let Some(lobe) = self.lobe(si, bsdf) else {
+            return bsdf.sample(si, wo, u1, u2);
+        };
+        let c = self.settings.guide_prob;
+        // The relative IOR only steers Russian roulette: a lobe direction through a rough
+        // dielectric keeps 1, which leaves the estimate unbiased.
+        let (wi, f, bsdf_pdf, eta) = if u1 < c {
+            let wi = lobe.sample(u2);
+            (wi, bsdf.eval(si, wo, wi), bsdf.pdf(si, wo, wi), 1.0)
+        } else {
+            let u1 = ((u1 - c) / (1.0 - c)).min(1.0 - f32::EPSILON / 2.0);
+            let bs = bsdf.sample(si, wo, u1, u2)?;
+            if bs.delta {
+                return Some(bs);
+            }
+            (bs.wi, bs.weight * bs.pdf, bs.pdf, bs.eta)
+        };
+        let pdf = self.mixture_pdf(lobe.pdf(wi), bsdf_pdf);
+        if !(pdf > 0.0) || f == Spectrum::ZERO {
+            return None;
+        }
+        Some(BsdfSample {
+            eta,
+            ..BsdfSample::smooth(wi, f / pdf, pdf)
+        })
+    }
+
+    fn pdf(&self, si: &SurfaceInteraction, bsdf: &dyn Bsdf, wo: Vec3, wi: Vec3) -> f32 {
+        let bsdf_pdf = bsdf.pdf(si, wo, wi);
+        match self.lobe(si, bsdf) {
+            Some(lobe) => self.mixture_pdf(lobe.pdf(wi), bsdf_pdf),
+            None => bsdf_pdf,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests;
