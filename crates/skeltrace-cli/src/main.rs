@@ -6,8 +6,10 @@
 use clap::{Parser, Subcommand};
 
 mod compare;
+mod guiding;
 mod output;
 mod render;
+mod scene_skeleton;
 mod skeletonize;
 
 /// Curvilinear skeletons of voxel volumes, and a path tracer for Mitsuba 3 scenes.
@@ -24,6 +26,8 @@ enum Command {
     Skeletonize(skeletonize::Args),
     /// Render a Mitsuba 3 scene file or a built-in scene.
     Render(render::Args),
+    /// Export the skeleton of a scene's void, its light nodes and importance points.
+    SceneSkeleton(scene_skeleton::Args),
     /// Compare two images: MSE, relative MSE and the paper's 8-bit sRGB MSE.
     Compare(compare::Args),
 }
@@ -34,6 +38,7 @@ fn main() {
         Command::Skeletonize(args) => skeletonize::run(args),
         Command::Render(args) => render::run(args),
         Command::Compare(args) => compare::run(args),
+        Command::SceneSkeleton(args) => scene_skeleton::run(args),
     };
     if let Err(err) = result {
         if output::is_broken_pipe(&err) {

@@ -1,5 +1,6 @@
 //! `skeltrace render`: render a Mitsuba 3 scene (or a bare OBJ, or a built-in scene).
 
+use crate::guiding::GuidingArgs;
 use crate::output::check_output_dir;
 use anyhow::{bail, Context};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -7,7 +8,7 @@ use skeltrace_io::{mem_available, Bytes};
 use skeltrace_render::accel::AccelBackend;
 use skeltrace_render::builtin;
 use skeltrace_render::image_io::{write_exr, write_png, RgbImage};
-use skeltrace_render::integrators::{self, Integrator, PathIntegrator};
+use skeltrace_render::integrators::{self, PathIntegrator};
 use skeltrace_render::render::{
     peak_memory_estimate, render, PassReport, RenderBudget, RenderSettings, Rendered, SceneRadiance,
 };
@@ -59,9 +60,11 @@ pub struct Args {
     /// in builds with the `embree` feature.
     #[arg(long, value_name = "BACKEND")]
     accel: Option<AccelBackend>,
+    #[command(flatten)]
+    guiding: GuidingArgs,
 }
 
-fn parse_define(s: &str) -> Result<(String, String), String> {
+pub(crate) fn parse_define(s: &str) -> Result<(String, String), String> {
     match s.split_once('=') {
         Some((name, value)) if !name.is_empty() => Ok((name.to_string(), value.to_string())),
         _ => Err(format!("expected NAME=VALUE, found '{s}'")),
@@ -98,6 +101,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if args.checkpoint_every == Some(0) {
         bail!("--checkpoint-every must be at least 1");
     }
+    args.guiding.validate()?;
     let budget = match (args.time, args.spp) {
         (Some(t), _) if !(t.is_finite() && t > 0.0) => {
             bail!("--time must be a positive number of seconds")
@@ -193,10 +197,17 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             _ => ControlFlow::Continue(()),
         }
     };
-    let (scene, integrator) = (&loaded.scene, &loaded.integrator);
+    // The guide's preprocessing counts in a time budget (and in the sidecar's time).
+    let prepared = pool.install(|| {
+        args.guiding
+            .prepare(&loaded.scene, &camera, loaded.path.clone())
+    });
+    if let RenderBudget::Time(t) = &mut settings.budget {
+        *t = t.saturating_sub(Duration::from_secs_f64(prepared.seconds));
+    }
     let radiance = SceneRadiance {
-        scene,
-        integrator: integrator.as_ref(),
+        scene: &loaded.scene,
+        integrator: prepared.integrator.as_ref(),
     };
     let rendered = pool.install(|| render(&camera, &radiance, &settings, &cancel, &mut on_pass));
     progress.finish_and_clear();
@@ -219,9 +230,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             _ => None,
         },
         threads: pool.current_num_threads(),
+        guiding: &prepared.facts,
+        preprocessing: prepared.seconds,
     };
     write_sidecar(&sidecar_path(&output), &sidecar.to_json())?;
-    let secs = rendered.elapsed.as_secs_f64();
+    let secs = rendered.elapsed.as_secs_f64() + prepared.seconds;
     eprintln!(
         "{}: {}x{}, {} spp in {secs:.2} s{}",
         output.display(),
@@ -257,7 +270,7 @@ fn check_memory(scene: &str, camera: &Camera, settings: &RenderSettings) -> anyh
 }
 
 /// The stem of the default output name: the file's stem, or the built-in scene's name.
-fn scene_stem(scene: &str) -> String {
+pub(crate) fn scene_stem(scene: &str) -> String {
     let path = Path::new(scene);
     let stem = path
         .file_stem()
@@ -324,6 +337,10 @@ struct Sidecar<'a> {
     /// The samples per pixel asked for, when the sampler rounded them up.
     requested_spp: Option<u32>,
     threads: usize,
+    /// The direction strategy and what its preprocessing found.
+    guiding: &'a serde_json::Value,
+    /// Seconds of preprocessing before the first pass (inside `time`).
+    preprocessing: f64,
 }
 
 impl Sidecar<'_> {
@@ -333,7 +350,9 @@ impl Sidecar<'_> {
             "scene": self.args.scene,
             "defines": self.args.define.iter().map(|(k, v)| format!("{k}={v}")).collect::<Vec<_>>(),
             "spp": self.rendered.spp,
-            "time": self.rendered.elapsed.as_secs_f64(),
+            "time": self.rendered.elapsed.as_secs_f64() + self.preprocessing,
+            "preprocessing_time": self.preprocessing,
+            "guiding": self.guiding,
             "interrupted": self.rendered.cancelled,
             "seed": self.seed,
             "resolution": [film.width, film.height],
@@ -361,20 +380,18 @@ impl Sidecar<'_> {
 
 /// Writes `json` to `path` through a temporary file in the same directory.
 fn write_sidecar(path: &Path, json: &serde_json::Value) -> anyhow::Result<()> {
-    let tmp = path.with_extension("json.tmp");
     let text = serde_json::to_string_pretty(json)? + "\n";
-    std::fs::write(&tmp, text)
-        .and_then(|()| std::fs::rename(&tmp, path))
-        .with_context(|| format!("cannot write {}", path.display()))
+    crate::output::write_atomically(path, |out| out.write_all(text.as_bytes()))
 }
 
 /// A scene ready to render, with its camera and integrator.
-struct Loaded {
-    scene: Scene,
-    camera: Camera,
+pub(crate) struct Loaded {
+    pub(crate) scene: Scene,
+    pub(crate) camera: Camera,
     /// What reading the camera tolerated or changed (lenient sampler, rounded count).
     camera_warnings: Vec<String>,
-    integrator: Box<dyn Integrator>,
+    /// The scene's path integrator, before a guiding strategy is chosen.
+    path: PathIntegrator,
     /// The integrator's plugin name, for the sidecar.
     integrator_name: String,
     /// The integrator's `max_depth` (Mitsuba's meaning; −1 is unbounded), for the sidecar.
@@ -383,7 +400,7 @@ struct Loaded {
 
 /// Reads `scene`: a file ending in `.obj` is a bare mesh with a default camera, any other
 /// existing file a Mitsuba 3 XML scene, otherwise a built-in scene's name.
-fn load(
+pub(crate) fn load(
     scene: &str,
     defines: &[(String, String)],
     options: SceneOptions,
@@ -409,23 +426,23 @@ fn load(
         Some(sensor) => Camera::read(sensor, options.lenient)?,
         None => Camera::read(&default_sensor(built.bounds(), path), options.lenient)?,
     };
-    let (integrator, integrator_name, max_depth) = match &built.integrator {
-        Some(obj) => (
-            integrators::from_object(obj)?,
-            obj.plugin.clone(),
-            obj.int_or("max_depth", -1)?,
-        ),
-        None => (
-            Box::new(PathIntegrator::default()) as Box<dyn Integrator>,
-            "path".to_string(),
-            -1,
-        ),
+    let (path, integrator_name, max_depth) = match &built.integrator {
+        Some(obj) => {
+            // Refuses what the renderer does not implement, with the list of what it does.
+            integrators::from_object(obj)?;
+            (
+                PathIntegrator::from_object(obj)?,
+                obj.plugin.clone(),
+                obj.int_or("max_depth", -1)?,
+            )
+        }
+        None => (PathIntegrator::default(), "path".to_string(), -1),
     };
     Ok(Loaded {
         scene: built,
         camera,
         camera_warnings,
-        integrator,
+        path,
         integrator_name,
         max_depth,
     })

@@ -10,6 +10,12 @@
 //! say, at BSDFs with a delta lobe, or at BSDFs without a lobe with a density, the strategy is
 //! plain BSDF sampling.
 //!
+//! Beyond the paper, the lobe is folded into the hemisphere the path arrived from
+//! ([`PowerCosineLobe::sample_folded`]): its directions below the surface are mirrored above
+//! it instead of ending the path (a lobe along a floor loses half its samples otherwise).
+//! Transmission stays reachable through the BSDF half of the mixture, so the estimate stays
+//! unbiased; `docs/guiding.md` has the measurement.
+//!
 //! Where the importance points come from is the guide's business ([`ImportanceGuide`]); the
 //! skeleton of the scene's void is one source (`skeltrace-guide`).
 
@@ -65,6 +71,31 @@ impl PowerCosineLobe {
             return 0.0;
         }
         (self.exponent + 1.0) / TAU * cos_alpha.powf(self.exponent)
+    }
+
+    /// [`PowerCosineLobe::sample`] folded into the local hemisphere of sign `side` (`z` of
+    /// the same sign): a direction drawn on the other side is mirrored across the surface's
+    /// plane (`z → −z`). A lobe toward a point seen at a grazing angle puts half its mass
+    /// below the surface, where a reflecting BSDF gives nothing and the path would end;
+    /// folded, that mass samples the mirror directions instead.
+    #[inline]
+    pub fn sample_folded(&self, u: Vec2, side: f32) -> Vec3 {
+        let w = self.sample(u);
+        if w.z * side < 0.0 {
+            Vec3::new(w.x, w.y, -w.z)
+        } else {
+            w
+        }
+    }
+
+    /// The density of [`PowerCosineLobe::sample_folded`]: `p(w) + p(mirror of w)` on the side
+    /// `side`, zero on the other.
+    #[inline]
+    pub fn pdf_folded(&self, w: Vec3, side: f32) -> f32 {
+        if w.z * side < 0.0 {
+            return 0.0;
+        }
+        self.pdf(w) + self.pdf(Vec3::new(w.x, w.y, -w.z))
     }
 }
 
@@ -161,8 +192,9 @@ impl DirectionStrategy for GuidedSampling {
         let c = self.settings.guide_prob;
         // The relative IOR only steers Russian roulette: a lobe direction through a rough
         // dielectric keeps 1, which leaves the estimate unbiased.
+        let side = wo.z;
         let (wi, f, bsdf_pdf, eta) = if u1 < c {
-            let wi = lobe.sample(u2);
+            let wi = lobe.sample_folded(u2, side);
             (wi, bsdf.eval(si, wo, wi), bsdf.pdf(si, wo, wi), 1.0)
         } else {
             let u1 = ((u1 - c) / (1.0 - c)).min(1.0 - f32::EPSILON / 2.0);
@@ -172,7 +204,7 @@ impl DirectionStrategy for GuidedSampling {
             }
             (bs.wi, bs.weight * bs.pdf, bs.pdf, bs.eta)
         };
-        let pdf = self.mixture_pdf(lobe.pdf(wi), bsdf_pdf);
+        let pdf = self.mixture_pdf(lobe.pdf_folded(wi, side), bsdf_pdf);
         if !(pdf > 0.0) || f == Spectrum::ZERO {
             return None;
         }
@@ -185,7 +217,7 @@ impl DirectionStrategy for GuidedSampling {
     fn pdf(&self, si: &SurfaceInteraction, bsdf: &dyn Bsdf, wo: Vec3, wi: Vec3) -> f32 {
         let bsdf_pdf = bsdf.pdf(si, wo, wi);
         match self.lobe(si, bsdf) {
-            Some(lobe) => self.mixture_pdf(lobe.pdf(wi), bsdf_pdf),
+            Some(lobe) => self.mixture_pdf(lobe.pdf_folded(wi, wo.z), bsdf_pdf),
             None => bsdf_pdf,
         }
     }

@@ -1,10 +1,10 @@
 use super::*;
 use crate::bsdfs::BsdfFlags;
+use crate::chi2::{assert_chi2, Chi2Test, Pcg32};
 use crate::materials::tests::object;
 use crate::materials::MaterialLoader;
-use skeltrace_scene::{ObjectKind, Value};
-use crate::chi2::{assert_chi2, Chi2Test, Pcg32};
 use crate::test_util::{Lambert, Stats};
+use skeltrace_scene::{ObjectKind, Value};
 use std::f32::consts::PI;
 
 /// A guide with one fixed importance point.
@@ -23,12 +23,22 @@ impl ImportanceGuide for FixedPoint {
 struct UniformSphere;
 
 impl Bsdf for UniformSphere {
-    fn sample(&self, _si: &SurfaceInteraction, _wo: Vec3, _u1: f32, u2: Vec2) -> Option<BsdfSample> {
+    fn sample(
+        &self,
+        _si: &SurfaceInteraction,
+        _wo: Vec3,
+        _u1: f32,
+        u2: Vec2,
+    ) -> Option<BsdfSample> {
         let z = 1.0 - 2.0 * u2.x;
         let r = (1.0 - z * z).max(0.0).sqrt();
         let (s, c) = sin_cos_turns(u2.y);
         let wi = Vec3::new(r * c, r * s, z);
-        Some(BsdfSample::smooth(wi, Spectrum::splat(0.5), 1.0 / (4.0 * PI)))
+        Some(BsdfSample::smooth(
+            wi,
+            Spectrum::splat(0.5),
+            1.0 / (4.0 * PI),
+        ))
     }
 
     fn eval(&self, _si: &SurfaceInteraction, _wo: Vec3, _wi: Vec3) -> Spectrum {
@@ -89,6 +99,25 @@ fn power_cosine_lobe_draws_its_density() {
 }
 
 #[test]
+fn folded_lobe_draws_its_density() {
+    let test = Chi2Test {
+        test_count: 8,
+        ..Default::default()
+    };
+    for axis in axes() {
+        for side in [1.0, -1.0] {
+            let lobe = PowerCosineLobe::new(axis, 3.0);
+            assert_chi2(
+                &format!("folded lobe axis {axis} side {side}"),
+                &test,
+                |rng| Some(lobe.sample_folded(rng.next_2d(), side)),
+                |w| lobe.pdf_folded(w, side) as f64,
+            );
+        }
+    }
+}
+
+#[test]
 fn mixture_draws_the_density_its_pdf_reports() {
     let test = Chi2Test {
         test_count: 8,
@@ -113,8 +142,8 @@ fn mixture_draws_the_density_its_pdf_reports() {
 }
 
 /// With real BSDFs (whose support is a hemisphere), each sample's weight is
-/// `eval / pdf` with the pdf that [`DirectionStrategy::pdf`] reports, the pdf includes the
-/// lobe, and lobe directions below the surface end the path instead of counting.
+/// `eval / pdf` with the pdf that [`DirectionStrategy::pdf`] reports, and the pdf includes
+/// the lobe; the folded lobe leaves no sample below the surface.
 #[test]
 fn samples_weigh_eval_over_the_mixture_pdf() {
     let si = si();
@@ -122,20 +151,23 @@ fn samples_weigh_eval_over_the_mixture_pdf() {
     let mut loader = MaterialLoader::new(".", false);
     let bsdfs: Vec<Arc<dyn Bsdf>> = [
         object(ObjectKind::Bsdf, "diffuse", vec![]),
-        object(ObjectKind::Bsdf, "roughconductor", vec![("alpha", Value::Float(0.3))]),
+        object(
+            ObjectKind::Bsdf,
+            "roughconductor",
+            vec![("alpha", Value::Float(0.3))],
+        ),
     ]
     .into_iter()
     .map(|o| loader.bsdf(&Arc::new(o)).unwrap())
     .collect();
-    let mut below = 0;
     for bsdf in &bsdfs {
         let strategy = strategy(si.p + Vec3::new(1.0, 0.0, 0.2), 0.6, 4.0);
         let mut rng = Pcg32::new(11);
         for _ in 0..2000 {
             let Some(bs) = strategy.sample(&si, bsdf.as_ref(), wo, &mut rng) else {
-                below += 1;
                 continue;
             };
+            assert!(bs.wi.z > 0.0, "{}", bs.wi);
             let pdf = strategy.pdf(&si, bsdf.as_ref(), wo, bs.wi);
             assert!((bs.pdf - pdf).abs() <= 1e-5 * pdf, "{} vs {pdf}", bs.pdf);
             assert!(pdf > bsdf.pdf(&si, wo, bs.wi) * 0.4 - 1e-6);
@@ -143,7 +175,6 @@ fn samples_weigh_eval_over_the_mixture_pdf() {
             assert!((bs.weight - expected).abs().max_element() <= 1e-4 * expected.max_element());
         }
     }
-    assert!(below > 0, "the lobe straddles the horizon, so some samples fall below it");
 }
 
 /// The mixture is an unbiased estimator of the reflected fraction `∫ f cos dω` for any
@@ -175,7 +206,13 @@ fn mixture_estimates_the_albedo_for_any_importance_point() {
 
 #[test]
 fn settings_outside_their_range_are_refused() {
-    for (c, s) in [(1.0, 2.0), (-0.1, 2.0), (f32::NAN, 2.0), (0.5, -1.0), (0.5, f32::INFINITY)] {
+    for (c, s) in [
+        (1.0, 2.0),
+        (-0.1, 2.0),
+        (f32::NAN, 2.0),
+        (0.5, -1.0),
+        (0.5, f32::INFINITY),
+    ] {
         let settings = GuidingSettings {
             guide_prob: c,
             exponent: s,
