@@ -2,7 +2,7 @@
 //! strategy the path tracer uses, and the skeleton guide's preprocessing.
 
 use anyhow::bail;
-use skeltrace_guide::{GuideOptions, SkeletonGuide, DEFAULT_VOXELS};
+use skeltrace_guide::{GuideOptions, SkeletonGuide};
 use skeltrace_render::integrators::{GuidedSampling, GuidingSettings, Integrator, PathIntegrator};
 use skeltrace_render::scene::Scene;
 use skeltrace_render::sensors::Camera;
@@ -31,9 +31,10 @@ pub struct GuidingArgs {
     /// Probability c of sampling the guiding lobe instead of the BSDF, in [0, 1).
     #[arg(long, value_name = "C", default_value_t = GuidingSettings::default().guide_prob)]
     pub guide_prob: f32,
-    /// Voxels along the scene's longest side for the void's skeleton.
-    #[arg(long, value_name = "N", default_value_t = DEFAULT_VOXELS)]
-    pub voxels: usize,
+    /// Voxels along the scene's longest side for the void's skeleton (default: 128, fewer
+    /// when the grid would exceed 2^19 voxels).
+    #[arg(long, value_name = "N")]
+    pub voxels: Option<usize>,
 }
 
 /// An integrator ready to render, with what preparing it found.
@@ -54,11 +55,13 @@ impl GuidingArgs {
     }
 
     /// `--voxels` must give a grid the skeleton can be computed on.
-    pub fn check_voxels(voxels: usize) -> anyhow::Result<()> {
-        if !(2..=2048).contains(&voxels) {
-            bail!("--voxels must be between 2 and 2048, found {voxels}");
+    pub fn check_voxels(voxels: Option<usize>) -> anyhow::Result<()> {
+        match voxels {
+            Some(n) if !(2..=2048).contains(&n) => {
+                bail!("--voxels must be between 2 and 2048, found {n}")
+            }
+            _ => Ok(()),
         }
-        Ok(())
     }
 
     fn settings(&self) -> GuidingSettings {
@@ -117,7 +120,7 @@ impl GuidingArgs {
             "method": "skeleton",
             "guide_prob": self.guide_prob,
             "skeleton_strength": self.skeleton_strength,
-            "voxels": self.voxels,
+            "voxels": r.grid.iter().max(),
             "grid": r.grid,
             "voxel_size": r.voxel_size,
             "void_voxels": r.void_voxels,

@@ -23,9 +23,10 @@ pub struct Args {
     /// Set a scene `<default>`, as Mitsuba's `-D name=value`.
     #[arg(short = 'D', value_name = "NAME=VALUE", value_parser = crate::render::parse_define)]
     define: Vec<(String, String)>,
-    /// Voxels along the scene's longest side.
-    #[arg(long, value_name = "N", default_value_t = skeltrace_guide::DEFAULT_VOXELS)]
-    voxels: usize,
+    /// Voxels along the scene's longest side (default: 128, fewer when the grid would
+    /// exceed 2^19 voxels).
+    #[arg(long, value_name = "N")]
+    voxels: Option<usize>,
     /// Replace unsupported plugins with a warning instead of failing.
     #[arg(long)]
     lenient: bool,

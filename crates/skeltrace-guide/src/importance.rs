@@ -145,13 +145,27 @@ pub struct LightTree {
     pub toward: Vec<u32>,
 }
 
-/// The light node of `emitter`: the node nearest to it among the nodes that see it.
-pub fn light_node(scene: &Scene, graph: &WorldGraph, emitter: &dyn Emitter) -> Option<u32> {
+/// What a light's nodes see of it: for each node, its distance to the light when it sees
+/// it ([`distance_to_light`]).
+pub fn light_distances(
+    scene: &Scene,
+    graph: &WorldGraph,
+    emitter: &dyn Emitter,
+) -> Vec<Option<f32>> {
     graph
         .positions
         .par_iter()
+        .map(|&p| distance_to_light(scene, emitter, p))
+        .collect()
+}
+
+/// The light node: the node nearest to the light among the nodes that see it (ties to the
+/// lower index), from [`light_distances`].
+pub fn light_node(distances: &[Option<f32>]) -> Option<u32> {
+    distances
+        .iter()
         .enumerate()
-        .filter_map(|(i, &p)| distance_to_light(scene, emitter, p).map(|d| (d, i as u32)))
+        .filter_map(|(i, d)| d.map(|d| (d, i as u32)))
         .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)))
         .map(|(_, i)| i)
 }

@@ -34,28 +34,58 @@ use skeltrace_render::sensors::Sensor;
 use skeltrace_skel::{curvilinear_skeleton, SkeletonOptions, Variant, Volume};
 use std::time::Instant;
 
-/// Voxels along the scene's longest side by default: the paper's 128 (NOTES §7).
+/// Voxels along the scene's longest side by default: the paper's 128 (NOTES §7), unless
+/// the grid would then exceed [`AUTO_GRID_BUDGET`].
 pub const DEFAULT_VOXELS: usize = 128;
+
+/// Most voxels an automatic grid may have (2¹⁹): the skeleton's cost grows with the voxels,
+/// and a room-sized void at 128³ (the Cornell box: 2 M voxels) took seconds to skeletonize,
+/// more than the whole time to a usable image, while its skeleton had one node. Measured on
+/// the shared scenes, `docs/guiding.md`.
+pub const AUTO_GRID_BUDGET: usize = 1 << 19;
 
 /// How far, in voxels, a hit point is moved off its surface (toward the side its ray came
 /// from) to find its void voxel: conservative voxelization makes the voxels a surface
-/// touches solid, up to about two voxels thick on a slanted surface.
-const LOOKUP_STEPS: [f32; 6] = [0.5, 1.0, 1.5, 2.0, 2.5, 3.0];
+/// touches solid, one or two voxels thick (up to √3 on a slanted surface). Each probe is a
+/// likely cache miss on a large grid, so there are few.
+const LOOKUP_STEPS: [f32; 3] = [1.0, 2.0, 3.0];
 
 /// Settings of the preprocessing.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct GuideOptions {
-    /// Voxels along the longest side of the scene's bounds.
-    pub voxels: usize,
+    /// Voxels along the longest side of the scene's bounds; `None` chooses them
+    /// ([`DEFAULT_VOXELS`], fewer when the grid would exceed [`AUTO_GRID_BUDGET`]).
+    pub voxels: Option<usize>,
     /// The variant of Alg. 2 that skeletonizes the void.
     pub variant: Variant,
+    /// No importance point at nodes that see a light: next-event estimation already samples
+    /// the direct light there, and a lobe toward the light only takes samples from the BSDF.
+    pub unguided_where_lit: bool,
 }
 
 impl Default for GuideOptions {
     fn default() -> Self {
         Self {
-            voxels: DEFAULT_VOXELS,
+            voxels: None,
             variant: Variant::default(),
+            unguided_where_lit: true,
+        }
+    }
+}
+
+impl GuideOptions {
+    /// The grid over the box `(lo, hi)` these options ask for.
+    pub fn grid(&self, lo: Vec3, hi: Vec3) -> Option<VoxelGrid> {
+        if let Some(n) = self.voxels {
+            return VoxelGrid::over(lo, hi, n);
+        }
+        let mut n = DEFAULT_VOXELS;
+        loop {
+            let grid = VoxelGrid::over(lo, hi, n)?;
+            if grid.len() <= AUTO_GRID_BUDGET || n <= 16 {
+                return Some(grid);
+            }
+            n = n * 15 / 16;
         }
     }
 }
@@ -167,7 +197,7 @@ impl SkeletonGuide {
             return Err(GuideError::NoEmitter);
         }
         let (lo, hi) = scene.bounds();
-        let grid = VoxelGrid::over(lo, hi, options.voxels).ok_or(GuideError::EmptyScene)?;
+        let grid = options.grid(lo, hi).ok_or(GuideError::EmptyScene)?;
         let mut report = GuideReport {
             grid: grid.dims,
             voxel_size: grid.voxel,
@@ -202,8 +232,13 @@ impl SkeletonGuide {
         report.squares = cells.squares.len();
         lap(&mut report.timings, &mut t, "skeleton");
         let mut trees: Vec<LightTree> = Vec::new();
+        let mut lit = vec![false; graph.len()];
         for (e, emitter) in scene.emitters().iter().enumerate() {
-            match importance::light_node(scene, &graph, emitter.as_ref()) {
+            let distances = importance::light_distances(scene, &graph, emitter.as_ref());
+            for (l, d) in lit.iter_mut().zip(&distances) {
+                *l |= d.is_some();
+            }
+            match importance::light_node(&distances) {
                 Some(n) => {
                     report.light_nodes.push((e, n));
                     trees.push(importance::light_tree(scene, &graph, e, n));
@@ -215,7 +250,14 @@ impl SkeletonGuide {
             return Err(GuideError::NoNodeSeesLight);
         }
         let in_void = |p: Vec3| grid.voxel_of(p).is_some_and(|v| void[grid.index(v)]);
-        let importance = importance::importance_points(scene, &graph, &trees, &in_void);
+        let mut importance = importance::importance_points(scene, &graph, &trees, &in_void);
+        if options.unguided_where_lit {
+            for (imp, &l) in importance.iter_mut().zip(&lit) {
+                if l {
+                    *imp = None;
+                }
+            }
+        }
         report.guided_nodes = importance.iter().filter(|p| p.is_some()).count();
         lap(&mut report.timings, &mut t, "importance");
         let nearest = nearest::nearest_nodes(&grid, &void, &cells.vertices);

@@ -49,7 +49,8 @@ fn in_void(g: &SkeletonGuide, p: Vec3) -> bool {
 }
 
 /// Graph checks shared by every scene: each light node sees its light, every importance
-/// point lies in the camera's void, and every node is guided.
+/// point lies in the camera's void and is seen from its node, and exactly the nodes that
+/// see no light are guided.
 fn check_graph(scene: &Scene, g: &SkeletonGuide) {
     assert!(!g.report.light_nodes.is_empty());
     for &(e, n) in &g.report.light_nodes {
@@ -57,15 +58,24 @@ fn check_graph(scene: &Scene, g: &SkeletonGuide) {
         assert!(distance_to_light(scene, scene.emitters()[e].as_ref(), p).is_some());
     }
     for (n, imp) in g.importance.iter().enumerate() {
-        let imp = imp.unwrap_or_else(|| panic!("node {n} has no importance point"));
+        let p = g.graph.positions[n];
+        let lit = scene
+            .emitters()
+            .iter()
+            .any(|e| distance_to_light(scene, e.as_ref(), p).is_some());
+        let Some(imp) = *imp else {
+            assert!(
+                lit,
+                "node {n} at {p} sees no light but has no importance point"
+            );
+            continue;
+        };
+        assert!(!lit, "node {n} at {p} sees a light but is guided");
         assert!(
             in_void(g, imp),
             "node {n}: importance point {imp} outside the void"
         );
-        assert!(
-            sees(scene, g.graph.positions[n], imp),
-            "node {n} does not see {imp}"
-        );
+        assert!(sees(scene, p, imp), "node {n} does not see {imp}");
     }
     assert_eq!(g.report.components, 1, "the camera's void is one component");
 }
@@ -143,7 +153,8 @@ impl ImportanceGuide for AwayFromLight {
 /// Guided renders agree with plain ones tile by tile (the Mitsuba agreement criterion, the
 /// plain renders standing as the reference), and the comparison sees an error of `scale`:
 /// the corridor's light arrives after two bounces off a small lamp, so at test budgets its
-/// image mean is known to 5-6 % only and the check resolves 25 %; the others 5-10 %. The
+/// image mean is known to 5 % (guided toward the light) or 9 % (away from it) only, and the
+/// check resolves 40 % and 80 %; on the other scenes 5-10 %. The
 /// strategy's own tests (chi-square, the albedo for any importance point) are the sharp ones.
 fn assert_unbiased(name: &str, defines: &[(&str, &str)], spp: u32, scale: f64, reverse: bool) {
     let Some((scene, camera)) = load(name, defines) else {
@@ -220,12 +231,12 @@ fn assert_unbiased(name: &str, defines: &[(&str, &str)], spp: u32, scale: f64, r
 
 #[test]
 fn guided_corridor_agrees_with_plain_path_tracing() {
-    assert_unbiased("corridor", &[("res", "24")], 512, 1.25, false);
+    assert_unbiased("corridor", &[("res", "24")], 512, 1.4, false);
 }
 
 #[test]
 fn corridor_guided_away_from_the_light_still_agrees() {
-    assert_unbiased("corridor", &[("res", "24")], 512, 1.25, true);
+    assert_unbiased("corridor", &[("res", "24")], 512, 1.8, true);
 }
 
 #[test]
@@ -257,7 +268,7 @@ fn scenes_that_cannot_be_guided_say_why() {
     };
     // A grid of 2 voxels along the corridor's 10 units cannot hold its 2-unit-wide void.
     let coarse = GuideOptions {
-        voxels: 2,
+        voxels: Some(2),
         ..Default::default()
     };
     let err = SkeletonGuide::build(&scene, &camera.sensor, &coarse).unwrap_err();
