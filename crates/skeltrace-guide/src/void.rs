@@ -23,7 +23,7 @@ pub fn voxels_along(grid: &VoxelGrid, ray: &Ray, t_end: f32) -> Vec<usize> {
     let (ta, tb) = ((grid.origin - ray.o) * inv, (hi - ray.o) * inv);
     let t0 = ta.min(tb).max_element().max(0.0);
     let t1 = ta.max(tb).min_element().min(t_end);
-    if !(t0 < t1) {
+    if t0.is_nan() || t1.is_nan() || t0 >= t1 {
         return Vec::new();
     }
     // Just inside the grid, so that rounding puts the first voxel on the right side.

@@ -222,7 +222,7 @@ fn column_span(
     }
     let first = ((zlo - slack - origin[k]) / h).floor().max(range.0 as f64);
     let last = ((zhi + slack - origin[k]) / h).floor().min(range.1 as f64);
-    (first <= last).then(|| (first as usize, last as usize))
+    (first <= last).then_some((first as usize, last as usize))
 }
 
 /// Whether triangle `tri` meets the closed box of centre `center` and half-sizes `half`: no

@@ -16,7 +16,7 @@ use skeltrace_testdata::agreement::{
     disagreements, image_mean_disagreements, tile_stats, Pixels, Reference,
 };
 use std::ops::ControlFlow;
-use std::path::PathBuf;
+
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
@@ -26,7 +26,6 @@ fn load(scene: &str, defines: &[(&str, &str)]) -> Option<(Scene, Camera)> {
         eprintln!("skipped: shared test data scenes/{scene} not found");
         return None;
     };
-    let path = PathBuf::from(path);
     let defines: Vec<(String, String)> = defines
         .iter()
         .map(|(k, v)| (k.to_string(), v.to_string()))

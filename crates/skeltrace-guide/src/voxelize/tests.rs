@@ -58,15 +58,15 @@ proptest! {
         let mut found = vec![false; grid.len()];
         for_each_touched_voxel(&grid, &tri, 0.0, |i| found[i] = true);
         let h = grid.voxel as f64;
-        for i in 0..grid.len() {
+        for (i, &marked) in found.iter().enumerate() {
             let v = grid.coords(i);
             let lo = dvec(grid.origin) + DVec3::new(v[0] as f64, v[1] as f64, v[2] as f64) * h;
             let hi = lo + DVec3::splat(h);
             let e = 1e-6 * h;
             let surely = clipped_nonempty(lo + e, hi - e, tri.map(dvec));
             let maybe = clipped_nonempty(lo - e, hi + e, tri.map(dvec));
-            prop_assert!(!surely || found[i], "voxel {v:?} meets the triangle but was missed");
-            prop_assert!(!found[i] || maybe, "voxel {v:?} was marked but does not meet it");
+            prop_assert!(!surely || marked, "voxel {v:?} meets the triangle but was missed");
+            prop_assert!(!marked || maybe, "voxel {v:?} was marked but does not meet it");
         }
     }
 

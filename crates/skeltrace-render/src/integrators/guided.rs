@@ -205,7 +205,7 @@ impl DirectionStrategy for GuidedSampling {
             (bs.wi, bs.weight * bs.pdf, bs.pdf, bs.eta)
         };
         let pdf = self.mixture_pdf(lobe.pdf_folded(wi, side), bsdf_pdf);
-        if !(pdf > 0.0) || f == Spectrum::ZERO {
+        if pdf.is_nan() || pdf <= 0.0 || f == Spectrum::ZERO {
             return None;
         }
         Some(BsdfSample {
