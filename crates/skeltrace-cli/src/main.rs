@@ -5,7 +5,10 @@
 
 use clap::{Parser, Subcommand};
 
+mod bench;
+mod chart;
 mod compare;
+mod methods;
 mod output;
 mod render;
 mod skeletonize;
@@ -26,6 +29,8 @@ enum Command {
     Render(render::Args),
     /// Compare two images: MSE, relative MSE and the paper's 8-bit sRGB MSE.
     Compare(compare::Args),
+    /// Time each rendering method to given 8-bit MSEs against a reference (paper, Fig. 7).
+    Bench(bench::Args),
 }
 
 fn main() {
@@ -34,6 +39,7 @@ fn main() {
         Command::Skeletonize(args) => skeletonize::run(args),
         Command::Render(args) => render::run(args),
         Command::Compare(args) => compare::run(args),
+        Command::Bench(args) => bench::run(args),
     };
     if let Err(err) = result {
         if output::is_broken_pipe(&err) {

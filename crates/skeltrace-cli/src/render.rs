@@ -61,7 +61,7 @@ pub struct Args {
     accel: Option<AccelBackend>,
 }
 
-fn parse_define(s: &str) -> Result<(String, String), String> {
+pub(crate) fn parse_define(s: &str) -> Result<(String, String), String> {
     match s.split_once('=') {
         Some((name, value)) if !name.is_empty() => Ok((name.to_string(), value.to_string())),
         _ => Err(format!("expected NAME=VALUE, found '{s}'")),
@@ -257,7 +257,7 @@ fn check_memory(scene: &str, camera: &Camera, settings: &RenderSettings) -> anyh
 }
 
 /// The stem of the default output name: the file's stem, or the built-in scene's name.
-fn scene_stem(scene: &str) -> String {
+pub(crate) fn scene_stem(scene: &str) -> String {
     let path = Path::new(scene);
     let stem = path
         .file_stem()
@@ -369,11 +369,11 @@ fn write_sidecar(path: &Path, json: &serde_json::Value) -> anyhow::Result<()> {
 }
 
 /// A scene ready to render, with its camera and integrator.
-struct Loaded {
-    scene: Scene,
-    camera: Camera,
+pub(crate) struct Loaded {
+    pub(crate) scene: Scene,
+    pub(crate) camera: Camera,
     /// What reading the camera tolerated or changed (lenient sampler, rounded count).
-    camera_warnings: Vec<String>,
+    pub(crate) camera_warnings: Vec<String>,
     integrator: Box<dyn Integrator>,
     /// The integrator's plugin name, for the sidecar.
     integrator_name: String,
@@ -383,7 +383,7 @@ struct Loaded {
 
 /// Reads `scene`: a file ending in `.obj` is a bare mesh with a default camera, any other
 /// existing file a Mitsuba 3 XML scene, otherwise a built-in scene's name.
-fn load(
+pub(crate) fn load(
     scene: &str,
     defines: &[(String, String)],
     options: SceneOptions,

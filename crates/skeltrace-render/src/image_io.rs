@@ -423,11 +423,8 @@ pub fn write_png(path: &Path, img: &RgbImage, exposure: f32) -> Result<(), Image
         .data
         .iter()
         .flatten()
-        .map(|&v| {
-            let e = linear_to_srgb((v * scale).max(0.0)).min(1.0);
-            // NaN pixels become 0 rather than poisoning the file.
-            (e * 255.0 + 0.5) as u8
-        })
+        // The codes of the 8-bit MSE (NaN pixels become 0 rather than poisoning the file).
+        .map(|&v| crate::metrics::srgb8(v * scale))
         .collect();
     let buf = rgb_buffer::<u8>(path, img, bytes)?;
     write_atomic(path, |tmp| {

@@ -11,6 +11,7 @@ pub mod bsdfs;
 pub mod builtin;
 #[cfg(test)]
 pub(crate) mod chi2;
+pub mod convergence;
 pub mod emitters;
 pub mod film;
 pub mod geometry;

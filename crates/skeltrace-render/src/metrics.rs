@@ -3,6 +3,8 @@
 //! Images are row-major linear RGB pixels of the same size. All metrics average over every
 //! pixel and channel.
 
+use crate::image_io::linear_to_srgb;
+
 /// Two images with different numbers of pixels.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
 #[error("images differ in size: {a} pixels vs {b} pixels")]
@@ -49,22 +51,51 @@ pub fn rel_mse(image: &[[f32; 3]], reference: &[[f32; 3]]) -> Result<f64, SizeMi
 }
 
 /// The paper's error (NOTES §8): both images tonemapped to 8-bit sRGB (clamped to [0, 1],
-/// sRGB transfer curve, rounded to 0..255), then the MSE of those integers.
+/// sRGB transfer curve, rounded to 0..255, as PNG output is), then the MSE of those integers.
 pub fn srgb8_mse(a: &[[f32; 3]], b: &[[f32; 3]]) -> Result<f64, SizeMismatch> {
-    mean_over_channels(a, b, |x, y| {
-        (f64::from(srgb8(x as f32)) - f64::from(srgb8(y as f32))).powi(2)
-    })
+    Srgb8Reference::new(b).mse(a)
 }
 
 /// A linear value as an 8-bit sRGB code (NaN maps to 0).
 pub fn srgb8(v: f32) -> u8 {
     let v = if v.is_nan() { 0.0 } else { v.clamp(0.0, 1.0) };
-    let encoded = if v <= 0.003_130_8 {
-        12.92 * v
-    } else {
-        1.055 * v.powf(1.0 / 2.4) - 0.055
-    };
-    (encoded * 255.0).round() as u8
+    (linear_to_srgb(v) * 255.0).round() as u8
+}
+
+/// A reference image held as its 8-bit sRGB codes, for measuring many images against it
+/// with [`srgb8_mse`]'s metric (a convergence curve) without encoding it each time.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Srgb8Reference {
+    codes: Vec<[u8; 3]>,
+}
+
+impl Srgb8Reference {
+    /// Encodes `reference`'s linear pixels.
+    pub fn new(reference: &[[f32; 3]]) -> Self {
+        Self {
+            codes: reference.iter().map(|p| p.map(srgb8)).collect(),
+        }
+    }
+
+    /// The 8-bit MSE of `image` (linear pixels) against the reference.
+    pub fn mse(&self, image: &[[f32; 3]]) -> Result<f64, SizeMismatch> {
+        if image.len() != self.codes.len() {
+            return Err(SizeMismatch {
+                a: image.len(),
+                b: self.codes.len(),
+            });
+        }
+        if image.is_empty() {
+            return Ok(0.0);
+        }
+        let sum: u64 = image
+            .iter()
+            .zip(&self.codes)
+            .flat_map(|(p, r)| (0..3).map(move |c| i64::from(srgb8(p[c])) - i64::from(r[c])))
+            .map(|d| (d * d) as u64)
+            .sum();
+        Ok(sum as f64 / (3 * image.len()) as f64)
+    }
 }
 
 #[cfg(test)]
@@ -130,6 +161,55 @@ mod tests {
         }
     }
 
+    /// An 8-bit code found without the forward curve: the number of codes `k` ≥ 1 whose
+    /// lower rounding edge, decoded by the inverse sRGB curve, lies at or below `v`.
+    fn code_by_counting_edges(v: f64) -> i64 {
+        (1..=255)
+            .filter(|&k| v >= srgb_to_linear_f64((f64::from(k) - 0.5) / 255.0))
+            .count() as i64
+    }
+
+    fn srgb_to_linear_f64(e: f64) -> f64 {
+        if e <= 0.04045 {
+            e / 12.92
+        } else {
+            ((e + 0.055) / 1.055).powf(2.4)
+        }
+    }
+
+    /// A value at least 1e-4 (relative) away from every rounding edge, so that f32 and f64
+    /// arithmetic agree on its code.
+    fn off_edge() -> impl Strategy<Value = f32> {
+        (-0.5f32..1.5).prop_filter("near a rounding edge", |&v| {
+            let v = f64::from(v);
+            (1..=255).all(|k| {
+                let edge = srgb_to_linear_f64((f64::from(k) - 0.5) / 255.0);
+                (v - edge).abs() > 1e-4 * edge
+            })
+        })
+    }
+
+    proptest! {
+        /// The 8-bit MSE against a brute-force one: codes by counting decoded edges, then
+        /// the mean of squared integer differences.
+        #[test]
+        fn srgb8_mse_matches_a_brute_force_oracle(
+            pixels in prop::collection::vec((prop::array::uniform3(off_edge()), prop::array::uniform3(off_edge())), 1..24)
+        ) {
+            let (a, b): (Vec<[f32; 3]>, Vec<[f32; 3]>) = pixels.into_iter().unzip();
+            let mut sum = 0i64;
+            for (pa, pb) in a.iter().zip(&b) {
+                for c in 0..3 {
+                    let d = code_by_counting_edges(f64::from(pa[c])) - code_by_counting_edges(f64::from(pb[c]));
+                    sum += d * d;
+                }
+            }
+            let expected = sum as f64 / (3 * a.len()) as f64;
+            prop_assert_eq!(srgb8_mse(&a, &b).unwrap(), expected);
+            prop_assert_eq!(Srgb8Reference::new(&b).mse(&a).unwrap(), expected);
+        }
+    }
+
     #[test]
     fn srgb8_known_codes() {
         // Black, white, saturation above 1, the linear segment, and mid-grey (0.2159 → 128.01).
@@ -150,5 +230,10 @@ mod tests {
         let e = mse(&[[0.0; 3]; 3], &[[0.0; 3]; 4]).unwrap_err();
         assert_eq!(e, SizeMismatch { a: 3, b: 4 });
         assert!(srgb8_mse(&[[0.0; 3]; 2], &[]).is_err());
+        let reference = Srgb8Reference::new(&[[0.5; 3]; 4]);
+        assert_eq!(
+            reference.mse(&[[0.5; 3]; 5]).unwrap_err(),
+            SizeMismatch { a: 5, b: 4 }
+        );
     }
 }
