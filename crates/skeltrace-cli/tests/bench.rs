@@ -4,32 +4,19 @@
 //! message and no output.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 use std::sync::OnceLock;
 
+mod common;
+use common::{scratch, skeltrace};
+
 const SIZE: [&str; 4] = ["-D", "resx=16", "-D", "resy=16"];
-
-fn skeltrace(args: &[&str], cwd: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_skeltrace"))
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .expect("cannot run skeltrace")
-}
-
-/// A fresh, empty directory for one test.
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("skeltrace-bench-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
 
 /// The 16×16 reference (rendered once per test run), and an 8×8 image for size errors.
 fn references() -> &'static (PathBuf, PathBuf) {
     static REFS: OnceLock<(PathBuf, PathBuf)> = OnceLock::new();
     REFS.get_or_init(|| {
-        let dir = scratch("references");
+        let dir = scratch("bench-references");
         let render = |args: &[&str]| {
             let out = skeltrace(args, &dir);
             assert!(
@@ -86,7 +73,7 @@ fn rows(csv: &str) -> Vec<(String, f64, u32, f64, f64)> {
 
 #[test]
 fn the_table_csv_json_and_charts_agree() {
-    let dir = scratch("run");
+    let dir = scratch("bench-run");
     let (reference, _) = references();
     let out = bench(&dir, reference, &["--mse8", "1000,20", "--max-time", "20"]);
     let stderr = String::from_utf8_lossy(&out.stderr);
@@ -178,7 +165,7 @@ fn the_table_csv_json_and_charts_agree() {
 /// method) and the CSV.
 #[test]
 fn added_curves_join_the_table_and_the_csv() {
-    let dir = scratch("add");
+    let dir = scratch("bench-add");
     let (reference, _) = references();
     std::fs::write(
         dir.join("other.csv"),
@@ -218,7 +205,7 @@ fn added_curves_join_the_table_and_the_csv() {
 
 /// Runs a bench that must fail; checks its message and that no output folder appeared.
 fn assert_fails(name: &str, reference: &Path, extra: &[&str], expected: &[&str]) {
-    let dir = scratch(name);
+    let dir = scratch(&format!("bench-{name}"));
     std::fs::write(dir.join("garbage.exr"), "not an image").unwrap();
     std::fs::write(
         dir.join("bad.csv"),

@@ -3,24 +3,11 @@
 
 use skeltrace_render::image_io::{read_rgb, RgbImage};
 use skeltrace_testdata::agreement::{self, disagreements, Pixels};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Output};
 
-/// A fresh, empty directory for one test.
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("skeltrace-cli-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn skeltrace(args: &[&str], cwd: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_skeltrace"))
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .expect("cannot run skeltrace")
-}
+mod common;
+use common::{scratch, skeltrace};
 
 fn stderr(out: &Output) -> String {
     String::from_utf8_lossy(&out.stderr).into_owned()
