@@ -192,7 +192,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
 
     std::fs::create_dir_all(&out)
         .with_context(|| format!("cannot create the output folder {}", out.display()))?;
-    let title = format!("{} ({}x{})", scene_stem(&args.scene), image_size.0, image_size.1);
+    let title = format!(
+        "{} ({}x{})",
+        scene_stem(&args.scene),
+        image_size.0,
+        image_size.1
+    );
     let series: Vec<Series> = curves
         .iter()
         .map(|c| Series {
