@@ -5,8 +5,11 @@
 
 use clap::{Parser, Subcommand};
 
+mod bench;
+mod chart;
 mod compare;
 mod guiding;
+mod methods;
 mod output;
 mod render;
 mod scene_skeleton;
@@ -30,6 +33,8 @@ enum Command {
     SceneSkeleton(scene_skeleton::Args),
     /// Compare two images: MSE, relative MSE and the paper's 8-bit sRGB MSE.
     Compare(compare::Args),
+    /// Time each rendering method to given 8-bit MSEs against a reference (paper, Fig. 7).
+    Bench(bench::Args),
 }
 
 fn main() {
@@ -39,6 +44,7 @@ fn main() {
         Command::Render(args) => render::run(args),
         Command::Compare(args) => compare::run(args),
         Command::SceneSkeleton(args) => scene_skeleton::run(args),
+        Command::Bench(args) => bench::run(args),
     };
     if let Err(err) = result {
         if output::is_broken_pipe(&err) {

@@ -1,6 +1,7 @@
 //! `skeltrace render`: render a Mitsuba 3 scene (or a bare OBJ, or a built-in scene).
 
 use crate::guiding::GuidingArgs;
+use crate::methods;
 use crate::output::check_output_dir;
 use anyhow::{bail, Context};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -101,7 +102,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if args.checkpoint_every == Some(0) {
         bail!("--checkpoint-every must be at least 1");
     }
-    args.guiding.validate()?;
+    args.guiding.skeleton.validate()?;
     let budget = match (args.time, args.spp) {
         (Some(t), _) if !(t.is_finite() && t > 0.0) => {
             bail!("--time must be a positive number of seconds")
@@ -198,12 +199,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         }
     };
     // The guide's preprocessing counts in a time budget (and in the sidecar's time).
-    let prepared = pool.install(|| {
-        args.guiding
-            .prepare(&loaded.scene, &camera, loaded.path.clone())
-    });
+    let (method, options) = (args.guiding.method(), args.guiding.skeleton.options());
+    let prepared =
+        pool.install(|| methods::build(method, &loaded.scene, &camera, &loaded.path, &options))?;
     if let RenderBudget::Time(t) = &mut settings.budget {
-        *t = t.saturating_sub(Duration::from_secs_f64(prepared.seconds));
+        *t = t.saturating_sub(prepared.seconds);
     }
     let radiance = SceneRadiance {
         scene: &loaded.scene,
@@ -231,10 +231,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         },
         threads: pool.current_num_threads(),
         guiding: &prepared.facts,
-        preprocessing: prepared.seconds,
+        preprocessing: prepared.seconds.as_secs_f64(),
     };
     write_sidecar(&sidecar_path(&output), &sidecar.to_json())?;
-    let secs = rendered.elapsed.as_secs_f64() + prepared.seconds;
+    let secs = (rendered.elapsed + prepared.seconds).as_secs_f64();
     eprintln!(
         "{}: {}x{}, {} spp in {secs:.2} s{}",
         output.display(),
@@ -338,7 +338,7 @@ struct Sidecar<'a> {
     requested_spp: Option<u32>,
     threads: usize,
     /// The direction strategy and what its preprocessing found.
-    guiding: &'a serde_json::Value,
+    guiding: &'a serde_json::Map<String, serde_json::Value>,
     /// Seconds of preprocessing before the first pass (inside `time`).
     preprocessing: f64,
 }
@@ -389,9 +389,9 @@ pub(crate) struct Loaded {
     pub(crate) scene: Scene,
     pub(crate) camera: Camera,
     /// What reading the camera tolerated or changed (lenient sampler, rounded count).
-    camera_warnings: Vec<String>,
+    pub(crate) camera_warnings: Vec<String>,
     /// The scene's path integrator, before a guiding strategy is chosen.
-    path: PathIntegrator,
+    pub(crate) path: PathIntegrator,
     /// The integrator's plugin name, for the sidecar.
     integrator_name: String,
     /// The integrator's `max_depth` (Mitsuba's meaning; −1 is unbounded), for the sidecar.

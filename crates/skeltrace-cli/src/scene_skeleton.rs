@@ -1,7 +1,7 @@
 //! `skeltrace scene-skeleton`: the skeleton of a scene's void, its light nodes and
 //! importance points, in world space, for a look at what the guiding will do.
 
-use crate::guiding::GuidingArgs;
+use crate::guiding::check_voxels;
 use crate::output::check_output_dir;
 use crate::render::{load, scene_stem};
 use anyhow::{bail, Context};
@@ -61,7 +61,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .unwrap_or_else(|| PathBuf::from(format!("{}-skeleton.json", scene_stem(&args.scene))));
     let format = format(&output)?;
     check_output_dir(&output)?;
-    GuidingArgs::check_voxels(args.voxels)?;
+    check_voxels(args.voxels)?;
     let options = SceneOptions {
         lenient: args.lenient,
         accel: None,
