@@ -14,6 +14,7 @@ use crate::complex::{axis_offsets, grid_strides, CubicalComplex, Face};
 use crate::dates::{DateSelection, Dates};
 use crate::distance::{distance_map, opening_function};
 use crate::graph::SkeletonGraph;
+use crate::spurs::remove_spurs;
 use crate::topology::{betti, Betti};
 use crate::{Error, Volume};
 use rayon::prelude::*;
@@ -45,17 +46,23 @@ pub enum Variant {
     /// second pass and no copy of X.
     #[default]
     OnePass,
+    /// [`Variant::OnePass`], then its spurs removed: the terminal branches that lie inside
+    /// the L1 ball of radius D^cc around their root, so end inside the object's thickness
+    /// (see [`spurs`](crate::spurs)). Parameter-free, and a collapse, so the topology is
+    /// that of the one-pass result.
+    Pruned,
 }
 
 impl Variant {
-    /// Both variants, the default first.
-    pub const ALL: [Variant; 2] = [Variant::OnePass, Variant::Paper];
+    /// Every variant, the default first.
+    pub const ALL: [Variant; 3] = [Variant::OnePass, Variant::Paper, Variant::Pruned];
 
-    /// The variant's name on the command line: `paper` or `one-pass`.
+    /// The variant's name on the command line: `paper`, `one-pass` or `pruned`.
     pub fn name(self) -> &'static str {
         match self {
             Variant::Paper => "paper",
             Variant::OnePass => "one-pass",
+            Variant::Pruned => "pruned",
         }
     }
 }
@@ -68,7 +75,7 @@ impl std::fmt::Display for Variant {
 
 /// A variant name that is neither `paper` nor `one-pass`.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
-#[error("unknown skeleton variant {got:?}: expected \"paper\" or \"one-pass\"")]
+#[error("unknown skeleton variant {got:?}: expected \"one-pass\", \"paper\" or \"pruned\"")]
 pub struct ParseVariantError {
     /// The name that was given.
     pub got: String,
@@ -176,7 +183,7 @@ pub fn curvilinear_skeleton(volume: &Volume, options: &SkeletonOptions) -> Resul
     check_volume(volume, options)?;
     in_pool(options.threads, || {
         let mut stages = Stages::new(options.progress);
-        run(volume, None, options.variant, &mut stages)
+        run(volume, None, options.variant, Experiment::default(), &mut stages)
     })
 }
 
@@ -197,6 +204,29 @@ pub fn curvilinear_skeleton_with_maps(
     maps: Maps,
     options: &SkeletonOptions,
 ) -> Result<Skeleton, Error> {
+    curvilinear_skeleton_experiment(volume, maps, options, Experiment::default())
+}
+
+/// Switches of the measurements in `docs/skeleton-vs-authors.md` (example
+/// `authors_differences`), each reproducing one way in which the authors' code differs from
+/// this crate. Not a user option: the default is the pipeline as shipped.
+#[doc(hidden)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Experiment {
+    /// Carry D1 and DC1 to a face from every voxel whose cube contains it, background
+    /// voxels included (their values in the given maps), as the authors' `cca_getfacedist`
+    /// does, instead of from the voxels of S only.
+    pub background_values: bool,
+}
+
+/// [`curvilinear_skeleton_with_maps`] with the switches of an [`Experiment`].
+#[doc(hidden)]
+pub fn curvilinear_skeleton_experiment(
+    volume: &Volume,
+    maps: Maps,
+    options: &SkeletonOptions,
+    experiment: Experiment,
+) -> Result<Skeleton, Error> {
     for map in [maps.distance, maps.opening] {
         if map.len() != volume.len() {
             return Err(Error::DataLength {
@@ -208,7 +238,7 @@ pub fn curvilinear_skeleton_with_maps(
     check_volume(volume, options)?;
     in_pool(options.threads, || {
         let mut stages = Stages::new(options.progress);
-        run(volume, Some(maps), options.variant, &mut stages)
+        run(volume, Some(maps), options.variant, experiment, &mut stages)
     })
 }
 
@@ -249,14 +279,25 @@ fn in_pool<T: Send>(threads: Option<usize>, job: impl FnOnce() -> T + Send) -> R
 }
 
 /// Alg. 2 and the result's statistics, on the current pool.
-fn run(volume: &Volume, given: Option<Maps>, variant: Variant, stages: &mut Stages) -> Skeleton {
+fn run(
+    volume: &Volume,
+    given: Option<Maps>,
+    variant: Variant,
+    experiment: Experiment,
+    stages: &mut Stages,
+) -> Skeleton {
     // The free collapse of Alg. 2 needs no map: it runs before the maps are allocated.
     let dates = (variant == Variant::Paper).then(|| free_collapse(volume, stages));
-    let fields = face_maps(volume, given, stages);
+    let fields = face_maps(volume, given, experiment, stages);
     let complex = match dates {
         Some(dates) => constrained_by_lifespans(&fields, dates, stages),
         None => one_pass(&fields, stages),
     };
+    if variant == Variant::Pruned {
+        stages.run("spurs", |_| {
+            remove_spurs(&complex, |anchor| fields.voxel_distance(anchor))
+        });
+    }
     let mean_decenterness = stages.run("decenterness", |_| fields.mean_decenterness(&complex));
     drop(fields);
     let betti = stages.run("topology", |_| betti(&complex));
@@ -271,9 +312,14 @@ fn run(volume: &Volume, given: Option<Maps>, variant: Variant, stages: &mut Stag
 
 /// The face maps from the given D1 and Ω1, or from maps computed now and dropped once
 /// packed.
-fn face_maps<'a>(volume: &'a Volume, given: Option<Maps>, stages: &mut Stages) -> FaceMaps<'a> {
+fn face_maps<'a>(
+    volume: &'a Volume,
+    given: Option<Maps>,
+    experiment: Experiment,
+    stages: &mut Stages,
+) -> FaceMaps<'a> {
     match given {
-        Some(maps) => FaceMaps::new(volume, maps),
+        Some(maps) => FaceMaps::new(volume, maps, experiment.background_values),
         None => {
             let distance = stages.run("distance map", |_| distance_map(volume));
             let opening = stages.run("opening function", |_| opening_function(volume, &distance));
@@ -281,7 +327,7 @@ fn face_maps<'a>(volume: &'a Volume, given: Option<Maps>, stages: &mut Stages) -
                 distance: &distance,
                 opening: &opening,
             };
-            FaceMaps::new(volume, maps)
+            FaceMaps::new(volume, maps, false)
         }
     }
 }
@@ -355,9 +401,10 @@ struct FaceMaps<'a> {
 }
 
 impl<'a> FaceMaps<'a> {
-    /// Packs `maps` onto the grid of the complex of `volume`. DC1 is clamped at 0, which
-    /// only maps of another volume (Ω1 < D1) need.
-    fn new(volume: &'a Volume, maps: Maps) -> Self {
+    /// Packs `maps` onto the grid of the complex of `volume`, on the voxels of S (on every
+    /// voxel with `background`, an [`Experiment`]). DC1 is clamped at 0, which only maps of
+    /// another volume (Ω1 < D1) need.
+    fn new(volume: &'a Volume, maps: Maps, background: bool) -> Self {
         let strides = grid_strides(volume.shape());
         let offsets = axis_offsets(strides);
         let [sx, sy, sz] = volume.shape();
@@ -370,7 +417,7 @@ impl<'a> FaceMaps<'a> {
                 for y in 0..sy {
                     for x in 0..sx {
                         let v = volume.index(x, y, pz - 1);
-                        if volume.data()[v] {
+                        if background || volume.data()[v] {
                             let d = maps.distance[v];
                             let dc = maps.opening[v].saturating_sub(d);
                             plane[x + 1 + (y + 1) * strides[1]] =
@@ -403,6 +450,11 @@ impl<'a> FaceMaps<'a> {
             delta = (delta - 1) & free;
         }
         (i64::from(d), i64::from(dc))
+    }
+
+    /// D1 of the voxel whose cube is anchored at grid point `anchor`, 0 outside S.
+    fn voxel_distance(&self, anchor: usize) -> i64 {
+        i64::from(self.packed[anchor] >> 16)
     }
 
     /// Starts loading the values [`FaceMaps::face_values`] reads for `face`.

@@ -39,6 +39,7 @@ mod filter;
 pub mod graph;
 mod memory;
 pub mod shapes;
+pub mod spurs;
 pub mod topology;
 mod volume;
 
@@ -47,7 +48,8 @@ pub use complex::{CubicalComplex, Face};
 pub use dates::{DateSelection, Dates};
 pub use error::Error;
 pub use filter::{
-    curvilinear_skeleton, curvilinear_skeleton_with_maps, peak_memory_estimate, Maps,
+    curvilinear_skeleton, curvilinear_skeleton_experiment, curvilinear_skeleton_with_maps,
+    peak_memory_estimate, Experiment, Maps,
     ParseVariantError, Progress, Skeleton, SkeletonOptions, Variant,
 };
 pub use topology::{betti, Betti};
