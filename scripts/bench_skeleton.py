@@ -5,7 +5,11 @@ Both run as child processes on the same volumes, in the same run: seeded smooth-
 reading the input), the child's wall time and peak resident memory, the throughput in grid
 voxels per second, and the ratios scikit-image / skeltrace.
 
-    scripts/bench-skeleton [--sizes 128,256,512] [--variant paper] [--timeout 1800]
+    scripts/bench-skeleton [--sizes 128,256,512] [--variant pruned,one-pass] [--timeout 1800]
+
+With several variants (comma-separated), each round runs them one after the other on each
+volume, so that their times are measured under the same load; the last column is each
+variant's time over the first one's.
 
 Child mode (used by the benchmark itself): ``bench_skeleton.py skimage VOLUME`` prints
 ``{"seconds": ..., "skeleton_voxels": ...}`` for scikit-image's skeletonize of VOLUME.
@@ -68,13 +72,14 @@ def bench(args):
         header = (
             f"{'volume':<18} {'voxels':>11} | {'skeltrace s':>11} {'wall':>7} {'MiB':>7} "
             f"{'Mvox/s':>7} | {'skimage s':>10} {'wall':>7} {'MiB':>7} {'Mvox/s':>7} | "
-            f"{'time x':>6} {'mem x':>6}"
+            f"{'time x':>6} {'mem x':>6} | {'variant':<9} {'t/first':>7} {'m/first':>7}"
         )
-        print(f"variant {args.variant}; ratios are scikit-image / skeltrace")
+        print(f"variants {args.variant}; ratios are scikit-image / skeltrace")
         print(header)
         print("-" * len(header))
         for path in inputs:
-            print(row(binary, path, args), flush=True)
+            for line in rows(binary, path, args):
+                print(line, flush=True)
 
 
 def mvox(voxels, seconds):
@@ -82,10 +87,10 @@ def mvox(voxels, seconds):
     return voxels / seconds / 1e6 if seconds > 0 else float("nan")
 
 
-def timed_skeltrace(binary, path, args):
+def timed_skeltrace(binary, path, variant, args):
     """skeltrace's algorithm seconds (the sum of its stage timings), wall seconds and peak
     MiB on one volume (NaN when the run failed)."""
-    record, wall, rss = tools.skeletonize(binary, path, args.variant, timeout=args.timeout)
+    record, wall, rss = tools.skeletonize(binary, path, variant, timeout=args.timeout)
     return (sum(record["timings_s"].values()) if record else float("nan")), wall, rss
 
 
@@ -102,22 +107,32 @@ def fastest(a, b):
     return min(a, b, key=lambda run: (math.isnan(run[0]), run[0]))
 
 
-def row(binary, path, args):
-    """One table line: both tools on one volume, alternating for ``--repeat`` rounds; each
-    tool's fastest round counts (the machine is shared, and interference only slows)."""
+def rows(binary, path, args):
+    """One table line per variant: skeltrace's variants and scikit-image on one volume,
+    alternating for ``--repeat`` rounds; each one's fastest round counts (the machine is
+    shared, and interference only slows)."""
     voxels = load(path).size
     nan = (float("nan"),) * 3
-    st, sk = nan, nan
+    variants = args.variant.split(",")
+    st = {variant: nan for variant in variants}
+    sk = nan
     for _ in range(args.repeat):
-        st = fastest(st, timed_skeltrace(binary, path, args))
+        for variant in variants:
+            st[variant] = fastest(st[variant], timed_skeltrace(binary, path, variant, args))
         if not args.skip_skimage:
             sk = fastest(sk, timed_skimage(path, args))
-    (st_time, st_wall, st_rss), (sk_time, sk_wall, sk_rss) = st, sk
-    return (
-        f"{path.name:<18} {voxels:>11} | {st_time:>11.3f} {st_wall:>7.2f} {st_rss:>7.0f} "
-        f"{mvox(voxels, st_time):>7.2f} | {sk_time:>10.3f} {sk_wall:>7.2f} {sk_rss:>7.0f} "
-        f"{mvox(voxels, sk_time):>7.2f} | {sk_time / st_time:>6.2f} {sk_rss / st_rss:>6.2f}"
-    )
+    sk_time, sk_wall, sk_rss = sk
+    first_time, _, first_rss = st[variants[0]]
+    lines = []
+    for variant in variants:
+        st_time, st_wall, st_rss = st[variant]
+        lines.append(
+            f"{path.name:<18} {voxels:>11} | {st_time:>11.3f} {st_wall:>7.2f} {st_rss:>7.0f} "
+            f"{mvox(voxels, st_time):>7.2f} | {sk_time:>10.3f} {sk_wall:>7.2f} {sk_rss:>7.0f} "
+            f"{mvox(voxels, sk_time):>7.2f} | {sk_time / st_time:>6.2f} {sk_rss / st_rss:>6.2f} | "
+            f"{variant:<9} {st_time / first_time:>7.3f} {st_rss / first_rss:>7.3f}"
+        )
+    return lines
 
 
 def main():
@@ -126,7 +141,11 @@ def main():
         return
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sizes", default="128,256,512", help="noise volume sizes (N for N³)")
-    parser.add_argument("--variant", default="one-pass", choices=["paper", "one-pass"])
+    parser.add_argument(
+        "--variant",
+        default="pruned,one-pass",
+        help="variants to time, comma-separated (pruned, one-pass, paper); ratios to the first",
+    )
     parser.add_argument("--timeout", type=float, default=1800, help="seconds per run")
     parser.add_argument("--skip-skimage", action="store_true", help="time skeltrace only")
     parser.add_argument(

@@ -1,5 +1,5 @@
-"""Compares the two variants of Alg. 2 (NOTES §5) on the generated shapes and the shared
-volumes: for each, the components and independent cycles of the skeleton graph, the squares
+"""Compares the variants of Alg. 2 (NOTES §5; pruned, the default, is one-pass without its
+spurs, docs/skeleton-vs-authors.md) on the generated shapes and the shared volumes: for each, the components and independent cycles of the skeleton graph, the squares
 left, the endpoints and junctions, the mean decenterness (the CLI's JSON ``stats``), and the
 time. For the generated shapes the expected cycle count (the shape's number of tunnels) is
 shown beside it.
@@ -12,7 +12,7 @@ from pathlib import Path
 
 import skeltrace_tools as tools
 
-VARIANTS = ["paper", "one-pass"]
+VARIANTS = ["paper", "one-pass", "pruned"]
 # Generated shapes (shapes::NAMES) with their number of tunnels; None when not known.
 SHAPES = {
     "tube": 0,

@@ -28,7 +28,8 @@ pub struct Args {
     /// Output skeleton: .json, .obj, .ply, .vtk, .npy (voxels) or .png (a picture).
     #[arg(short, long)]
     output: PathBuf,
-    /// Form of Alg. 2: paper (as printed) or one-pass (the authors' code).
+    /// Form of Alg. 2: pruned (one-pass without its spurs), one-pass (the authors' code) or
+    /// paper (as printed).
     #[arg(long, default_value_t = Variant::default())]
     variant: Variant,
     /// Object voxels are those strictly above T (default: non-zero).

@@ -39,24 +39,24 @@ fn main() {
         args
     };
     println!(
-        "{:<20} {:<34} {:>5} {:>5} {:>6} {:>11} {:>7} betti",
+        "{:<20} {:<38} {:>5} {:>5} {:>6} {:>11} {:>7} betti",
         "volume", "setting", "ends", "junct", "branch", "V/E", "mean DC"
     );
-    let mut totals = std::collections::BTreeMap::<&str, usize>::new();
+    let settings = settings();
+    let mut totals = vec![0; settings.len()];
     for arg in &args {
         let (name, volume) = input(arg);
-        for setting in SETTINGS {
-            let ends = report(&name, &volume, setting);
-            *totals.entry(setting.name).or_default() += ends;
+        for ((label, setting), total) in settings.iter().zip(&mut totals) {
+            *total += report(&name, &volume, label, *setting);
         }
     }
     println!("\ntotal endpoints:");
-    for setting in SETTINGS {
-        println!("  {:<34} {:>5}", setting.name, totals[setting.name]);
+    for ((label, _), total) in settings.iter().zip(totals) {
+        println!("  {label:<38} {total:>5}");
     }
 }
 
-/// One line of the table: a setting of the switches.
+/// A setting of the switches: one line of the table per volume.
 #[derive(Clone, Copy)]
 struct Setting {
     name: &'static str,
@@ -103,7 +103,8 @@ const PRUNED: Setting = Setting {
     ..OURS
 };
 
-const SETTINGS: [Setting; 19] = [
+/// The differences one by one, then all together.
+const DIFFERENCES: [Setting; 8] = [
     OURS,
     Setting {
         name: "paper",
@@ -124,8 +125,9 @@ const SETTINGS: [Setting; 19] = [
         ..OURS
     },
     Setting {
-        name: "directions z, y, x",
-        axes: [2, 1, 0],
+        name: "authors' Ω, D1 inside the grid",
+        authors_opening: true,
+        inside_grid_distance: true,
         ..OURS
     },
     Setting {
@@ -133,59 +135,7 @@ const SETTINGS: [Setting; 19] = [
         mirrored: true,
         ..OURS
     },
-    Setting {
-        name: "authors' Ω, D1 inside the grid",
-        authors_opening: true,
-        inside_grid_distance: true,
-        ..OURS
-    },
-    Setting {
-        name: "directions x, z, y",
-        axes: [0, 2, 1],
-        ..OURS
-    },
-    Setting {
-        name: "directions y, x, z",
-        axes: [1, 0, 2],
-        ..OURS
-    },
-    Setting {
-        name: "directions y, z, x",
-        axes: [1, 2, 0],
-        ..OURS
-    },
-    Setting {
-        name: "directions z, x, y",
-        axes: [2, 0, 1],
-        ..OURS
-    },
     AUTHORS,
-    PRUNED,
-    Setting {
-        name: "pruned, directions x, z, y",
-        axes: [0, 2, 1],
-        ..PRUNED
-    },
-    Setting {
-        name: "pruned, directions y, x, z",
-        axes: [1, 0, 2],
-        ..PRUNED
-    },
-    Setting {
-        name: "pruned, directions y, z, x",
-        axes: [1, 2, 0],
-        ..PRUNED
-    },
-    Setting {
-        name: "pruned, directions z, x, y",
-        axes: [2, 0, 1],
-        ..PRUNED
-    },
-    Setting {
-        name: "pruned, directions z, y, x",
-        axes: [2, 1, 0],
-        ..PRUNED
-    },
     Setting {
         name: "all the authors', orient. swapped",
         mirrored: true,
@@ -193,8 +143,37 @@ const SETTINGS: [Setting; 19] = [
     },
 ];
 
+/// The orders of directions other than x, y, z, with their names.
+const ORDERS: [([usize; 3], &str); 5] = [
+    ([0, 2, 1], "x, z, y"),
+    ([1, 0, 2], "y, x, z"),
+    ([1, 2, 0], "y, z, x"),
+    ([2, 0, 1], "z, x, y"),
+    ([2, 1, 0], "z, y, x"),
+];
+
+/// Every setting: the differences, then one-pass and pruned in every order of directions.
+fn settings() -> Vec<(String, Setting)> {
+    let mut all: Vec<(String, Setting)> = DIFFERENCES
+        .iter()
+        .map(|s| (s.name.to_owned(), *s))
+        .collect();
+    for base in [OURS, PRUNED] {
+        if base.variant == Variant::Pruned {
+            all.push((base.name.to_owned(), base));
+        }
+        for (axes, order) in ORDERS {
+            all.push((
+                format!("{}, directions {order}", base.name),
+                Setting { axes, ..base },
+            ));
+        }
+    }
+    all
+}
+
 /// Runs one setting on `volume` and prints its line; returns the endpoints.
-fn report(name: &str, volume: &Volume, s: Setting) -> usize {
+fn report(name: &str, volume: &Volume, label: &str, s: Setting) -> usize {
     let distance = if s.inside_grid_distance {
         distance_inside_grid(volume)
     } else {
@@ -231,8 +210,7 @@ fn report(name: &str, volume: &Volume, s: Setting) -> usize {
     let b = skeleton.betti;
     let ends = graph.endpoints().len();
     println!(
-        "{name:<20} {:<34} {ends:>5} {:>5} {:>6} {:>11} {:>7.3} ({},{},{})",
-        s.name,
+        "{name:<20} {label:<38} {ends:>5} {:>5} {:>6} {:>11} {:>7.3} ({},{},{})",
         graph.junctions().len(),
         graph.branches().len(),
         format!("{}/{}", graph.vertices.len(), graph.edges.len()),
@@ -321,9 +299,7 @@ fn authors_opening(shape: [usize; 3], d: &[u16]) -> Vec<u16> {
 fn distance_inside_grid(volume: &Volume) -> Vec<u16> {
     let [sx, sy, sz] = volume.shape();
     let mut d = vec![u16::MAX; volume.len()];
-    let mut frontier: Vec<usize> = (0..volume.len())
-        .filter(|&i| !volume.data()[i])
-        .collect();
+    let mut frontier: Vec<usize> = (0..volume.len()).filter(|&i| !volume.data()[i]).collect();
     for &i in &frontier {
         d[i] = 0;
     }
@@ -370,13 +346,20 @@ pub fn input(arg: &str) -> (String, Volume) {
             );
             (format!("noise{n}:{seed}:{fill}"), volume)
         }
-        [path, threshold] => (file_name(path), read_vol(Path::new(path), threshold.parse().expect("a threshold"))),
+        [path, threshold] => (
+            file_name(path),
+            read_vol(Path::new(path), threshold.parse().expect("a threshold")),
+        ),
         _ => (file_name(arg), read_vol(Path::new(arg), 0)),
     }
 }
 
 fn file_name(path: &str) -> String {
-    Path::new(path).file_name().unwrap().to_string_lossy().into_owned()
+    Path::new(path)
+        .file_name()
+        .unwrap()
+        .to_string_lossy()
+        .into_owned()
 }
 
 /// A DGtal `.vol` file (Version 2 or 3) as a volume of the voxels above `threshold`.
@@ -385,7 +368,11 @@ fn read_vol(path: &Path, threshold: u8) -> Volume {
     let mut pos = 0;
     let mut header = std::collections::HashMap::new();
     loop {
-        let end = pos + bytes[pos..].iter().position(|&b| b == b'\n').expect("a header");
+        let end = pos
+            + bytes[pos..]
+                .iter()
+                .position(|&b| b == b'\n')
+                .expect("a header");
         let line = String::from_utf8_lossy(&bytes[pos..end]).trim().to_owned();
         pos = end + 1;
         if line == "." {

@@ -1,9 +1,26 @@
-//! Runs both variants of Alg. 2 on every generated shape and prints what decides between
-//! them (NOTES §5): Betti numbers, squares left, endpoints, junctions, mean decenterness.
+//! Runs every variant of Alg. 2 on inputs that are not the shared volumes and prints what
+//! decides between them (NOTES §5): the generated shapes at several sizes and smooth noise
+//! at several fills and seeds, each in the six orders of its axes (the sub-steps'
+//! directions run x, y, z over a transposed copy), with the topology of every result
+//! checked against the input's.
 //!
 //! `cargo run --release -p skeltrace-skel --example compare_variants -- [size...]`
+//!
+//! Prints, per input and variant, the endpoints of the six copies (min, max, sum), their
+//! mean decenterness, and whether every copy has the Betti numbers of the input.
 
-use skeltrace_skel::{curvilinear_skeleton, shapes, SkeletonOptions, Variant};
+use skeltrace_skel::{
+    betti, curvilinear_skeleton, shapes, CubicalComplex, SkeletonOptions, Variant, Volume,
+};
+
+const ORDERS: [[usize; 3]; 6] = [
+    [0, 1, 2],
+    [0, 2, 1],
+    [1, 0, 2],
+    [1, 2, 0],
+    [2, 0, 1],
+    [2, 1, 0],
+];
 
 fn main() {
     let sizes: Vec<usize> = std::env::args()
@@ -11,33 +28,77 @@ fn main() {
         .map(|a| a.parse().expect("a size"))
         .collect();
     let sizes = if sizes.is_empty() {
-        vec![48, 96]
+        vec![40, 64, 96]
     } else {
         sizes
     };
-    println!("shape                size variant   vertices edges squares ends junctions betti      mean DC");
-    for name in shapes::NAMES {
-        for &size in &sizes {
-            let volume = shapes::by_name(name, size).expect("a generated shape");
-            for variant in Variant::ALL {
+    let mut inputs: Vec<(String, Volume)> = Vec::new();
+    for &size in &sizes {
+        for name in shapes::NAMES.iter().filter(|&&n| n != "noise") {
+            inputs.push((
+                format!("{name}:{size}"),
+                shapes::by_name(name, size).unwrap(),
+            ));
+        }
+    }
+    for &size in &sizes {
+        for fill in [0.2, 0.35, 0.5, 0.65] {
+            for seed in [1, 2] {
+                let volume = shapes::smooth_noise([size; 3], seed, fill);
+                inputs.push((format!("noise:{size}:{fill}:{seed}"), volume));
+            }
+        }
+    }
+    println!(
+        "{:<28} {:<9} {:>9} {:>9} {:>9} {:>8}  topology",
+        "input", "variant", "ends min", "ends max", "ends sum", "mean DC"
+    );
+    let mut totals = [0usize; 3];
+    for (name, volume) in &inputs {
+        let expected = betti(&CubicalComplex::from_volume(volume));
+        for (k, variant) in Variant::ALL.into_iter().enumerate() {
+            let mut ends = Vec::new();
+            let mut exact = true;
+            let mut decenterness = 0.0;
+            for axes in ORDERS {
+                let copy = permuted(volume, axes);
                 let options = SkeletonOptions {
                     variant,
                     ..Default::default()
                 };
-                let skeleton = curvilinear_skeleton(&volume, &options).expect("a skeleton");
-                let graph = skeleton.graph();
-                let [v, e, s, _] = skeleton.complex.face_counts();
-                let b = skeleton.betti;
-                println!(
-                    "{name:<20} {size:>4} {variant:<9} {v:>8} {e:>5} {s:>7} {:>4} {:>9} ({},{},{}) {:>9.3}",
-                    graph.endpoints().len(),
-                    graph.junctions().len(),
-                    b.components,
-                    b.cycles,
-                    b.cavities,
-                    skeleton.mean_decenterness
-                );
+                let skeleton = curvilinear_skeleton(&copy, &options).expect("a skeleton");
+                exact &= skeleton.betti == expected && betti(&skeleton.complex) == expected;
+                ends.push(skeleton.graph().endpoints().len());
+                decenterness += skeleton.mean_decenterness / ORDERS.len() as f64;
+            }
+            let sum: usize = ends.iter().sum();
+            totals[k] += sum;
+            println!(
+                "{name:<28} {:<9} {:>9} {:>9} {sum:>9} {decenterness:>8.3}  {}",
+                variant.name(),
+                ends.iter().min().unwrap(),
+                ends.iter().max().unwrap(),
+                if exact { "exact" } else { "CHANGED" }
+            );
+        }
+    }
+    println!("\nendpoints over every input and order:");
+    for (variant, total) in Variant::ALL.into_iter().zip(totals) {
+        println!("  {:<9} {total}", variant.name());
+    }
+}
+
+/// `volume` with its axes taken in the order `axes`: voxel p goes to (p[axes[0]], ...).
+fn permuted(volume: &Volume, axes: [usize; 3]) -> Volume {
+    let n = volume.shape();
+    let mut out = Volume::empty(axes.map(|a| n[a])).unwrap();
+    for z in 0..n[2] {
+        for y in 0..n[1] {
+            for x in 0..n[0] {
+                let q = axes.map(|a| [x, y, z][a]);
+                out.set(q[0], q[1], q[2], volume.data()[volume.index(x, y, z)]);
             }
         }
     }
+    out
 }

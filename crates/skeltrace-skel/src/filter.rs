@@ -23,14 +23,15 @@ use std::time::Instant;
 
 /// Which form of Alg. 2 to run.
 ///
-/// The default is [`Variant::OnePass`], by measurement (example `compare_variants`: both
-/// variants on every generated shape of [`shapes`](crate::shapes) at sizes 48 and 96; and
-/// example `pipeline_timing` on 256³ noise):
-/// both keep the topology exactly and leave no square on the shapes (942 on 96³ noise, for
-/// both); one-pass leaves fewer endpoints where they differ (noise 48³: 41 against 61,
-/// noise 96³: 236 against 330, sphere with tunnels 48: 2 against 4; equal on the tube,
-/// corridor, torus, hand and room), an equal mean decenterness within 2% (noise 96³: 2.31
-/// against 2.28), and needs 40% less time and 10% less memory (one collapse, no deaths).
+/// The default is [`Variant::Pruned`], by measurement (`docs/skeleton-vs-authors.md`;
+/// examples `authors_differences` on the shared volumes and `compare_variants` on every
+/// generated shape at sizes 40 and 64 and on smooth noise at four fills and two seeds, each
+/// in the six orders of its axes): every variant keeps the topology exactly everywhere;
+/// pruned keeps the tips of the tube, corridor, hand, torus and room, and leaves 44 % fewer
+/// endpoints than one-pass over all the inputs and orders (3782 against 6782; paper 9618),
+/// 53 % fewer on the five shared volumes (37 against 79, the authors' code 49), for a mean
+/// decenterness within 4 % of one-pass and the same time and memory. One-pass and paper
+/// stay for reproducing the authors' code and the paper.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum Variant {
     /// Alg. 2 as printed: a full ParDirCollapse(X, ∅, +∞) records births and deaths; W is
@@ -44,20 +45,20 @@ pub enum Variant {
     /// collapse, not of the free one; the lifespan counts δ − 1 layers, not δ; and an edge
     /// kept early blocks its neighbours' removal, which changes their dates. It needs no
     /// second pass and no copy of X.
-    #[default]
     OnePass,
     /// [`Variant::OnePass`], then its spurs removed: the terminal branches that lie inside
     /// the L1 ball of radius D^cc around their root, so end inside the object's thickness
     /// (see [`spurs`](crate::spurs)). Parameter-free, and a collapse, so the topology is
     /// that of the one-pass result.
+    #[default]
     Pruned,
 }
 
 impl Variant {
     /// Every variant, the default first.
-    pub const ALL: [Variant; 3] = [Variant::OnePass, Variant::Paper, Variant::Pruned];
+    pub const ALL: [Variant; 3] = [Variant::Pruned, Variant::OnePass, Variant::Paper];
 
-    /// The variant's name on the command line: `paper`, `one-pass` or `pruned`.
+    /// The variant's name on the command line: `pruned`, `one-pass` or `paper`.
     pub fn name(self) -> &'static str {
         match self {
             Variant::Paper => "paper",
@@ -75,7 +76,7 @@ impl std::fmt::Display for Variant {
 
 /// A variant name that is neither `paper` nor `one-pass`.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
-#[error("unknown skeleton variant {got:?}: expected \"one-pass\", \"paper\" or \"pruned\"")]
+#[error("unknown skeleton variant {got:?}: expected \"pruned\", \"one-pass\" or \"paper\"")]
 pub struct ParseVariantError {
     /// The name that was given.
     pub got: String,
@@ -183,7 +184,13 @@ pub fn curvilinear_skeleton(volume: &Volume, options: &SkeletonOptions) -> Resul
     check_volume(volume, options)?;
     in_pool(options.threads, || {
         let mut stages = Stages::new(options.progress);
-        run(volume, None, options.variant, Experiment::default(), &mut stages)
+        run(
+            volume,
+            None,
+            options.variant,
+            Experiment::default(),
+            &mut stages,
+        )
     })
 }
 

@@ -49,8 +49,8 @@ pub use dates::{DateSelection, Dates};
 pub use error::Error;
 pub use filter::{
     curvilinear_skeleton, curvilinear_skeleton_experiment, curvilinear_skeleton_with_maps,
-    peak_memory_estimate, Experiment, Maps,
-    ParseVariantError, Progress, Skeleton, SkeletonOptions, Variant,
+    peak_memory_estimate, Experiment, Maps, ParseVariantError, Progress, Skeleton, SkeletonOptions,
+    Variant,
 };
 pub use topology::{betti, Betti};
 pub use volume::Volume;

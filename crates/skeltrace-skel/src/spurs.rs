@@ -29,10 +29,17 @@ use rayon::prelude::*;
 /// Removes every spur of `x` (see the module's doc), `depth(a)` being D1 of the voxel whose
 /// cube is anchored at grid point `a` (0 outside S). Returns the number of spurs removed.
 pub(crate) fn remove_spurs(x: &CubicalComplex, depth: impl Fn(usize) -> i64 + Sync) -> usize {
-    let spurs: Vec<Vec<Face>> = (0..x.grid_len())
+    // The endpoints first: a few per thousand grid points, and rayon's collection of
+    // results costs more per split than the test of a point.
+    let tips: Vec<Face> = (0..x.grid_len())
         .into_par_iter()
-        .filter(|&anchor| x.bits(anchor) & 1 != 0)
-        .filter_map(|anchor| spur_from(x, Face { anchor, mask: 0 }, &depth))
+        .with_min_len(1 << 12)
+        .map(|anchor| Face { anchor, mask: 0 })
+        .filter(|&v| x.contains(v) && only_edge(x, v).is_some())
+        .collect();
+    let spurs: Vec<Vec<Face>> = tips
+        .par_iter()
+        .filter_map(|&tip| spur_from(x, tip, &depth))
         .collect();
     for face in spurs.iter().flatten() {
         x.remove(*face);
@@ -79,7 +86,9 @@ fn spur_from(x: &CubicalComplex, tip: Face, depth: &impl Fn(usize) -> i64) -> Op
         let p = x.corner(*v);
         balls.iter().any(|&(c, r)| {
             // d1 from the voxel c to the nearest voxel whose cube has p as a corner.
-            let gap: i64 = (0..3).map(|t| (p[t] - 1 - c[t]).max(c[t] - p[t]).max(0)).sum();
+            let gap: i64 = (0..3)
+                .map(|t| (p[t] - 1 - c[t]).max(c[t] - p[t]).max(0))
+                .sum();
             gap < r
         })
     };
@@ -92,11 +101,7 @@ fn spur_from(x: &CubicalComplex, tip: Face, depth: &impl Fn(usize) -> i64) -> Op
 }
 
 /// The voxels of S whose cube contains the vertex `v`: their corners and D1.
-fn root_balls(
-    x: &CubicalComplex,
-    v: Face,
-    depth: &impl Fn(usize) -> i64,
-) -> Vec<([i64; 3], i64)> {
+fn root_balls(x: &CubicalComplex, v: Face, depth: &impl Fn(usize) -> i64) -> Vec<([i64; 3], i64)> {
     let corner = x.corner(v);
     (0..8usize)
         .filter_map(|below| {
@@ -196,14 +201,20 @@ mod tests {
 
     #[test]
     fn a_path_inside_the_ball_of_its_deepest_vertex_becomes_that_vertex() {
-        let x = curve([10, 8, 8], &[([2, 2, 2], 0), ([3, 2, 2], 0), ([4, 2, 2], 0)]);
+        let x = curve(
+            [10, 8, 8],
+            &[([2, 2, 2], 0), ([3, 2, 2], 0), ([4, 2, 2], 0)],
+        );
         // The deepest vertex is (3, 2, 2), the corner of voxel (3, 2, 2) of radius 3.
         assert_eq!(remove_spurs(&x, one_voxel(&x, [3, 2, 2], 3)), 1);
         assert_eq!(x.face_counts(), [1, 0, 0, 0]);
         assert!(x.contains(x.face_at([3, 2, 2], 0)));
         // Radius 1, the voxel alone: the path's ends (2, 2, 2) and (5, 2, 2) are no corners
         // of it, and the path stays.
-        let x = curve([10, 8, 8], &[([2, 2, 2], 0), ([3, 2, 2], 0), ([4, 2, 2], 0)]);
+        let x = curve(
+            [10, 8, 8],
+            &[([2, 2, 2], 0), ([3, 2, 2], 0), ([4, 2, 2], 0)],
+        );
         assert_eq!(remove_spurs(&x, one_voxel(&x, [3, 2, 2], 1)), 0);
         assert_eq!(x.face_counts(), [4, 3, 0, 0]);
     }
@@ -212,7 +223,12 @@ mod tests {
     fn a_path_without_root_and_a_cycle_are_kept() {
         let mut edges: Vec<_> = (0..4).map(|i| ([i, 1, 1], 0)).collect();
         // A unit square's boundary: a cycle of four edges.
-        edges.extend([([6, 1, 1], 0), ([6, 2, 1], 0), ([6, 1, 1], 1), ([7, 1, 1], 1)]);
+        edges.extend([
+            ([6, 1, 1], 0),
+            ([6, 2, 1], 0),
+            ([6, 1, 1], 1),
+            ([7, 1, 1], 1),
+        ]);
         let x = curve([10, 5, 5], &edges);
         let before = x.face_counts();
         // Radius 2 at voxel (2, 1, 1): the path (0..=4, 1, 1) reaches 2 steps beyond it.

@@ -268,7 +268,7 @@ fn variant_names_round_trip() {
     for variant in Variant::ALL {
         assert_eq!(variant.to_string().parse::<Variant>(), Ok(variant));
     }
-    assert_eq!(Variant::default(), Variant::OnePass);
+    assert_eq!(Variant::default(), Variant::Pruned);
     assert_eq!(Variant::ALL[0], Variant::default());
     let err = "onepass".parse::<Variant>().unwrap_err();
     assert!(err.to_string().contains("\"onepass\""));
@@ -295,5 +295,187 @@ fn progress_is_reported_in_order_and_sparingly() {
     for stage in &timed {
         let last = reports.iter().rev().find(|p| p.stage == *stage).unwrap();
         assert_eq!(last.fraction, 1.0);
+    }
+}
+
+/// The spurs of a skeleton graph read literally (the module doc of `spurs`): its terminal
+/// branches (an endpoint to a vertex of degree 3 or more) and its path components, with
+/// no edge in a square, whose vertices all lie in the 1-balls of the voxels around their
+/// root (for a path, its deepest vertex, the first from its lower end on ties). Returns the
+/// vertices and edges that removing them leaves.
+fn literal_pruned(v: &Volume, g: &SkeletonGraph) -> (Vec<[u32; 3]>, Vec<[[u32; 3]; 2]>) {
+    let d1 = brute_distance(v);
+    // The voxels of S whose cube has the corner p, with their D1.
+    let balls = |p: [u32; 3]| -> Vec<([i64; 3], i64)> {
+        (0..8)
+            .map(|b: u32| std::array::from_fn(|t| p[t] as i64 - ((b >> t) & 1) as i64))
+            .filter(|c: &[i64; 3]| v.get(c[0] as isize, c[1] as isize, c[2] as isize))
+            .map(|c| {
+                (
+                    c,
+                    d1[v.index(c[0] as usize, c[1] as usize, c[2] as usize)] as i64,
+                )
+            })
+            .collect()
+    };
+    let depth = |p: [u32; 3]| balls(p).iter().map(|b| b.1).max().unwrap_or(0);
+    let mut square_edges = std::collections::HashSet::new();
+    for &(c, n) in &g.squares {
+        let [u, w] = [0, 1, 2]
+            .map(|t| t)
+            .into_iter()
+            .filter(|&t| t != n as usize)
+            .collect::<Vec<_>>()[..]
+        else {
+            unreachable!()
+        };
+        let step =
+            |p: [u32; 3], t: usize| -> [u32; 3] { std::array::from_fn(|a| p[a] + (a == t) as u32) };
+        for (a, b) in [
+            (c, step(c, u)),
+            (c, step(c, w)),
+            (step(c, u), step(step(c, u), w)),
+            (step(c, w), step(step(c, w), u)),
+        ] {
+            square_edges.insert([a, b]);
+        }
+    }
+    let degrees = g.degrees();
+    let mut gone_vertices = std::collections::HashSet::new();
+    let mut gone_edges = std::collections::HashSet::new();
+    for branch in g.branches() {
+        let ends = [branch.vertices[0], *branch.vertices.last().unwrap()];
+        let (d0, d1_) = (degrees[ends[0] as usize], degrees[ends[1] as usize]);
+        let path: Vec<[u32; 3]> = branch
+            .vertices
+            .iter()
+            .map(|&i| g.vertices[i as usize])
+            .collect();
+        let edges: Vec<[[u32; 3]; 2]> = path
+            .windows(2)
+            .map(|w| {
+                if w[0] < w[1] {
+                    [w[0], w[1]]
+                } else {
+                    [w[1], w[0]]
+                }
+            })
+            .collect();
+        if branch.vertices.len() < 2 || edges.iter().any(|e| square_edges.contains(e)) {
+            continue;
+        }
+        let root = match (d0, d1_) {
+            (1, d) if d >= 3 => path[path.len() - 1],
+            (d, 1) if d >= 3 => path[0],
+            (1, 1) => {
+                // From the lower end (vertices are numbered in anchor order).
+                let mut ordered = path.clone();
+                if ends[0] > ends[1] {
+                    ordered.reverse();
+                }
+                let best = ordered.iter().map(|&p| depth(p)).max().unwrap();
+                *ordered.iter().find(|&&p| depth(p) == best).unwrap()
+            }
+            _ => continue,
+        };
+        let around = balls(root);
+        let inside = |p: [u32; 3]| {
+            around.iter().any(|&(c, r)| {
+                let gap: i64 = (0..3)
+                    .map(|t| (p[t] as i64 - 1 - c[t]).max(c[t] - p[t] as i64).max(0))
+                    .sum();
+                gap < r
+            })
+        };
+        if path.iter().all(|&p| p == root || inside(p)) {
+            gone_vertices.extend(path.iter().copied().filter(|&p| p != root));
+            gone_edges.extend(edges);
+        }
+    }
+    let vertices = g
+        .vertices
+        .iter()
+        .copied()
+        .filter(|p| !gone_vertices.contains(p))
+        .collect();
+    let edges = g
+        .edges
+        .iter()
+        .map(|&[a, b]| [g.vertices[a as usize], g.vertices[b as usize]])
+        .filter(|e| !gone_edges.contains(e))
+        .collect();
+    (vertices, edges)
+}
+
+#[test]
+fn pruned_is_one_pass_without_its_literal_spurs() {
+    let mut rng = Rng::new(57);
+    let mut removed = 0;
+    for i in 0..12 {
+        let shape = [12 + rng.below(10), 12 + rng.below(10), 10 + rng.below(8)];
+        let v = blobby_volume(shape, 1 + i % 3, &mut rng);
+        if v.count() == 0 {
+            continue;
+        }
+        let one_pass = curvilinear_skeleton(&v, &options(Variant::OnePass))
+            .unwrap()
+            .graph();
+        let pruned = curvilinear_skeleton(&v, &options(Variant::Pruned))
+            .unwrap()
+            .graph();
+        let (vertices, edges) = literal_pruned(&v, &one_pass);
+        let pruned_edges: Vec<[[u32; 3]; 2]> = pruned
+            .edges
+            .iter()
+            .map(|&[a, b]| [pruned.vertices[a as usize], pruned.vertices[b as usize]])
+            .collect();
+        assert_eq!(pruned.vertices, vertices, "volume {i}");
+        assert_eq!(pruned_edges, edges, "volume {i}");
+        assert_eq!(pruned.squares, one_pass.squares, "volume {i}");
+        removed += one_pass.vertices.len() - pruned.vertices.len();
+    }
+    // The volumes have spurs to remove, or the test would check nothing.
+    assert!(removed > 0);
+}
+
+#[test]
+fn pruning_keeps_every_true_branch_and_cycle() {
+    let opts = options(Variant::Pruned);
+    for size in [32, 48] {
+        let graph = |v: Volume| curvilinear_skeleton(&v, &opts).unwrap().graph();
+        for (name, v, ends, cycles) in [
+            ("hand", shapes::hand(size), 5, 0),
+            ("tube", shapes::tube(size), 2, 0),
+            ("l_corridor", shapes::l_corridor(size), 2, 0),
+            ("solid_torus", shapes::solid_torus(size), 0, 1),
+            (
+                "furnished_room_void",
+                shapes::furnished_room_void(size),
+                0,
+                9,
+            ),
+        ] {
+            let g = graph(v);
+            assert_eq!(g.endpoints().len(), ends, "{name}:{size}");
+            assert_eq!(g.independent_cycles(), cycles, "{name}:{size}");
+        }
+    }
+}
+
+#[test]
+fn pruning_removes_endpoints_of_noise_and_keeps_its_topology() {
+    for (fill, seed) in [(0.3, 1), (0.5, 2), (0.65, 3)] {
+        let v = shapes::smooth_noise([36, 32, 28], seed, fill);
+        let expected = betti(&CubicalComplex::from_volume(&v));
+        let ends = |variant| {
+            let s = curvilinear_skeleton(&v, &options(variant)).unwrap();
+            assert_eq!(betti(&s.complex), expected, "{variant}, fill {fill}");
+            s.graph().endpoints().len()
+        };
+        let (one_pass, pruned) = (ends(Variant::OnePass), ends(Variant::Pruned));
+        assert!(
+            pruned < one_pass,
+            "fill {fill}: {pruned} against {one_pass}"
+        );
     }
 }
