@@ -254,7 +254,17 @@ fn a_shared_volume_and_every_output_format() {
     check_consistent(&skeleton_json(input, &[]));
     for name in ["s.obj", "s.ply", "s.vtk", "s.npy"] {
         let out = dir.join(name);
-        let run = skeltrace(&[input, "-o", path_str(&out), "--quiet"]);
+        // One-pass keeps one edge of the cat (pruned, the default, keeps one vertex), so
+        // that every writer has an edge to write.
+        let args = [
+            input,
+            "-o",
+            path_str(&out),
+            "--variant",
+            "one-pass",
+            "--quiet",
+        ];
+        let run = skeltrace(&args);
         assert!(
             run.status.success(),
             "{name}: {}",
