@@ -5,16 +5,13 @@ use anyhow::{bail, Context};
 use indicatif::{ProgressBar, ProgressStyle};
 use skeltrace_io::{mem_available, Bytes};
 use skeltrace_render::accel::AccelBackend;
-use skeltrace_render::builtin;
 use skeltrace_render::image_io::{write_exr, write_png, RgbImage};
-use skeltrace_render::integrators::{self, Integrator, PathIntegrator};
+use skeltrace_render::job::{load, settle_budget, Loaded};
 use skeltrace_render::render::{
     peak_memory_estimate, render, PassReport, RenderBudget, RenderSettings, Rendered, SceneRadiance,
 };
-use skeltrace_render::samplers::{SamplerKind, MAX_STRATIFIED_COUNT};
-use skeltrace_render::scene::{default_sensor, Scene, SceneOptions};
+use skeltrace_render::scene::SceneOptions;
 use skeltrace_render::sensors::Camera;
-use skeltrace_scene::{FileSource, FsSource, SceneError};
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -121,35 +118,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let camera = loaded.camera;
     let kind = camera.sampler.kind;
     let requested = budget.unwrap_or(RenderBudget::Spp(camera.sampler.sample_count));
-    let budget = match requested {
-        RenderBudget::Spp(n) if n > MAX_STRATIFIED_COUNT && kind != SamplerKind::Independent => {
-            bail!(
-                "--spp {n}: the {} sampler takes at most {MAX_STRATIFIED_COUNT} samples per pixel",
-                kind.name()
-            )
-        }
-        RenderBudget::Spp(n) => {
-            let rounded = kind.round_sample_count(n);
-            if rounded != n {
-                eprintln!(
-                    "skeltrace: warning: the {} sampler rounds {n} samples per pixel up to \
-                     {rounded}, as Mitsuba does",
-                    kind.name()
-                );
-            }
-            RenderBudget::Spp(rounded)
-        }
-        RenderBudget::Time(_) => {
-            if kind != SamplerKind::Independent {
-                eprintln!(
-                    "skeltrace: warning: the {} sampler needs the sample count in advance; \
-                     --time renders with independent samples",
-                    kind.name()
-                );
-            }
-            requested
-        }
-    };
+    let budget = settle_budget(requested, kind, |w| eprintln!("skeltrace: warning: {w}"))
+        .map_err(anyhow::Error::msg)?;
     let mut settings = RenderSettings::new(budget);
     settings.seed = args.seed.unwrap_or(camera.sampler.seed);
     let crop = camera.film.crop;
@@ -366,76 +336,4 @@ fn write_sidecar(path: &Path, json: &serde_json::Value) -> anyhow::Result<()> {
     std::fs::write(&tmp, text)
         .and_then(|()| std::fs::rename(&tmp, path))
         .with_context(|| format!("cannot write {}", path.display()))
-}
-
-/// A scene ready to render, with its camera and integrator.
-struct Loaded {
-    scene: Scene,
-    camera: Camera,
-    /// What reading the camera tolerated or changed (lenient sampler, rounded count).
-    camera_warnings: Vec<String>,
-    integrator: Box<dyn Integrator>,
-    /// The integrator's plugin name, for the sidecar.
-    integrator_name: String,
-    /// The integrator's `max_depth` (Mitsuba's meaning; −1 is unbounded), for the sidecar.
-    max_depth: i64,
-}
-
-/// Reads `scene`: a file ending in `.obj` is a bare mesh with a default camera, any other
-/// existing file a Mitsuba 3 XML scene, otherwise a built-in scene's name.
-fn load(
-    scene: &str,
-    defines: &[(String, String)],
-    options: SceneOptions,
-) -> anyhow::Result<Loaded> {
-    let path = Path::new(scene);
-    let is_obj = path
-        .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("obj"));
-    let built = if is_obj {
-        if let Some((name, _)) = defines.first() {
-            return Err(SceneError::UnusedDefine { name: name.clone() }.into());
-        }
-        Scene::from_obj_file(path, &FsSource, options)?
-    } else if let (false, Some((xml, source))) = (path.exists(), builtin::scene(scene)) {
-        let file = PathBuf::from(format!("{scene}.xml"));
-        let root = skeltrace_scene::load_str(xml, &file, defines, &source)?;
-        from_tree(&root, &file, &source, options)?
-    } else {
-        let root = skeltrace_scene::load_file(path, defines)?;
-        from_tree(&root, path, &FsSource, options)?
-    };
-    let (camera, camera_warnings) = match &built.sensor {
-        Some(sensor) => Camera::read(sensor, options.lenient)?,
-        None => Camera::read(&default_sensor(built.bounds(), path), options.lenient)?,
-    };
-    let (integrator, integrator_name, max_depth) = match &built.integrator {
-        Some(obj) => (
-            integrators::from_object(obj)?,
-            obj.plugin.clone(),
-            obj.int_or("max_depth", -1)?,
-        ),
-        None => (
-            Box::new(PathIntegrator::default()) as Box<dyn Integrator>,
-            "path".to_string(),
-            -1,
-        ),
-    };
-    Ok(Loaded {
-        scene: built,
-        camera,
-        camera_warnings,
-        integrator,
-        integrator_name,
-        max_depth,
-    })
-}
-
-fn from_tree(
-    root: &skeltrace_scene::Object,
-    file: &Path,
-    source: &dyn FileSource,
-    options: SceneOptions,
-) -> Result<Scene, SceneError> {
-    Scene::from_object(root, skeltrace_scene::base_dir(file), source, options)
 }

@@ -22,10 +22,11 @@ const PROGRESS_DELAY: Duration = Duration::from_secs(1);
 /// Arguments of `skeltrace skeletonize`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// Input volume: .npy, .vol (DGtal), .pgm (PINK 3D), .nrrd, raw data with --shape and
-    /// --dtype, or builtin:NAME[:SIZE] for a generated shape.
+    /// Input volume: .npy, .vol (DGtal), .pgm (PINK 3D), .nrrd, .nii/.nii.gz (NIfTI-1),
+    /// .tif/.tiff (a multi-page stack), raw data with --shape and --dtype, or
+    /// builtin:NAME[:SIZE] for a generated shape.
     input: String,
-    /// Output skeleton: .json, .obj, .ply, .vtk, .npy (voxels) or .png (a picture).
+    /// Output skeleton: .json, .obj, .ply, .vtk, .swc, .npy (voxels) or .png (a picture).
     #[arg(short, long)]
     output: PathBuf,
     /// Form of Alg. 2: paper (as printed) or one-pass (the authors' code).
@@ -44,8 +45,12 @@ pub struct Args {
     #[arg(long, value_name = "D", requires = "shape")]
     dtype: Option<Dtype>,
     /// Storage order of raw input data: x-fastest (default) or z-fastest.
-    #[arg(long, value_parser = parse_order, requires = "shape")]
+    #[arg(long, requires = "shape")]
     order: Option<Order>,
+    /// Size of a voxel along x, y, z for the output's coordinates (default: what the input
+    /// file records, NIfTI, TIFF or NRRD, else 1,1,1).
+    #[arg(long, value_name = "SX,SY,SZ", value_parser = parse_spacing)]
+    spacing: Option<[f64; 3]>,
     /// Memory the pipeline may use, in bytes (default: MemAvailable).
     #[arg(long, value_name = "BYTES")]
     memory_limit: Option<u64>,
@@ -61,7 +66,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     check_output_dir(&args.output)?;
     let started = Instant::now();
     let memory_limit = args.memory_limit.or_else(skeltrace_io::mem_available);
-    let volume = load(&args, memory_limit)?;
+    let (volume, file_spacing) = load(&args, memory_limit)?;
+    let spacing = args.spacing.or(file_spacing).unwrap_or([1.0; 3]);
     let skeleton = skeletonize(&args, &volume, memory_limit)
         .with_context(|| format!("{}: cannot skeletonize", args.input))?;
     let graph = SkeletonGraph::from_complex(&skeleton.complex);
@@ -74,6 +80,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             cycles: skeleton.betti.cycles,
             mean_decenterness: skeleton.mean_decenterness,
             timings: &skeleton.timings,
+            spacing,
+            volume: Some(&volume),
         },
     )?;
     if !args.quiet {
@@ -93,17 +101,20 @@ fn parse_shape(s: &str) -> Result<[usize; 3], String> {
         .map_err(|_| format!("{s:?}: expected three positive integers X,Y,Z"))
 }
 
-/// `--order x-fastest|z-fastest`.
-fn parse_order(s: &str) -> Result<Order, String> {
-    match s {
-        "x-fastest" => Ok(Order::XFastest),
-        "z-fastest" => Ok(Order::ZFastest),
-        _ => Err(format!("{s:?}: expected x-fastest or z-fastest")),
-    }
+/// `--spacing SX,SY,SZ`.
+fn parse_spacing(s: &str) -> Result<[f64; 3], String> {
+    let error = || format!("{s:?}: expected three positive numbers SX,SY,SZ");
+    let values: Vec<f64> = s
+        .split(',')
+        .map(|v| v.trim().parse::<f64>().ok().filter(|v| v.is_finite() && *v > 0.0))
+        .collect::<Option<_>>()
+        .ok_or_else(error)?;
+    values.try_into().map_err(|_| error())
 }
 
-/// The input volume: a file through skeltrace-io, or a generated shape.
-fn load(args: &Args, memory_limit: Option<u64>) -> anyhow::Result<Volume> {
+/// The input volume, with the spacing its file records: a file through skeltrace-io, or a
+/// generated shape.
+fn load(args: &Args, memory_limit: Option<u64>) -> anyhow::Result<(Volume, Option<[f64; 3]>)> {
     if let Some(spec) = args.input.strip_prefix("builtin:") {
         if args.shape.is_some() || args.threshold.is_some() {
             bail!(
@@ -111,7 +122,7 @@ fn load(args: &Args, memory_limit: Option<u64>) -> anyhow::Result<Volume> {
                 args.input
             );
         }
-        return builtin(spec).with_context(|| args.input.clone());
+        return Ok((builtin(spec).with_context(|| args.input.clone())?, None));
     }
     let raw = match (args.shape, args.dtype) {
         (Some(shape), Some(dtype)) => Some(RawSpec {
@@ -126,7 +137,8 @@ fn load(args: &Args, memory_limit: Option<u64>) -> anyhow::Result<Volume> {
         raw,
         memory_limit,
     };
-    Ok(skeltrace_io::read_volume(&args.input, &options)?)
+    let file = skeltrace_io::read_volume_file(&args.input, &options)?;
+    Ok((file.volume, file.spacing))
 }
 
 /// `NAME[:SIZE]` of a `builtin:` input.

@@ -154,8 +154,11 @@ impl FromStr for Dtype {
 }
 
 /// How values become object voxels: non-zero, or strictly above a threshold.
+///
+/// Shared by every reader and by the Python package's arrays, so that a value is an object
+/// voxel under the same rule whatever it comes from.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) struct Cut {
+pub struct Cut {
     threshold: Option<f64>,
     /// `⌊threshold⌋`, saturated: integers `v` are objects iff `v > floor`.
     floor: i128,
@@ -163,7 +166,7 @@ pub(crate) struct Cut {
 
 impl Cut {
     /// The cut for an optional (non-NaN) threshold.
-    pub(crate) fn new(threshold: Option<f64>) -> Self {
+    pub fn new(threshold: Option<f64>) -> Self {
         Self {
             threshold,
             // `as` saturates, so infinite thresholds give i128::MIN / MAX, which compare right.
@@ -171,17 +174,18 @@ impl Cut {
         }
     }
 
+    /// Whether the integer `v` is an object voxel.
     #[inline]
-    fn int(&self, v: i128) -> bool {
+    pub fn int(&self, v: i128) -> bool {
         match self.threshold {
             None => v != 0,
             Some(_) => v > self.floor,
         }
     }
 
-    /// `None` for NaN.
+    /// Whether the float `v` is an object voxel; `None` for NaN.
     #[inline]
-    fn float(&self, v: f64) -> Option<bool> {
+    pub fn float(&self, v: f64) -> Option<bool> {
         if v.is_nan() {
             return None;
         }

@@ -19,13 +19,13 @@ pub enum Error {
         error: std::io::Error,
     },
     /// The file's extension names no supported format.
-    #[error("{}: unknown volume format (expected .npy, .vol, .pgm, .nrrd, or --shape/--dtype for raw data)", path.display())]
+    #[error("{}: unknown volume format (expected .npy, .vol, .pgm, .nrrd, .nii, .nii.gz, .tif, .tiff, or --shape/--dtype for raw data)", path.display())]
     UnknownFormat {
         /// The file.
         path: PathBuf,
     },
     /// The output file's extension names no supported skeleton format.
-    #[error("{}: unknown skeleton format (expected .json, .obj, .ply, .vtk, .npy or .png)", path.display())]
+    #[error("{}: unknown skeleton format (expected .json, .obj, .ply, .vtk, .swc, .npy or .png)", path.display())]
     UnknownSkeletonFormat {
         /// The file.
         path: PathBuf,

@@ -31,6 +31,8 @@
 //!     cycles: 0,
 //!     mean_decenterness: 0.0,
 //!     timings: &[("collapse", 0.01)],
+//!     spacing: [1.0; 3],
+//!     volume: None,
 //! };
 //! write_skeleton(dir.join("s.json"), &record)?;
 //! let json = std::fs::read_to_string(dir.join("s.json"))?;
@@ -45,7 +47,7 @@ mod error;
 mod read;
 mod write;
 
-pub use dtype::{Dtype, Endian, Scalar};
+pub use dtype::{Cut, Dtype, Endian, Scalar};
 pub use error::{Bytes, Error};
-pub use read::{mem_available, read_volume, Order, RawSpec, ReadOptions};
-pub use write::{write_skeleton, write_volume_npy, SkeletonFormat, SkeletonRecord};
+pub use read::{mem_available, read_volume, read_volume_file, Order, RawSpec, ReadOptions, VolumeFile};
+pub use write::{skeleton_voxels, write_skeleton, write_volume_npy, SkeletonFormat, SkeletonRecord};

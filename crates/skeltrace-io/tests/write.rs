@@ -51,6 +51,8 @@ fn record<'a>(
         cycles: 2,
         mean_decenterness: decenterness,
         timings,
+        spacing: [1.0; 3],
+        volume: None,
     }
 }
 

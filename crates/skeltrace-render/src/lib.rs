@@ -17,6 +17,7 @@ pub mod geometry;
 pub mod image_io;
 pub mod integrators;
 pub mod interaction;
+pub mod job;
 pub mod materials;
 pub mod math;
 pub mod metrics;

@@ -6,10 +6,12 @@
 //! [`Volume`] whose coordinate `i` is axis `i` of the data (NOTES §6).
 
 mod header;
+mod nifti;
 mod npy;
 mod nrrd;
 mod pgm;
 mod raw;
+mod tiff;
 mod vol;
 
 pub(crate) use npy::MAGIC as NPY_MAGIC;
@@ -29,6 +31,19 @@ pub enum Order {
     XFastest,
     /// z fastest, x slowest: NumPy's C order of an array indexed `[x, y, z]`.
     ZFastest,
+}
+
+impl std::str::FromStr for Order {
+    type Err = String;
+
+    /// `x-fastest` or `z-fastest`, the names of the command line's `--order`.
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "x-fastest" => Ok(Order::XFastest),
+            "z-fastest" => Ok(Order::ZFastest),
+            _ => Err(format!("{s:?}: expected x-fastest or z-fastest")),
+        }
+    }
 }
 
 /// How to read a headerless raw file: its shape, element type and storage order.
@@ -65,20 +80,38 @@ struct Layout {
     compressed: bool,
 }
 
-/// An opened volume file: its layout and a stream positioned at the voxel data.
+/// An opened volume file: its layout, the voxel size it records, and a stream positioned
+/// at the voxel data.
 struct Opened {
     layout: Layout,
+    spacing: Option<[f64; 3]>,
     data: Box<dyn Read>,
 }
 
-/// Reads a voxel volume: `.npy`, `.vol` (DGtal), `.pgm` (PINK 3D), `.nrrd`, or raw data
-/// when `options.raw` is given.
+/// A volume read from a file, with the voxel size the file records.
+#[derive(Clone, Debug, PartialEq)]
+pub struct VolumeFile {
+    /// The object voxels.
+    pub volume: Volume,
+    /// Size of a voxel along x, y, z, when the format records it (NIfTI `pixdim`, TIFF
+    /// resolution and ImageJ `spacing`, NRRD `spacings`).
+    pub spacing: Option<[f64; 3]>,
+}
+
+/// Reads a voxel volume: `.npy`, `.vol` (DGtal), `.pgm` (PINK 3D), `.nrrd`, `.nii` or
+/// `.nii.gz` (NIfTI-1), `.tif` or `.tiff` (a multi-page stack, one page per z), or raw
+/// data when `options.raw` is given.
 ///
 /// Non-zero values (or values above `options.threshold`) are object voxels. Errors name the
 /// file and the problem: unreadable file, bad header, truncated data, non-3D array,
 /// unsupported type, NaN, empty volume, or a volume too large for the available memory
 /// (refused before the voxel data is allocated).
 pub fn read_volume(path: impl AsRef<Path>, options: &ReadOptions) -> Result<Volume, Error> {
+    read_volume_file(path, options).map(|file| file.volume)
+}
+
+/// [`read_volume`], with the voxel spacing the file records.
+pub fn read_volume_file(path: impl AsRef<Path>, options: &ReadOptions) -> Result<VolumeFile, Error> {
     let path = path.as_ref();
     if options.threshold.is_some_and(f64::is_nan) {
         return Err(Error::Option {
@@ -98,6 +131,9 @@ pub fn read_volume(path: impl AsRef<Path>, options: &ReadOptions) -> Result<Volu
         (None, Some("vol")) => vol::open(path, input)?,
         (None, Some("pgm")) => pgm::open(path, input)?,
         (None, Some("nrrd")) => nrrd::open(path, input)?,
+        (None, Some("nii")) => nifti::open(path, input, false)?,
+        (None, Some("gz")) if is_nii_gz(path) => nifti::open(path, input, true)?,
+        (None, Some("tif" | "tiff")) => return tiff::read(path, input, options),
         (None, Some("nhdr")) => {
             return Err(Error::Unsupported {
                 path: path.to_path_buf(),
@@ -120,6 +156,13 @@ pub fn read_volume(path: impl AsRef<Path>, options: &ReadOptions) -> Result<Volu
     load(path, opened, options)
 }
 
+/// Whether `path` ends in `.nii.gz` (any case).
+fn is_nii_gz(path: &Path) -> bool {
+    path.file_name()
+        .and_then(|n| n.to_str())
+        .is_some_and(|n| n.to_ascii_lowercase().ends_with(".nii.gz"))
+}
+
 /// The lower-case extension of `path`.
 pub(crate) fn extension(path: &Path) -> Option<String> {
     path.extension()
@@ -128,8 +171,12 @@ pub(crate) fn extension(path: &Path) -> Option<String> {
 }
 
 /// Checks memory, decodes the data in storage order, and reorders it x-fastest.
-fn load(path: &Path, opened: Opened, options: &ReadOptions) -> Result<Volume, Error> {
-    let Opened { layout, mut data } = opened;
+fn load(path: &Path, opened: Opened, options: &ReadOptions) -> Result<VolumeFile, Error> {
+    let Opened {
+        layout,
+        spacing,
+        mut data,
+    } = opened;
     check_memory(path, layout.shape, options.memory_limit)?;
     let shape = layout.shape.map(|n| n as usize);
     let n = shape.iter().product::<usize>();
@@ -162,13 +209,23 @@ fn load(path: &Path, opened: Opened, options: &ReadOptions) -> Result<Volume, Er
         path: path.to_path_buf(),
         error,
     })?;
+    finish(path, volume, spacing, options)
+}
+
+/// Refuses a volume without object voxels.
+fn finish(
+    path: &Path,
+    volume: Volume,
+    spacing: Option<[f64; 3]>,
+    options: &ReadOptions,
+) -> Result<VolumeFile, Error> {
     if volume.count() == 0 {
         return Err(Error::EmptyVolume {
             path: path.to_path_buf(),
             threshold: options.threshold,
         });
     }
-    Ok(volume)
+    Ok(VolumeFile { volume, spacing })
 }
 
 /// Voxel `(x, y, z)` of the value at `index` in storage order.

@@ -87,6 +87,7 @@ pub(super) fn open(path: &Path, mut input: BufReader<File>) -> Result<Opened, Er
             order,
             compressed: false,
         },
+        spacing: None,
         data: Box::new(input),
     })
 }

@@ -91,6 +91,7 @@ pub(super) fn open(path: &Path, input: BufReader<File>) -> Result<Opened, Error>
             })
         }
     };
+    let spacing = fields.get("spacings").and_then(|s| spacings(s));
     let input = lines.into_inner();
     Ok(Opened {
         layout: Layout {
@@ -99,12 +100,23 @@ pub(super) fn open(path: &Path, input: BufReader<File>) -> Result<Opened, Error>
             order: Order::XFastest,
             compressed,
         },
+        spacing,
         data: if compressed {
             Box::new(MultiGzDecoder::new(input))
         } else {
             Box::new(input)
         },
     })
+}
+
+/// The `spacings` field: three positive finite numbers, or `None` (NRRD writes `nan` for
+/// axes without a spacing).
+fn spacings(field: &str) -> Option<[f64; 3]> {
+    let values: Vec<f64> = field
+        .split_whitespace()
+        .map(|t| t.parse::<f64>().ok().filter(|v| v.is_finite() && *v > 0.0))
+        .collect::<Option<_>>()?;
+    values.try_into().ok()
 }
 
 /// Detached data and skips would silently give wrong voxels: refuse them clearly.

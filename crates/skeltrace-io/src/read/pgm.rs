@@ -62,6 +62,7 @@ pub(super) fn open(path: &Path, input: BufReader<File>) -> Result<Opened, Error>
             order: Order::XFastest,
             compressed: false,
         },
+        spacing: None,
         data: Box::new(lines.into_inner()),
     })
 }

@@ -23,6 +23,7 @@ pub(super) fn open(path: &Path, input: BufReader<File>, spec: RawSpec) -> Result
             order: spec.order.unwrap_or_default(),
             compressed: false,
         },
+        spacing: None,
         data: Box::new(input),
     })
 }

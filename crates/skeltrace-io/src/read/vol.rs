@@ -62,6 +62,7 @@ pub(super) fn open(path: &Path, input: BufReader<File>) -> Result<Opened, Error>
             order: Order::XFastest,
             compressed,
         },
+        spacing: None,
         data: if compressed {
             Box::new(ZlibDecoder::new(input))
         } else {

@@ -12,6 +12,7 @@ struct SkeletonJson<'a> {
     format: &'static str,
     version: u32,
     shape: [usize; 3],
+    spacing: [f64; 3],
     vertices: &'a [[u32; 3]],
     edges: &'a [[u32; 2]],
     squares: Vec<[u32; 4]>,
@@ -53,6 +54,7 @@ pub(super) fn write(out: &mut dyn Write, record: &SkeletonRecord) -> io::Result<
         format: "skeltrace-skeleton",
         version: 1,
         shape: g.shape,
+        spacing: record.spacing,
         vertices: &g.vertices,
         edges: &g.edges,
         squares: g

@@ -1,7 +1,7 @@
 //! Polygonal skeleton formats: Wavefront OBJ, ASCII PLY and legacy VTK `POLYDATA`.
 //!
-//! All three list the vertices (voxel-corner coordinates), the edges as line segments, and
-//! the squares left in the skeleton as quads.
+//! All three list the vertices (voxel-corner coordinates times the record's spacing), the
+//! edges as line segments, and the squares left in the skeleton as quads.
 
 use super::SkeletonRecord;
 use skeltrace_skel::graph::SkeletonGraph;
@@ -11,13 +11,15 @@ use std::io::{self, Write};
 /// The skeleton as points, segments and quads (0-based indices into `points`).
 struct Mesh<'a> {
     graph: &'a SkeletonGraph,
+    spacing: [f64; 3],
     /// Square corners missing from `graph.vertices` (none for a closed complex).
     extra: Vec<[u32; 3]>,
     quads: Vec<[usize; 4]>,
 }
 
 impl<'a> Mesh<'a> {
-    fn new(graph: &'a SkeletonGraph) -> Self {
+    fn new(record: &SkeletonRecord<'a>) -> Self {
+        let graph = record.graph;
         let mut index: HashMap<[u32; 3], usize> = graph
             .vertices
             .iter()
@@ -39,13 +41,20 @@ impl<'a> Mesh<'a> {
             .collect();
         Self {
             graph,
+            spacing: record.spacing,
             extra,
             quads,
         }
     }
 
-    fn points(&self) -> impl Iterator<Item = &[u32; 3]> {
-        self.graph.vertices.iter().chain(&self.extra)
+    /// Corner coordinates times the spacing (written as integers when they are).
+    fn points(&self) -> impl Iterator<Item = [f64; 3]> + '_ {
+        let s = self.spacing;
+        self.graph
+            .vertices
+            .iter()
+            .chain(&self.extra)
+            .map(move |p| std::array::from_fn(|t| f64::from(p[t]) * s[t]))
     }
 
     fn point_count(&self) -> usize {
@@ -76,7 +85,7 @@ fn unit_step(p: [u32; 3], t: usize) -> [u32; 3] {
 
 /// Wavefront OBJ: `v x y z`, `l i j`, `f a b c d`, indices 1-based.
 pub(super) fn write_obj(out: &mut dyn Write, record: &SkeletonRecord) -> io::Result<()> {
-    let mesh = Mesh::new(record.graph);
+    let mesh = Mesh::new(record);
     writeln!(out, "# skeltrace skeleton ({} variant)", record.variant)?;
     for [x, y, z] in mesh.points() {
         writeln!(out, "v {x} {y} {z}")?;
@@ -92,7 +101,7 @@ pub(super) fn write_obj(out: &mut dyn Write, record: &SkeletonRecord) -> io::Res
 
 /// ASCII PLY with `vertex` (x, y, z), `edge` (vertex1, vertex2) and `face` elements.
 pub(super) fn write_ply(out: &mut dyn Write, record: &SkeletonRecord) -> io::Result<()> {
-    let mesh = Mesh::new(record.graph);
+    let mesh = Mesh::new(record);
     write!(
         out,
         "ply\nformat ascii 1.0\ncomment skeltrace skeleton ({} variant)\n\
@@ -118,7 +127,7 @@ pub(super) fn write_ply(out: &mut dyn Write, record: &SkeletonRecord) -> io::Res
 
 /// Legacy VTK ASCII `POLYDATA`: `POINTS`, then `LINES` and `POLYGONS` when non-empty.
 pub(super) fn write_vtk(out: &mut dyn Write, record: &SkeletonRecord) -> io::Result<()> {
-    let mesh = Mesh::new(record.graph);
+    let mesh = Mesh::new(record);
     write!(
         out,
         "# vtk DataFile Version 3.0\nskeltrace skeleton ({} variant)\nASCII\nDATASET POLYDATA\n\

@@ -1,5 +1,5 @@
 //! Skeleton writers, chosen by the output file's extension: `.json`, `.obj`, `.ply`, `.vtk`,
-//! `.npy` and `.png` (a picture); and [`write_volume_npy`] for test volumes.
+//! `.swc`, `.npy` and `.png` (a picture); and [`write_volume_npy`] for test volumes.
 //!
 //! Every writer writes to a temporary file in the destination's directory and renames it
 //! into place, so that an error never leaves a partial file behind.
@@ -8,11 +8,13 @@ mod json;
 mod mesh;
 mod npy;
 mod preview;
+mod swc;
 
-pub use npy::write_volume_npy;
+pub use npy::{skeleton_voxels, write_volume_npy};
 
 use crate::Error;
 use skeltrace_skel::graph::SkeletonGraph;
+use skeltrace_skel::Volume;
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
@@ -34,6 +36,12 @@ pub struct SkeletonRecord<'a> {
     pub mean_decenterness: f64,
     /// Named durations of the pipeline's steps, in seconds.
     pub timings: &'a [(&'a str, f64)],
+    /// Size of a voxel along x, y, z: the polygonal formats and SWC write voxel-corner
+    /// coordinates times it; JSON records it beside the corner coordinates.
+    pub spacing: [f64; 3],
+    /// The input volume, whose projections the `.png` preview draws under the skeleton
+    /// (the skeleton alone without it).
+    pub volume: Option<&'a Volume>,
 }
 
 /// Writes a skeleton, in the format named by the extension of `path`:
@@ -42,12 +50,16 @@ pub struct SkeletonRecord<'a> {
 /// - `.obj`: `v` lines, `l` lines (1-based), squares as `f` quads;
 /// - `.ply`: ASCII, `vertex`, `edge` and `face` elements;
 /// - `.vtk`: legacy ASCII `POLYDATA` with `POINTS`, `LINES` and `POLYGONS`;
+/// - `.swc`: the neuron-morphology format, one line per node with its parent, cycles cut
+///   by repeating a node (see below);
 /// - `.npy`: a `uint8` volume of the input's shape (C order of axes x, y, z), 1 in every
 ///   voxel whose closed cube contains a face of the skeleton, 0 elsewhere;
-/// - `.png`: a picture, three orthographic views of the edges and squares.
+/// - `.png`: a picture, three orthographic views of the edges and squares over the
+///   projections of the record's volume, each view naming its axes.
 ///
 /// The JSON object has the keys `format` (`"skeltrace-skeleton"`), `version` (1), `shape`,
-/// `vertices` (`[x, y, z]` corner coordinates), `edges` (`[i, j]` vertex indices), `squares`
+/// `spacing` (`[sx, sy, sz]`, the size of a voxel; added after the first release),
+/// `vertices` (`[x, y, z]` corner coordinates, integers: times `spacing` for positions), `edges` (`[i, j]` vertex indices), `squares`
 /// (`[x, y, z, axis]`: lowest corner and normal axis), `cubes`, `components`, `cycles`,
 /// `variant`, `timings_s` (step name to seconds) and `stats` (`endpoints`, `junctions`,
 /// `branches`, `squares`, `mean_decenterness`, from [`SkeletonGraph::endpoints`],
@@ -60,6 +72,7 @@ pub fn write_skeleton(path: impl AsRef<Path>, record: &SkeletonRecord) -> Result
             SkeletonFormat::Obj => mesh::write_obj,
             SkeletonFormat::Ply => mesh::write_ply,
             SkeletonFormat::Vtk => mesh::write_vtk,
+            SkeletonFormat::Swc => swc::write,
             SkeletonFormat::Npy => npy::write_skeleton_voxels,
             SkeletonFormat::Png => preview::write_png,
         };
@@ -77,6 +90,8 @@ pub enum SkeletonFormat {
     Ply,
     /// `.vtk`, legacy VTK `POLYDATA`.
     Vtk,
+    /// `.swc`, the neuron-morphology format.
+    Swc,
     /// `.npy`, a voxel volume.
     Npy,
     /// `.png`, a picture: three orthographic views.
@@ -92,6 +107,7 @@ impl SkeletonFormat {
             Some("obj") => Self::Obj,
             Some("ply") => Self::Ply,
             Some("vtk") => Self::Vtk,
+            Some("swc") => Self::Swc,
             Some("npy") => Self::Npy,
             Some("png") => Self::Png,
             _ => {

@@ -3,6 +3,7 @@
 use super::{write_atomically, SkeletonRecord};
 use crate::read::NPY_MAGIC;
 use crate::Error;
+use skeltrace_skel::graph::SkeletonGraph;
 use skeltrace_skel::Volume;
 use std::io::{self, Write};
 use std::path::Path;
@@ -18,29 +19,37 @@ pub fn write_volume_npy(path: impl AsRef<Path>, volume: &Volume) -> Result<(), E
     })
 }
 
-/// The skeleton as voxels: 1 in every voxel whose closed cube contains a skeleton face.
+/// The skeleton as voxels, x-fastest like [`Volume`]: `true` in every voxel whose closed
+/// cube contains a face of the skeleton (what a skeleton's `.npy` file holds).
 ///
 /// A face is contained in the cube of voxel `v` iff, on each axis `t`, the face's interval
 /// lies in `[v_t, v_t + 1]`. Each face contains a vertex and every vertex of the skeleton is
 /// one of its faces, so the marked voxels are those around the skeleton's vertices: for the
 /// corner `(i, j, k)`, the voxels `(i-1..=i, j-1..=j, k-1..=k)` clipped to the grid.
-pub(super) fn write_skeleton_voxels(
-    out: &mut dyn Write,
-    record: &SkeletonRecord,
-) -> io::Result<()> {
-    let shape = record.graph.shape;
+pub fn skeleton_voxels(graph: &SkeletonGraph) -> Vec<bool> {
+    let shape = graph.shape;
     let [sx, sy, sz] = shape;
     let mut marked = vec![false; sx * sy * sz];
-    for &corner in &record.graph.vertices {
+    for &corner in &graph.vertices {
         for [x, y, z] in voxels_around(corner, shape) {
             marked[x + sx * (y + sy * z)] = true;
         }
     }
-    write_u8_array(out, shape, |x, y, z| marked[x + sx * (y + sy * z)])
+    marked
+}
+
+/// Writes [`skeleton_voxels`] as a `uint8` array.
+pub(super) fn write_skeleton_voxels(
+    out: &mut dyn Write,
+    record: &SkeletonRecord,
+) -> io::Result<()> {
+    let [sx, sy, _] = record.graph.shape;
+    let marked = skeleton_voxels(record.graph);
+    write_u8_array(out, record.graph.shape, |x, y, z| marked[x + sx * (y + sy * z)])
 }
 
 /// The voxels whose cube contains the grid corner `c`, clipped to the grid.
-fn voxels_around(c: [u32; 3], shape: [usize; 3]) -> impl Iterator<Item = [usize; 3]> {
+pub(super) fn voxels_around(c: [u32; 3], shape: [usize; 3]) -> impl Iterator<Item = [usize; 3]> {
     let range = move |t: usize| {
         let c = c[t] as usize;
         c.saturating_sub(1)..(c + 1).min(shape[t])

@@ -2,9 +2,13 @@
 //!
 //! Three orthographic views side by side, each inside the outline of the volume's grid:
 //! looking down z (x to the right, y up), looking down x (z to the right, y up) and looking
-//! down y (x to the right, z up). Edges are drawn in dark red over squares in light blue.
+//! down y (x to the right, z up), each with its two axes named. Edges are drawn in dark red
+//! over squares in light blue, over the projection of the object (the voxels of S seen
+//! along the view's axis) in light grey, so that one can see whether the skeleton is
+//! centred.
 
 use super::SkeletonRecord;
+use skeltrace_skel::Volume;
 use std::io::{self, Write};
 
 /// Pixels along the longest axis of the grid, in each view.
@@ -14,6 +18,14 @@ const MARGIN: usize = 12;
 const BACKGROUND: [u8; 3] = [255, 255, 255];
 const OUTLINE: [u8; 3] = [190, 190, 190];
 const SQUARE: [u8; 3] = [150, 190, 240];
+pub(crate) const OBJECT: [u8; 3] = [222, 222, 222];
+const LABEL: [u8; 3] = [90, 90, 90];
+/// 5×7 glyphs of the axis names x, y, z, one row per byte (bit 4 is the left column).
+const GLYPHS: [[u8; 7]; 3] = [
+    [0b00000, 0b00000, 0b10001, 0b01010, 0b00100, 0b01010, 0b10001],
+    [0b00000, 0b10001, 0b10001, 0b01111, 0b00001, 0b10001, 0b01110],
+    [0b00000, 0b00000, 0b11111, 0b00010, 0b00100, 0b01000, 0b11111],
+];
 pub(crate) const EDGE: [u8; 3] = [170, 20, 20];
 /// (horizontal axis, vertical axis) of each view.
 pub(crate) const VIEWS: [(usize, usize); 3] = [(0, 1), (2, 1), (0, 2)];
@@ -59,6 +71,65 @@ impl Canvas {
         }
     }
 
+    /// Fills the projection, in view `view`, of every voxel of `volume` in light grey.
+    fn object(&mut self, view: usize, volume: &Volume) {
+        let (h, v) = VIEWS[view];
+        let [sx, sy, sz] = volume.shape();
+        let mut seen = vec![false; self.shape[h] * self.shape[v]];
+        for z in 0..sz {
+            for y in 0..sy {
+                for x in 0..sx {
+                    if volume.data()[volume.index(x, y, z)] {
+                        let p = [x, y, z];
+                        seen[p[h] + self.shape[h] * p[v]] = true;
+                    }
+                }
+            }
+        }
+        for (i, _) in seen.iter().enumerate().filter(|(_, &s)| s) {
+            let (a, b) = (i % self.shape[h], i / self.shape[h]);
+            let mut lo = [0.0; 3];
+            lo[h] = a as f64;
+            lo[v] = b as f64;
+            let mut hi = lo;
+            hi[h] += 1.0;
+            hi[v] += 1.0;
+            let (p, q) = (self.project(view, lo), self.project(view, hi));
+            // The far edges belong to the next voxel: fill up to one pixel before them.
+            let q = (q.0.saturating_sub(1).max(p.0), (q.1 + 1).min(p.1));
+            self.fill(p, q, OBJECT);
+        }
+    }
+
+    /// Names the view's axes: the horizontal one below the view's middle, the vertical one
+    /// left of it.
+    fn labels(&mut self, view: usize) {
+        let (h, v) = VIEWS[view];
+        let mut mid = [0.0; 3];
+        mid[h] = self.shape[h] as f64 / 2.0;
+        let (x, _) = self.project(view, mid);
+        self.glyph(h, (x.saturating_sub(2), MARGIN + VIEW + 3));
+        let mut mid = [0.0; 3];
+        mid[v] = self.shape[v] as f64 / 2.0;
+        let (x0, y) = self.project(view, mid);
+        self.glyph(v, (x0.saturating_sub(9), y.saturating_sub(3)));
+    }
+
+    /// Draws the name of `axis` with its top left corner at `at`.
+    fn glyph(&mut self, axis: usize, (x0, y0): (usize, usize)) {
+        for (dy, row) in GLYPHS[axis].iter().enumerate() {
+            for dx in 0..5 {
+                if row >> (4 - dx) & 1 != 0 {
+                    let (x, y) = (x0 + dx, y0 + dy);
+                    if x < self.width && y < self.height {
+                        let i = 3 * (y * self.width + x);
+                        self.pixels[i..i + 3].copy_from_slice(&LABEL);
+                    }
+                }
+            }
+        }
+    }
+
     fn outline(&mut self, view: usize) {
         let (h, v) = VIEWS[view];
         let mut far = [0.0; 3];
@@ -99,7 +170,11 @@ pub(super) fn write_png(out: &mut dyn Write, record: &SkeletonRecord) -> io::Res
     let mut canvas = Canvas::new(graph.shape);
     let corner = |p: [u32; 3]| p.map(f64::from);
     for view in 0..3 {
+        if let Some(volume) = record.volume.filter(|v| v.shape() == graph.shape) {
+            canvas.object(view, volume);
+        }
         canvas.outline(view);
+        canvas.labels(view);
         for &(anchor, axis) in &graph.squares {
             let lo = corner(anchor);
             let mut hi = lo;
@@ -150,6 +225,8 @@ mod tests {
             cycles: 0,
             mean_decenterness: 0.0,
             timings: &[],
+            spacing: [1.0; 3],
+            volume: None,
         };
         let mut bytes = Vec::new();
         write_png(&mut bytes, &record).unwrap();
