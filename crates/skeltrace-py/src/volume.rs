@@ -7,7 +7,7 @@
 
 use numpy::ndarray::{ArrayView3, Axis};
 use numpy::{Element, PyReadonlyArray3, PyUntypedArray, PyUntypedArrayMethods};
-use pyo3::exceptions::{PyTypeError, PyValueError};
+use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use rayon::prelude::*;
 use skeltrace_io::Cut;
@@ -55,7 +55,7 @@ pub(crate) fn from_array(
             return Ok(volume);
         }
     }
-    Err(PyTypeError::new_err(format!(
+    Err(PyValueError::new_err(format!(
         "unsupported data type {} (supported: bool, int8/16/32/64, uint8/16/32/64, \
          float32/64)",
         dtype.str()?

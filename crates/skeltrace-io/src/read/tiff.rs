@@ -1,5 +1,6 @@
 //! Multi-page TIFF stacks (microscopy): one greyscale page per z, all of one size, read
-//! with the `tiff` crate (uncompressed, LZW, Deflate and PackBits pages). Voxel `(x, y, z)`
+//! with the `tiff` crate (uncompressed, PackBits, LZW and Deflate pages; the Python tests
+//! cover uncompressed and Deflate stacks written by tifffile). Voxel `(x, y, z)`
 //! is column x of row y of page z.
 //!
 //! Spacing: x and y from the first page's `XResolution` and `YResolution` (pixels per
@@ -127,8 +128,11 @@ fn spacing(decoder: &mut Decoder<BufReader<File>>) -> Option<[f64; 3]> {
     let mut tag = |t: Tag| decoder.find_tag(t).ok().flatten();
     let unit = tag(Tag::ResolutionUnit).and_then(|v| v.into_u16().ok());
     let per_unit = |v: Option<Value>| {
-        v.and_then(|v| v.into_f64().ok())
-            .filter(|r| r.is_finite() && *r > 0.0)
+        let r = match v? {
+            Value::Rational(n, d) => f64::from(n) / f64::from(d),
+            other => other.into_f64().ok()?,
+        };
+        (r.is_finite() && r > 0.0).then_some(r)
     };
     let xy = match unit {
         Some(1) | Some(3) => per_unit(tag(Tag::XResolution)).zip(per_unit(tag(Tag::YResolution))),
@@ -161,6 +165,9 @@ fn imagej_spacing(description: &str) -> Option<f64> {
 /// A decoder error: reading failures as such, everything else a header error of the file.
 fn tiff_error(path: &Path, error: TiffError) -> Error {
     match error {
+        TiffError::IoError(error) if error.kind() == std::io::ErrorKind::UnexpectedEof => {
+            header_error(path, "TIFF", "the file ends inside a directory or a page")
+        }
         TiffError::IoError(error) => Error::Read {
             path: path.to_path_buf(),
             error,
