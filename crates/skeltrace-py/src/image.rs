@@ -20,6 +20,11 @@ use std::ops::ControlFlow;
 use std::path::PathBuf;
 use std::time::Duration;
 
+/// Camera samples per pass at most, an eighth of the command line's passes: with two
+/// threads, a Ctrl-C waits for at most about a pass, a fraction of a second in release
+/// builds.
+const INTERRUPTIBLE_PASS_SAMPLES: u64 = 1 << 19;
+
 /// Renders a Mitsuba 3 scene, as ``skeltrace render`` does.
 ///
 /// Parameters
@@ -120,8 +125,11 @@ pub(crate) fn render<'py>(
     let mut settings = RenderSettings::new(budget);
     settings.seed = seed;
     let crop = camera.film.crop;
-    settings.spp_per_pass =
-        settings.pass_size(u64::from(crop.width) * u64::from(crop.height), None);
+    let pixels = u64::from(crop.width) * u64::from(crop.height);
+    // Ctrl-C stops a render between tiles of a pass; smaller passes than the command
+    // line's bound that wait (the image does not depend on the passes).
+    let cap = (INTERRUPTIBLE_PASS_SAMPLES / pixels.max(1)).max(1) as u32;
+    settings.spp_per_pass = settings.pass_size(pixels, None).min(cap);
     let needed = peak_memory_estimate(camera, &settings);
     if let Some(available) = mem_available().filter(|&a| needed > a) {
         let (width, height) = camera.film.image_size();

@@ -47,8 +47,8 @@ fn voxel_array<T: numpy::Element>(
 /// Examples
 /// --------
 /// >>> import numpy as np, skeltrace
-/// >>> skeltrace.distance_l1(np.ones((5, 1, 1), bool))[:, 0, 0]
-/// array([1, 2, 3, 2, 1], dtype=uint16)
+/// >>> skeltrace.distance_l1(np.ones((7, 5, 5), bool))[:, 2, 2]
+/// array([1, 2, 3, 3, 3, 2, 1], dtype=uint16)
 #[pyfunction]
 #[pyo3(signature = (volume, *, threshold = None))]
 pub(crate) fn distance_l1<'py>(
@@ -80,8 +80,8 @@ pub(crate) fn distance_l1<'py>(
 /// Examples
 /// --------
 /// >>> import numpy as np, skeltrace
-/// >>> skeltrace.opening_l1(np.ones((5, 1, 1), bool))[:, 0, 0]
-/// array([1, 1, 1, 1, 1], dtype=uint16)
+/// >>> skeltrace.opening_l1(np.ones((7, 5, 5), bool))[:, 2, 2]
+/// array([3, 3, 3, 3, 3, 3, 3], dtype=uint16)
 #[pyfunction]
 #[pyo3(signature = (volume, *, threshold = None))]
 pub(crate) fn opening_l1<'py>(
