@@ -106,7 +106,12 @@ fn parse_spacing(s: &str) -> Result<[f64; 3], String> {
     let error = || format!("{s:?}: expected three positive numbers SX,SY,SZ");
     let values: Vec<f64> = s
         .split(',')
-        .map(|v| v.trim().parse::<f64>().ok().filter(|v| v.is_finite() && *v > 0.0))
+        .map(|v| {
+            v.trim()
+                .parse::<f64>()
+                .ok()
+                .filter(|v| v.is_finite() && *v > 0.0)
+        })
         .collect::<Option<_>>()
         .ok_or_else(error)?;
     values.try_into().map_err(|_| error())

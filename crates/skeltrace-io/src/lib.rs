@@ -49,5 +49,9 @@ mod write;
 
 pub use dtype::{Cut, Dtype, Endian, Scalar};
 pub use error::{Bytes, Error};
-pub use read::{mem_available, read_volume, read_volume_file, Order, RawSpec, ReadOptions, VolumeFile};
-pub use write::{skeleton_voxels, write_skeleton, write_volume_npy, SkeletonFormat, SkeletonRecord};
+pub use read::{
+    mem_available, read_volume, read_volume_file, Order, RawSpec, ReadOptions, VolumeFile,
+};
+pub use write::{
+    skeleton_voxels, write_skeleton, write_volume_npy, SkeletonFormat, SkeletonRecord,
+};

@@ -5,7 +5,9 @@
 use flate2::write::{GzEncoder, ZlibEncoder};
 use flate2::Compression;
 use proptest::prelude::*;
-use skeltrace_io::{read_volume, Dtype, Endian, Error, Order, RawSpec, ReadOptions, Scalar};
+use skeltrace_io::{
+    read_volume, read_volume_file, Dtype, Endian, Error, Order, RawSpec, ReadOptions, Scalar,
+};
 use skeltrace_skel::Volume;
 use std::io::{Read, Write};
 use std::path::Path;
@@ -211,6 +213,67 @@ fn nrrd_bytes(vals: &Values, endian: Endian, encoding: &str) -> Vec<u8> {
     out
 }
 
+/// NIfTI-1 datatype codes (nifti1.h).
+fn nifti_code(s: Scalar) -> i16 {
+    match s {
+        Scalar::U8 => 2,
+        Scalar::I16 => 4,
+        Scalar::I32 => 8,
+        Scalar::F32 => 16,
+        Scalar::F64 => 64,
+        Scalar::I8 => 256,
+        Scalar::U16 => 512,
+        Scalar::U32 => 768,
+        Scalar::I64 => 1024,
+        Scalar::U64 => 1280,
+        _ => unreachable!("NIfTI has no bool"),
+    }
+}
+
+/// A single-file NIfTI-1 image: the 348-byte header (fields at the offsets of nifti1.h),
+/// four bytes of empty extension flag, then the data at vox_offset 352.
+fn nifti_bytes(vals: &Values, endian: Endian, spacing: [f32; 3]) -> Vec<u8> {
+    let mut h = vec![0u8; 348];
+    let put =
+        |h: &mut Vec<u8>, at: usize, bytes: &[u8]| h[at..at + bytes.len()].copy_from_slice(bytes);
+    let i16b = |v: i16| match endian {
+        Endian::Little => v.to_le_bytes(),
+        Endian::Big => v.to_be_bytes(),
+    };
+    let f32b = |v: f32| match endian {
+        Endian::Little => v.to_le_bytes(),
+        Endian::Big => v.to_be_bytes(),
+    };
+    let i32b = match endian {
+        Endian::Little => 348i32.to_le_bytes(),
+        Endian::Big => 348i32.to_be_bytes(),
+    };
+    put(&mut h, 0, &i32b);
+    let dims = [
+        3,
+        vals.shape[0] as i16,
+        vals.shape[1] as i16,
+        vals.shape[2] as i16,
+        1,
+        1,
+        1,
+        1,
+    ];
+    for (k, d) in dims.iter().enumerate() {
+        put(&mut h, 40 + 2 * k, &i16b(*d));
+    }
+    put(&mut h, 70, &i16b(nifti_code(vals.scalar)));
+    put(&mut h, 72, &i16b(8 * vals.scalar.size() as i16));
+    for (k, s) in [1.0, spacing[0], spacing[1], spacing[2]].iter().enumerate() {
+        put(&mut h, 76 + 4 * k, &f32b(*s));
+    }
+    put(&mut h, 108, &f32b(352.0));
+    put(&mut h, 344, b"n+1\0");
+    h.extend([0; 4]);
+    h.extend(vals.bytes(endian, Order::XFastest));
+    h
+}
+
 // ---------------------------------------------------------------- round trips
 
 const THRESHOLDS: [Option<f64>; 6] = [None, Some(-1.5), Some(0.0), Some(0.5), Some(1.0), Some(2.5)];
@@ -277,6 +340,23 @@ proptest! {
         let vals = Values::random(shape, Scalar::ALL[s], seed);
         let options = ReadOptions { threshold: THRESHOLDS[t], ..Default::default() };
         check_round_trip("a.nrrd", &nrrd_bytes(&vals, endian, encoding), &vals, options)?;
+    }
+
+    #[test]
+    fn nifti_round_trips_with_its_spacing(shape in shape(), s in 1..Scalar::ALL.len(),
+                                          endian in endian(), gz: bool,
+                                          t in 0..THRESHOLDS.len(), seed: u64) {
+        let vals = Values::random(shape, Scalar::ALL[s], seed);
+        let options = ReadOptions { threshold: THRESHOLDS[t], ..Default::default() };
+        let bytes = nifti_bytes(&vals, endian, [0.5, 1.25, 3.0]);
+        let (name, bytes) = if gz { ("a.nii.gz", gzip(&bytes)) } else { ("a.nii", bytes) };
+        check_round_trip(name, &bytes, &vals, options)?;
+        let dir = scratch("nii-spacing");
+        std::fs::write(dir.join(name), &bytes).unwrap();
+        if let Ok(file) = read_volume_file(dir.join(name), &options) {
+            prop_assert_eq!(file.spacing, Some([0.5, 1.25, 3.0]));
+        }
+        std::fs::remove_dir_all(dir).unwrap();
     }
 
     #[test]
@@ -910,6 +990,8 @@ fn valid_file(format: usize, vals: &Values) -> (&'static str, Vec<u8>, Option<Ra
         4 => ("a.pgm", pgm_bytes(vals), None),
         5 => ("a.nrrd", nrrd_bytes(vals, little, "raw"), None),
         6 => ("a.nrrd", nrrd_bytes(vals, little, "gzip"), None),
+        8 => ("a.nii", nifti_bytes(vals, Endian::Big, [1.0; 3]), None),
+        9 => ("a.nii.gz", gzip(&nifti_bytes(vals, little, [1.0; 3])), None),
         _ => {
             let dtype = Dtype {
                 scalar: vals.scalar,
@@ -936,12 +1018,12 @@ proptest! {
     /// file; never a panic, and never an allocation beyond the memory limit.
     #[test]
     fn corrupted_files_give_an_error_naming_the_file_never_a_panic(
-        format in 0usize..8, shape in shape(), seed: u64, m in mutation()
+        format in 0usize..10, shape in shape(), seed: u64, m in mutation()
     ) {
         // PGM holds u8 or u16, DGtal u8; NRRD has no bool.
         let scalar = match format {
             2..=4 => Scalar::U8,
-            5 | 6 => Scalar::I16,
+            5 | 6 | 8 | 9 => Scalar::I16,
             _ => Scalar::F32,
         };
         let vals = Values::random(shape, scalar, seed);

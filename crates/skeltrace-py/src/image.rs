@@ -202,7 +202,10 @@ fn image_argument(arg: &Bound<'_, PyAny>, name: &str) -> PyResult<RgbImage> {
     if let Ok(array) = arg.extract::<PyReadonlyArray3<f64>>() {
         return from_array(array.as_array().mapv(|v| v as f32).view(), name);
     }
-    if arg.cast::<numpy::PyUntypedArray>().is_ok_and(|a| a.ndim() != 3) {
+    if arg
+        .cast::<numpy::PyUntypedArray>()
+        .is_ok_and(|a| a.ndim() != 3)
+    {
         return Err(PyValueError::new_err(format!(
             "{name}: expected an (H, W, 3) array of float32 or float64"
         )));
@@ -268,6 +271,9 @@ pub(crate) fn compare<'py>(
     let out = PyDict::new(py);
     out.set_item("mse", metrics::mse(&a.data, &b.data).map_err(size)?)?;
     out.set_item("relmse", metrics::rel_mse(&a.data, &b.data).map_err(size)?)?;
-    out.set_item("srgb8_mse", metrics::srgb8_mse(&a.data, &b.data).map_err(size)?)?;
+    out.set_item(
+        "srgb8_mse",
+        metrics::srgb8_mse(&a.data, &b.data).map_err(size)?,
+    )?;
     Ok(out)
 }

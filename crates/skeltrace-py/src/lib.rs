@@ -69,7 +69,10 @@ pub(crate) fn interruptible<T: Send>(
 #[pymodule]
 fn _skeltrace(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
-    m.add("VARIANTS", skeltrace_skel::Variant::ALL.map(|v| v.name()).to_vec())?;
+    m.add(
+        "VARIANTS",
+        skeltrace_skel::Variant::ALL.map(|v| v.name()).to_vec(),
+    )?;
     m.add("DEFAULT_VARIANT", skeltrace_skel::Variant::default().name())?;
     m.add("INFINITE", maps::INFINITE)?;
     m.add("ABSENT", maps::ABSENT)?;

@@ -151,7 +151,12 @@ pub(crate) fn collapse_dates<'py>(
             let complex = CubicalComplex::from_volume(&volume);
             let dates = Dates::new(&x, DateSelection::ALL);
             let mut w = CubicalComplex::empty(volume.shape());
-            let fraction = |f: f64| progress(skeltrace_skel::Progress { stage: "collapse", fraction: f });
+            let fraction = |f: f64| {
+                progress(skeltrace_skel::Progress {
+                    stage: "collapse",
+                    fraction: f,
+                })
+            };
             let options = CollapseOptions {
                 dates: Some(&dates),
                 progress: Some(&fraction),

@@ -173,10 +173,8 @@ impl Skeleton {
     fn vertices<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
         let s = self.spacing;
         let n = self.graph.vertices.len();
-        Array2::from_shape_fn((n, 3), |(i, t)| {
-            f64::from(self.graph.vertices[i][t]) * s[t]
-        })
-        .into_pyarray(py)
+        Array2::from_shape_fn((n, 3), |(i, t)| f64::from(self.graph.vertices[i][t]) * s[t])
+            .into_pyarray(py)
     }
 
     #[getter]
@@ -313,7 +311,12 @@ impl Skeleton {
     /// OSError
     ///     When the file cannot be written (nothing is left behind).
     #[pyo3(signature = (path, volume = None))]
-    fn save(&self, py: Python<'_>, path: PathBuf, volume: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
+    fn save(
+        &self,
+        py: Python<'_>,
+        path: PathBuf,
+        volume: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
         let volume: Option<Volume> = match volume {
             Some(v) => Some(crate::volume::from_array(py, v, None)?),
             None => None,

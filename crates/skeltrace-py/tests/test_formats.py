@@ -211,7 +211,9 @@ def read_png(path):
     stride = 3 * width
     rows, prev = [], bytearray(stride)
     for y in range(height):
-        kind, line = raw[y * (stride + 1)], bytearray(raw[y * (stride + 1) + 1 : (y + 1) * (stride + 1)])
+        kind, line = raw[y * (stride + 1)], bytearray(
+            raw[y * (stride + 1) + 1 : (y + 1) * (stride + 1)]
+        )
         for i in range(stride):
             left = line[i - 3] if i >= 3 else 0
             up, ul = prev[i], prev[i - 3] if i >= 3 else 0
@@ -294,11 +296,19 @@ def test09_bad_arguments_and_missing_files_raise_their_exception(tmp_path):
         (MemoryError, lambda: read_limited(tmp_path, volume), "needs about"),
         (ValueError, lambda: skeltrace.read_volume(tmp_path / "r.bin", shape=(2, 2, 2)), "dtype"),
         (ValueError, lambda: skeltrace.skeletonize(volume).save(tmp_path / "s.stl"), "s.stl"),
-        (FileNotFoundError, lambda: skeltrace.skeletonize(volume).save(tmp_path / "no/s.json"), "s.json"),
+        (
+            FileNotFoundError,
+            lambda: skeltrace.skeletonize(volume).save(tmp_path / "no/s.json"),
+            "s.json",
+        ),
         (ValueError, lambda: skeltrace.render("cornell", spp=0), "spp"),
         (ValueError, lambda: skeltrace.render("cornell", accel="fastest"), "fastest"),
         (ValueError, lambda: skeltrace.compare(np.zeros((2, 2, 3)), np.zeros((2, 3, 3))), "size"),
-        (FileNotFoundError, lambda: skeltrace.compare(tmp_path / "a.exr", tmp_path / "b.exr"), "a.exr"),
+        (
+            FileNotFoundError,
+            lambda: skeltrace.compare(tmp_path / "a.exr", tmp_path / "b.exr"),
+            "a.exr",
+        ),
     ]
     for k, (exception, call, word) in enumerate(cases):
         with pytest.raises(exception) as error:

@@ -9,7 +9,20 @@ import skeltrace
 
 def test01_render_equals_the_command_line(cli, tmp_path):
     out = tmp_path / "cli.exr"
-    cli("render", "cornell", "-o", out, "--spp", "3", "--seed", "5", "-D", "resx=24", "-D", "resy=16")
+    cli(
+        "render",
+        "cornell",
+        "-o",
+        out,
+        "--spp",
+        "3",
+        "--seed",
+        "5",
+        "-D",
+        "resx=24",
+        "-D",
+        "resy=16",
+    )
     image, info = skeltrace.render("cornell", spp=3, seed=5, defines={"resx": "24", "resy": "16"})
     assert image.shape == (16, 24, 3) and image.dtype == np.float32
     assert skeltrace.compare(image, out) == {"mse": 0.0, "relmse": 0.0, "srgb8_mse": 0.0}
@@ -33,8 +46,20 @@ def test03_compare_prints_what_the_command_line_prints(cli, tmp_path):
     a, _ = skeltrace.render("cornell", spp=1, seed=1, defines={"resx": "16", "resy": "16"})
     b, _ = skeltrace.render("cornell", spp=1, seed=2, defines={"resx": "16", "resy": "16"})
     for name, image in [("a", a), ("b", b)]:
-        cli("render", "cornell", "-o", tmp_path / f"{name}.exr", "--spp", "1",
-            "--seed", "1" if name == "a" else "2", "-D", "resx=16", "-D", "resy=16")
+        cli(
+            "render",
+            "cornell",
+            "-o",
+            tmp_path / f"{name}.exr",
+            "--spp",
+            "1",
+            "--seed",
+            "1" if name == "a" else "2",
+            "-D",
+            "resx=16",
+            "-D",
+            "resy=16",
+        )
     printed = cli("compare", tmp_path / "a.exr", tmp_path / "b.exr").stdout.split()
     metrics = dict(zip(printed[::2], map(float, printed[1::2])))
     ours = skeltrace.compare(a, b)

@@ -111,7 +111,10 @@ pub fn read_volume(path: impl AsRef<Path>, options: &ReadOptions) -> Result<Volu
 }
 
 /// [`read_volume`], with the voxel spacing the file records.
-pub fn read_volume_file(path: impl AsRef<Path>, options: &ReadOptions) -> Result<VolumeFile, Error> {
+pub fn read_volume_file(
+    path: impl AsRef<Path>,
+    options: &ReadOptions,
+) -> Result<VolumeFile, Error> {
     let path = path.as_ref();
     if options.threshold.is_some_and(f64::is_nan) {
         return Err(Error::Option {

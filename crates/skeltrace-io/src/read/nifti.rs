@@ -28,23 +28,28 @@ pub(super) fn open(path: &Path, input: BufReader<File>, compressed: bool) -> Res
         Box::new(input)
     };
     let mut header = [0u8; HEADER_BYTES];
-    input.read_exact(&mut header).map_err(|error| match error.kind() {
-        std::io::ErrorKind::UnexpectedEof => header_error(
-            path,
-            "header",
-            format!("the file ends before the {HEADER_BYTES} bytes of a NIfTI-1 header"),
-        ),
-        _ if compressed => Error::Decompress {
-            path: path.to_path_buf(),
-            error,
-        },
-        _ => Error::Read {
-            path: path.to_path_buf(),
-            error,
-        },
-    })?;
+    input
+        .read_exact(&mut header)
+        .map_err(|error| match error.kind() {
+            std::io::ErrorKind::UnexpectedEof => header_error(
+                path,
+                "header",
+                format!("the file ends before the {HEADER_BYTES} bytes of a NIfTI-1 header"),
+            ),
+            _ if compressed => Error::Decompress {
+                path: path.to_path_buf(),
+                error,
+            },
+            _ => Error::Read {
+                path: path.to_path_buf(),
+                error,
+            },
+        })?;
     let endian = byte_order(path, &header)?;
-    let h = Header { bytes: &header, endian };
+    let h = Header {
+        bytes: &header,
+        endian,
+    };
     let magic = &header[344..348];
     match magic {
         b"n+1\0" => {}
@@ -88,10 +93,12 @@ pub(super) fn open(path: &Path, input: BufReader<File>, compressed: bool) -> Res
     }
     // Skip the extensions between the header and the data.
     let skip = offset as u64 - HEADER_BYTES as u64;
-    let skipped = std::io::copy(&mut input.by_ref().take(skip), &mut std::io::sink())
-        .map_err(|error| Error::Read {
-            path: path.to_path_buf(),
-            error,
+    let skipped =
+        std::io::copy(&mut input.by_ref().take(skip), &mut std::io::sink()).map_err(|error| {
+            Error::Read {
+                path: path.to_path_buf(),
+                error,
+            }
         })?;
     if skipped < skip {
         return Err(header_error(
@@ -219,7 +226,10 @@ fn scalar(path: &Path, h: &Header) -> Result<Scalar, Error> {
         return Err(header_error(
             path,
             "bitpix",
-            format!("{bitpix}, expected {} for datatype {code}", 8 * scalar.size()),
+            format!(
+                "{bitpix}, expected {} for datatype {code}",
+                8 * scalar.size()
+            ),
         ));
     }
     Ok(scalar)

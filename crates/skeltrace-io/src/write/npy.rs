@@ -45,7 +45,9 @@ pub(super) fn write_skeleton_voxels(
 ) -> io::Result<()> {
     let [sx, sy, _] = record.graph.shape;
     let marked = skeleton_voxels(record.graph);
-    write_u8_array(out, record.graph.shape, |x, y, z| marked[x + sx * (y + sy * z)])
+    write_u8_array(out, record.graph.shape, |x, y, z| {
+        marked[x + sx * (y + sy * z)]
+    })
 }
 
 /// The voxels whose cube contains the grid corner `c`, clipped to the grid.

@@ -22,9 +22,15 @@ pub(crate) const OBJECT: [u8; 3] = [222, 222, 222];
 const LABEL: [u8; 3] = [90, 90, 90];
 /// 5×7 glyphs of the axis names x, y, z, one row per byte (bit 4 is the left column).
 const GLYPHS: [[u8; 7]; 3] = [
-    [0b00000, 0b00000, 0b10001, 0b01010, 0b00100, 0b01010, 0b10001],
-    [0b00000, 0b10001, 0b10001, 0b01111, 0b00001, 0b10001, 0b01110],
-    [0b00000, 0b00000, 0b11111, 0b00010, 0b00100, 0b01000, 0b11111],
+    [
+        0b00000, 0b00000, 0b10001, 0b01010, 0b00100, 0b01010, 0b10001,
+    ],
+    [
+        0b00000, 0b10001, 0b10001, 0b01010, 0b00100, 0b00100, 0b00100,
+    ],
+    [
+        0b00000, 0b00000, 0b11111, 0b00010, 0b00100, 0b01000, 0b11111,
+    ],
 ];
 pub(crate) const EDGE: [u8; 3] = [170, 20, 20];
 /// (horizontal axis, vertical axis) of each view.

@@ -35,7 +35,11 @@ pub(super) fn write(out: &mut dyn Write, record: &SkeletonRecord) -> io::Result<
         record.cycles
     )?;
     if !g.squares.is_empty() {
-        writeln!(out, "# {} squares left out (SWC holds lines only)", g.squares.len())?;
+        writeln!(
+            out,
+            "# {} squares left out (SWC holds lines only)",
+            g.squares.len()
+        )?;
     }
     writeln!(out, "# id type x y z radius parent")?;
     let s = record.spacing;
@@ -45,7 +49,11 @@ pub(super) fn write(out: &mut dyn Write, record: &SkeletonRecord) -> io::Result<
         let p = g.vertices[v as usize];
         let [x, y, z] = std::array::from_fn::<f64, 3, _>(|t| f64::from(p[t]) * s[t]);
         let parent = parent.map_or(-1, |p| p as i64);
-        writeln!(out, "{next_id} 0 {x} {y} {z} {} {parent}", radius[v as usize])?;
+        writeln!(
+            out,
+            "{next_id} 0 {x} {y} {z} {} {parent}",
+            radius[v as usize]
+        )?;
         Ok(next_id)
     };
     // Adjacency with edge indices, so that each edge is written once.

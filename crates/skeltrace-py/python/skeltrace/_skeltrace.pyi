@@ -22,40 +22,53 @@ class Skeleton:
     @property
     def vertices(self) -> npt.NDArray[np.float64]:
         """(N, 3) voxel-corner coordinates times the spacing."""
+
     @property
     def edges(self) -> npt.NDArray[np.int64]:
         """(M, 2) vertex indices."""
+
     @property
     def squares(self) -> npt.NDArray[np.int64]:
         """(K, 4) lowest corner (x, y, z) and normal axis of each square left."""
+
     @property
     def branches(self) -> List[npt.NDArray[np.int64]]:
         """Vertex indices of each branch."""
+
     @property
     def components(self) -> int:
         """Connected components (b0)."""
+
     @property
     def cycles(self) -> int:
         """Independent cycles (b1)."""
+
     @property
     def stats(self) -> Dict[str, Union[int, float]]:
         """Counts and mean decenterness."""
+
     @property
     def timings(self) -> Dict[str, float]:
         """Seconds per pipeline stage."""
+
     @property
     def shape(self) -> Tuple[int, int, int]:
         """Shape of the input volume."""
+
     @property
     def spacing(self) -> _Spacing:
         """Voxel size used for `vertices`."""
+
     @property
     def variant(self) -> str:
         """The variant of Alg. 2 used."""
+
     def to_mask(self) -> npt.NDArray[np.uint8]:
         """(X, Y, Z) uint8 volume: 1 in the voxels whose cube holds a skeleton face."""
+
     def to_networkx(self) -> Any:
         """A networkx.Graph, nodes with attribute ``pos``."""
+
     def save(self, path: _Path, volume: Optional[npt.ArrayLike] = None) -> None:
         """Write in the format of the extension (.json .obj .ply .vtk .swc .npy .png)."""
 
