@@ -8,6 +8,9 @@ use pyo3::prelude::*;
 use skeltrace_io::{Dtype, Order, RawSpec, ReadOptions};
 use std::path::PathBuf;
 
+/// A voxel size `(sx, sy, sz)`.
+type Spacing = (f64, f64, f64);
+
 /// Reads a volume file, as ``skeltrace skeletonize`` does.
 ///
 /// Parameters
@@ -54,7 +57,7 @@ pub(crate) fn read_volume<'py>(
     dtype: Option<&str>,
     order: Option<&str>,
     memory_limit: Option<u64>,
-) -> PyResult<(Bound<'py, PyArray3<bool>>, Option<(f64, f64, f64)>)> {
+) -> PyResult<(Bound<'py, PyArray3<bool>>, Option<Spacing>)> {
     let raw = match (shape, dtype) {
         (Some(shape), Some(dtype)) => Some(RawSpec {
             shape,

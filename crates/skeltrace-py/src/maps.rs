@@ -94,6 +94,13 @@ pub(crate) fn opening_l1<'py>(
     Ok(voxel_array(py, volume.shape(), omega))
 }
 
+/// The birth, death and lifespan arrays of [`collapse_dates`].
+type DateArrays<'py> = (
+    Bound<'py, PyArray3<i32>>,
+    Bound<'py, PyArray3<i32>>,
+    Bound<'py, PyArray3<i32>>,
+);
+
 /// Birth, death and lifespan of every face in the free collapse of Ψ̂(S) (Def. 7-9).
 ///
 /// Runs ParDirCollapse(Ψ̂(S), ∅, +∞) (Alg. 1), the first pass of the ``"paper"`` variant,
@@ -126,11 +133,7 @@ pub(crate) fn collapse_dates<'py>(
     py: Python<'py>,
     volume: &Bound<'py, PyAny>,
     threshold: Option<f64>,
-) -> PyResult<(
-    Bound<'py, PyArray3<i32>>,
-    Bound<'py, PyArray3<i32>>,
-    Bound<'py, PyArray3<i32>>,
-)> {
+) -> PyResult<DateArrays<'py>> {
     let volume = crate::volume::from_array(py, volume, threshold)?;
     let [kx, ky, kz] = volume.shape().map(|n| 2 * n + 1);
     let points = (kx as u64) * (ky as u64) * (kz as u64);
@@ -166,13 +169,9 @@ pub(crate) fn collapse_dates<'py>(
             khalimsky(&complex, &dates, [kx, ky, kz])
         })
     })?;
-    let [birth, death, lifespan] =
-        result.ok_or_else(|| PyKeyboardInterrupt::new_err("collapse_dates was stopped"))?;
-    Ok((
-        birth.into_pyarray(py),
-        death.into_pyarray(py),
-        lifespan.into_pyarray(py),
-    ))
+    let dates = result.ok_or_else(|| PyKeyboardInterrupt::new_err("collapse_dates was stopped"))?;
+    let [birth, death, lifespan] = dates.map(|d| d.into_pyarray(py));
+    Ok((birth, death, lifespan))
 }
 
 /// The dates of the faces of `complex` on the Khalimsky grid of `dims` points.
