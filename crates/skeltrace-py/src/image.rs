@@ -72,9 +72,9 @@ const INTERRUPTIBLE_PASS_SAMPLES: u64 = 1 << 19;
 /// Examples
 /// --------
 /// >>> import skeltrace
-/// >>> image, info = skeltrace.render("cornell", spp=4)
-/// >>> image.shape[2], info["spp"]
-/// (3, 4)
+/// >>> image, info = skeltrace.render("cornell", spp=4, defines={"resx": "32", "resy": "24"})
+/// >>> image.shape, info["spp"]
+/// ((24, 32, 3), 4)
 #[pyfunction]
 #[pyo3(signature = (scene, *, spp = None, time = None, seed = 0, threads = None, defines = None, accel = None, lenient = false))]
 #[allow(clippy::too_many_arguments)]

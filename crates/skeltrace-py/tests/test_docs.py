@@ -6,7 +6,8 @@ import skeltrace
 
 
 def test01_docstring_examples_hold():
-    finder = doctest.DocTestFinder(exclude_empty=True)
+    # Not recursive: the module's functions are listed, each once.
+    finder = doctest.DocTestFinder(recurse=False, exclude_empty=True)
     runner = doctest.DocTestRunner(optionflags=doctest.NORMALIZE_WHITESPACE)
     objects = [skeltrace] + [getattr(skeltrace, name) for name in skeltrace.__all__]
     examples = 0
