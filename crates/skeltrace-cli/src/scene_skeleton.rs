@@ -3,9 +3,10 @@
 
 use crate::guiding::check_voxels;
 use crate::output::check_output_dir;
-use crate::render::{load, scene_stem};
+use crate::render::scene_stem;
 use anyhow::{bail, Context};
 use skeltrace_guide::{GuideOptions, SkeletonGuide};
+use skeltrace_render::job::load;
 use skeltrace_render::scene::SceneOptions;
 use std::io::Write;
 use std::path::{Path, PathBuf};
