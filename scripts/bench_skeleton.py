@@ -6,6 +6,10 @@ reading the input), the child's wall time and peak resident memory, the throughp
 voxels per second, and the ratios scikit-image / skeltrace.
 
     scripts/bench-skeleton [--sizes 128,256,512] [--variant paper] [--timeout 1800]
+                           [--repeat N] [--skip-skimage] [--native]
+
+With ``--native``, the build of scripts/build-native (target-cpu=native) runs too, in the
+same rounds, and the last column is the portable default build's time over the native one's.
 
 Child mode (used by the benchmark itself): ``bench_skeleton.py skimage VOLUME`` prints
 ``{"seconds": ..., "skeleton_voxels": ...}`` for scikit-image's skeletonize of VOLUME.
@@ -14,6 +18,7 @@ Child mode (used by the benchmark itself): ``bench_skeleton.py skimage VOLUME`` 
 import argparse
 import json
 import math
+import subprocess
 import sys
 import tempfile
 import time
@@ -57,6 +62,16 @@ def bench(args):
     import numpy as np
 
     binary = tools.build_cli()
+    native = None
+    if args.native:
+        built = subprocess.run(
+            [str(tools.ROOT / "scripts" / "build-native")],
+            cwd=tools.ROOT,
+            check=True,
+            stdout=subprocess.PIPE,
+            text=True,
+        )
+        native = tools.ROOT / built.stdout.strip().splitlines()[-1]
     sizes = [int(s) for s in args.sizes.split(",") if s]
     with tempfile.TemporaryDirectory(prefix="skeltrace-bench-") as tmp:
         inputs = []
@@ -70,11 +85,13 @@ def bench(args):
             f"{'Mvox/s':>7} | {'skimage s':>10} {'wall':>7} {'MiB':>7} {'Mvox/s':>7} | "
             f"{'time x':>6} {'mem x':>6}"
         )
+        if native:
+            header += f" | {'native s':>8} {'port/nat':>8}"
         print(f"variant {args.variant}; ratios are scikit-image / skeltrace")
         print(header)
         print("-" * len(header))
         for path in inputs:
-            print(row(binary, path, args), flush=True)
+            print(row(binary, native, path, args), flush=True)
 
 
 def mvox(voxels, seconds):
@@ -102,22 +119,28 @@ def fastest(a, b):
     return min(a, b, key=lambda run: (math.isnan(run[0]), run[0]))
 
 
-def row(binary, path, args):
-    """One table line: both tools on one volume, alternating for ``--repeat`` rounds; each
-    tool's fastest round counts (the machine is shared, and interference only slows)."""
+def row(binary, native, path, args):
+    """One table line: both tools (and the ``native`` build of skeltrace, unless None) on
+    one volume, alternating for ``--repeat`` rounds; each one's fastest round counts (the
+    machine is shared, and interference only slows)."""
     voxels = load(path).size
     nan = (float("nan"),) * 3
-    st, sk = nan, nan
+    st, sk, nat = nan, nan, nan
     for _ in range(args.repeat):
         st = fastest(st, timed_skeltrace(binary, path, args))
+        if native:
+            nat = fastest(nat, timed_skeltrace(native, path, args))
         if not args.skip_skimage:
             sk = fastest(sk, timed_skimage(path, args))
     (st_time, st_wall, st_rss), (sk_time, sk_wall, sk_rss) = st, sk
-    return (
+    line = (
         f"{path.name:<18} {voxels:>11} | {st_time:>11.3f} {st_wall:>7.2f} {st_rss:>7.0f} "
         f"{mvox(voxels, st_time):>7.2f} | {sk_time:>10.3f} {sk_wall:>7.2f} {sk_rss:>7.0f} "
         f"{mvox(voxels, sk_time):>7.2f} | {sk_time / st_time:>6.2f} {sk_rss / st_rss:>6.2f}"
     )
+    if native:
+        line += f" | {nat[0]:>8.3f} {st_time / nat[0]:>8.3f}"
+    return line
 
 
 def main():
@@ -131,6 +154,11 @@ def main():
     parser.add_argument("--skip-skimage", action="store_true", help="time skeltrace only")
     parser.add_argument(
         "--repeat", type=int, default=1, help="rounds per volume; the fastest of each tool counts"
+    )
+    parser.add_argument(
+        "--native",
+        action="store_true",
+        help="also time the build of scripts/build-native, against the portable default build",
     )
     bench(parser.parse_args())
 

@@ -5,13 +5,21 @@
 //!
 //! Embree's hit `(u, v)` weighs vertices 1 and 2 — the point is `(1 − u − v) v0 + u v1 +
 //! v v2` — which is the `(b1, b2)` convention of [`super::WatertightRay::intersect`].
+//!
+//! Embree picks its kernels (SSE, AVX, AVX2, AVX-512) at run time, at most those of the
+//! [`SimdLevel`] (its `max_isa`), and their boundary cases differ: its test `t ≤ tfar` is
+//! made before `t`'s last rounding, so some kernels report a hit at exactly `t_max`. The
+//! wrapper enforces the renderer's contract itself, `t` in `(0, t_max)` whatever the kernel:
+//! closest hits are checked after the query, and shadow rays reject such hits in a context
+//! filter, so that a farther-off blocker still counts.
 
 mod ffi;
 
 use super::analytic::AnalyticList;
-use super::{Accel, AccelError, Hit};
+use super::{Accel, AccelError, Hit, SimdLevel};
 use crate::geometry::{Geometry, Mesh, PrimitiveHit};
 use crate::math::{Ray, Vec2, Vec3};
+use std::ffi::CString;
 use std::sync::Arc;
 
 /// An Embree device and committed scene over all triangles, plus the analytic shapes.
@@ -28,13 +36,65 @@ unsafe impl Send for EmbreeAccel {}
 // SAFETY: as above.
 unsafe impl Sync for EmbreeAccel {}
 
+/// Whether a hit at `t` counts for a ray bounded by `t_max`: the contract of
+/// [`Accel`], `t` in `(0, t_max)`.
+#[inline(always)]
+fn within(t: f32, t_max: f32) -> bool {
+    t > 0.0 && t < t_max
+}
+
+/// The intersection context of a shadow ray: Embree's, then the ray's `t_max` for
+/// [`keep_within_t_max`] (which gets a pointer to the first field, hence `repr(C)`).
+#[repr(C)]
+struct OcclusionContext {
+    context: ffi::IntersectContext,
+    t_max: f32,
+}
+
+/// Embree's context filter for shadow rays: rejects candidate hits outside `(0, t_max)`.
+///
+/// # Safety
+/// Embree calls it with valid arguments, for queries given an [`OcclusionContext`].
+unsafe extern "C" fn keep_within_t_max(args: *const ffi::FilterFunctionNArguments) {
+    // SAFETY: Embree passes valid arguments for `n` rays; the context is the first field of
+    // the `OcclusionContext` that `EmbreeAccel::occluded` passed.
+    unsafe {
+        let args = &*args;
+        let t_max = (*args.context.cast::<OcclusionContext>()).t_max;
+        let n = args.n as usize;
+        for i in 0..n {
+            // The candidate's distance is in the ray's tfar while the filter runs.
+            if !within(*ffi::ray_n_tfar(args.ray, n, i), t_max) {
+                *args.valid.add(i) = 0;
+            }
+        }
+    }
+}
+
+/// Embree's name of the highest instruction set of `level` (`max_isa`).
+fn embree_isa(level: SimdLevel) -> &'static str {
+    match level {
+        SimdLevel::Baseline => "sse4.2",
+        SimdLevel::Avx2 => "avx2",
+        SimdLevel::Avx512 => "avx512",
+    }
+}
+
 impl EmbreeAccel {
-    /// Builds the structure over `shapes`, indexed as in the scene; fails with Embree's
+    /// Builds the structure over `shapes`, indexed as in the scene, with Embree's kernels of
+    /// at most [`SimdLevel::selected`]; fails for a bad `SKELTRACE_SIMD`, and with Embree's
     /// error code when the library cannot create the device or build the scene (an
     /// unsupported CPU, out of memory).
     pub fn new(shapes: &[Arc<Geometry>]) -> Result<Self, AccelError> {
-        // SAFETY: a null configuration string selects the defaults.
-        let device = unsafe { ffi::rtcNewDevice(std::ptr::null()) };
+        Self::with_max_isa(shapes, embree_isa(SimdLevel::selected()?))
+    }
+
+    /// [`EmbreeAccel::new`] with Embree's kernels of at most `max_isa` (Embree's names:
+    /// `sse2`, `sse4.2`, `avx`, `avx2`, `avx512`).
+    fn with_max_isa(shapes: &[Arc<Geometry>], max_isa: &str) -> Result<Self, AccelError> {
+        let config = CString::new(format!("max_isa={max_isa}")).expect("no NUL in ISA names");
+        // SAFETY: `config` is a NUL-terminated configuration string.
+        let device = unsafe { ffi::rtcNewDevice(config.as_ptr()) };
         if device.is_null() {
             // SAFETY: a null device asks for the error of the failed rtcNewDevice.
             let code = unsafe { ffi::rtcGetDeviceError(std::ptr::null_mut()) };
@@ -57,7 +117,8 @@ impl EmbreeAccel {
         }
         // SAFETY: `scene` is valid (checked above).
         unsafe {
-            ffi::rtcSetSceneFlags(accel.scene, ffi::SCENE_FLAG_ROBUST);
+            let flags = ffi::SCENE_FLAG_ROBUST | ffi::SCENE_FLAG_CONTEXT_FILTER_FUNCTION;
+            ffi::rtcSetSceneFlags(accel.scene, flags);
             ffi::rtcSetSceneBuildQuality(accel.scene, ffi::BUILD_QUALITY_HIGH);
         }
         for (s, g) in shapes.iter().enumerate() {
@@ -151,11 +212,12 @@ impl EmbreeAccel {
         }
     }
 
-    /// Embree's ray for `ray`, or `None` if no `t` can be in `(0, t_max)`. Embree accepts
-    /// hits with `t <= tfar`, so `tfar` is the float just below `t_max`. A ray whose origin
-    /// or direction has a NaN or a component beyond Embree's `FLT_LARGE` (a degenerate or
-    /// absurd camera) hits nothing, as with the other backends: Debian's Embree aborts the
-    /// process on such a ray (its `RayK::valid` assertion).
+    /// Embree's ray for `ray`, or `None` if no `t` can be in `(0, t_max)`. `tfar` is
+    /// `t_max`: Embree's own bound is inclusive and the callers apply the exclusive one
+    /// ([`within`]). A ray whose origin or direction has a NaN or a component beyond
+    /// Embree's `FLT_LARGE` (a degenerate or absurd camera) hits nothing, as with the other
+    /// backends: Debian's Embree aborts the process on such a ray (its `RayK::valid`
+    /// assertion).
     #[inline]
     fn embree_ray(ray: &Ray) -> Option<ffi::Ray> {
         // One comparison per lane; NaN compares false, so it is refused too.
@@ -165,7 +227,7 @@ impl EmbreeAccel {
         }
         let tfar = match ray.t_max {
             t if t == f32::INFINITY => f32::MAX,
-            t if t > 0.0 => f32::from_bits(t.to_bits() - 1),
+            t if t > 0.0 => t,
             _ => return None,
         };
         Some(ffi::Ray {
@@ -180,7 +242,8 @@ impl EmbreeAccel {
         })
     }
 
-    /// The closest triangle hit, from Embree.
+    /// The closest triangle hit, from Embree, if it is within `(0, t_max)` (when it is
+    /// not, no other is: it is the closest).
     #[inline]
     fn triangle_hit(&self, ray: &Ray) -> Option<Hit> {
         let invalid = ffi::INVALID_GEOMETRY_ID;
@@ -195,11 +258,11 @@ impl EmbreeAccel {
                 inst_id: [invalid],
             },
         };
-        let mut context = ffi::IntersectContext::new();
+        let mut context = ffi::IntersectContext::new(None);
         // SAFETY: the scene is committed; both structures are valid and aligned.
         unsafe { ffi::rtcIntersect1(self.scene, &mut context, &mut rayhit) };
         let hit = rayhit.hit;
-        (hit.geom_id != invalid).then(|| Hit {
+        (hit.geom_id != invalid && within(rayhit.ray.tfar, ray.t_max)).then(|| Hit {
             shape: hit.geom_id,
             prim: PrimitiveHit {
                 t: rayhit.ray.tfar,
@@ -218,9 +281,13 @@ impl Accel for EmbreeAccel {
 
     fn occluded(&self, ray: &Ray) -> bool {
         if let Some(mut eray) = Self::embree_ray(ray) {
-            let mut context = ffi::IntersectContext::new();
-            // SAFETY: the scene is committed; both structures are valid and aligned.
-            unsafe { ffi::rtcOccluded1(self.scene, &mut context, &mut eray) };
+            let mut context = OcclusionContext {
+                context: ffi::IntersectContext::new(Some(keep_within_t_max)),
+                t_max: ray.t_max,
+            };
+            // SAFETY: the scene is committed; the structures are valid and aligned, and the
+            // filter gets the `OcclusionContext` it expects.
+            unsafe { ffi::rtcOccluded1(self.scene, &mut context.context, &mut eray) };
             // Embree marks an occluded ray by setting tfar to -inf.
             if eray.tfar < 0.0 {
                 return true;
@@ -254,6 +321,10 @@ mod tests {
     fn embree(shapes: &[Arc<Geometry>]) -> EmbreeAccel {
         EmbreeAccel::new(shapes).unwrap()
     }
+
+    /// Every instruction set Embree 3 has kernels for; Embree uses the best one below each
+    /// that the CPU runs.
+    const EMBREE_ISAS: [&str; 5] = ["sse2", "sse4.2", "avx", "avx2", "avx512"];
 
     #[test]
     fn closest_hit_and_occlusion_match_brute_force() {
@@ -297,26 +368,32 @@ mod tests {
         }
     }
 
+    /// With every kernel: a hit at exactly `t_max` does not count, one just before does.
+    /// Kernels may round the distance differently (SSE2's is an ulp below the watertight
+    /// test's here), so each is bounded at its own.
     #[test]
     fn t_max_is_exclusive_and_empty_scenes_work() {
         let tri = test_scenes::UNIT_TRIANGLE;
-        let accel = embree(&test_scenes::one_triangle_scene());
         let ray = Ray::new(Vec3::new(0.2, 0.3, 1.0), -Vec3::Z);
-        let (t, _) = WatertightRay::new(&ray)
+        let (t_watertight, _) = WatertightRay::new(&ray)
             .intersect(&tri, f32::INFINITY)
             .unwrap();
-        for t_max in [
-            t,
-            f32::from_bits(t.to_bits() + 1),
-            f32::from_bits(t.to_bits() - 1),
-            0.0,
-        ] {
-            let bounded = Ray { t_max, ..ray };
-            let want = WatertightRay::new(&bounded)
-                .intersect(&tri, t_max)
-                .is_some();
-            assert_eq!(accel.closest_hit(&bounded).is_some(), want, "t_max {t_max}");
-            assert_eq!(accel.occluded(&bounded), want, "t_max {t_max}");
+        for isa in EMBREE_ISAS {
+            let accel = EmbreeAccel::with_max_isa(&test_scenes::one_triangle_scene(), isa).unwrap();
+            let t = accel.closest_hit(&ray).unwrap().prim.t;
+            assert!((t - t_watertight).abs() <= 1e-6, "max_isa {isa}: t {t}");
+            for t_max in [
+                t,
+                f32::from_bits(t.to_bits() + 1),
+                f32::from_bits(t.to_bits() - 1),
+                0.0,
+            ] {
+                let bounded = Ray { t_max, ..ray };
+                let want = t_max > t;
+                let at = format!("t_max {t_max}, t {t}, max_isa {isa}");
+                assert_eq!(accel.closest_hit(&bounded).is_some(), want, "{at}");
+                assert_eq!(accel.occluded(&bounded), want, "{at}");
+            }
         }
         let empty = embree(&[]);
         assert!(empty.closest_hit(&ray).is_none() && !empty.occluded(&ray));
@@ -326,6 +403,36 @@ mod tests {
         let t_sphere = 1.0 - (0.25f32 - 0.2 * 0.2 - 0.3 * 0.3).sqrt();
         assert!(h.shape == 0 && (h.prim.t - t_sphere).abs() < 1e-6);
         assert!(only_analytic.occluded(&ray));
+    }
+
+    /// With every kernel, on random rays bounded at Embree's own hit distances: no hit is
+    /// reported at or beyond `t_max`, shadow rays agree with closest hits, and the hit
+    /// counts once `t_max` is the next float.
+    #[test]
+    fn t_max_is_exclusive_for_every_kernel() {
+        let shapes = random_scene(23);
+        for isa in EMBREE_ISAS {
+            let accel = EmbreeAccel::with_max_isa(&shapes, isa).unwrap();
+            let mut hits = 0;
+            for ray in random_rays(29, 1000) {
+                let Some(hit) = accel.closest_hit(&ray) else {
+                    continue;
+                };
+                hits += 1;
+                let t = hit.prim.t;
+                for t_max in [t, f32::from_bits(t.to_bits() + 1)] {
+                    let bounded = Ray { t_max, ..ray };
+                    let got = accel.closest_hit(&bounded);
+                    let at = format!("max_isa {isa}, {bounded:?}");
+                    assert!(got.is_none_or(|h| h.prim.t < t_max), "{at}: {got:?}");
+                    assert_eq!(accel.occluded(&bounded), got.is_some(), "{at}");
+                    if t_max > t {
+                        assert!(got.is_some(), "{at}: the hit at {t} is lost");
+                    }
+                }
+            }
+            assert!(hits > 500, "max_isa {isa}: only {hits} hits");
+        }
     }
 
     #[test]

@@ -1,12 +1,14 @@
 //! Ray–scene intersection behind a small trait, so that backends can be swapped: our own
 //! eight-wide BVH ([`WideAccel`]), obvhs's compressed wide BVH ([`ObvhsAccel`]), and Intel
 //! Embree 3 (`EmbreeAccel`, with the cargo feature `embree`), chosen by [`AccelBackend`];
-//! and the robust ray offsets every backend relies on.
+//! the SIMD level of their hot code, chosen at run time ([`SimdLevel`]); and the robust ray
+//! offsets every backend relies on.
 
 mod analytic;
 #[cfg(feature = "embree")]
 mod embree;
 mod obvhs;
+mod simd;
 #[cfg(test)]
 pub(crate) mod test_scenes;
 mod triangle;
@@ -15,6 +17,7 @@ mod wide;
 #[cfg(feature = "embree")]
 pub use self::embree::EmbreeAccel;
 pub use self::obvhs::ObvhsAccel;
+pub use simd::{SimdError, SimdLevel, SIMD_ENV};
 pub use triangle::WatertightRay;
 pub use wide::WideAccel;
 
@@ -110,7 +113,10 @@ impl AccelBackend {
     }
 
     /// Builds this backend's structure over `shapes`, indexed as in the scene.
+    /// Fails for a bad `SKELTRACE_SIMD` whatever the backend, so that a typo is never
+    /// ignored.
     pub fn build(self, shapes: &[Arc<Geometry>]) -> Result<Box<dyn Accel>, AccelError> {
+        SimdLevel::selected()?;
         match self {
             AccelBackend::Obvhs => Ok(Box::new(ObvhsAccel::new(shapes))),
             AccelBackend::Wide => Ok(Box::new(WideAccel::new(shapes)?)),
@@ -146,6 +152,9 @@ pub enum AccelError {
     /// Embree reported an error.
     #[error("Embree: {0}")]
     Embree(String),
+    /// The SIMD level asked for cannot be used.
+    #[error(transparent)]
+    Simd(#[from] SimdError),
     /// The scene has more triangles than the backend's structure can address.
     #[error("{count} triangles, more than the {max} the wide BVH can hold")]
     TooManyTriangles {

@@ -113,10 +113,12 @@ impl Cylinder {
             return None;
         }
         let half = (disc / a).sqrt();
-        let (length, t_max) = (self.length as f64, ray.t_max as f64);
+        let length = self.length as f64;
+        // The bound applies to the distance returned, which is rounded (as the sphere's).
+        let within = |t: f64| (t as f32) > 0.0 && (t as f32) < ray.t_max;
         [along - half, along + half]
             .into_iter()
-            .find(|&t| t > 0.0 && t < t_max && (0.0..=length).contains(&(o.z + t * d.z)))
+            .find(|&t| within(t) && (0.0..=length).contains(&(o.z + t * d.z)))
             .map(|t| t as f32)
     }
 

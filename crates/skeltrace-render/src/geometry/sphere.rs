@@ -81,11 +81,12 @@ impl Sphere {
         if t0 > t1 {
             std::mem::swap(&mut t0, &mut t1);
         }
-        let t_max = ray.t_max as f64;
+        // The bound applies to the distance returned: a root just below `t_max` in double
+        // precision can round to `t_max` itself.
         [t0, t1]
             .into_iter()
-            .find(|&t| t > 0.0 && t < t_max)
             .map(|t| t as f32)
+            .find(|&t| t > 0.0 && t < ray.t_max)
     }
 
     /// Uniform point on the sphere.

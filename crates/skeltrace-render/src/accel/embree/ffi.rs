@@ -27,6 +27,9 @@ pub const FORMAT_FLOAT3: u32 = 0x9003;
 pub const BUILD_QUALITY_HIGH: u32 = 2;
 /// `RTC_SCENE_FLAG_ROBUST`: no cracks between triangles sharing an edge.
 pub const SCENE_FLAG_ROBUST: u32 = 1 << 2;
+/// `RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION`: queries call [`IntersectContext::filter`] on
+/// each hit, when it is set.
+pub const SCENE_FLAG_CONTEXT_FILTER_FUNCTION: u32 = 1 << 3;
 /// Embree's `FLT_LARGE` (`common/math/constants.h`): a ray whose origin or direction has a
 /// larger component fails Embree's validity check.
 pub const FLT_LARGE: f32 = 1.844e18;
@@ -38,20 +41,44 @@ pub const INTERSECT_CONTEXT_FLAG_INCOHERENT: u32 = 0;
 #[repr(C)]
 pub struct IntersectContext {
     pub flags: u32,
-    /// `RTCFilterFunctionN`; always null here.
-    pub filter: *const c_void,
+    pub filter: Option<FilterFunctionN>,
     pub inst_id: [c_uint; 1],
 }
 
 impl IntersectContext {
-    /// What the inline `rtcInitIntersectContext` of `rtcore_common.h` sets.
-    pub fn new() -> Self {
+    /// What the inline `rtcInitIntersectContext` of `rtcore_common.h` sets, with `filter`.
+    pub fn new(filter: Option<FilterFunctionN>) -> Self {
         Self {
             flags: INTERSECT_CONTEXT_FLAG_INCOHERENT,
-            filter: std::ptr::null(),
+            filter,
             inst_id: [INVALID_GEOMETRY_ID],
         }
     }
+}
+
+/// `RTCFilterFunctionN`: called on a candidate hit; clearing `valid[i]` rejects it.
+pub type FilterFunctionN = unsafe extern "C" fn(args: *const FilterFunctionNArguments);
+
+/// `RTCFilterFunctionNArguments`: `N` candidate hits of `N` rays, whose `tfar` holds the
+/// candidate's distance (rays and hits in the layout of `RTCRayN`/`RTCHitN`).
+#[repr(C)]
+pub struct FilterFunctionNArguments {
+    pub valid: *mut i32,
+    pub geometry_user_ptr: *mut c_void,
+    pub context: *mut IntersectContext,
+    pub ray: *mut f32,
+    pub hit: *mut c_void,
+    pub n: c_uint,
+}
+
+/// `RTCRayN_tfar`: the address of ray `i`'s `tfar` in a packet of `n` rays.
+///
+/// # Safety
+/// `ray` must point to an `RTCRayN` of `n` rays, and `i < n`.
+pub unsafe fn ray_n_tfar(ray: *mut f32, n: usize, i: usize) -> *mut f32 {
+    // SAFETY: `RTCRayN` holds eight arrays of `n` floats before `tfar[n]` (the caller's
+    // guarantee).
+    unsafe { ray.add(8 * n + i) }
 }
 
 /// `RTCRay`.

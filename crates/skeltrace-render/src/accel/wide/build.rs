@@ -33,7 +33,7 @@
 //! and 0.32 → 0.21 s.
 
 use super::huge::HugeArray;
-use super::lanes::{F8, LANES};
+use super::lanes::{Row, LANES};
 use super::pack::TrianglePack;
 use super::traverse::Node;
 use super::{ChildRef, WideBvh, MAX_TRIANGLES};
@@ -952,7 +952,7 @@ impl Collapser<'_> {
         let mut bounds = [inf, inf, inf, neg_inf, neg_inf, neg_inf];
         let mut refs = [ChildRef::EMPTY; LANES];
         self.nodes.push(Node {
-            bounds: bounds.map(F8::from_array),
+            bounds: bounds.map(Row),
             children: refs,
         });
         // Leaves first, so that sibling leaves lie in the same packs.
@@ -968,7 +968,7 @@ impl Collapser<'_> {
             refs[lane] = self.child(c);
         }
         self.nodes[index] = Node {
-            bounds: bounds.map(F8::from_array),
+            bounds: bounds.map(Row),
             children: refs,
         };
         index
@@ -1042,6 +1042,7 @@ fn build_with(
 mod tests {
     use super::*;
     use crate::accel::test_scenes::{lcg, random_rays};
+    use crate::accel::wide::lanes::Portable;
     use crate::accel::wide::traverse::PreparedRay;
     use crate::accel::WatertightRay;
     use proptest::prelude::*;
@@ -1194,8 +1195,8 @@ mod tests {
     /// that no leaf holds a triangle twice.
     fn leaves(bvh: &WideBvh, triangles: &[[Vec3; 3]]) -> Vec<(Aabb, Vec<u32>)> {
         let lane_box = |node: &Node, lane: usize| Aabb {
-            lo: Vec3::from(std::array::from_fn(|a| node.bounds[a].lane(lane))),
-            hi: Vec3::from(std::array::from_fn(|a| node.bounds[3 + a].lane(lane))),
+            lo: Vec3::from(std::array::from_fn(|a| node.bounds[a].0[lane])),
+            hi: Vec3::from(std::array::from_fn(|a| node.bounds[3 + a].0[lane])),
         };
         let mut out = Vec::new();
         let mut todo = vec![(bvh.root.expect("a root"), None::<Aabb>)];
@@ -1292,7 +1293,7 @@ mod tests {
                 .iter()
                 .filter_map(|t| wr.intersect(t, ray.t_max).map(|(t, _)| t))
                 .min_by(f32::total_cmp);
-            let prepared = PreparedRay::new(&ray);
+            let prepared = PreparedRay::new(Portable, &ray);
             let got = bvh.closest_hit(&ray, &prepared);
             assert_eq!(
                 got.as_ref().map(|h| h.t.to_bits()),
@@ -1320,7 +1321,7 @@ mod tests {
         };
         for node in bvh.nodes.iter() {
             for (plane, lane) in (0..6).flat_map(|p| (0..LANES).map(move |l| (p, l))) {
-                eat(node.bounds[plane].lane(lane).to_bits());
+                eat(node.bounds[plane].0[lane].to_bits());
             }
             node.children.iter().for_each(|c| eat(c.0));
         }

@@ -8,6 +8,11 @@
 //! then walk the tree one ray at a time (one thread, best of 5: Cornell box 0.957×, Veach
 //! Ajar 0.983× the time of preparing each ray alone).
 //!
+//! The queries are generic over the lanes' instruction set ([`lanes::Isa`]) and run at the
+//! [`SimdLevel`] chosen when the accelerator is built ([`Dispatch`]): the default build is
+//! portable, and the packet setup, traversal and tests are compiled for AVX2 and AVX-512
+//! too. Every level gives the same bits (the tests compare them).
+//!
 //! Memory, not arithmetic, bounds big meshes: on a 1.2-million-triangle mesh a ray visits
 //! about six nodes and 1.2 packs (the `--stats` of the trace_speed example), nearly one path
 //! down the tree, each step a cache miss. So the nodes and packs live on huge pages
@@ -29,16 +34,18 @@
 
 mod build;
 mod huge;
-mod lanes;
+pub(crate) mod lanes;
 mod pack;
 mod packet;
 mod traverse;
 
 use super::analytic::AnalyticList;
+use super::simd::{Dispatch, Kernel, SimdLevel};
 use super::{mesh_triangles, Accel, AccelError, Hit, PACKET};
 use crate::geometry::{Geometry, PrimitiveHit};
 use crate::math::Ray;
 use huge::HugeArray;
+use lanes::Isa;
 use pack::TrianglePack;
 use packet::PacketSetup;
 use std::sync::Arc;
@@ -94,16 +101,25 @@ pub(crate) struct WideBvh {
     root: Option<ChildRef>,
 }
 
-/// The wide BVH over all triangles plus a list of analytic shapes.
+/// The wide BVH over all triangles plus a list of analytic shapes, queried at one SIMD
+/// level.
 pub struct WideAccel {
     bvh: WideBvh,
     analytic: AnalyticList,
+    simd: Dispatch,
 }
 
 impl WideAccel {
-    /// Builds the structure over `shapes`, indexed as in the scene; fails only for more
-    /// triangles than the node layout addresses (67 million).
+    /// Builds the structure over `shapes`, indexed as in the scene, for
+    /// [`SimdLevel::selected`]; fails for a bad `SKELTRACE_SIMD` and for more triangles than
+    /// the node layout addresses (67 million).
     pub fn new(shapes: &[Arc<Geometry>]) -> Result<Self, AccelError> {
+        Self::with_level(shapes, SimdLevel::selected()?)
+    }
+
+    /// [`WideAccel::new`] at `level`; fails if the CPU does not run it.
+    pub fn with_level(shapes: &[Arc<Geometry>], level: SimdLevel) -> Result<Self, AccelError> {
+        let simd = Dispatch::new(level)?;
         let (triangles, ids) = mesh_triangles(shapes);
         if triangles.len() > MAX_TRIANGLES {
             return Err(AccelError::TooManyTriangles {
@@ -114,7 +130,13 @@ impl WideAccel {
         Ok(Self {
             bvh: build::build(&triangles, &ids),
             analytic: AnalyticList::new(shapes),
+            simd,
         })
+    }
+
+    /// The SIMD level of the queries.
+    pub fn simd_level(&self) -> SimdLevel {
+        self.simd.level()
     }
 
     /// The traversal work of closest-hit (or, with `occlusion`, occlusion) queries of the
@@ -135,7 +157,11 @@ impl WideAccel {
 impl WideAccel {
     /// The closest hit of `ray`, prepared as `prepared` when it is traceable.
     #[inline(always)]
-    fn closest_hit_prepared(&self, ray: &Ray, prepared: Option<PreparedRay>) -> Option<Hit> {
+    fn closest_hit_prepared<I: Isa>(
+        &self,
+        ray: &Ray,
+        prepared: Option<PreparedRay<I>>,
+    ) -> Option<Hit> {
         let triangle = prepared
             .and_then(|p| self.bvh.closest_hit(ray, &p))
             .map(|h| {
@@ -154,40 +180,97 @@ impl WideAccel {
 
     /// Whether `ray`, prepared as `prepared` when it is traceable, is blocked.
     #[inline(always)]
-    fn occluded_prepared(&self, ray: &Ray, prepared: Option<PreparedRay>) -> bool {
+    fn occluded_prepared<I: Isa>(&self, ray: &Ray, prepared: Option<PreparedRay<I>>) -> bool {
         prepared.is_some_and(|p| self.bvh.occluded(ray, &p)) || self.analytic.occluded(ray)
     }
 }
 
-/// The packet queries prepare their rays together (`packet::PacketSetup`); the single-ray ones
-/// one by one.
+/// The queries of [`Accel`] as kernels, run at the accelerator's SIMD level: the packet
+/// queries prepare their rays together (`packet::PacketSetup`), the single-ray ones one by
+/// one.
+mod kernels {
+    use super::*;
+
+    /// [`Accel::closest_hit`].
+    pub(super) struct ClosestHit<'a>(pub &'a WideAccel, pub &'a Ray);
+
+    impl Kernel for ClosestHit<'_> {
+        type Output = Option<Hit>;
+
+        #[inline(always)]
+        fn run<I: Isa>(self, isa: I) -> Option<Hit> {
+            let Self(accel, ray) = self;
+            let prepared = WideAccel::traceable(ray).then(|| PreparedRay::new(isa, ray));
+            accel.closest_hit_prepared(ray, prepared)
+        }
+    }
+
+    /// [`Accel::occluded`].
+    pub(super) struct Occluded<'a>(pub &'a WideAccel, pub &'a Ray);
+
+    impl Kernel for Occluded<'_> {
+        type Output = bool;
+
+        #[inline(always)]
+        fn run<I: Isa>(self, isa: I) -> bool {
+            let Self(accel, ray) = self;
+            let prepared = WideAccel::traceable(ray).then(|| PreparedRay::new(isa, ray));
+            accel.occluded_prepared(ray, prepared)
+        }
+    }
+
+    /// [`Accel::closest_hits`].
+    pub(super) struct ClosestHits<'a>(pub &'a WideAccel, pub &'a [Ray], pub &'a mut [Option<Hit>]);
+
+    impl Kernel for ClosestHits<'_> {
+        type Output = ();
+
+        #[inline(always)]
+        fn run<I: Isa>(self, isa: I) {
+            let Self(accel, rays, hits) = self;
+            let setup = PacketSetup::new(rays);
+            for (i, (ray, hit)) in rays.iter().zip(hits).enumerate() {
+                let prepared = setup.traceable(i).then(|| setup.prepared(isa, i, ray));
+                *hit = accel.closest_hit_prepared(ray, prepared);
+            }
+        }
+    }
+
+    /// [`Accel::occluded_rays`].
+    pub(super) struct OccludedRays<'a>(pub &'a WideAccel, pub &'a [Ray]);
+
+    impl Kernel for OccludedRays<'_> {
+        type Output = u32;
+
+        #[inline(always)]
+        fn run<I: Isa>(self, isa: I) -> u32 {
+            let Self(accel, rays) = self;
+            let setup = PacketSetup::new(rays);
+            rays.iter().enumerate().fold(0, |mask, (i, ray)| {
+                let prepared = setup.traceable(i).then(|| setup.prepared(isa, i, ray));
+                mask | (u32::from(accel.occluded_prepared(ray, prepared)) << i)
+            })
+        }
+    }
+}
+
 impl Accel for WideAccel {
     fn closest_hit(&self, ray: &Ray) -> Option<Hit> {
-        let prepared = Self::traceable(ray).then(|| PreparedRay::new(ray));
-        self.closest_hit_prepared(ray, prepared)
+        self.simd.run(kernels::ClosestHit(self, ray))
     }
 
     fn occluded(&self, ray: &Ray) -> bool {
-        let prepared = Self::traceable(ray).then(|| PreparedRay::new(ray));
-        self.occluded_prepared(ray, prepared)
+        self.simd.run(kernels::Occluded(self, ray))
     }
 
     fn closest_hits(&self, rays: &[Ray], hits: &mut [Option<Hit>]) {
         debug_assert!(rays.len() <= PACKET && hits.len() == rays.len());
-        let setup = PacketSetup::new(rays);
-        for (i, (ray, hit)) in rays.iter().zip(hits).enumerate() {
-            let prepared = setup.traceable(i).then(|| setup.prepared(i, ray));
-            *hit = self.closest_hit_prepared(ray, prepared);
-        }
+        self.simd.run(kernels::ClosestHits(self, rays, hits))
     }
 
     fn occluded_rays(&self, rays: &[Ray]) -> u32 {
         debug_assert!(rays.len() <= PACKET);
-        let setup = PacketSetup::new(rays);
-        rays.iter().enumerate().fold(0, |mask, (i, ray)| {
-            let prepared = setup.traceable(i).then(|| setup.prepared(i, ray));
-            mask | (u32::from(self.occluded_prepared(ray, prepared)) << i)
-        })
+        self.simd.run(kernels::OccludedRays(self, rays))
     }
 }
 

@@ -2,7 +2,7 @@
 //! [`WatertightRay::intersect`] on all eight at once: the same operations in the same order
 //! on each lane, so each lane gives the scalar test's `t` and barycentrics bit for bit.
 
-use super::lanes::{F8, LANES, M8};
+use super::lanes::{Isa, Lanes, Mask, Row, LANES};
 use crate::accel::triangle::{edge_f64, gamma, WatertightRay, WatertightSetup};
 use crate::math::{Ray, Vec3};
 
@@ -11,7 +11,7 @@ use crate::math::{Ray, Vec3};
 #[derive(Clone, Copy, Debug)]
 #[repr(C, align(32))]
 pub(crate) struct TrianglePack {
-    v: [[F8; 3]; 3],
+    v: [[Row; 3]; 3],
 }
 
 impl TrianglePack {
@@ -27,7 +27,7 @@ impl TrianglePack {
             }
         }
         Self {
-            v: v.map(|vk| vk.map(F8::from_array)),
+            v: v.map(|vk| vk.map(Row)),
         }
     }
 
@@ -35,45 +35,50 @@ impl TrianglePack {
     #[cfg(test)]
     pub fn vertex(&self, lane: usize, k: usize) -> Vec3 {
         Vec3::new(
-            self.v[k][0].lane(lane),
-            self.v[k][1].lane(lane),
-            self.v[k][2].lane(lane),
+            self.v[k][0].0[lane],
+            self.v[k][1].0[lane],
+            self.v[k][2].0[lane],
         )
     }
 }
 
 /// The hits of a ray on a pack: which lanes (at least one), and each lane's `t` and
 /// barycentrics `(b1, b2)` (meaningful where the lane is set).
-pub(crate) struct PackHits {
-    pub mask: M8,
-    pub t: F8,
-    pub b1: F8,
-    pub b2: F8,
+pub(crate) struct PackHits<I: Isa> {
+    pub mask: I::M8,
+    pub t: I::F8,
+    pub b1: I::F8,
+    pub b2: I::F8,
 }
 
-/// A [`WatertightRay`] with its origin and shear in every lane.
-pub(crate) struct PackRay {
+/// A [`WatertightRay`] with its origin and shear in every lane of `I`.
+pub(crate) struct PackRay<I: Isa> {
+    isa: I,
     axes: [usize; 3],
-    o: [F8; 3],
-    shear: [F8; 3],
+    o: [I::F8; 3],
+    shear: [I::F8; 3],
 }
 
-impl PackRay {
+impl<I: Isa> PackRay<I> {
     /// Prepares `ray`, with [`WatertightRay::new`]'s permutation and shear.
-    #[inline]
-    pub fn new(ray: &Ray) -> Self {
-        Self::from_setup(&WatertightSetup::new(ray.o.to_array(), ray.d.to_array()))
+    #[inline(always)]
+    pub fn new(isa: I, ray: &Ray) -> Self {
+        Self::from_setup(
+            isa,
+            &WatertightSetup::new(ray.o.to_array(), ray.d.to_array()),
+        )
     }
 
     /// The ray of a [`WatertightSetup`] (computed apart, for a packet's rays together).
     #[inline(always)]
-    pub fn from_setup(setup: &WatertightSetup) -> Self {
+    pub fn from_setup(isa: I, setup: &WatertightSetup) -> Self {
         let wr = WatertightRay::from_setup(setup);
         let (o, s) = (wr.origin(), wr.shear());
         Self {
+            isa,
             axes: wr.axes(),
-            o: [F8::splat(o.x), F8::splat(o.y), F8::splat(o.z)],
-            shear: [F8::splat(s.x), F8::splat(s.y), F8::splat(s.z)],
+            o: [isa.splat(o.x), isa.splat(o.y), isa.splat(o.z)],
+            shear: [isa.splat(s.x), isa.splat(s.y), isa.splat(s.z)],
         }
     }
 
@@ -87,12 +92,12 @@ impl PackRay {
 
     /// Vertex `k` of every lane, permuted, relative to the origin and sheared in `x`, `y`.
     #[inline(always)]
-    fn transform(&self, pack: &TrianglePack, k: usize) -> [F8; 3] {
+    fn transform(&self, pack: &TrianglePack, k: usize) -> [I::F8; 3] {
         let [ax, ay, az] = self.axes;
         let v = &pack.v[k];
-        let qx = v[ax] - self.o[0];
-        let qy = v[ay] - self.o[1];
-        let qz = v[az] - self.o[2];
+        let qx = self.isa.load(&v[ax]) - self.o[0];
+        let qy = self.isa.load(&v[ay]) - self.o[1];
+        let qz = self.isa.load(&v[az]) - self.o[2];
         [qx + self.shear[0] * qz, qy + self.shear[1] * qz, qz]
     }
 
@@ -103,21 +108,22 @@ impl PackRay {
     /// shadow: Veach Ajar 6.10 / 4.46 / 11.1 → 6.35 / 4.97 / 10.9, Cornell box 10.8 / 12.1 /
     /// 21.4 → 11.0 / 12.3 / 22.8).
     #[inline(always)]
-    pub fn intersect(&self, pack: &TrianglePack, lanes: M8, t_max: f32) -> Option<PackHits> {
+    pub fn intersect(&self, pack: &TrianglePack, lanes: I::M8, t_max: f32) -> Option<PackHits<I>> {
+        let isa = self.isa;
         let (p0, p1, p2) = (
             self.transform(pack, 0),
             self.transform(pack, 1),
             self.transform(pack, 2),
         );
-        let edge = |a: &[F8; 3], b: &[F8; 3]| a[0] * b[1] - a[1] * b[0];
+        let edge = |a: &[I::F8; 3], b: &[I::F8; 3]| a[0] * b[1] - a[1] * b[0];
         let (mut e0, mut e1, mut e2) = (edge(&p1, &p2), edge(&p2, &p0), edge(&p0, &p1));
-        let zero = F8::splat(0.0);
+        let zero = isa.splat(0.0);
         let exact = e0.eq(zero) | e1.eq(zero) | e2.eq(zero);
         if exact.any() {
             // Edge functions exactly zero: recompute those lanes in double precision (rare,
             // so lane by lane).
             let p = [p0, p1, p2].map(|p| [p[0].to_array(), p[1].to_array()]);
-            let mut e = [e0, e1, e2].map(F8::to_array);
+            let mut e = [e0, e1, e2].map(Lanes::to_array);
             for i in exact.lanes() {
                 let ef =
                     |a: usize, b: usize| edge_f64(p[a][0][i], p[a][1][i], p[b][0][i], p[b][1][i]);
@@ -125,7 +131,7 @@ impl PackRay {
                 e[1][i] = ef(2, 0);
                 e[2][i] = ef(0, 1);
             }
-            [e0, e1, e2] = e.map(F8::from_array);
+            [e0, e1, e2] = e.map(|lanes| isa.from_array(lanes));
         }
         let negative = e0.lt(zero) | e1.lt(zero) | e2.lt(zero);
         let positive = e0.gt(zero) | e1.gt(zero) | e2.gt(zero);
@@ -137,30 +143,30 @@ impl PackRay {
         let sz = self.shear[2];
         let (z0, z1, z2) = (p0[2] * sz, p1[2] * sz, p2[2] * sz);
         let t_scaled = e0 * z0 + e1 * z1 + e2 * z2;
-        let t_max = F8::splat(t_max);
+        let t_max = isa.splat(t_max);
         let bound = t_max * det;
         miss = miss
             | (det.lt(zero) & (t_scaled.ge(zero) | t_scaled.lt(bound)))
             | (det.gt(zero) & (t_scaled.le(zero) | t_scaled.gt(bound)));
-        let inv_det = F8::splat(1.0) / det;
+        let inv_det = isa.splat(1.0) / det;
         let t = t_scaled * inv_det;
         miss = miss | t.ge(t_max) | t.is_nan();
         if !(!miss).any() {
             return None;
         }
         // Reject hits that are not certainly in front of the origin (pbrt-v4's bound).
-        let max3 = |a: F8, b: F8, c: F8| a.abs().max_or(b.abs()).max_or(c.abs());
+        let max3 = |a: I::F8, b: I::F8, c: I::F8| a.abs().max_or(b.abs()).max_or(c.abs());
         let max_z = max3(z0, z1, z2);
         let max_x = max3(p0[0], p1[0], p2[0]);
         let max_y = max3(p0[1], p1[1], p2[1]);
-        let delta_z = F8::splat(gamma(3.0)) * max_z;
-        let delta_x = F8::splat(gamma(5.0)) * (max_x + max_z);
-        let delta_y = F8::splat(gamma(5.0)) * (max_y + max_z);
-        let delta_e = F8::splat(2.0)
-            * (F8::splat(gamma(2.0)) * max_x * max_y + delta_y * max_x + delta_x * max_y);
+        let delta_z = isa.splat(gamma(3.0)) * max_z;
+        let delta_x = isa.splat(gamma(5.0)) * (max_x + max_z);
+        let delta_y = isa.splat(gamma(5.0)) * (max_y + max_z);
+        let delta_e = isa.splat(2.0)
+            * (isa.splat(gamma(2.0)) * max_x * max_y + delta_y * max_x + delta_x * max_y);
         let max_e = max3(e0, e1, e2);
-        let delta_t = F8::splat(3.0)
-            * (F8::splat(gamma(3.0)) * max_e * max_z + delta_e * max_z + delta_z * max_e)
+        let delta_t = isa.splat(3.0)
+            * (isa.splat(gamma(3.0)) * max_e * max_z + delta_e * max_z + delta_z * max_e)
             * inv_det.abs();
         let mask = !(miss | t.le(delta_t));
         mask.any().then(|| PackHits {
@@ -175,7 +181,49 @@ impl PackRay {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::accel::simd::{supported_dispatches, Kernel};
     use proptest::prelude::*;
+
+    /// Each lane's hit as bits of `(t, b1, b2)`.
+    type LaneHits = [Option<(u32, u32, u32)>; LANES];
+
+    /// The hits of `ray` on lanes `lo..hi` of `pack`, at a SIMD level.
+    struct PackTest<'a> {
+        pack: &'a TrianglePack,
+        ray: &'a Ray,
+        lanes: (usize, usize),
+    }
+
+    impl Kernel for PackTest<'_> {
+        type Output = LaneHits;
+
+        #[inline(always)]
+        fn run<I: Isa>(self, isa: I) -> LaneHits {
+            let lanes = isa.range(self.lanes.0, self.lanes.1);
+            let hits = PackRay::new(isa, self.ray).intersect(self.pack, lanes, self.ray.t_max);
+            std::array::from_fn(|lane| {
+                let hit = hits.as_ref().filter(|h| h.mask.bits() & (1 << lane) != 0)?;
+                let bits = |v: I::F8| v.lane(lane).to_bits();
+                Some((bits(hit.t), bits(hit.b1), bits(hit.b2)))
+            })
+        }
+    }
+
+    /// The hits of `ray` on lanes `lo..hi` of `pack` at every SIMD level the CPU runs,
+    /// which must agree bit for bit.
+    fn pack_hits(pack: &TrianglePack, ray: &Ray, lo: usize, hi: usize) -> LaneHits {
+        let test = || PackTest {
+            pack,
+            ray,
+            lanes: (lo, hi),
+        };
+        let mut levels = supported_dispatches().map(|d| (d.level(), d.run(test())));
+        let (_, first) = levels.next().expect("the baseline level");
+        for (level, hits) in levels {
+            assert_eq!(hits, first, "{level} against baseline, {ray:?}");
+        }
+        first
+    }
 
     /// Points in `[-2, 2]³`, half of them on a grid of quarters, so that edge functions are
     /// sometimes exactly zero (the double-precision path).
@@ -240,12 +288,9 @@ mod tests {
         #[test]
         fn lanes_equal_the_scalar_test((tris, ray) in case(), lo in 0usize..3, hi in 6usize..=LANES) {
             let pack = TrianglePack::new(&tris);
-            let hits = PackRay::new(&ray).intersect(&pack, M8::range(lo, hi), ray.t_max);
+            let hits = pack_hits(&pack, &ray, lo, hi);
             let wr = WatertightRay::new(&ray);
-            for lane in 0..LANES {
-                let got = hits.as_ref().filter(|h| h.mask.lanes().any(|l| l == lane)).map(|h| {
-                    (h.t.lane(lane).to_bits(), h.b1.lane(lane).to_bits(), h.b2.lane(lane).to_bits())
-                });
+            for (lane, &got) in hits.iter().enumerate() {
                 let want = tris.get(lane).filter(|_| (lo..hi).contains(&lane))
                     .and_then(|t| wr.intersect(t, ray.t_max))
                     .map(|(t, b)| (t.to_bits(), b.x.to_bits(), b.y.to_bits()));
@@ -268,8 +313,8 @@ mod tests {
             let mut tris = others;
             tris.splice(0..0, [t1, t2]);
             let pack = TrianglePack::new(&tris);
-            let hits = PackRay::new(&ray).intersect(&pack, M8::range(0, LANES), f32::INFINITY);
-            prop_assert!(hits.is_some_and(|h| h.mask.bits() & 0b11 != 0));
+            let hits = pack_hits(&pack, &ray, 0, LANES);
+            prop_assert!(hits[0].is_some() || hits[1].is_some());
         }
     }
 }

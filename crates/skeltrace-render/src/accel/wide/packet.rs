@@ -6,6 +6,7 @@
 //! packet's rays go through the same operations in vector lanes, each lane with the bits
 //! of [`PreparedRay::new`].
 
+use super::lanes::Isa;
 use super::traverse::{BoxRay, PreparedRay};
 use super::WideAccel;
 use crate::accel::triangle::WatertightSetup;
@@ -67,9 +68,9 @@ impl PacketSetup {
         self.traceable[i]
     }
 
-    /// Ray `i` (which is `ray`) prepared for traversal.
+    /// Ray `i` (which is `ray`) prepared for traversal with the lanes of `isa`.
     #[inline(always)]
-    pub fn prepared(&self, i: usize, ray: &Ray) -> PreparedRay {
+    pub fn prepared<I: Isa>(&self, isa: I, i: usize, ray: &Ray) -> PreparedRay<I> {
         let inv = Vec3::new(self.inv_d[0][i], self.inv_d[1][i], self.inv_d[2][i]);
         let w = WatertightSetup {
             kz: self.kz[i],
@@ -77,8 +78,8 @@ impl PacketSetup {
             shear: [self.shear[0][i], self.shear[1][i], self.shear[2][i]],
         };
         PreparedRay {
-            boxes: BoxRay::from_inverse(ray, inv),
-            tri: PackRay::from_setup(&w),
+            boxes: BoxRay::from_inverse(isa, ray, inv),
+            tri: PackRay::from_setup(isa, &w),
         }
     }
 }
@@ -86,6 +87,7 @@ impl PacketSetup {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::accel::simd::{supported_dispatches, Kernel};
     use proptest::prelude::*;
 
     /// Components that are sometimes zeros of either sign, infinite or NaN.
@@ -112,21 +114,49 @@ mod tests {
     }
 
     /// Everything a prepared ray holds, as bits.
-    fn bits(p: &PreparedRay) -> Vec<u32> {
+    fn bits<I: Isa>(p: &PreparedRay<I>) -> Vec<u32> {
         [p.boxes.fingerprint(), p.tri.fingerprint()].concat()
+    }
+
+    /// Each ray of a packet prepared together and alone, as bits, and whether it is
+    /// traceable, at a SIMD level.
+    struct Setups<'a>(&'a [Ray]);
+
+    impl Kernel for Setups<'_> {
+        type Output = Vec<(Vec<u32>, Vec<u32>, bool)>;
+
+        #[inline(always)]
+        fn run<I: Isa>(self, isa: I) -> Self::Output {
+            let setup = PacketSetup::new(self.0);
+            let each = self.0.iter().enumerate();
+            each.map(|(i, ray)| {
+                let together = bits(&setup.prepared(isa, i, ray));
+                (
+                    together,
+                    bits(&PreparedRay::new(isa, ray)),
+                    setup.traceable(i),
+                )
+            })
+            .collect()
+        }
     }
 
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(500))]
 
         /// Each ray of a packet is prepared with the bits of preparing it alone, and is
-        /// traceable exactly when its origin and direction are finite.
+        /// traceable exactly when its origin and direction are finite, with the same bits at
+        /// every SIMD level the CPU runs.
         #[test]
         fn a_packet_prepares_each_ray_as_alone(rays in prop::collection::vec(ray(), 1..=PACKET)) {
-            let setup = PacketSetup::new(&rays);
-            for (i, ray) in rays.iter().enumerate() {
-                prop_assert_eq!(bits(&setup.prepared(i, ray)), bits(&PreparedRay::new(ray)));
-                prop_assert_eq!(setup.traceable(i), ray.o.is_finite() && ray.d.is_finite());
+            let mut levels = supported_dispatches().map(|d| (d.level(), d.run(Setups(&rays))));
+            let (_, first) = levels.next().expect("the baseline level");
+            for (ray, (together, alone, traceable)) in rays.iter().zip(&first) {
+                prop_assert_eq!(together, alone);
+                prop_assert_eq!(*traceable, ray.o.is_finite() && ray.d.is_finite());
+            }
+            for (level, setups) in levels {
+                prop_assert_eq!(&setups, &first, "{} against baseline", level);
             }
         }
     }

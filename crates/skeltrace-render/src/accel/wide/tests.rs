@@ -18,6 +18,57 @@ fn closest_hit_and_occlusion_match_brute_force() {
     test_scenes::assert_matches_brute_force(|shapes| Box::new(wide(shapes)));
 }
 
+/// Every SIMD level the CPU runs gives the same hits, bit for bit, on single rays and
+/// packets (the padded packets of the render included), as the baseline level.
+#[test]
+fn every_simd_level_gives_the_same_bits() {
+    let shapes = random_scene(17);
+    let rays = random_rays(19, 2000);
+    let bits = |h: Option<Hit>| {
+        h.map(|h| {
+            (
+                h.shape,
+                h.prim.prim,
+                h.prim.t.to_bits(),
+                h.prim.b.to_array().map(f32::to_bits),
+            )
+        })
+    };
+    let answers = |accel: &WideAccel| {
+        let single: Vec<_> = rays
+            .iter()
+            .map(|r| (bits(accel.closest_hit(r)), accel.occluded(r)))
+            .collect();
+        let mut packets = Vec::new();
+        for chunk in rays.chunks(PACKET - 3) {
+            let mut hits = vec![None; chunk.len()];
+            accel.closest_hits(chunk, &mut hits);
+            packets.push((
+                hits.into_iter().map(bits).collect::<Vec<_>>(),
+                accel.occluded_rays(chunk),
+            ));
+        }
+        (single, packets)
+    };
+    let levels: Vec<SimdLevel> = SimdLevel::ALL
+        .into_iter()
+        .filter(|l| l.is_supported())
+        .collect();
+    let baseline = answers(&WideAccel::with_level(&shapes, SimdLevel::Baseline).unwrap());
+    assert!(baseline.0.iter().filter(|(h, _)| h.is_some()).count() > 1000);
+    for &level in &levels[1..] {
+        let accel = WideAccel::with_level(&shapes, level).unwrap();
+        assert_eq!(accel.simd_level(), level);
+        assert!(answers(&accel) == baseline, "{level} differs from baseline");
+    }
+    for level in SimdLevel::ALL.into_iter().filter(|l| !l.is_supported()) {
+        assert!(matches!(
+            WideAccel::with_level(&shapes, level),
+            Err(AccelError::Simd(_))
+        ));
+    }
+}
+
 /// Trees of median splits only (what deep binary trees turn into) give the same hits.
 #[test]
 fn median_split_trees_match_brute_force() {
@@ -26,6 +77,7 @@ fn median_split_trees_match_brute_force() {
         Box::new(WideAccel {
             bvh: build_with_depth(&triangles, &ids, 0),
             analytic: AnalyticList::new(shapes),
+            simd: Dispatch::selected().unwrap(),
         })
     });
 }
@@ -115,8 +167,8 @@ fn check_invariants(bvh: &WideBvh, triangles: &[[Vec3; 3]], ids: &[(u32, u32)]) 
     let mut seen = vec![0; triangles.len()];
     let mut reached = vec![false; bvh.nodes.len()];
     let lane_box = |node: &traverse::Node, lane: usize| Aabb {
-        lo: Vec3::from(std::array::from_fn(|a| node.bounds[a].lane(lane))),
-        hi: Vec3::from(std::array::from_fn(|a| node.bounds[3 + a].lane(lane))),
+        lo: Vec3::from(std::array::from_fn(|a| node.bounds[a].0[lane])),
+        hi: Vec3::from(std::array::from_fn(|a| node.bounds[3 + a].0[lane])),
     };
     let vertices = |lane: usize| [0, 1, 2].map(|k| bvh.packs[lane / LANES].vertex(lane % LANES, k));
     let mut depth = 0;
@@ -217,7 +269,7 @@ fn stats_count_the_work_done() {
     for ray in random_rays(13, 300) {
         let hits_triangle = accel
             .bvh
-            .closest_hit(&ray, &PreparedRay::new(&ray))
+            .closest_hit(&ray, &PreparedRay::new(lanes::Portable, &ray))
             .is_some_and(|h| accel.bvh.ids[h.index] != (u32::MAX, u32::MAX));
         for occlusion in [false, true] {
             let s = accel.stats(&[ray], occlusion);

@@ -2,7 +2,7 @@
 //! node tested at once, children visited nearest first (closest hit) and boxes culled
 //! against the shrinking `t_max`.
 
-use super::lanes::{F8, LANES, M8};
+use super::lanes::{Isa, Lanes, Mask, Portable, Row, LANES};
 use super::pack::PackRay;
 use super::{ChildRef, WideBvh};
 use crate::accel::triangle::gamma;
@@ -19,40 +19,42 @@ const ROBUST_FAR: f32 = 1.0 + 2.0 * gamma(3.0);
 #[derive(Clone, Copy, Debug)]
 #[repr(C, align(64))]
 pub(crate) struct Node {
-    pub bounds: [F8; 6],
+    pub bounds: [Row; 6],
     pub children: [ChildRef; LANES],
 }
 
-/// A ray prepared for box tests: origin and inverse direction in every lane, and which
-/// bound of each axis it meets first.
-pub(crate) struct BoxRay {
-    o: [F8; 3],
-    inv_d: [F8; 3],
+/// A ray prepared for box tests with the lanes of `I`: origin and inverse direction in
+/// every lane, and which bound of each axis it meets first.
+pub(crate) struct BoxRay<I: Isa> {
+    isa: I,
+    o: [I::F8; 3],
+    inv_d: [I::F8; 3],
     /// Index into [`Node::bounds`] of the near plane of each axis.
     near: [usize; 3],
     /// The far planes' indices.
     far: [usize; 3],
 }
 
-impl BoxRay {
+impl<I: Isa> BoxRay<I> {
     /// Prepares `ray`. A zero direction component gives an infinite inverse; the slab test
     /// then ignores the NaN of `0 · ∞` (origin on the plane), which keeps the box.
-    #[inline]
-    pub fn new(ray: &Ray) -> Self {
-        Self::from_inverse(ray, ray.d.recip())
+    #[inline(always)]
+    pub fn new(isa: I, ray: &Ray) -> Self {
+        Self::from_inverse(isa, ray, ray.d.recip())
     }
 
     /// [`BoxRay::new`] given the inverse direction `inv` (`1 / ray.d`, computed apart, for a
     /// packet's rays together).
     #[inline(always)]
-    pub fn from_inverse(ray: &Ray, inv: Vec3) -> Self {
+    pub fn from_inverse(isa: I, ray: &Ray, inv: Vec3) -> Self {
         // Bit `a` set: the ray runs toward −a, so it meets the upper plane of axis `a` first.
         let negative = |a: usize| ((inv.is_negative_bitmask() >> a) & 1) as usize;
         let near = |a: usize| a + 3 * negative(a);
         let far = |a: usize| a + 3 * (1 - negative(a));
         Self {
-            o: [F8::splat(ray.o.x), F8::splat(ray.o.y), F8::splat(ray.o.z)],
-            inv_d: [F8::splat(inv.x), F8::splat(inv.y), F8::splat(inv.z)],
+            isa,
+            o: [isa.splat(ray.o.x), isa.splat(ray.o.y), isa.splat(ray.o.z)],
+            inv_d: [isa.splat(inv.x), isa.splat(inv.y), isa.splat(inv.z)],
             near: [near(0), near(1), near(2)],
             far: [far(0), far(1), far(2)],
         }
@@ -69,36 +71,38 @@ impl BoxRay {
     /// The children of `node` whose box the ray meets with `t` in `[0, t_max]`, and each
     /// child's entry distance.
     #[inline(always)]
-    pub fn intersect(&self, node: &Node, t_max: f32) -> (M8, F8) {
-        let mut t_near = F8::splat(0.0);
-        let mut t_far = F8::splat(t_max);
+    pub fn intersect(&self, node: &Node, t_max: f32) -> (I::M8, I::F8) {
+        let isa = self.isa;
+        let mut t_near = isa.splat(0.0);
+        let mut t_far = isa.splat(t_max);
         for a in 0..3 {
-            let near = self.near[a];
-            let far = self.far[a];
-            let tn = (node.bounds[near] - self.o[a]) * self.inv_d[a];
-            let tf = (node.bounds[far] - self.o[a]) * self.inv_d[a];
+            let near = isa.load(&node.bounds[self.near[a]]);
+            let far = isa.load(&node.bounds[self.far[a]]);
+            let tn = (near - self.o[a]) * self.inv_d[a];
+            let tf = (far - self.o[a]) * self.inv_d[a];
             // NaN (0 · ∞) gives the running value: the plane does not constrain the ray.
             t_near = tn.max_or(t_near);
             t_far = tf.min_or(t_far);
         }
-        (t_near.le(t_far * F8::splat(ROBUST_FAR)), t_near)
+        (t_near.le(t_far * isa.splat(ROBUST_FAR)), t_near)
     }
 }
 
-/// A ray prepared for traversal: its box-test and triangle-test forms.
-pub(crate) struct PreparedRay {
-    pub boxes: BoxRay,
-    pub tri: PackRay,
+/// A ray prepared for traversal with the lanes of `I`: its box-test and triangle-test
+/// forms.
+pub(crate) struct PreparedRay<I: Isa> {
+    pub boxes: BoxRay<I>,
+    pub tri: PackRay<I>,
 }
 
-impl PreparedRay {
+impl<I: Isa> PreparedRay<I> {
     /// Prepares `ray` alone ([`PacketSetup`](super::packet::PacketSetup) prepares a packet's
     /// rays together, with the same bits).
     #[inline(always)]
-    pub fn new(ray: &Ray) -> Self {
+    pub fn new(isa: I, ray: &Ray) -> Self {
         Self {
-            boxes: BoxRay::new(ray),
-            tri: PackRay::new(ray),
+            boxes: BoxRay::new(isa, ray),
+            tri: PackRay::new(isa, ray),
         }
     }
 }
@@ -210,12 +214,12 @@ impl WideBvh {
     /// With `NEAREST_FIRST`, the children of a node are visited in order of entry distance
     /// and popped entries beyond `t_max` skipped.
     #[inline(always)]
-    fn traverse<const NEAREST_FIRST: bool>(
+    fn traverse<I: Isa, const NEAREST_FIRST: bool>(
         &self,
         ray: &Ray,
-        boxes: &BoxRay,
-        mut leaf: impl FnMut(usize, M8, &mut f32) -> bool,
-        mut visit: impl FnMut(M8),
+        boxes: &BoxRay<I>,
+        mut leaf: impl FnMut(usize, I::M8, &mut f32) -> bool,
+        mut visit: impl FnMut(I::M8),
     ) {
         let Some(root) = self.root else { return };
         let mut t_max = ray.t_max;
@@ -227,7 +231,9 @@ impl WideBvh {
                 let end = first + count;
                 for p in first / LANES..end.div_ceil(LANES) {
                     let base = p * LANES;
-                    let lanes = M8::range(first.saturating_sub(base), (end - base).min(LANES));
+                    let lanes = boxes
+                        .isa
+                        .range(first.saturating_sub(base), (end - base).min(LANES));
                     if leaf(p, lanes, &mut t_max) {
                         return;
                     }
@@ -265,24 +271,24 @@ impl WideBvh {
     }
 
     /// The closest triangle hit with `t` in `(0, ray.t_max)`; `prepared` is `ray`'s.
-    #[inline]
-    pub fn closest_hit(&self, ray: &Ray, prepared: &PreparedRay) -> Option<TriangleHit> {
+    #[inline(always)]
+    pub fn closest_hit<I: Isa>(&self, ray: &Ray, prepared: &PreparedRay<I>) -> Option<TriangleHit> {
         self.closest_hit_visiting(ray, prepared, |_| {}, |_| {})
     }
 
     /// [`WideBvh::closest_hit`], calling `visit` on each node visited (see
     /// [`WideBvh::traverse`]) and `test(pack)` on each pack tested.
     #[inline(always)]
-    fn closest_hit_visiting(
+    fn closest_hit_visiting<I: Isa>(
         &self,
         ray: &Ray,
-        prepared: &PreparedRay,
-        visit: impl FnMut(M8),
+        prepared: &PreparedRay<I>,
+        visit: impl FnMut(I::M8),
         mut test: impl FnMut(usize),
     ) -> Option<TriangleHit> {
         let tri = &prepared.tri;
         let mut best = None;
-        self.traverse::<true>(
+        self.traverse::<I, true>(
             ray,
             &prepared.boxes,
             |p, lanes, t_max| {
@@ -306,24 +312,24 @@ impl WideBvh {
     }
 
     /// Whether any triangle is hit with `t` in `(0, ray.t_max)`; `prepared` is `ray`'s.
-    #[inline]
-    pub fn occluded(&self, ray: &Ray, prepared: &PreparedRay) -> bool {
+    #[inline(always)]
+    pub fn occluded<I: Isa>(&self, ray: &Ray, prepared: &PreparedRay<I>) -> bool {
         self.occluded_visiting(ray, prepared, |_| {}, |_| {})
     }
 
     /// [`WideBvh::occluded`], calling `visit` and `test` as
     /// [`WideBvh::closest_hit_visiting`] does.
     #[inline(always)]
-    fn occluded_visiting(
+    fn occluded_visiting<I: Isa>(
         &self,
         ray: &Ray,
-        prepared: &PreparedRay,
-        visit: impl FnMut(M8),
+        prepared: &PreparedRay<I>,
+        visit: impl FnMut(I::M8),
         mut test: impl FnMut(usize),
     ) -> bool {
         let tri = &prepared.tri;
         let mut hit = false;
-        self.traverse::<false>(
+        self.traverse::<I, false>(
             ray,
             &prepared.boxes,
             |p, lanes, t_max| {
@@ -336,24 +342,26 @@ impl WideBvh {
         hit
     }
 
-    /// The work of closest-hit (or, with `occlusion`, occlusion) queries over `rays`.
+    /// The work of closest-hit (or, with `occlusion`, occlusion) queries over `rays` (the
+    /// same at every SIMD level: the portable lanes count it).
     pub fn stats(&self, rays: &[Ray], occlusion: bool) -> TraversalStats {
+        let isa = Portable;
         let mut stats = TraversalStats {
             rays: rays.len() as u64,
             sah_cost: self.sah_cost(),
             ..TraversalStats::default()
         };
         for ray in rays {
-            let visit = |hit: M8| {
+            let visit = |hit: <Portable as Isa>::M8| {
                 stats.nodes += 1;
                 stats.boxes_hit += u64::from(hit.bits().count_ones());
             };
             // Two closures borrow `stats`; count packs apart.
             let mut packs = 0;
             if occlusion {
-                self.occluded_visiting(ray, &PreparedRay::new(ray), visit, |_| packs += 1);
+                self.occluded_visiting(ray, &PreparedRay::new(isa, ray), visit, |_| packs += 1);
             } else {
-                self.closest_hit_visiting(ray, &PreparedRay::new(ray), visit, |_| packs += 1);
+                self.closest_hit_visiting(ray, &PreparedRay::new(isa, ray), visit, |_| packs += 1);
             }
             stats.packs += packs;
         }
@@ -366,8 +374,8 @@ impl WideBvh {
     fn sah_cost(&self) -> f64 {
         let Some(root) = self.root else { return 0.0 };
         let corners = |node: &Node, i: usize| {
-            let lo = [0, 1, 2].map(|a| f64::from(node.bounds[a].lane(i)));
-            let hi = [3, 4, 5].map(|a| f64::from(node.bounds[a].lane(i)));
+            let lo = [0, 1, 2].map(|a| f64::from(node.bounds[a].0[i]));
+            let hi = [3, 4, 5].map(|a| f64::from(node.bounds[a].0[i]));
             (lo, hi)
         };
         let half_area = |(lo, hi): ([f64; 3], [f64; 3])| {
@@ -411,8 +419,36 @@ impl WideBvh {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::accel::simd::{supported_dispatches, Kernel};
     use crate::math::Vec3;
     use proptest::prelude::*;
+
+    /// The lanes of `node` that `ray` meets, at a SIMD level.
+    struct BoxTest<'a> {
+        node: &'a Node,
+        ray: &'a Ray,
+    }
+
+    impl Kernel for BoxTest<'_> {
+        type Output = u32;
+
+        #[inline(always)]
+        fn run<I: Isa>(self, isa: I) -> u32 {
+            let (hit, _) = BoxRay::new(isa, self.ray).intersect(self.node, self.ray.t_max);
+            hit.bits()
+        }
+    }
+
+    /// The lanes of `node` that `ray` meets at every SIMD level the CPU runs, which must
+    /// agree.
+    fn boxes_hit(node: &Node, ray: &Ray) -> u32 {
+        let mut levels = supported_dispatches().map(|d| (d.level(), d.run(BoxTest { node, ray })));
+        let (_, first) = levels.next().expect("the baseline level");
+        for (level, bits) in levels {
+            assert_eq!(bits, first, "{level} against baseline, {ray:?}");
+        }
+        first
+    }
 
     /// pbrt-v4's scalar robust slab test (`Bounds3::IntersectP`): `t` in `[0, t_max]`.
     fn scalar_slab(lo: Vec3, hi: Vec3, ray: &Ray) -> bool {
@@ -510,10 +546,10 @@ mod tests {
                     bounds[3 + a][lane] = hi[a];
                 }
             }
-            let node = Node { bounds: bounds.map(F8::from_array), children: [ChildRef(0); LANES] };
-            let (hit, _) = BoxRay::new(&ray).intersect(&node, t_max);
+            let node = Node { bounds: bounds.map(Row), children: [ChildRef(0); LANES] };
+            let hit = boxes_hit(&node, &ray);
             for (lane, &(lo, hi)) in boxes.iter().enumerate() {
-                let got = hit.bits() & (1 << lane) != 0;
+                let got = hit & (1 << lane) != 0;
                 if scalar_slab(lo, hi, &ray) {
                     prop_assert!(got, "lane {} {:?} missed", lane, (lo, hi));
                 }
@@ -530,7 +566,7 @@ mod tests {
     fn empty_slots_are_never_hit() {
         let (inf, neg_inf) = ([f32::INFINITY; LANES], [f32::NEG_INFINITY; LANES]);
         let node = Node {
-            bounds: [inf, inf, inf, neg_inf, neg_inf, neg_inf].map(F8::from_array),
+            bounds: [inf, inf, inf, neg_inf, neg_inf, neg_inf].map(Row),
             children: [ChildRef::EMPTY; LANES],
         };
         for d in [
@@ -545,10 +581,7 @@ mod tests {
                     d,
                     t_max: f32::INFINITY,
                 };
-                assert_eq!(
-                    BoxRay::new(&ray).intersect(&node, f32::INFINITY).0.bits(),
-                    0
-                );
+                assert_eq!(boxes_hit(&node, &ray), 0);
             }
         }
     }
