@@ -38,14 +38,14 @@ pub(crate) trait Isa: Copy + Send + Sync + 'static {
 
     /// The lanes `a`.
     #[inline(always)]
-    fn from_array(self, a: [f32; LANES]) -> Self::F8 {
+    fn load_array(self, a: [f32; LANES]) -> Self::F8 {
         self.load(&Row(a))
     }
 
     /// Lanes `lo..hi` set.
     #[inline(always)]
     fn range(self, lo: usize, hi: usize) -> Self::M8 {
-        let index = self.from_array([0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0]);
+        let index = self.load_array([0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0]);
         index.ge(self.splat(lo as f32)) & index.lt(self.splat(hi as f32))
     }
 }
@@ -527,7 +527,7 @@ mod tests {
 
     /// Each lane operation of `isa` is the scalar operation on that lane.
     fn check<I: Isa>(isa: I, a: [f32; LANES], b: [f32; LANES]) -> Result<(), TestCaseError> {
-        let (x, y) = (isa.from_array(a), isa.from_array(b));
+        let (x, y) = (isa.load_array(a), isa.load_array(b));
         for (i, v) in a.iter().enumerate() {
             prop_assert_eq!(x.lane(i).to_bits(), v.to_bits(), "lane {}", i);
         }

@@ -154,7 +154,30 @@ impl WideAccel {
     }
 }
 
+/// The queries at one SIMD level, in the dispatched kernels. No closures or iterator
+/// adaptors on the way to the traversal: LLVM may keep those out of line, and code out of
+/// line is compiled without the level's features (each lane operation becoming a call).
 impl WideAccel {
+    /// Ray `i` of `setup` (which is `ray`), prepared if it is traceable.
+    #[inline(always)]
+    fn prepare<I: Isa>(isa: I, setup: &PacketSetup, i: usize, ray: &Ray) -> Option<PreparedRay<I>> {
+        if setup.traceable(i) {
+            Some(setup.prepared(isa, i, ray))
+        } else {
+            None
+        }
+    }
+
+    /// `ray` alone, prepared if it is traceable.
+    #[inline(always)]
+    fn prepare_alone<I: Isa>(isa: I, ray: &Ray) -> Option<PreparedRay<I>> {
+        if Self::traceable(ray) {
+            Some(PreparedRay::new(isa, ray))
+        } else {
+            None
+        }
+    }
+
     /// The closest hit of `ray`, prepared as `prepared` when it is traceable.
     #[inline(always)]
     fn closest_hit_prepared<I: Isa>(
@@ -162,26 +185,32 @@ impl WideAccel {
         ray: &Ray,
         prepared: Option<PreparedRay<I>>,
     ) -> Option<Hit> {
-        let triangle = prepared
-            .and_then(|p| self.bvh.closest_hit(ray, &p))
-            .map(|h| {
-                let (shape, prim) = self.bvh.ids[h.index];
-                Hit {
-                    shape,
-                    prim: PrimitiveHit {
-                        t: h.t,
-                        prim,
-                        b: h.b,
-                    },
-                }
-            });
+        let triangle = match prepared {
+            Some(p) => self.bvh.closest_hit(ray, &p),
+            None => None,
+        };
+        let triangle = triangle.map(|h| {
+            let (shape, prim) = self.bvh.ids[h.index];
+            Hit {
+                shape,
+                prim: PrimitiveHit {
+                    t: h.t,
+                    prim,
+                    b: h.b,
+                },
+            }
+        });
         self.analytic.closest_hit_before(ray, triangle)
     }
 
     /// Whether `ray`, prepared as `prepared` when it is traceable, is blocked.
     #[inline(always)]
     fn occluded_prepared<I: Isa>(&self, ray: &Ray, prepared: Option<PreparedRay<I>>) -> bool {
-        prepared.is_some_and(|p| self.bvh.occluded(ray, &p)) || self.analytic.occluded(ray)
+        let triangle = match prepared {
+            Some(p) => self.bvh.occluded(ray, &p),
+            None => false,
+        };
+        triangle || self.analytic.occluded(ray)
     }
 }
 
@@ -200,8 +229,7 @@ mod kernels {
         #[inline(always)]
         fn run<I: Isa>(self, isa: I) -> Option<Hit> {
             let Self(accel, ray) = self;
-            let prepared = WideAccel::traceable(ray).then(|| PreparedRay::new(isa, ray));
-            accel.closest_hit_prepared(ray, prepared)
+            accel.closest_hit_prepared(ray, WideAccel::prepare_alone(isa, ray))
         }
     }
 
@@ -214,8 +242,7 @@ mod kernels {
         #[inline(always)]
         fn run<I: Isa>(self, isa: I) -> bool {
             let Self(accel, ray) = self;
-            let prepared = WideAccel::traceable(ray).then(|| PreparedRay::new(isa, ray));
-            accel.occluded_prepared(ray, prepared)
+            accel.occluded_prepared(ray, WideAccel::prepare_alone(isa, ray))
         }
     }
 
@@ -229,9 +256,9 @@ mod kernels {
         fn run<I: Isa>(self, isa: I) {
             let Self(accel, rays, hits) = self;
             let setup = PacketSetup::new(rays);
-            for (i, (ray, hit)) in rays.iter().zip(hits).enumerate() {
-                let prepared = setup.traceable(i).then(|| setup.prepared(isa, i, ray));
-                *hit = accel.closest_hit_prepared(ray, prepared);
+            for i in 0..rays.len() {
+                let prepared = WideAccel::prepare(isa, &setup, i, &rays[i]);
+                hits[i] = accel.closest_hit_prepared(&rays[i], prepared);
             }
         }
     }
@@ -246,10 +273,12 @@ mod kernels {
         fn run<I: Isa>(self, isa: I) -> u32 {
             let Self(accel, rays) = self;
             let setup = PacketSetup::new(rays);
-            rays.iter().enumerate().fold(0, |mask, (i, ray)| {
-                let prepared = setup.traceable(i).then(|| setup.prepared(isa, i, ray));
-                mask | (u32::from(accel.occluded_prepared(ray, prepared)) << i)
-            })
+            let mut mask = 0;
+            for (i, ray) in rays.iter().enumerate() {
+                let prepared = WideAccel::prepare(isa, &setup, i, ray);
+                mask |= u32::from(accel.occluded_prepared(ray, prepared)) << i;
+            }
+            mask
         }
     }
 }

@@ -115,7 +115,6 @@ impl<I: Isa> PackRay<I> {
             self.transform(pack, 1),
             self.transform(pack, 2),
         );
-        let edge = |a: &[I::F8; 3], b: &[I::F8; 3]| a[0] * b[1] - a[1] * b[0];
         let (mut e0, mut e1, mut e2) = (edge(&p1, &p2), edge(&p2, &p0), edge(&p0, &p1));
         let zero = isa.splat(0.0);
         let exact = e0.eq(zero) | e1.eq(zero) | e2.eq(zero);
@@ -123,7 +122,7 @@ impl<I: Isa> PackRay<I> {
             // Edge functions exactly zero: recompute those lanes in double precision (rare,
             // so lane by lane).
             let p = [p0, p1, p2].map(|p| [p[0].to_array(), p[1].to_array()]);
-            let mut e = [e0, e1, e2].map(Lanes::to_array);
+            let mut e = [e0.to_array(), e1.to_array(), e2.to_array()];
             for i in exact.lanes() {
                 let ef =
                     |a: usize, b: usize| edge_f64(p[a][0][i], p[a][1][i], p[b][0][i], p[b][1][i]);
@@ -131,7 +130,11 @@ impl<I: Isa> PackRay<I> {
                 e[1][i] = ef(2, 0);
                 e[2][i] = ef(0, 1);
             }
-            [e0, e1, e2] = e.map(|lanes| isa.from_array(lanes));
+            [e0, e1, e2] = [
+                isa.load_array(e[0]),
+                isa.load_array(e[1]),
+                isa.load_array(e[2]),
+            ];
         }
         let negative = e0.lt(zero) | e1.lt(zero) | e2.lt(zero);
         let positive = e0.gt(zero) | e1.gt(zero) | e2.gt(zero);
@@ -155,7 +158,6 @@ impl<I: Isa> PackRay<I> {
             return None;
         }
         // Reject hits that are not certainly in front of the origin (pbrt-v4's bound).
-        let max3 = |a: I::F8, b: I::F8, c: I::F8| a.abs().max_or(b.abs()).max_or(c.abs());
         let max_z = max3(z0, z1, z2);
         let max_x = max3(p0[0], p1[0], p2[0]);
         let max_y = max3(p0[1], p1[1], p2[1]);
@@ -176,6 +178,18 @@ impl<I: Isa> PackRay<I> {
             b2: e2 * inv_det,
         })
     }
+}
+
+/// The edge function of transformed vertices `a` and `b` in each lane.
+#[inline(always)]
+fn edge<F: Lanes>(a: &[F; 3], b: &[F; 3]) -> F {
+    a[0] * b[1] - a[1] * b[0]
+}
+
+/// The largest magnitude of `a`, `b`, `c` in each lane.
+#[inline(always)]
+fn max3<F: Lanes>(a: F, b: F, c: F) -> F {
+    a.abs().max_or(b.abs()).max_or(c.abs())
 }
 
 #[cfg(test)]

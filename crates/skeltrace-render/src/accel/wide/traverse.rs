@@ -288,9 +288,11 @@ impl WideBvh {
     ) -> Option<TriangleHit> {
         let tri = &prepared.tri;
         let mut best = None;
+        // Always inlined: out of line, the closure would lose the level's target features.
         self.traverse::<I, true>(
             ray,
             &prepared.boxes,
+            #[inline(always)]
             |p, lanes, t_max| {
                 test(p);
                 let Some(hits) = tri.intersect(&self.packs[p], lanes, *t_max) else {
@@ -332,6 +334,7 @@ impl WideBvh {
         self.traverse::<I, false>(
             ray,
             &prepared.boxes,
+            #[inline(always)]
             |p, lanes, t_max| {
                 test(p);
                 hit = tri.intersect(&self.packs[p], lanes, *t_max).is_some();
