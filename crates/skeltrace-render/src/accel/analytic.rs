@@ -24,7 +24,6 @@ impl AnalyticList {
     }
 
     /// The closest hit with `t` in `(0, ray.t_max)` among the listed shapes.
-    #[inline]
     pub fn closest_hit(&self, ray: &Ray) -> Option<Hit> {
         let mut best = None;
         let mut ray = *ray;
@@ -45,9 +44,14 @@ impl AnalyticList {
     }
 
     /// The closer of `hit` (a backend's hit along `ray`, if any) and the listed shapes'
-    /// closest hit in front of it.
-    #[inline]
+    /// closest hit in front of it. Inlined, with the loop called only when there are
+    /// shapes: in the dispatched kernels of the wide BVH the call to an empty list took 2 %
+    /// of the Cornell box's render (`perf`).
+    #[inline(always)]
     pub fn closest_hit_before(&self, ray: &Ray, hit: Option<Hit>) -> Option<Hit> {
+        if self.shapes.is_empty() {
+            return hit;
+        }
         let nearer = Ray {
             t_max: hit.map_or(ray.t_max, |h| h.prim.t),
             ..*ray
@@ -55,9 +59,15 @@ impl AnalyticList {
         self.closest_hit(&nearer).or(hit)
     }
 
-    /// Whether any listed shape is hit with `t` in `(0, ray.t_max)`.
-    #[inline]
+    /// Whether any listed shape is hit with `t` in `(0, ray.t_max)` (the loop called only
+    /// when there are shapes, as for [`AnalyticList::closest_hit_before`]).
+    #[inline(always)]
     pub fn occluded(&self, ray: &Ray) -> bool {
+        !self.shapes.is_empty() && self.occluded_by_any(ray)
+    }
+
+    /// [`AnalyticList::occluded`]'s loop.
+    fn occluded_by_any(&self, ray: &Ray) -> bool {
         self.shapes
             .iter()
             .any(|(_, g)| g.intersect_analytic(ray).is_some())
