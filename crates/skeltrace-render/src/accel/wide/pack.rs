@@ -121,7 +121,12 @@ impl<I: Isa> PackRay<I> {
         if exact.any() {
             // Edge functions exactly zero: recompute those lanes in double precision (rare,
             // so lane by lane).
-            let p = [p0, p1, p2].map(|p| [p[0].to_array(), p[1].to_array()]);
+            // No closures here: out of line they would lose the level's target features.
+            let p = [
+                [p0[0].to_array(), p0[1].to_array()],
+                [p1[0].to_array(), p1[1].to_array()],
+                [p2[0].to_array(), p2[1].to_array()],
+            ];
             let mut e = [e0.to_array(), e1.to_array(), e2.to_array()];
             for i in exact.lanes() {
                 let ef =
