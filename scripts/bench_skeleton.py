@@ -6,10 +6,13 @@ reading the input), the child's wall time and peak resident memory, the throughp
 voxels per second, and the ratios scikit-image / skeltrace.
 
     scripts/bench-skeleton [--sizes 128,256,512] [--variant pruned,one-pass] [--timeout 1800]
+                           [--repeat N] [--skip-skimage] [--native]
 
 With several variants (comma-separated), each round runs them one after the other on each
-volume, so that their times are measured under the same load; the last column is each
-variant's time over the first one's.
+volume, so that their times are measured under the same load; the columns t/first and
+m/first are each variant's time and memory over the first one's. With ``--native``, the
+build of scripts/build-native (target-cpu=native) runs too, in the same rounds, and the last
+column is the portable default build's time over the native one's.
 
 Child mode (used by the benchmark itself): ``bench_skeleton.py skimage VOLUME`` prints
 ``{"seconds": ..., "skeleton_voxels": ...}`` for scikit-image's skeletonize of VOLUME.
@@ -18,6 +21,7 @@ Child mode (used by the benchmark itself): ``bench_skeleton.py skimage VOLUME`` 
 import argparse
 import json
 import math
+import subprocess
 import sys
 import tempfile
 import time
@@ -61,6 +65,16 @@ def bench(args):
     import numpy as np
 
     binary = tools.build_cli()
+    native = None
+    if args.native:
+        built = subprocess.run(
+            [str(tools.ROOT / "scripts" / "build-native")],
+            cwd=tools.ROOT,
+            check=True,
+            stdout=subprocess.PIPE,
+            text=True,
+        )
+        native = tools.ROOT / built.stdout.strip().splitlines()[-1]
     sizes = [int(s) for s in args.sizes.split(",") if s]
     with tempfile.TemporaryDirectory(prefix="skeltrace-bench-") as tmp:
         inputs = []
@@ -74,11 +88,13 @@ def bench(args):
             f"{'Mvox/s':>7} | {'skimage s':>10} {'wall':>7} {'MiB':>7} {'Mvox/s':>7} | "
             f"{'time x':>6} {'mem x':>6} | {'variant':<9} {'t/first':>7} {'m/first':>7}"
         )
+        if native:
+            header += f" | {'native s':>8} {'port/nat':>8}"
         print(f"variants {args.variant}; ratios are scikit-image / skeltrace")
         print(header)
         print("-" * len(header))
         for path in inputs:
-            for line in rows(binary, path, args):
+            for line in rows(binary, native, path, args):
                 print(line, flush=True)
 
 
@@ -107,18 +123,21 @@ def fastest(a, b):
     return min(a, b, key=lambda run: (math.isnan(run[0]), run[0]))
 
 
-def rows(binary, path, args):
-    """One table line per variant: skeltrace's variants and scikit-image on one volume,
-    alternating for ``--repeat`` rounds; each one's fastest round counts (the machine is
-    shared, and interference only slows)."""
+def rows(binary, native, path, args):
+    """One table line per variant: skeltrace's variants (and the ``native`` build's, unless
+    None) and scikit-image on one volume, alternating for ``--repeat`` rounds; each one's
+    fastest round counts (the machine is shared, and interference only slows)."""
     voxels = load(path).size
     nan = (float("nan"),) * 3
     variants = args.variant.split(",")
     st = {variant: nan for variant in variants}
+    nat = dict(st)
     sk = nan
     for _ in range(args.repeat):
         for variant in variants:
             st[variant] = fastest(st[variant], timed_skeltrace(binary, path, variant, args))
+            if native:
+                nat[variant] = fastest(nat[variant], timed_skeltrace(native, path, variant, args))
         if not args.skip_skimage:
             sk = fastest(sk, timed_skimage(path, args))
     sk_time, sk_wall, sk_rss = sk
@@ -126,12 +145,15 @@ def rows(binary, path, args):
     lines = []
     for variant in variants:
         st_time, st_wall, st_rss = st[variant]
-        lines.append(
+        line = (
             f"{path.name:<18} {voxels:>11} | {st_time:>11.3f} {st_wall:>7.2f} {st_rss:>7.0f} "
             f"{mvox(voxels, st_time):>7.2f} | {sk_time:>10.3f} {sk_wall:>7.2f} {sk_rss:>7.0f} "
             f"{mvox(voxels, sk_time):>7.2f} | {sk_time / st_time:>6.2f} {sk_rss / st_rss:>6.2f} | "
             f"{variant:<9} {st_time / first_time:>7.3f} {st_rss / first_rss:>7.3f}"
         )
+        if native:
+            line += f" | {nat[variant][0]:>8.3f} {st_time / nat[variant][0]:>8.3f}"
+        lines.append(line)
     return lines
 
 
@@ -150,6 +172,11 @@ def main():
     parser.add_argument("--skip-skimage", action="store_true", help="time skeltrace only")
     parser.add_argument(
         "--repeat", type=int, default=1, help="rounds per volume; the fastest of each tool counts"
+    )
+    parser.add_argument(
+        "--native",
+        action="store_true",
+        help="also time the build of scripts/build-native, against the portable default build",
     )
     bench(parser.parse_args())
 
