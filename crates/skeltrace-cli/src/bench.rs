@@ -140,7 +140,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     let reference = Reference::new(reference);
     let base = loaded.path.clone();
-    let options = args.skeleton.options();
+    // The benchmark times the whole preprocessing, so it never loads a cached guide.
+    let options = methods::MethodOptions {
+        use_cache: false,
+        ..args.skeleton.options()
+    };
     let pool = thread_pool(args.threads)?;
     let cancel = Arc::new(AtomicBool::new(false));
     let flag = Arc::clone(&cancel);

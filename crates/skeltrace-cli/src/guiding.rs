@@ -39,6 +39,12 @@ pub struct SkeletonArgs {
     /// when the grid would exceed 2^19 voxels).
     #[arg(long, value_name = "N")]
     pub voxels: Option<usize>,
+    /// Build the skeleton guide without reading or writing the guide cache
+    /// (`$SKELTRACE_CACHE_DIR`, else `$XDG_CACHE_HOME/skeltrace/guide`, else
+    /// `~/.cache/skeltrace/guide`). `bench` never uses the cache: it times the whole
+    /// preprocessing.
+    #[arg(long)]
+    pub no_cache: bool,
 }
 
 impl GuidingArgs {
@@ -69,6 +75,7 @@ impl SkeletonArgs {
                 exponent: self.skeleton_strength,
             },
             voxels: self.voxels,
+            use_cache: !self.no_cache,
         }
     }
 }
@@ -96,6 +103,7 @@ mod tests {
                     skeleton_strength: 2.0,
                     guide_prob: 0.5,
                     voxels: None,
+                    no_cache: false,
                 },
             };
             assert!(crate::methods::METHODS.contains(&args.method()));

@@ -7,10 +7,11 @@
 //! method's time by the benchmark.
 
 use anyhow::bail;
-use skeltrace_guide::{GuideOptions, SkeletonGuide};
+use skeltrace_guide::cache::{build_cached, CacheUse, GuideCache};
+use skeltrace_guide::{GuideError, GuideOptions, SkeletonGuide};
 use skeltrace_render::integrators::{GuidedSampling, GuidingSettings, Integrator, PathIntegrator};
 use skeltrace_render::scene::Scene;
-use skeltrace_render::sensors::Camera;
+use skeltrace_render::sensors::{Camera, Sensor};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
@@ -24,6 +25,9 @@ pub struct MethodOptions {
     pub guiding: GuidingSettings,
     /// Voxels along the scene's longest side (`None`: automatic).
     pub voxels: Option<usize>,
+    /// Whether the guide is loaded from (and stored in) the user's guide cache
+    /// ([`skeltrace_guide::cache`]).
+    pub use_cache: bool,
 }
 
 /// A method's integrator, ready to render, and what building it took.
@@ -70,15 +74,15 @@ pub fn build(
                 voxels: opts.voxels,
                 ..Default::default()
             };
-            match SkeletonGuide::build(scene, &camera.sensor, &options) {
-                Ok(guide) => {
+            match build_guide(scene, &camera.sensor, &options, opts.use_cache) {
+                Ok((guide, cache)) => {
                     for &e in &guide.report.unseen_emitters {
                         eprintln!(
                             "skeltrace: warning: no node of the void's skeleton sees emitter \
                              {e}; paths are not guided toward it"
                         );
                     }
-                    skeleton_facts(&guide, &opts.guiding, &mut facts);
+                    skeleton_facts(&guide, &cache, &opts.guiding, &mut facts);
                     let strategy = GuidedSampling::new(Arc::new(guide), opts.guiding)
                         .map_err(anyhow::Error::msg)?;
                     Box::new(base.clone().with_strategy(strategy))
@@ -104,9 +108,32 @@ pub fn build(
     })
 }
 
+/// The skeleton guide of `scene` seen by `sensor`, through the user's guide cache when
+/// `use_cache` (warnings about the cache, which never stop the build, go to stderr).
+pub fn build_guide(
+    scene: &Scene,
+    sensor: &Sensor,
+    options: &GuideOptions,
+    use_cache: bool,
+) -> Result<(SkeletonGuide, CacheUse), GuideError> {
+    let cache = use_cache.then(GuideCache::from_env).flatten();
+    if use_cache && cache.is_none() {
+        eprintln!(
+            "skeltrace: warning: no folder for the guide cache (set SKELTRACE_CACHE_DIR, \
+             XDG_CACHE_HOME or HOME); building the guide without it"
+        );
+    }
+    let (guide, used) = build_cached(scene, sensor, options, cache.as_ref())?;
+    for warning in &used.warnings {
+        eprintln!("skeltrace: warning: guide cache: {warning}");
+    }
+    Ok((guide, used))
+}
+
 /// What the skeleton guide's preprocessing found, for the sidecar and the benchmark.
 fn skeleton_facts(
     guide: &SkeletonGuide,
+    cache: &CacheUse,
     settings: &GuidingSettings,
     facts: &mut serde_json::Map<String, serde_json::Value>,
 ) {
@@ -135,6 +162,8 @@ fn skeleton_facts(
         "guided_nodes": r.guided_nodes,
         "light_nodes": light_nodes,
         "preprocessing_s": r.seconds(),
+        "cache": cache.state.name(),
+        "cache_file": cache.path,
         "timings_s": timings,
     });
     if let serde_json::Value::Object(map) = json {

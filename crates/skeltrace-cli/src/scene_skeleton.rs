@@ -2,6 +2,7 @@
 //! importance points, in world space, for a look at what the guiding will do.
 
 use crate::guiding::check_voxels;
+use crate::methods::build_guide;
 use crate::output::check_output_dir;
 use crate::render::scene_stem;
 use anyhow::{bail, Context};
@@ -28,6 +29,9 @@ pub struct Args {
     /// exceed 2^19 voxels).
     #[arg(long, value_name = "N")]
     voxels: Option<usize>,
+    /// Build the guide without reading or writing the guide cache (as `render --no-cache`).
+    #[arg(long)]
+    no_cache: bool,
     /// Replace unsupported plugins with a warning instead of failing.
     #[arg(long)]
     lenient: bool,
@@ -72,7 +76,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         voxels: args.voxels,
         ..Default::default()
     };
-    let guide = SkeletonGuide::build(&loaded.scene, &loaded.camera.sensor, &guide_options)
+    let sensor = &loaded.camera.sensor;
+    let (guide, _) = build_guide(&loaded.scene, sensor, &guide_options, !args.no_cache)
         .with_context(|| format!("{}: cannot build the skeleton guide", args.scene))?;
     let write = |out: &mut dyn Write| match format {
         Format::Json => write_json(out, &guide),

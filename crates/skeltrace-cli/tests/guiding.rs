@@ -12,10 +12,12 @@ fn scratch(name: &str) -> PathBuf {
     dir
 }
 
+/// Runs skeltrace in `cwd`, with the guide cache in `cwd/cache` (never the user's).
 fn skeltrace(args: &[&str], cwd: &Path) -> Output {
     Command::new(env!("CARGO_BIN_EXE_skeltrace"))
         .args(args)
         .current_dir(cwd)
+        .env("SKELTRACE_CACHE_DIR", cwd.join("cache"))
         .output()
         .expect("cannot run skeltrace")
 }
@@ -212,4 +214,95 @@ fn scene_skeleton_exports_the_graph_in_world_space() {
     }
     let out = skeltrace(&["scene-skeleton", "corridor", "-o", "s.txt"], &dir);
     assert!(!out.status.success() && stderr(&out).contains(".json, .obj or .ply"));
+}
+
+fn pixel_bits(path: &Path) -> Vec<u32> {
+    let image = skeltrace_render::image_io::read_rgb(path).unwrap();
+    image.data.iter().flatten().map(|c| c.to_bits()).collect()
+}
+
+fn cache_files(dir: &Path) -> Vec<PathBuf> {
+    match std::fs::read_dir(dir.join("cache")) {
+        Ok(entries) => entries.map(|e| e.unwrap().path()).collect(),
+        Err(_) => Vec::new(),
+    }
+}
+
+const CACHED_RENDER: [&str; 12] = [
+    "render", "corridor", "-D", "res=8", "--spp", "2", "-o", "out.exr", "--guiding",
+    "skeleton", "--voxels", "40",
+];
+
+#[test]
+fn a_second_render_loads_the_guide_and_renders_the_same_bits() {
+    let dir = scratch("cached");
+    let out = skeltrace(&CACHED_RENDER, &dir);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let first = sidecar(&dir)["guiding"].clone();
+    assert_eq!(first["cache"], "miss");
+    let file = PathBuf::from(first["cache_file"].as_str().unwrap());
+    assert_eq!(cache_files(&dir), [file.clone()]);
+    let image = pixel_bits(&dir.join("out.exr"));
+    std::fs::remove_file(dir.join("out.exr")).unwrap();
+
+    let out = skeltrace(&CACHED_RENDER, &dir);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let second = sidecar(&dir)["guiding"].clone();
+    assert_eq!(second["cache"], "hit");
+    assert_eq!(second["cache_file"], first["cache_file"]);
+    assert_eq!(pixel_bits(&dir.join("out.exr")), image);
+    for fact in ["nodes", "edges", "guided_nodes", "light_nodes", "grid", "void_voxels"] {
+        assert_eq!(second[fact], first[fact], "{fact}");
+    }
+    let timings = second["timings_s"].as_object().unwrap();
+    assert!(timings.contains_key("cache load") && !timings.contains_key("skeleton"));
+    let load: f64 = timings.values().map(|v| v.as_f64().unwrap()).sum();
+    assert!((second["preprocessing_s"].as_f64().unwrap() - load).abs() < 1e-9);
+
+    // A damaged file: a warning, a rebuild, the same image.
+    std::fs::write(&file, b"SKTGUIDE").unwrap();
+    let out = skeltrace(&CACHED_RENDER, &dir);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(stderr(&out).contains("guide cache") && stderr(&out).contains("damaged"));
+    assert_eq!(sidecar(&dir)["guiding"]["cache"], "miss");
+    assert_eq!(pixel_bits(&dir.join("out.exr")), image);
+}
+
+#[test]
+fn no_cache_neither_reads_nor_writes_the_cache() {
+    let dir = scratch("nocache");
+    let mut args = CACHED_RENDER.to_vec();
+    args.push("--no-cache");
+    let out = skeltrace(&args, &dir);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert_eq!(sidecar(&dir)["guiding"]["cache"], "off");
+    assert!(sidecar(&dir)["guiding"]["cache_file"].is_null());
+    assert!(!dir.join("cache").exists(), "--no-cache wrote the cache");
+    // With a cached guide present, --no-cache still builds (it does not read it).
+    let out = skeltrace(&CACHED_RENDER, &dir);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let file = cache_files(&dir).pop().unwrap();
+    std::fs::write(&file, b"not a guide").unwrap();
+    let out = skeltrace(&args, &dir);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(!stderr(&out).contains("guide cache"), "{}", stderr(&out));
+    assert_eq!(sidecar(&dir)["guiding"]["cache"], "off");
+    assert_eq!(std::fs::read(&file).unwrap(), b"not a guide");
+    let export = ["scene-skeleton", "corridor", "--voxels", "40", "-o", "s.json"];
+    let out = skeltrace(&[&export[..], &["--no-cache"]].concat(), &dir);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert_eq!(cache_files(&dir), [file]);
+}
+
+#[test]
+fn scene_skeleton_exports_the_same_graph_from_the_cache() {
+    let dir = scratch("export-cached");
+    let export = ["scene-skeleton", "corridor", "--voxels", "40", "-o", "s.obj"];
+    let out = skeltrace(&export, &dir);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let built = std::fs::read(dir.join("s.obj")).unwrap();
+    assert_eq!(cache_files(&dir).len(), 1);
+    let out = skeltrace(&export, &dir);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert_eq!(std::fs::read(dir.join("s.obj")).unwrap(), built);
 }

@@ -18,6 +18,7 @@
 //! toward it with BSDF sampling, which keeps the estimate unbiased.
 #![deny(missing_docs)]
 
+pub mod cache;
 pub mod grid;
 pub mod importance;
 pub mod nearest;

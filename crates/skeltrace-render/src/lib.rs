@@ -12,6 +12,7 @@ pub mod builtin;
 #[cfg(test)]
 pub(crate) mod chi2;
 pub mod convergence;
+pub mod digest;
 pub mod emitters;
 pub mod film;
 pub mod geometry;

@@ -2,6 +2,7 @@
 //! leaving a shape's surface.
 
 use super::{DirectionSample, Emitter, EmitterFlags};
+use crate::digest::ContentHasher;
 use crate::geometry::Geometry;
 use crate::math::{Spectrum, Vec2, Vec3};
 use crate::textures::TextureParam;
@@ -38,6 +39,14 @@ impl AreaEmitter {
 }
 
 impl Emitter for AreaEmitter {
+    /// The shape's geometry raw, the radiance and the sidedness.
+    fn hash_content(&self, h: &mut ContentHasher) {
+        h.str("area");
+        self.shape.hash_content(h);
+        h.debug(&self.radiance);
+        h.u64(self.two_sided as u64);
+    }
+
     fn sample_direction(&self, ref_p: Vec3, u: Vec2) -> Option<(DirectionSample, Spectrum)> {
         let ps = self.shape.sample_direction(ref_p, u)?;
         let to = ps.p - ref_p;

@@ -11,6 +11,7 @@
 //! `p(u, v) / (2π² sin θ)` and it is positive wherever the radiance is.
 
 use super::{DirectionSample, Distribution2D, Emitter, EmitterFlags};
+use crate::digest::ContentHasher;
 use crate::math::{luminance, Mat4, Spectrum, Vec2, Vec3};
 use glam::Mat3;
 use std::f32::consts::{PI, TAU};
@@ -155,5 +156,14 @@ impl Emitter for EnvironmentMap {
             delta: false,
             infinite: true,
         }
+    }
+
+    /// The image raw and the rotation; the sampling distribution follows from them.
+    fn hash_content(&self, h: &mut ContentHasher) {
+        h.str("envmap");
+        h.u64(self.width as u64);
+        h.u64(self.height as u64);
+        h.f32s(self.pixels.iter().flat_map(|p| p.to_array()));
+        h.f32s(self.to_world.to_cols_array());
     }
 }

@@ -18,6 +18,7 @@ pub use envmap::EnvironmentMap;
 pub use point::PointEmitter;
 pub use spot::{SpotEmitter, SpotFalloff};
 
+use crate::digest::ContentHasher;
 use crate::math::{Spectrum, Vec2, Vec3};
 
 /// A direction toward an emitter, sampled from a reference point or found by a ray.
@@ -82,6 +83,15 @@ pub trait Emitter: Send + Sync + std::fmt::Debug {
 
     /// The emitter's kind.
     fn flags(&self) -> EmitterFlags;
+
+    /// Adds what defines the emitter to a digest ([`Scene::content_digest`]): by default its
+    /// `Debug` form, which shows all of a small emitter's parameters exactly; emitters that
+    /// hold large data (a shape, an image) add it raw instead.
+    ///
+    /// [`Scene::content_digest`]: crate::scene::Scene::content_digest
+    fn hash_content(&self, h: &mut ContentHasher) {
+        h.debug(self);
+    }
 }
 
 /// A light that only next-event estimation reaches (Mitsuba's delta emitters: `point`,

@@ -2,6 +2,7 @@
 
 use super::transform::{transform_normal, transform_point};
 use super::{face_forward, LocalGeometry, PositionSample};
+use crate::digest::ContentHasher;
 use crate::emitters::AliasTable;
 use crate::math::{Frame, Mat4, Vec2, Vec3};
 use skeltrace_scene::TriangleMesh;
@@ -124,6 +125,23 @@ impl Mesh {
             area_pmf,
             parallelogram: None,
         })
+    }
+
+    /// Adds what defines the mesh to a digest: its kind, its world-space vertices, normals
+    /// and uvs, its triangles and whether its normals are flipped (the rest follows).
+    pub(crate) fn hash_content(&self, h: &mut ContentHasher) {
+        h.str(if self.parallelogram.is_some() { "rectangle" } else { "mesh" });
+        h.f32s(self.positions.iter().flat_map(|p| p.to_array()));
+        let normals = self.normals.as_deref().unwrap_or_default();
+        h.u64(self.normals.is_some() as u64);
+        h.f32s(normals.iter().flat_map(|n| n.to_array()));
+        let uvs = self.uvs.as_deref().unwrap_or_default();
+        h.u64(self.uvs.is_some() as u64);
+        h.f32s(uvs.iter().flat_map(|uv| uv.to_array()));
+        h.u64(self.indices.len() as u64);
+        let indices = self.indices.iter().flatten().flat_map(|i| i.to_le_bytes());
+        h.bytes(&indices.collect::<Vec<u8>>());
+        h.u64(self.flip_normals as u64);
     }
 
     /// Mitsuba's `rectangle`: `[-1, 1]²` in the `z = 0` plane, normal `+z`,

@@ -17,6 +17,7 @@ pub use mesh::Mesh;
 pub use sphere::Sphere;
 pub use transform::{transform_normal, transform_point, transform_vector};
 
+use crate::digest::ContentHasher;
 use crate::interaction::SurfaceInteraction;
 use crate::math::{Frame, Ray, Vec2, Vec3};
 
@@ -58,6 +59,19 @@ pub enum Geometry {
 }
 
 impl Geometry {
+    /// Adds the geometry's content to a digest ([`Scene::content_digest`]): a mesh's raw
+    /// vertex data and triangles, an analytic shape's parameters.
+    ///
+    /// [`Scene::content_digest`]: crate::scene::Scene::content_digest
+    pub fn hash_content(&self, h: &mut ContentHasher) {
+        match self {
+            Geometry::Mesh(m) => m.hash_content(h),
+            Geometry::Sphere(s) => h.debug(s),
+            Geometry::Disk(d) => h.debug(d),
+            Geometry::Cylinder(c) => h.debug(c),
+        }
+    }
+
     /// Total surface area.
     pub fn surface_area(&self) -> f32 {
         match self {
