@@ -229,8 +229,18 @@ fn cache_files(dir: &Path) -> Vec<PathBuf> {
 }
 
 const CACHED_RENDER: [&str; 12] = [
-    "render", "corridor", "-D", "res=8", "--spp", "2", "-o", "out.exr", "--guiding",
-    "skeleton", "--voxels", "40",
+    "render",
+    "corridor",
+    "-D",
+    "res=8",
+    "--spp",
+    "2",
+    "-o",
+    "out.exr",
+    "--guiding",
+    "skeleton",
+    "--voxels",
+    "40",
 ];
 
 #[test]
@@ -241,7 +251,7 @@ fn a_second_render_loads_the_guide_and_renders_the_same_bits() {
     let first = sidecar(&dir)["guiding"].clone();
     assert_eq!(first["cache"], "miss");
     let file = PathBuf::from(first["cache_file"].as_str().unwrap());
-    assert_eq!(cache_files(&dir), [file.clone()]);
+    assert_eq!(cache_files(&dir), std::slice::from_ref(&file));
     let image = pixel_bits(&dir.join("out.exr"));
     std::fs::remove_file(dir.join("out.exr")).unwrap();
 
@@ -251,7 +261,14 @@ fn a_second_render_loads_the_guide_and_renders_the_same_bits() {
     assert_eq!(second["cache"], "hit");
     assert_eq!(second["cache_file"], first["cache_file"]);
     assert_eq!(pixel_bits(&dir.join("out.exr")), image);
-    for fact in ["nodes", "edges", "guided_nodes", "light_nodes", "grid", "void_voxels"] {
+    for fact in [
+        "nodes",
+        "edges",
+        "guided_nodes",
+        "light_nodes",
+        "grid",
+        "void_voxels",
+    ] {
         assert_eq!(second[fact], first[fact], "{fact}");
     }
     let timings = second["timings_s"].as_object().unwrap();
@@ -288,7 +305,14 @@ fn no_cache_neither_reads_nor_writes_the_cache() {
     assert!(!stderr(&out).contains("guide cache"), "{}", stderr(&out));
     assert_eq!(sidecar(&dir)["guiding"]["cache"], "off");
     assert_eq!(std::fs::read(&file).unwrap(), b"not a guide");
-    let export = ["scene-skeleton", "corridor", "--voxels", "40", "-o", "s.json"];
+    let export = [
+        "scene-skeleton",
+        "corridor",
+        "--voxels",
+        "40",
+        "-o",
+        "s.json",
+    ];
     let out = skeltrace(&[&export[..], &["--no-cache"]].concat(), &dir);
     assert!(out.status.success(), "{}", stderr(&out));
     assert_eq!(cache_files(&dir), [file]);
@@ -297,7 +321,14 @@ fn no_cache_neither_reads_nor_writes_the_cache() {
 #[test]
 fn scene_skeleton_exports_the_same_graph_from_the_cache() {
     let dir = scratch("export-cached");
-    let export = ["scene-skeleton", "corridor", "--voxels", "40", "-o", "s.obj"];
+    let export = [
+        "scene-skeleton",
+        "corridor",
+        "--voxels",
+        "40",
+        "-o",
+        "s.obj",
+    ];
     let out = skeltrace(&export, &dir);
     assert!(out.status.success(), "{}", stderr(&out));
     let built = std::fs::read(dir.join("s.obj")).unwrap();

@@ -136,7 +136,11 @@ impl GuideCache {
     /// The user's cache (see the [module docs](self)) with [`DEFAULT_MAX_BYTES`]; `None`
     /// when neither `SKELTRACE_CACHE_DIR`, `XDG_CACHE_HOME` nor `HOME` is set.
     pub fn from_env() -> Option<Self> {
-        let var = |name| std::env::var_os(name).filter(|v| !v.is_empty()).map(PathBuf::from);
+        let var = |name| {
+            std::env::var_os(name)
+                .filter(|v| !v.is_empty())
+                .map(PathBuf::from)
+        };
         let dir = var("SKELTRACE_CACHE_DIR").or_else(|| {
             let base = var("XDG_CACHE_HOME").or_else(|| var("HOME").map(|h| h.join(".cache")));
             base.map(|b| b.join("skeltrace").join("guide"))
@@ -163,11 +167,10 @@ impl GuideCache {
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
             Err(source) => return Err(CacheError::Io { path, source }),
         };
-        let guide = format::decode(&key.0, &bytes)
-            .map_err(|reason| CacheError::Unusable {
-                path: path.clone(),
-                reason,
-            })?;
+        let guide = format::decode(&key.0, &bytes).map_err(|reason| CacheError::Unusable {
+            path: path.clone(),
+            reason,
+        })?;
         // Only the eviction's order depends on it: a read-only cache still loads.
         let _ = std::fs::File::options()
             .write(true)
@@ -219,7 +222,10 @@ impl GuideCache {
             let used = meta.modified().unwrap_or(SystemTime::UNIX_EPOCH);
             let path = entry.path();
             if is_temporary_name(&name) {
-                if now.duration_since(used).is_ok_and(|age| age > STALE_TEMPORARY) {
+                if now
+                    .duration_since(used)
+                    .is_ok_and(|age| age > STALE_TEMPORARY)
+                {
                     let _ = std::fs::remove_file(&path);
                 }
             } else if is_key_name(&name) && meta.is_file() {
@@ -308,8 +314,7 @@ pub fn build_cached(
     let t = Instant::now();
     let Some(key) = CacheKey::new(scene, sensor, options) else {
         used.warnings.push(
-            "cannot read the running executable to key the guide cache; building without it"
-                .into(),
+            "cannot read the running executable to key the guide cache; building without it".into(),
         );
         return SkeletonGuide::build(scene, sensor, options).map(|g| (g, used));
     };

@@ -21,8 +21,10 @@ use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
 fn scratch(name: &str) -> PathBuf {
-    let dir =
-        std::env::temp_dir().join(format!("skeltrace-guide-cache-{}-{name}", std::process::id()));
+    let dir = std::env::temp_dir().join(format!(
+        "skeltrace-guide-cache-{}-{name}",
+        std::process::id()
+    ));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     dir
@@ -156,21 +158,66 @@ fn every_input_of_the_preprocessing_changes_the_key_and_file_names_do_not() {
         CacheKey::new(&scene, &camera.sensor, options).unwrap()
     };
     let base = key(room("1", "2", "-2", "60", "a.xml"), &options);
-    assert_eq!(base, key(room("1", "2", "-2", "60", "b/other.xml"), &options));
+    assert_eq!(
+        base,
+        key(room("1", "2", "-2", "60", "b/other.xml"), &options)
+    );
     assert_eq!(base, key(room("1.0", "2", "-2", "60", "a.xml"), &options));
     let changed = [
-        ("geometry moved", key(room("1.001", "2", "-2", "60", "a.xml"), &options)),
-        ("light moved", key(room("1", "2.5", "-2", "60", "a.xml"), &options)),
-        ("sensor moved", key(room("1", "2", "-1.9", "60", "a.xml"), &options)),
-        ("field of view", key(room("1", "2", "-2", "61", "a.xml"), &options)),
+        (
+            "geometry moved",
+            key(room("1.001", "2", "-2", "60", "a.xml"), &options),
+        ),
+        (
+            "light moved",
+            key(room("1", "2.5", "-2", "60", "a.xml"), &options),
+        ),
+        (
+            "sensor moved",
+            key(room("1", "2", "-1.9", "60", "a.xml"), &options),
+        ),
+        (
+            "field of view",
+            key(room("1", "2", "-2", "61", "a.xml"), &options),
+        ),
     ];
     let scene = || room("1", "2", "-2", "60", "a.xml");
     let variants = [
-        ("voxels", GuideOptions { voxels: Some(64), ..options }),
-        ("other voxels", GuideOptions { voxels: Some(65), ..options }),
-        ("variant", GuideOptions { variant: Variant::Paper, ..options }),
-        ("one-pass", GuideOptions { variant: Variant::OnePass, ..options }),
-        ("lit nodes guided", GuideOptions { unguided_where_lit: false, ..options }),
+        (
+            "voxels",
+            GuideOptions {
+                voxels: Some(64),
+                ..options
+            },
+        ),
+        (
+            "other voxels",
+            GuideOptions {
+                voxels: Some(65),
+                ..options
+            },
+        ),
+        (
+            "variant",
+            GuideOptions {
+                variant: Variant::Paper,
+                ..options
+            },
+        ),
+        (
+            "one-pass",
+            GuideOptions {
+                variant: Variant::OnePass,
+                ..options
+            },
+        ),
+        (
+            "lit nodes guided",
+            GuideOptions {
+                unguided_where_lit: false,
+                ..options
+            },
+        ),
     ];
     let mut all = vec![("base", base)];
     all.extend(changed);
@@ -188,7 +235,9 @@ fn random_guide(nodes: usize, edges: Vec<(usize, usize)>, seed: u64) -> Skeleton
     let grid = VoxelGrid::over(Vec3::splat(-1.0), Vec3::new(2.0, 1.5, 1.0), 7).unwrap();
     let mut rng = seed;
     let mut next = move || {
-        rng = rng.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        rng = rng
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         (rng >> 33) as u32
     };
     let positions: Vec<Vec3> = (0..nodes)
@@ -307,9 +356,17 @@ fn a_damaged_file_warns_and_is_rebuilt() {
     let (rebuilt, used) = build_cached(scene, sensor, &options, Some(&cache)).unwrap();
     assert_eq!(used.state, CacheState::Miss);
     assert_eq!(used.warnings.len(), 1, "{:?}", used.warnings);
-    assert!(used.warnings[0].contains("truncated"), "{:?}", used.warnings);
+    assert!(
+        used.warnings[0].contains("truncated"),
+        "{:?}",
+        used.warnings
+    );
     assert_same_guide(&built, &rebuilt);
-    assert_eq!(std::fs::read(&path).unwrap(), bytes, "the file is written again");
+    assert_eq!(
+        std::fs::read(&path).unwrap(),
+        bytes,
+        "the file is written again"
+    );
     let (_, used) = build_cached(scene, sensor, &options, Some(&cache)).unwrap();
     assert_eq!(used.state, CacheState::Hit);
 }

@@ -143,6 +143,9 @@ mod tests {
             h.finish()
         };
         let x = 0.1f32;
-        assert_ne!(digest(Vec3::splat(x)), digest(Vec3::splat(f32::from_bits(x.to_bits() + 1))));
+        assert_ne!(
+            digest(Vec3::splat(x)),
+            digest(Vec3::splat(f32::from_bits(x.to_bits() + 1)))
+        );
     }
 }

@@ -180,8 +180,7 @@ fn read_payload(r: &mut Reader) -> Result<SkeletonGuide, String> {
     let voxel = r.f32()?;
     let dims = [r.usize()?, r.usize()?, r.usize()?];
     let cells = dims.iter().try_fold(1usize, |a, &d| a.checked_mul(d));
-    if !(origin.is_finite() && voxel.is_finite() && voxel > 0.0) || cells.is_none_or(|c| c == 0)
-    {
+    if !(origin.is_finite() && voxel.is_finite() && voxel > 0.0) || cells.is_none_or(|c| c == 0) {
         return Err(format!(
             "bad grid: origin {origin}, voxel {voxel}, dims {dims:?}"
         ));
@@ -192,7 +191,9 @@ fn read_payload(r: &mut Reader) -> Result<SkeletonGuide, String> {
         dims,
     };
     let count = r.count(12)?;
-    let positions = (0..count).map(|_| r.vec3()).collect::<Result<Vec<_>, _>>()?;
+    let positions = (0..count)
+        .map(|_| r.vec3())
+        .collect::<Result<Vec<_>, _>>()?;
     let nodes = u32::try_from(positions.len()).map_err(|_| "too many nodes")?;
     let count = r.count(8)?;
     let edges = (0..count)
@@ -201,10 +202,19 @@ fn read_payload(r: &mut Reader) -> Result<SkeletonGuide, String> {
     let graph = WorldGraph::new(positions, &edges);
     let count = r.count(13)?;
     let importance = (0..count)
-        .map(|_| Ok(if r.u8()? != 0 { Some(r.vec3()?) } else { r.vec3().map(|_| None)? }))
+        .map(|_| {
+            Ok(if r.u8()? != 0 {
+                Some(r.vec3()?)
+            } else {
+                r.vec3().map(|_| None)?
+            })
+        })
         .collect::<Result<Vec<_>, String>>()?;
     if importance.len() != graph.len() {
-        return Err(format!("{} importance points for {nodes} nodes", importance.len()));
+        return Err(format!(
+            "{} importance points for {nodes} nodes",
+            importance.len()
+        ));
     }
     let count = r.count(4)?;
     let nearest = (0..count)
@@ -328,7 +338,9 @@ impl Reader<'_> {
     /// A node index, which must be below `nodes`.
     fn node(&mut self, nodes: u32) -> Result<u32, String> {
         let n = self.u32()?;
-        (n < nodes).then_some(n).ok_or_else(|| format!("node {n} of {nodes}"))
+        (n < nodes)
+            .then_some(n)
+            .ok_or_else(|| format!("node {n} of {nodes}"))
     }
 
     /// A count of items of `size` bytes each, which the rest of the bytes must hold (so

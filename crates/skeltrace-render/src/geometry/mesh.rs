@@ -130,7 +130,11 @@ impl Mesh {
     /// Adds what defines the mesh to a digest: its kind, its world-space vertices, normals
     /// and uvs, its triangles and whether its normals are flipped (the rest follows).
     pub(crate) fn hash_content(&self, h: &mut ContentHasher) {
-        h.str(if self.parallelogram.is_some() { "rectangle" } else { "mesh" });
+        h.str(if self.parallelogram.is_some() {
+            "rectangle"
+        } else {
+            "mesh"
+        });
         h.f32s(self.positions.iter().flat_map(|p| p.to_array()));
         let normals = self.normals.as_deref().unwrap_or_default();
         h.u64(self.normals.is_some() as u64);
