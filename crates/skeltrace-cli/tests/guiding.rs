@@ -107,23 +107,26 @@ fn an_empty_scene_renders_plain() {
     assert_falls_back("empty", &xml, &[], "no shape");
 }
 
+/// A guided render of the corridor, 8 pixels wide, 2 spp, with a 40-voxel grid.
+const GUIDED_RENDER: [&str; 12] = [
+    "render",
+    "corridor",
+    "-D",
+    "res=8",
+    "--spp",
+    "2",
+    "-o",
+    "out.exr",
+    "--guiding",
+    "skeleton",
+    "--voxels",
+    "40",
+];
+
 #[test]
 fn guided_renders_record_the_preprocessing() {
     let dir = scratch("facts");
-    let args = [
-        "render",
-        "corridor",
-        "-D",
-        "res=8",
-        "--spp",
-        "2",
-        "-o",
-        "out.exr",
-        "--guiding",
-        "skeleton",
-        "--voxels",
-        "40",
-    ];
+    let args = GUIDED_RENDER;
     let out = skeltrace(&args, &dir);
     assert!(out.status.success(), "{}", stderr(&out));
     let json = sidecar(&dir);
@@ -228,25 +231,10 @@ fn cache_files(dir: &Path) -> Vec<PathBuf> {
     }
 }
 
-const CACHED_RENDER: [&str; 12] = [
-    "render",
-    "corridor",
-    "-D",
-    "res=8",
-    "--spp",
-    "2",
-    "-o",
-    "out.exr",
-    "--guiding",
-    "skeleton",
-    "--voxels",
-    "40",
-];
-
 #[test]
 fn a_second_render_loads_the_guide_and_renders_the_same_bits() {
     let dir = scratch("cached");
-    let out = skeltrace(&CACHED_RENDER, &dir);
+    let out = skeltrace(&GUIDED_RENDER, &dir);
     assert!(out.status.success(), "{}", stderr(&out));
     let first = sidecar(&dir)["guiding"].clone();
     assert_eq!(first["cache"], "miss");
@@ -255,7 +243,7 @@ fn a_second_render_loads_the_guide_and_renders_the_same_bits() {
     let image = pixel_bits(&dir.join("out.exr"));
     std::fs::remove_file(dir.join("out.exr")).unwrap();
 
-    let out = skeltrace(&CACHED_RENDER, &dir);
+    let out = skeltrace(&GUIDED_RENDER, &dir);
     assert!(out.status.success(), "{}", stderr(&out));
     let second = sidecar(&dir)["guiding"].clone();
     assert_eq!(second["cache"], "hit");
@@ -278,17 +266,27 @@ fn a_second_render_loads_the_guide_and_renders_the_same_bits() {
 
     // A damaged file: a warning, a rebuild, the same image.
     std::fs::write(&file, b"SKTGUIDE").unwrap();
-    let out = skeltrace(&CACHED_RENDER, &dir);
+    let out = skeltrace(&GUIDED_RENDER, &dir);
     assert!(out.status.success(), "{}", stderr(&out));
     assert!(stderr(&out).contains("guide cache") && stderr(&out).contains("damaged"));
     assert_eq!(sidecar(&dir)["guiding"]["cache"], "miss");
     assert_eq!(pixel_bits(&dir.join("out.exr")), image);
 }
 
+/// The corridor's skeleton on a 40-voxel grid, as OBJ.
+const EXPORT: [&str; 6] = [
+    "scene-skeleton",
+    "corridor",
+    "--voxels",
+    "40",
+    "-o",
+    "s.obj",
+];
+
 #[test]
 fn no_cache_neither_reads_nor_writes_the_cache() {
     let dir = scratch("nocache");
-    let mut args = CACHED_RENDER.to_vec();
+    let mut args = GUIDED_RENDER.to_vec();
     args.push("--no-cache");
     let out = skeltrace(&args, &dir);
     assert!(out.status.success(), "{}", stderr(&out));
@@ -296,7 +294,7 @@ fn no_cache_neither_reads_nor_writes_the_cache() {
     assert!(sidecar(&dir)["guiding"]["cache_file"].is_null());
     assert!(!dir.join("cache").exists(), "--no-cache wrote the cache");
     // With a cached guide present, --no-cache still builds (it does not read it).
-    let out = skeltrace(&CACHED_RENDER, &dir);
+    let out = skeltrace(&GUIDED_RENDER, &dir);
     assert!(out.status.success(), "{}", stderr(&out));
     let file = cache_files(&dir).pop().unwrap();
     std::fs::write(&file, b"not a guide").unwrap();
@@ -305,15 +303,7 @@ fn no_cache_neither_reads_nor_writes_the_cache() {
     assert!(!stderr(&out).contains("guide cache"), "{}", stderr(&out));
     assert_eq!(sidecar(&dir)["guiding"]["cache"], "off");
     assert_eq!(std::fs::read(&file).unwrap(), b"not a guide");
-    let export = [
-        "scene-skeleton",
-        "corridor",
-        "--voxels",
-        "40",
-        "-o",
-        "s.json",
-    ];
-    let out = skeltrace(&[&export[..], &["--no-cache"]].concat(), &dir);
+    let out = skeltrace(&[&EXPORT[..], &["--no-cache"]].concat(), &dir);
     assert!(out.status.success(), "{}", stderr(&out));
     assert_eq!(cache_files(&dir), [file]);
 }
@@ -321,19 +311,11 @@ fn no_cache_neither_reads_nor_writes_the_cache() {
 #[test]
 fn scene_skeleton_exports_the_same_graph_from_the_cache() {
     let dir = scratch("export-cached");
-    let export = [
-        "scene-skeleton",
-        "corridor",
-        "--voxels",
-        "40",
-        "-o",
-        "s.obj",
-    ];
-    let out = skeltrace(&export, &dir);
+    let out = skeltrace(&EXPORT, &dir);
     assert!(out.status.success(), "{}", stderr(&out));
     let built = std::fs::read(dir.join("s.obj")).unwrap();
     assert_eq!(cache_files(&dir).len(), 1);
-    let out = skeltrace(&export, &dir);
+    let out = skeltrace(&EXPORT, &dir);
     assert!(out.status.success(), "{}", stderr(&out));
     assert_eq!(std::fs::read(dir.join("s.obj")).unwrap(), built);
 }

@@ -48,24 +48,18 @@ fn assert_same_guide(a: &SkeletonGuide, b: &SkeletonGuide) {
     assert_same_report(&a.report, &b.report);
 }
 
+/// Every field but the timings, floats bit for bit (`Debug` prints them exactly).
 fn assert_same_report(a: &GuideReport, b: &GuideReport) {
-    assert_eq!(a.grid, b.grid);
-    assert_eq!(a.voxel_size.to_bits(), b.voxel_size.to_bits());
-    let counts = |r: &GuideReport| {
-        [
-            r.solid_voxels,
-            r.void_voxels,
-            r.nodes,
-            r.edges,
-            r.components,
-            r.cycles,
-            r.squares,
-            r.guided_nodes,
-        ]
+    let untimed = |r: &GuideReport| {
+        format!(
+            "{:?}",
+            GuideReport {
+                timings: Vec::new(),
+                ..r.clone()
+            }
+        )
     };
-    assert_eq!(counts(a), counts(b));
-    assert_eq!(a.light_nodes, b.light_nodes);
-    assert_eq!(a.unseen_emitters, b.unseen_emitters);
+    assert_eq!(untimed(a), untimed(b));
 }
 
 fn render_bits(loaded: &Loaded, guide: SkeletonGuide) -> Vec<u32> {
