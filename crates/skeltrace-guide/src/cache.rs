@@ -76,7 +76,13 @@ fn executable_digest() -> Option<&'static [u8; 32]> {
         .get_or_init(|| {
             let exe = std::env::current_exe().ok()?;
             let bytes = std::fs::read(exe).ok()?;
-            Some(*blake3::hash(&bytes).as_bytes())
+            // Tens of megabytes (with line tables): hashed on every core.
+            Some(
+                *blake3::Hasher::new()
+                    .update_rayon(&bytes)
+                    .finalize()
+                    .as_bytes(),
+            )
         })
         .as_ref()
 }

@@ -123,6 +123,18 @@ fn without_a_cache_nothing_is_read_or_written() {
 /// A scene: a closed room, a box at `box_x`, a sphere light at height `light_y`, the camera
 /// at `camera_z` with field of view `fov`.
 fn room(box_x: &str, light_y: &str, camera_z: &str, fov: &str, file: &str) -> (Scene, Camera) {
+    room_with(box_x, light_y, camera_z, fov, file, "")
+}
+
+/// [`room`] with more elements (`extra`).
+fn room_with(
+    box_x: &str,
+    light_y: &str,
+    camera_z: &str,
+    fov: &str,
+    file: &str,
+    extra: &str,
+) -> (Scene, Camera) {
     let xml = format!(
         r#"<scene version="3.0.0">
     <sensor type="perspective">
@@ -136,6 +148,7 @@ fn room(box_x: &str, light_y: &str, camera_z: &str, fov: &str, file: &str) -> (S
         <bsdf type="diffuse"/></shape>
     <shape type="sphere"><point name="center" x="0" y="{light_y}" z="0"/><float name="radius" value="0.3"/>
         <emitter type="area"><rgb name="radiance" value="5"/></emitter></shape>
+    {extra}
 </scene>"#
     );
     let source = skeltrace_scene::MemorySource::new();
@@ -174,6 +187,18 @@ fn every_input_of_the_preprocessing_changes_the_key_and_file_names_do_not() {
             "field of view",
             key(room("1", "2", "-2", "61", "a.xml"), &options),
         ),
+    ];
+    let point = |at: &str, power: &str| {
+        let xml = format!(
+            r#"<emitter type="point"><point name="position" value="{at}"/>
+               <rgb name="intensity" value="{power}"/></emitter>"#
+        );
+        key(room_with("1", "2", "-2", "60", "a.xml", &xml), &options)
+    };
+    let lights = [
+        ("point light", point("1, 1, 1", "3")),
+        ("point light moved", point("1, 1, 1.5", "3")),
+        ("point light brighter", point("1, 1, 1", "4")),
     ];
     let scene = || room("1", "2", "-2", "60", "a.xml");
     let variants = [
@@ -215,6 +240,7 @@ fn every_input_of_the_preprocessing_changes_the_key_and_file_names_do_not() {
     ];
     let mut all = vec![("base", base)];
     all.extend(changed);
+    all.extend(lights);
     all.extend(variants.iter().map(|(what, o)| (*what, key(scene(), o))));
     for (i, (a, ka)) in all.iter().enumerate() {
         for (b, kb) in &all[i + 1..] {
