@@ -107,6 +107,14 @@ pub enum CacheError {
         /// What is wrong with it.
         reason: DecodeError,
     },
+    /// The guide has what the format cannot hold (a loop edge, which no skeleton has).
+    #[error("{}: cannot store the guide: {what}", path.display())]
+    Unstorable {
+        /// The file it was to be stored in.
+        path: PathBuf,
+        /// What the format cannot hold.
+        what: String,
+    },
 }
 
 fn describe(reason: &DecodeError) -> String {
@@ -189,9 +197,9 @@ impl GuideCache {
     /// the least recently used files beyond the size bound. Returns the file's path.
     pub fn store(&self, key: &CacheKey, guide: &SkeletonGuide) -> Result<PathBuf, CacheError> {
         let path = self.path(key);
-        let bytes = format::encode(&key.0, guide).map_err(|what| CacheError::Unusable {
+        let bytes = format::encode(&key.0, guide).map_err(|what| CacheError::Unstorable {
             path: path.clone(),
-            reason: DecodeError::Corrupt(what),
+            what,
         })?;
         static STORES: AtomicU64 = AtomicU64::new(0);
         let n = STORES.fetch_add(1, Ordering::Relaxed);
@@ -341,9 +349,7 @@ pub fn build_cached(
     let t = Instant::now();
     match cache.store(&key, &guide) {
         Ok(path) => used.path = Some(path),
-        Err(e) => used
-            .warnings
-            .push(format!("cannot store the guide in the cache: {e}")),
+        Err(e) => used.warnings.push(format!("{e}; the guide is not cached")),
     }
     guide.report.timings.push(key_time);
     guide

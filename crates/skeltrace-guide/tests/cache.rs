@@ -429,3 +429,39 @@ fn the_folder_keeps_the_most_recently_used_files_within_its_bound() {
     assert!(path.exists());
     assert!(keys[..4].iter().all(|k| !cache.path(k).exists()));
 }
+
+#[test]
+fn what_cannot_be_stored_is_an_error_and_leaves_no_file() {
+    let mut guide = random_guide(3, vec![(0, 1)], 2);
+    guide.graph = WorldGraph::new(guide.graph.positions.clone(), &[[0, 1], [2, 2]]);
+    let dir = scratch("loop");
+    let cache = GuideCache::new(&dir, u64::MAX);
+    let err = cache.store(&CacheKey([9; 32]), &guide).unwrap_err();
+    assert!(matches!(err, CacheError::Unstorable { .. }), "{err}");
+    assert!(err.to_string().contains("loop edge"), "{err}");
+    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
+}
+
+#[test]
+fn a_cache_folder_that_cannot_be_written_warns_and_still_guides() {
+    let loaded = corridor();
+    let dir = scratch("unwritable");
+    let not_a_folder = dir.join("file");
+    std::fs::write(&not_a_folder, b"").unwrap();
+    let cache = GuideCache::new(&not_a_folder, u64::MAX);
+    let options = GuideOptions {
+        voxels: Some(24),
+        ..Default::default()
+    };
+    let (guide, used) =
+        build_cached(&loaded.scene, &loaded.camera.sensor, &options, Some(&cache)).unwrap();
+    assert_eq!(used.state, CacheState::Miss);
+    assert!(used.path.is_none());
+    assert_eq!(used.warnings.len(), 1, "{:?}", used.warnings);
+    assert!(
+        used.warnings[0].contains("not cached"),
+        "{:?}",
+        used.warnings
+    );
+    assert!(guide.report.nodes > 0);
+}

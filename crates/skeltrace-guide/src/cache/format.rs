@@ -131,7 +131,7 @@ pub fn edges_in_adjacency_order(graph: &WorldGraph) -> Option<Vec<[u32; 2]>> {
 
 fn payload(guide: &SkeletonGuide) -> Result<Vec<u8>, String> {
     let edges = edges_in_adjacency_order(&guide.graph)
-        .ok_or("the skeleton graph has a loop edge, which the cache cannot store")?;
+        .ok_or("its graph has a loop edge, which the format cannot hold")?;
     let mut w = Writer::default();
     let g = &guide.grid;
     w.vec3(g.origin);
