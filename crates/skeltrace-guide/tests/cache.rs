@@ -457,11 +457,8 @@ fn a_cache_folder_that_cannot_be_written_warns_and_still_guides() {
         build_cached(&loaded.scene, &loaded.camera.sensor, &options, Some(&cache)).unwrap();
     assert_eq!(used.state, CacheState::Miss);
     assert!(used.path.is_none());
-    assert_eq!(used.warnings.len(), 1, "{:?}", used.warnings);
-    assert!(
-        used.warnings[0].contains("not cached"),
-        "{:?}",
-        used.warnings
-    );
+    // Reading fails too (the file's folder is a file), then storing.
+    let last = used.warnings.last().expect("a warning");
+    assert!(last.contains("not cached"), "{:?}", used.warnings);
     assert!(guide.report.nodes > 0);
 }
