@@ -649,12 +649,15 @@ fn mesh_error(path: &Path, group: &str, message: String) -> SceneError {
 /// The camera of a bare OBJ scene: a `perspective` sensor with a 40° horizontal field of
 /// view, on the `+z` side of the bounding box, looking along `−z` at its centre from the
 /// distance at which the bounding sphere fills the view, with `+y` up; a 512×512 `hdrfilm`.
+/// A scene without shapes (empty or non-finite bounds) is framed as the box `[−1, 1]³`.
 pub fn default_sensor(bounds: (Vec3, Vec3), file: &Path) -> Object {
     let loc = Loc {
         file: Arc::new(PathBuf::from(file)),
         line: 0,
     };
     let (lo, hi) = bounds;
+    let framed = lo.is_finite() && hi.is_finite() && lo.cmple(hi).all();
+    let (lo, hi) = if framed { (lo, hi) } else { (-Vec3::ONE, Vec3::ONE) };
     let center = (lo + hi) * 0.5;
     let radius = ((hi - lo) * 0.5).length().max(1e-3);
     let fov = 40.0f32;
