@@ -657,7 +657,11 @@ pub fn default_sensor(bounds: (Vec3, Vec3), file: &Path) -> Object {
     };
     let (lo, hi) = bounds;
     let framed = lo.is_finite() && hi.is_finite() && lo.cmple(hi).all();
-    let (lo, hi) = if framed { (lo, hi) } else { (-Vec3::ONE, Vec3::ONE) };
+    let (lo, hi) = if framed {
+        (lo, hi)
+    } else {
+        (-Vec3::ONE, Vec3::ONE)
+    };
     let center = (lo + hi) * 0.5;
     let radius = ((hi - lo) * 0.5).length().max(1e-3);
     let fov = 40.0f32;

@@ -473,9 +473,14 @@ fn an_area_light_without_a_bsdf_reflects_nothing_as_in_mitsuba() {
 fn a_scene_without_shapes_gets_a_default_camera() {
     let scene = load(r#"<scene version="3.0.0"></scene>"#, &MemorySource::new()).unwrap();
     let (lo, hi) = scene.bounds();
-    assert!(!lo.cmple(hi).all() || !lo.is_finite(), "empty bounds: {lo} {hi}");
+    assert!(
+        !lo.cmple(hi).all() || !lo.is_finite(),
+        "empty bounds: {lo} {hi}"
+    );
     let sensor = default_sensor(scene.bounds(), Path::new("empty.xml"));
     let camera = crate::sensors::Camera::from_object(&sensor).unwrap();
-    let ray = camera.sensor.sample_ray(glam::Vec2::splat(0.5), glam::Vec2::ZERO);
+    let ray = camera
+        .sensor
+        .sample_ray(glam::Vec2::splat(0.5), glam::Vec2::ZERO);
     assert!(ray.o.is_finite() && ray.d.is_finite(), "{ray:?}");
 }
