@@ -8,6 +8,7 @@ use clap::{Parser, Subcommand};
 mod bench;
 mod chart;
 mod compare;
+mod guide_pictures;
 mod guiding;
 mod methods;
 mod output;

@@ -35,6 +35,9 @@ pub struct Built {
     /// Facts about the preprocessing for the record (grid size, node count, cache hit, ...);
     /// empty for `none`.
     pub facts: serde_json::Map<String, serde_json::Value>,
+    /// The skeleton guide the integrator samples toward (`skeleton` when it could be built),
+    /// for pictures of it (`render --overlay`).
+    pub guide: Option<Arc<SkeletonGuide>>,
 }
 
 /// Whether `method` is one of [`METHODS`]; the error lists them.
@@ -63,6 +66,7 @@ pub fn build(
     let start = Instant::now();
     let mut facts = serde_json::Map::new();
     facts.insert("method".into(), method.into());
+    let mut built_guide = None;
     let integrator: Box<dyn Integrator> = match method {
         "none" => Box::new(base.clone()),
         "skeleton" => {
@@ -79,8 +83,10 @@ pub fn build(
                         );
                     }
                     skeleton_facts(&guide, &opts.guiding, &mut facts);
-                    let strategy = GuidedSampling::new(Arc::new(guide), opts.guiding)
-                        .map_err(anyhow::Error::msg)?;
+                    let guide = Arc::new(guide);
+                    built_guide = Some(Arc::clone(&guide));
+                    let strategy =
+                        GuidedSampling::new(guide, opts.guiding).map_err(anyhow::Error::msg)?;
                     Box::new(base.clone().with_strategy(strategy))
                 }
                 Err(e) => {
@@ -101,6 +107,7 @@ pub fn build(
         integrator,
         seconds: start.elapsed(),
         facts,
+        guide: built_guide,
     })
 }
 

@@ -60,6 +60,11 @@ pub struct Args {
     accel: Option<AccelBackend>,
     #[command(flatten)]
     guiding: GuidingArgs,
+    /// Also write OUT.png: the render, tonemapped as its PNG, with the skeleton guide's edges
+    /// and importance directions drawn over it (hidden parts thin and faint). Needs
+    /// `--guiding skeleton`.
+    #[arg(long, value_name = "OUT.png")]
+    overlay: Option<PathBuf>,
 }
 
 pub(crate) fn parse_define(s: &str) -> Result<(String, String), String> {
@@ -100,6 +105,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         bail!("--checkpoint-every must be at least 1");
     }
     args.guiding.skeleton.validate()?;
+    if let Some(overlay) = &args.overlay {
+        check_overlay(overlay, &args.guiding)?;
+    }
     let budget = match (args.time, args.spp) {
         (Some(t), _) if !(t.is_finite() && t > 0.0) => {
             bail!("--time must be a positive number of seconds")
@@ -189,6 +197,16 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     let image = rendered.film.develop();
     write_image(&output, format, &image, args.exposure)?;
+    if let Some(path) = &args.overlay {
+        write_overlay(
+            path,
+            &prepared,
+            &loaded.scene,
+            &camera,
+            &image,
+            args.exposure,
+        )?;
+    }
     let sidecar = Sidecar {
         args: &args,
         loaded: &loaded,
@@ -221,6 +239,43 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         std::process::exit(130);
     }
     Ok(())
+}
+
+/// `--overlay` must name a PNG in an existing directory, and have a skeleton to draw.
+fn check_overlay(path: &Path, guiding: &GuidingArgs) -> anyhow::Result<()> {
+    if !path
+        .extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("png"))
+    {
+        bail!("{}: --overlay must end in .png", path.display());
+    }
+    check_output_dir(path)?;
+    if guiding.method() != "skeleton" {
+        bail!("--overlay draws the skeleton guide over the render: it needs --guiding skeleton");
+    }
+    Ok(())
+}
+
+/// Writes the overlay of [`crate::guide_pictures::overlay`] to `path`, or warns that there
+/// is none when guiding fell back to plain path tracing.
+fn write_overlay(
+    path: &Path,
+    prepared: &methods::Built,
+    scene: &skeltrace_render::scene::Scene,
+    camera: &Camera,
+    image: &RgbImage,
+    exposure: f32,
+) -> anyhow::Result<()> {
+    let Some(guide) = &prepared.guide else {
+        eprintln!(
+            "skeltrace: warning: no overlay written to {}: the render fell back to plain path              tracing, there is no skeleton to draw",
+            path.display()
+        );
+        return Ok(());
+    };
+    let picture = crate::guide_pictures::overlay(guide, scene, camera, image, exposure)?;
+    crate::output::write_atomically(path, |out| picture.write_png(out))
 }
 
 /// Refuses a render whose image buffers would not fit in the available memory, before they

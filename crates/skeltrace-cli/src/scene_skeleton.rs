@@ -17,7 +17,9 @@ pub struct Args {
     /// A Mitsuba 3 scene file (.xml), a bare .obj, or a built-in scene (cornell, corridor).
     scene: String,
     /// Output: .json (graph, light nodes, importance points), .obj (the graph as lines, and
-    /// a line from each node to its importance point in a second object) or .ply.
+    /// a line from each node to its importance point in a second object), .ply, or .png
+    /// (three orthographic views: the skeleton over the void, importance directions, light
+    /// nodes).
     /// Default: `<scene-stem>-skeleton.json`.
     #[arg(short, long)]
     output: Option<PathBuf>,
@@ -38,6 +40,7 @@ enum Format {
     Json,
     Obj,
     Ply,
+    Png,
 }
 
 fn format(path: &Path) -> anyhow::Result<Format> {
@@ -50,7 +53,11 @@ fn format(path: &Path) -> anyhow::Result<Format> {
         Some("json") => Ok(Format::Json),
         Some("obj") => Ok(Format::Obj),
         Some("ply") => Ok(Format::Ply),
-        _ => bail!("{}: output must end in .json, .obj or .ply", path.display()),
+        Some("png") => Ok(Format::Png),
+        _ => bail!(
+            "{}: output must end in .json, .obj, .ply or .png",
+            path.display()
+        ),
     }
 }
 
@@ -78,6 +85,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         Format::Json => write_json(out, &guide),
         Format::Obj => write_obj(out, &guide),
         Format::Ply => write_ply(out, &guide),
+        Format::Png => crate::guide_pictures::views(&guide).write_png(out),
     };
     crate::output::write_atomically(&output, write)?;
     let r = &guide.report;

@@ -42,6 +42,7 @@
 //! ```
 #![deny(missing_docs)]
 
+pub mod draw;
 mod dtype;
 mod error;
 mod read;

@@ -416,16 +416,21 @@ pub fn write_exr(path: &Path, img: &RgbImage) -> Result<(), ImageError> {
     })
 }
 
-/// Writes an 8-bit sRGB PNG, atomically; pixels are scaled by `2^exposure` and clamped.
-pub fn write_png(path: &Path, img: &RgbImage, exposure: f32) -> Result<(), ImageError> {
+/// The 8-bit sRGB codes of `img`'s channels (row by row, RGB) that [`write_png`] stores:
+/// pixels scaled by `2^exposure` and clamped.
+pub fn to_srgb8(img: &RgbImage, exposure: f32) -> Vec<u8> {
     let scale = exposure.exp2();
-    let bytes = img
-        .data
+    img.data
         .iter()
         .flatten()
         // The codes of the 8-bit MSE (NaN pixels become 0 rather than poisoning the file).
         .map(|&v| crate::metrics::srgb8(v * scale))
-        .collect();
+        .collect()
+}
+
+/// Writes an 8-bit sRGB PNG, atomically; pixels are scaled by `2^exposure` and clamped.
+pub fn write_png(path: &Path, img: &RgbImage, exposure: f32) -> Result<(), ImageError> {
+    let bytes = to_srgb8(img, exposure);
     let buf = rgb_buffer::<u8>(path, img, bytes)?;
     write_atomic(path, |tmp| {
         buf.save_with_format(tmp, image::ImageFormat::Png)

@@ -12,7 +12,7 @@ pub use perspective::{FovAxis, PerspectiveSensor};
 pub use thinlens::ThinLensSensor;
 
 use crate::film::FilmDesc;
-use crate::math::{Ray, Vec2};
+use crate::math::{Ray, Vec2, Vec3};
 use crate::samplers::SamplerDesc;
 use skeltrace_scene::{Object, ObjectKind, SceneError};
 use std::sync::Arc;
@@ -66,6 +66,19 @@ impl Sensor {
             Sensor::Orthographic(s) => s.sample_ray(film_pos),
         }
     }
+
+    /// The inverse of [`sample_ray`](Self::sample_ray): the normalised full-frame film
+    /// position whose primary ray passes through world point `p`, or `None` when `p` is
+    /// outside the depths between the clipping planes (behind the camera, for one). For a
+    /// thin lens, the ray through the lens centre ([`ThinLensSensor::project`]).
+    #[inline]
+    pub fn project(&self, p: Vec3) -> Option<Vec2> {
+        match self {
+            Sensor::Perspective(s) => s.project(p),
+            Sensor::ThinLens(s) => s.project(p),
+            Sensor::Orthographic(s) => s.project(p),
+        }
+    }
 }
 
 impl From<PerspectiveSensor> for Sensor {
@@ -90,6 +103,18 @@ impl Camera {
     /// Reads a `<sensor>` and its nested film and sampler (Mitsuba's defaults when absent).
     pub fn from_object(sensor: &Object) -> Result<Self, SceneError> {
         Self::read(sensor, false).map(|(camera, _)| camera)
+    }
+
+    /// The raster position of world point `p` in the rendered image: pixels from the top
+    /// left corner of the crop window (pixel `(x, y)` covers `[x, x+1) × [y, y+1)`), the
+    /// inverse of the render loop's `sample_ray(raster / frame size)`
+    /// ([`Sensor::project`] scaled to the frame, minus the crop's offset). `None` as for
+    /// [`Sensor::project`]; a point outside the image gets a position outside it.
+    pub fn project(&self, p: Vec3) -> Option<Vec2> {
+        let film = self.sensor.project(p)?;
+        let size = Vec2::new(self.film.width as f32, self.film.height as f32);
+        let crop = Vec2::new(self.film.crop.x0 as f32, self.film.crop.y0 as f32);
+        Some(film * size - crop)
     }
 
     /// [`from_object`](Self::from_object), with `lenient` as the scene loader's (an
@@ -135,8 +160,7 @@ fn clip_range(obj: &Object) -> Result<(f32, f32), SceneError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::film::Filter;
-    use crate::math::{Vec2, Vec3};
+    use crate::film::{Filter, PixelRect};
     use skeltrace_scene::{load_str, MemorySource};
     use std::path::Path;
 
@@ -230,6 +254,108 @@ mod tests {
         let root = load_str(&xml, Path::new("test.xml"), &[], &MemorySource::new()).unwrap();
         let sensor = root.children_of(ObjectKind::Sensor).next().unwrap();
         Camera::from_object(sensor).unwrap_err().to_string()
+    }
+
+    /// A camera of `kind` (0 perspective with a principal point offset, 1 thin lens, 2
+    /// scaled orthographic) looking from `origin` along `view`, on a `width × height` frame
+    /// cropped to `crop`.
+    fn random_camera(
+        kind: u8,
+        origin: [f32; 3],
+        view: [f32; 3],
+        fov: f32,
+        (width, height): (u32, u32),
+        crop: PixelRect,
+    ) -> Camera {
+        let origin = Vec3::from(origin);
+        let to_world = crate::scene::load::look_at(origin, origin + Vec3::from(view), Vec3::Y);
+        let aspect = width as f32 / height as f32;
+        let pinhole = PerspectiveSensor::new(to_world, fov.to_radians(), aspect, 0.05, 100.0);
+        let sensor = match kind {
+            0 => pinhole
+                .with_principal_point_offset(Vec2::new(0.1, -0.15))
+                .into(),
+            1 => Sensor::ThinLens(ThinLensSensor::new(pinhole, 0.2, 3.0)),
+            _ => {
+                let scaled = to_world * crate::math::Mat4::from_scale(Vec3::new(2.0, 3.0, 1.0));
+                Sensor::Orthographic(OrthographicSensor::new(scaled, aspect, 0.05, 100.0))
+            }
+        };
+        let mut film = FilmDesc::new(width, height, Filter::default());
+        film.crop = crop;
+        Camera {
+            sensor,
+            film,
+            sampler: SamplerDesc::default(),
+        }
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(300))]
+        /// `Camera::project` of any point of a generated primary ray is the raster position
+        /// the ray was generated for (the render loop's `sample_ray(raster / frame size)`),
+        /// in the crop window's pixels. For a thin lens, whose rays of one raster position
+        /// meet only on the focal plane, the point is taken there.
+        #[test]
+        fn points_of_a_primary_ray_project_to_its_raster_position(
+            kind in 0u8..3,
+            origin in proptest::array::uniform3(-5.0f32..5.0),
+            view in proptest::array::uniform3(-1.0f32..1.0),
+            fov in 10.0f32..150.0,
+            size in (1u32..400, 1u32..400),
+            crop in (0.0f64..1.0, 0.0f64..1.0, 0.0f64..1.0, 0.0f64..1.0),
+            raster in (0.0f32..1.0, 0.0f32..1.0),
+            lens in (0.0f32..1.0, 0.0f32..1.0),
+            depth in 0.0f32..1.0,
+        ) {
+            let view = Vec3::from(view);
+            proptest::prop_assume!(view.length() > 0.1 && view.normalize().y.abs() < 0.95);
+            let (width, height) = size;
+            let x0 = (crop.0 * f64::from(width)) as u32;
+            let y0 = (crop.1 * f64::from(height)) as u32;
+            let crop = PixelRect {
+                x0: x0 as i32,
+                y0: y0 as i32,
+                width: 1 + ((crop.2 * f64::from(width - x0 - 1)) as u32),
+                height: 1 + ((crop.3 * f64::from(height - y0 - 1)) as u32),
+            };
+            let camera = random_camera(kind, origin, view.into(), fov, size, crop);
+            let raster = Vec2::new(raster.0 * crop.width as f32, raster.1 * crop.height as f32);
+            let frame = Vec2::new(width as f32, height as f32);
+            let full = raster + Vec2::new(crop.x0 as f32, crop.y0 as f32);
+            let ray = camera.sensor.sample_ray(full / frame, Vec2::new(lens.0, lens.1));
+            let point = if kind == 1 {
+                // Camera-space depth 3 (the focus distance) along the ray.
+                let (o, axis) = (Vec3::from(origin), view.normalize());
+                ray.at((3.0 - (ray.o - o).dot(axis)) / ray.d.dot(axis))
+            } else {
+                ray.at((0.001 + 0.998 * depth) * ray.t_max)
+            };
+            let projected = camera.project(point);
+            proptest::prop_assert!(projected.is_some(), "{point} does not project");
+            let error = (projected.unwrap() - raster).length();
+            proptest::prop_assert!(error < 2e-2, "{raster} -> {point} -> {projected:?}");
+        }
+    }
+
+    /// Points behind the camera, or nearer than its near clipping plane, have no raster
+    /// position; points beside the field of view project outside the image.
+    #[test]
+    fn points_no_primary_ray_reaches_do_not_project_inside() {
+        let crop = PixelRect {
+            x0: 0,
+            y0: 0,
+            width: 40,
+            height: 30,
+        };
+        for kind in 0..3 {
+            let camera = random_camera(kind, [0.0; 3], [0.0, 0.0, 1.0], 60.0, (40, 30), crop);
+            assert!(camera.project(Vec3::new(0.1, 0.2, -1.0)).is_none());
+            assert!(camera.project(Vec3::new(0.0, 0.0, 0.01)).is_none());
+            assert!(camera.project(Vec3::new(0.0, 0.0, 200.0)).is_none());
+            let beside = camera.project(Vec3::new(50.0, 0.0, 1.0)).unwrap();
+            assert!(beside.x < 0.0 || beside.x > 40.0, "{beside}");
+        }
     }
 
     /// Bad sensor and crop values are errors naming the file, line and property.

@@ -68,6 +68,22 @@ impl OrthographicSensor {
             t_max: self.far_clip - self.near_clip,
         }
     }
+
+    /// The inverse of [`sample_ray`](Self::sample_ray): the normalised full-frame film
+    /// position whose ray passes through world point `p`, or `None` when `p` lies outside
+    /// the camera-space depths `[near_clip, far_clip]` the rays cover. A point outside the
+    /// film's rectangle gets a position outside `[0, 1]²`.
+    #[inline]
+    pub fn project(&self, p: Vec3) -> Option<Vec2> {
+        let q = self.to_world.inverse().transform_point3a(p);
+        if !(q.z >= self.near_clip && q.z <= self.far_clip) {
+            return None;
+        }
+        Some(Vec2::new(
+            0.5 * (1.0 - q.x),
+            0.5 * (1.0 - q.y * self.aspect),
+        ))
+    }
 }
 
 #[cfg(test)]

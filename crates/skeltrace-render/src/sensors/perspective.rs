@@ -162,6 +162,25 @@ impl PerspectiveSensor {
         }
     }
 
+    /// The inverse of [`sample_ray`](Self::sample_ray): the normalised full-frame film
+    /// position (`(0, 0)` top left, `(1, 1)` bottom right) whose primary ray passes through
+    /// world point `p`, or `None` when `p` lies outside the camera-space depths
+    /// `[near_clip, far_clip]` that primary rays cover (behind the camera, for one). A point
+    /// outside the field of view gets a position outside `[0, 1]²`.
+    #[inline]
+    pub fn project(&self, p: Vec3) -> Option<Vec2> {
+        let q = self.to_world.inverse().transform_point3a(p);
+        if !(q.z >= self.near_clip && q.z <= self.far_clip) {
+            return None;
+        }
+        let (u, v) = (q.x / q.z, q.y / q.z);
+        let film = Vec2::new(
+            0.5 * (1.0 - u / self.tan_half_fov_x),
+            0.5 * (1.0 - v * self.aspect / self.tan_half_fov_x),
+        );
+        Some(film - self.principal_point_offset)
+    }
+
     /// The camera-space point of the image plane at distance 1 (`z = 1`) that `film_pos`
     /// looks through.
     #[inline]
@@ -200,17 +219,6 @@ mod tests {
     use crate::samplers::Pcg32;
     use crate::scene::load::look_at;
 
-    /// Projects a world point to normalised film coordinates: the inverse of `sample_ray`,
-    /// written independently from the pinhole model (film right = camera −x, down = −y).
-    fn project(cam: &PerspectiveSensor, p: Vec3) -> Vec2 {
-        let q = cam.to_world.inverse().transform_point3a(p);
-        let (u, v) = (q.x / q.z, q.y / q.z);
-        Vec2::new(
-            0.5 * (1.0 - u / cam.tan_half_fov_x),
-            0.5 * (1.0 - v * cam.aspect / cam.tan_half_fov_x),
-        )
-    }
-
     /// The image's right edge shows what lies to the camera's right, and its top what is up:
     /// in a right-handed world, right = forward × up, so a camera looking along +x with +y up
     /// has +z on its right.
@@ -228,8 +236,9 @@ mod tests {
         assert!((right.dot(Vec3::X) - std::f32::consts::FRAC_1_SQRT_2).abs() < 1e-5);
     }
 
-    /// Rays start on the near plane, end on the far plane, and project back to their film
-    /// positions, for random rigid cameras, fovs and aspect ratios.
+    /// Rays start on the near plane, end on the far plane, and [`PerspectiveSensor::project`]
+    /// takes their points back to their film positions, for random rigid cameras, fovs and
+    /// aspect ratios.
     #[test]
     fn rays_project_back_to_their_film_position() {
         let mut rng = Pcg32::new(11, 0);
@@ -245,7 +254,7 @@ mod tests {
             let view = (target - origin).normalize();
             assert!(((ray.o - origin).dot(view) - 0.05).abs() < 1e-4);
             assert!(((ray.at(ray.t_max) - origin).dot(view) - 100.0).abs() < 1e-2);
-            assert!((project(&cam, ray.at(1.0)) - pos).length() < 1e-3);
+            assert!((cam.project(ray.at(1.0)).unwrap() - pos).length() < 1e-3);
         }
     }
 

@@ -64,6 +64,15 @@ impl ThinLensSensor {
         Ok(Self::new(pinhole, aperture_radius, focus_distance))
     }
 
+    /// The film position (normalised full frame) of world point `p` through the centre of
+    /// the lens: [`PerspectiveSensor::project`] of the pinhole. Every ray of that position
+    /// passes through `p` when `p` lies on the focal plane; elsewhere the rays of `p` spread
+    /// over the circle of confusion around it.
+    #[inline]
+    pub fn project(&self, p: Vec3) -> Option<Vec2> {
+        self.pinhole.project(p)
+    }
+
     /// The primary ray through `film_pos` (normalised full-frame position, as
     /// [`PerspectiveSensor::sample_ray`]) from the aperture point `aperture_sample ∈ [0, 1)²`
     /// maps to (Shirley–Chiu, as Mitsuba). It starts on the near clipping plane and ends on
