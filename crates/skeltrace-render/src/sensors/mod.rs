@@ -277,7 +277,7 @@ mod tests {
                 .into(),
             1 => Sensor::ThinLens(ThinLensSensor::new(pinhole, 0.2, 3.0)),
             _ => {
-                let scaled = to_world * crate::math::Mat4::from_scale(Vec3::new(2.0, 3.0, 1.0));
+                let scaled = to_world * crate::math::Mat4::from_scale([2.0, 3.0, 1.0].into());
                 Sensor::Orthographic(OrthographicSensor::new(scaled, aspect, 0.05, 100.0))
             }
         };
