@@ -45,10 +45,10 @@ const PIECES_OFF_SCREEN: usize = 64;
 
 /// The three orthographic views of `guide`'s skeleton (world space, on the guide's grid):
 /// the voxels outside the camera's void (solid, or shut away from the camera) in light grey
-/// where no void voxel lies along the view's axis, the skeleton's edges in dark red, each
-/// guided node's importance direction as a short blue arrow toward its importance point,
-/// and the light nodes as orange squares; each view inside the grid's outline with its two
-/// axes named.
+/// where no void voxel lies along the view's axis, the skeleton's edges in dark red, the
+/// guided nodes' importance directions as short blue arrows toward their importance points
+/// (the first node's of each [`ARROW_SPACING`] pixels), and the light nodes as orange
+/// squares; each view inside the grid's outline with its two axes named.
 pub fn views(guide: &SkeletonGuide) -> Picture {
     let views = Views::new(guide.grid.dims);
     let mut picture = views.picture();
@@ -72,7 +72,7 @@ pub fn views(guide: &SkeletonGuide) -> Picture {
         let mut spaced = Spaced::new(ARROW_SPACING);
         for (p, imp) in positions.iter().zip(&guide.importance) {
             if let Some(imp) = imp.filter(|_| spaced.claim(at(*p))) {
-                picture.arrow(at(*p), at(imp), VIEW_ARROW, thin(IMPORTANCE, 1.0));
+                picture.arrow(at(*p), at(imp), VIEW_ARROW, thin(IMPORTANCE));
             }
         }
         for &(_, n) in &guide.report.light_nodes {
@@ -82,12 +82,12 @@ pub fn views(guide: &SkeletonGuide) -> Picture {
     picture
 }
 
-/// A pen one pixel wide.
-fn thin(colour: Rgb, opacity: f32) -> Pen {
+/// An opaque pen one pixel wide.
+fn thin(colour: Rgb) -> Pen {
     Pen {
         colour,
         width: 1,
-        opacity,
+        opacity: 1.0,
     }
 }
 
@@ -130,7 +130,7 @@ pub fn overlay(
         let d = *imp - p;
         let tip = p + d * (longest / d.length()).min(1.0);
         if let Some(to) = camera.project(tip).filter(|_| spaced.claim(pixel(from))) {
-            let pen = thin(OVERLAY_IMPORTANCE, 1.0);
+            let pen = thin(OVERLAY_IMPORTANCE);
             layers
                 .layer(visible)
                 .arrow(pixel(from), pixel(to), f64::INFINITY, pen);
@@ -199,7 +199,7 @@ impl Layers<'_> {
                 let pen = if visible {
                     Pen::solid(OVERLAY_EDGE)
                 } else {
-                    thin(OVERLAY_EDGE, 1.0)
+                    thin(OVERLAY_EDGE)
                 };
                 self.layer(visible).line(pixel(p), pixel(q), pen);
             }

@@ -4,7 +4,7 @@
 
 mod common;
 use common::{scratch, skeltrace};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::Output;
 
 fn stderr(out: &Output) -> String {
@@ -37,8 +37,9 @@ const LIGHT_OUTSIDE: &str = r#"<shape type="sphere"><point name="center" x="0" y
         <float name="radius" value="0.5"/><emitter type="area"><rgb name="radiance" value="5"/></emitter></shape>"#;
 
 /// Renders `xml` with skeleton guiding and checks it warns with `why`, falls back to plain
-/// path tracing (recorded in the sidecar) and still writes its image.
-fn assert_falls_back(name: &str, xml: &str, extra: &[&str], why: &str) {
+/// path tracing (recorded in the sidecar) and still writes its image; returns the folder it
+/// ran in and what it printed on stderr.
+fn assert_falls_back(name: &str, xml: &str, extra: &[&str], why: &str) -> (PathBuf, String) {
     let dir = scratch(name);
     std::fs::write(dir.join("scene.xml"), xml).unwrap();
     let mut args = vec![
@@ -62,6 +63,7 @@ fn assert_falls_back(name: &str, xml: &str, extra: &[&str], why: &str) {
     assert_eq!(facts["method"], "none", "{name}");
     assert_eq!(facts["requested"], "skeleton", "{name}");
     assert!(dir.join("out.exr").exists());
+    (dir, msg)
 }
 
 #[test]
@@ -446,23 +448,8 @@ fn overlays_need_skeleton_guiding_and_a_png() {
         assert!(!dir.join("out.exr").exists(), "{extra:?} rendered");
     }
     // Guiding that falls back to plain path tracing: the render, a warning, no overlay.
-    std::fs::write(dir.join("scene.xml"), scene_xml(ROOM)).unwrap();
-    let args = [
-        "render",
-        "scene.xml",
-        "-o",
-        "out.exr",
-        "--guiding",
-        "skeleton",
-        "--overlay",
-        "o.png",
-    ];
-    let out = skeltrace(&args, &dir);
-    assert!(out.status.success(), "{}", stderr(&out));
-    assert!(
-        stderr(&out).contains("no overlay written to o.png"),
-        "{}",
-        stderr(&out)
-    );
-    assert!(dir.join("out.exr").exists() && !dir.join("o.png").exists());
+    let overlay = ["--overlay", "o.png"];
+    let (dir, msg) = assert_falls_back("overlay-plain", &scene_xml(ROOM), &overlay, "no emitter");
+    assert!(msg.contains("no overlay written to o.png"), "{msg}");
+    assert!(!dir.join("o.png").exists());
 }
