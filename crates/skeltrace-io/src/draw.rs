@@ -197,7 +197,7 @@ impl Picture {
     pub fn arrow(&mut self, from: (f64, f64), toward: (f64, f64), length: f64, pen: Pen) {
         let d = (toward.0 - from.0, toward.1 - from.1);
         let norm = d.0.hypot(d.1);
-        if !(norm > 0.5) {
+        if norm.is_nan() || norm <= 0.5 {
             return;
         }
         let k = norm.min(length) / norm;
