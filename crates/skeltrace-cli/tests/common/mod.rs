@@ -11,11 +11,13 @@ pub fn scratch(name: &str) -> PathBuf {
     dir
 }
 
-/// Runs `skeltrace` with `args` in `cwd`.
+/// Runs `skeltrace` with `args` in `cwd`, with the guide cache in `cwd/cache` (never the
+/// user's).
 pub fn skeltrace(args: &[&str], cwd: &Path) -> Output {
     Command::new(env!("CARGO_BIN_EXE_skeltrace"))
         .args(args)
         .current_dir(cwd)
+        .env("SKELTRACE_CACHE_DIR", cwd.join("cache"))
         .output()
         .expect("cannot run skeltrace")
 }
