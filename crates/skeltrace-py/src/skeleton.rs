@@ -22,8 +22,9 @@ use std::sync::atomic::{AtomicBool, Ordering};
 ///     The object S: voxels that are non-zero, or above `threshold`. Axis i is coordinate i.
 ///     Any memory layout (C or Fortran order, strided views) is read in place.
 /// variant : str, optional
-///     The form of Alg. 2, one of `skeltrace.VARIANTS`: ``"one-pass"`` (the authors' code,
-///     the default) or ``"paper"`` (as printed).
+///     The form of Alg. 2, one of `skeltrace.VARIANTS`: ``"pruned"`` (the default: the
+///     authors' one-pass filter without its spurs), ``"one-pass"`` (the authors' code) or
+///     ``"paper"`` (as printed).
 /// threshold : float, optional
 ///     Object voxels are those strictly above it (default: non-zero).
 /// threads : int, optional
@@ -49,7 +50,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 /// Examples
 /// --------
 /// >>> import numpy as np, skeltrace
-/// >>> tube = np.zeros((12, 5, 5), bool); tube[1:11, 1:4, 1:4] = True
+/// >>> tube = np.zeros((22, 7, 7), bool); tube[1:21, 1:6, 1:6] = True
 /// >>> s = skeltrace.skeletonize(tube)
 /// >>> s.components, s.cycles, s.stats["endpoints"]
 /// (1, 0, 2)
