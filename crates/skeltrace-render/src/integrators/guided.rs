@@ -41,14 +41,28 @@ pub trait ImportanceGuide: Send + Sync + std::fmt::Debug {
 pub struct PowerCosineLobe {
     frame: Frame,
     exponent: f32,
+    /// `exponent` when it is a small whole number: `cos^s` is then a few multiplications
+    /// (`powi`) instead of a `powf`, which was 5 % of a guided render's time.
+    whole_exponent: Option<i32>,
 }
 
 impl PowerCosineLobe {
     /// The lobe of exponent `s ≥ 0` around unit vector `axis`.
     pub fn new(axis: Vec3, exponent: f32) -> Self {
+        let whole = exponent == exponent.round() && (0.0..=64.0).contains(&exponent);
         Self {
             frame: Frame::from_normal(axis),
             exponent,
+            whole_exponent: whole.then_some(exponent as i32),
+        }
+    }
+
+    /// `cos_alpha^s`.
+    #[inline]
+    fn cos_power(&self, cos_alpha: f32) -> f32 {
+        match self.whole_exponent {
+            Some(n) => cos_alpha.powi(n),
+            None => cos_alpha.powf(self.exponent),
         }
     }
 
@@ -70,7 +84,7 @@ impl PowerCosineLobe {
         if cos_alpha <= 0.0 {
             return 0.0;
         }
-        (self.exponent + 1.0) / TAU * cos_alpha.powf(self.exponent)
+        (self.exponent + 1.0) / TAU * self.cos_power(cos_alpha)
     }
 
     /// [`PowerCosineLobe::sample`] folded into the local hemisphere of sign `side` (`z` of
@@ -109,11 +123,14 @@ pub struct GuidingSettings {
 }
 
 impl Default for GuidingSettings {
-    /// AFIG 2012's `c = 0.5`, `s = 2` (NOTES §7).
+    /// `c = 0.25`, `s = 8`, chosen by measurement: at equal samples per pixel it had the
+    /// lowest 8-bit MSE of the settings tried on Veach Ajar and on two variants of the
+    /// corridor (light and camera moved), within 1.4 % of the lowest on the corridor, and
+    /// 2-7 % under AFIG 2012's `c = 0.5`, `s = 2` (NOTES §7) on all four; `docs/guiding.md`.
     fn default() -> Self {
         Self {
-            guide_prob: 0.5,
-            exponent: 2.0,
+            guide_prob: 0.25,
+            exponent: 8.0,
         }
     }
 }

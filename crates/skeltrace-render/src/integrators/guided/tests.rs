@@ -86,7 +86,8 @@ fn power_cosine_lobe_draws_its_density() {
         ..Default::default()
     };
     for axis in axes() {
-        for s in [0.0, 2.0, 30.0] {
+        // Whole exponents take `powi`, the others `powf`.
+        for s in [0.0, 2.0, 2.5, 30.0] {
             let lobe = PowerCosineLobe::new(axis, s);
             assert_chi2(
                 &format!("lobe axis {axis} s {s}"),
