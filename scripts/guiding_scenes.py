@@ -8,6 +8,7 @@ Mitsuba and in skeltrace, so that both see the same camera, resolution and max_d
 
 import os
 import pathlib
+import re
 import subprocess
 import tempfile
 import time
@@ -29,14 +30,19 @@ REFERENCE_SEED = 1_000_000
 class Scene:
     """A benchmark scene: its file under the shared scenes, the `-D` overrides both
     renderers get, and the Mitsuba integrator that converges fastest on it (for the
-    reference)."""
+    reference). A scene with `edits` is a variant of `file`: that file with each `(old,
+    new)` text replaced, written under target/scenes/ (so that the shared folder stays as
+    it is, and the guiding defaults are chosen on more than its scenes)."""
 
     file: str
     defines: dict
     reference_integrator: str
+    edits: tuple = ()
+    name: str = ""
 
     def path(self):
-        return SHARED_SCENES / self.file
+        source = SHARED_SCENES / self.file
+        return write_variant(source, self.name, self.edits) if self.edits else source
 
     def define_args(self):
         """The overrides as `-D name=value` arguments of skeltrace."""
@@ -45,6 +51,28 @@ class Scene:
     def pixels(self):
         d = self.defines
         return int(d.get("res", d.get("resx"))) * int(d.get("res", d.get("resy")))
+
+
+def write_variant(source, name, edits):
+    """`source` with `edits` applied, at target/scenes/<name>/scene.xml (through a temporary
+    name); file names in it are made absolute, so that it finds `source`'s meshes."""
+    text = source.read_text()
+    for old, new in edits:
+        if old not in text:
+            raise SystemExit(f"{source}: expected {old!r} in it, to make the variant {name}")
+        text = text.replace(old, new)
+    text = re.sub(
+        r'(<string name="filename" value=")([^"/][^"]*)"',
+        lambda m: f'{m.group(1)}{source.parent / m.group(2)}"',
+        text,
+    )
+    out = ROOT / "target" / "scenes" / name / "scene.xml"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    if not out.exists() or out.read_text() != text:
+        tmp = out.with_suffix(".xml.tmp")
+        tmp.write_text(text)
+        tmp.replace(out)
+    return out
 
 
 # The corridor's view is lit only around the bend: Mitsuba's particle tracer converges far
@@ -59,6 +87,38 @@ SCENES = {
         "veach-ajar/scene.xml", {"resx": "160", "resy": "90", "max_depth": "13"}, "path"
     ),
 }
+
+# The corridor's camera, light and their placement, as the variants below change them.
+_CORRIDOR_CAMERA = 'origin="0.3, 1.3, 1.0" target="10, 1.1, 1.0"'
+_CORRIDOR_LIGHT = '<translate value="9, 1.25, 8.8"/>'
+
+# Two variants of the corridor, so that the guiding's defaults are not chosen on one
+# geometry of light: `corridor-reversed` looks from the far end of leg B toward the bend,
+# lit by a light at the far end of leg A facing its end wall (the original, mirrored);
+# `corridor-ceiling` keeps the camera, with the light on leg B's ceiling facing down,
+# halfway along the leg (its light reaches the bend by more paths).
+VARIANTS = {
+    "corridor-reversed": Scene(
+        "corridor/scene.xml",
+        {"res": "128", "max_depth": "16"},
+        "ptracer",
+        edits=(
+            (_CORRIDOR_CAMERA, 'origin="9, 1.3, 9.7" target="9, 1.1, 0"'),
+            (_CORRIDOR_LIGHT, '<rotate y="1" angle="-90"/><translate value="1.2, 1.25, 1.0"/>'),
+        ),
+        name="corridor-reversed",
+    ),
+    "corridor-ceiling": Scene(
+        "corridor/scene.xml",
+        {"res": "128", "max_depth": "16"},
+        "ptracer",
+        edits=((_CORRIDOR_LIGHT, '<rotate x="1" angle="90"/><translate value="9, 2.45, 6"/>'),),
+        name="corridor-ceiling",
+    ),
+}
+
+# Every scene make-references knows: the benchmark's and the variants.
+ALL_SCENES = {**SCENES, **VARIANTS}
 
 
 def reference_path(name):

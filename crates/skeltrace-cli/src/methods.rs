@@ -89,9 +89,21 @@ pub fn build(
                     skeleton_facts(&guide, &cache, &opts.guiding, &mut facts);
                     let guide = Arc::new(guide);
                     built_guide = Some(Arc::clone(&guide));
-                    let strategy =
-                        GuidedSampling::new(guide, opts.guiding).map_err(anyhow::Error::msg)?;
-                    Box::new(base.clone().with_strategy(strategy))
+                    // With no importance point anywhere (every node sees a light, as in the
+                    // Cornell box), the mixture is BSDF sampling: the plain integrator draws
+                    // the same numbers and gives the same image without the lookups.
+                    let guided = guide.report.guided_nodes > 0;
+                    facts.insert(
+                        "sampling".into(),
+                        if guided { "mixture" } else { "bsdf" }.into(),
+                    );
+                    if guided {
+                        let strategy =
+                            GuidedSampling::new(guide, opts.guiding).map_err(anyhow::Error::msg)?;
+                        Box::new(base.clone().with_strategy(strategy))
+                    } else {
+                        Box::new(base.clone())
+                    }
                 }
                 Err(e) => {
                     eprintln!(

@@ -36,6 +36,9 @@ const ROOM: &str = r#"<shape type="cube"><transform name="to_world"><scale value
 const LIGHT_OUTSIDE: &str = r#"<shape type="sphere"><point name="center" x="0" y="0" z="6"/>
         <float name="radius" value="0.5"/><emitter type="area"><rgb name="radiance" value="5"/></emitter></shape>"#;
 
+const LIGHT_INSIDE: &str = r#"<shape type="sphere"><point name="center" x="0" y="1" z="0.5"/>
+        <float name="radius" value="0.3"/><emitter type="area"><rgb name="radiance" value="5"/></emitter></shape>"#;
+
 /// Renders `xml` with skeleton guiding and checks it warns with `why`, falls back to plain
 /// path tracing (recorded in the sidecar) and still writes its image; returns the folder it
 /// ran in and what it printed on stderr.
@@ -119,12 +122,50 @@ fn guided_renders_record_the_preprocessing() {
     let json = sidecar(&dir);
     let facts = &json["guiding"];
     assert_eq!(facts["method"], "skeleton");
+    assert_eq!(facts["sampling"], "mixture");
     assert_eq!(facts["voxels"], 40);
     assert!(facts["nodes"].as_u64().unwrap() > 10);
     assert_eq!(facts["light_nodes"].as_array().unwrap().len(), 1);
     let pre = json["preprocessing_time"].as_f64().unwrap();
     assert!(pre > 0.0 && pre <= json["time"].as_f64().unwrap());
     assert!((facts["preprocessing_s"].as_f64().unwrap() - pre).abs() <= pre);
+}
+
+#[test]
+fn a_guide_without_importance_points_renders_the_plain_image() {
+    // In a convex room every node of the void sees the light: no node is guided.
+    let dir = scratch("unguided");
+    std::fs::write(
+        dir.join("scene.xml"),
+        scene_xml(&format!("{ROOM}\n{LIGHT_INSIDE}")),
+    )
+    .unwrap();
+    let render = |guiding: &str| {
+        let args = [
+            "render",
+            "scene.xml",
+            "-o",
+            "out.exr",
+            "--voxels",
+            "24",
+            "--no-cache",
+        ];
+        let out = skeltrace(&[&args[..], &["--guiding", guiding]].concat(), &dir);
+        assert!(out.status.success(), "{}", stderr(&out));
+        (
+            pixel_bits(&dir.join("out.exr")),
+            sidecar(&dir)["guiding"].clone(),
+        )
+    };
+    let (plain, _) = render("none");
+    let (guided, facts) = render("skeleton");
+    assert_eq!(facts["method"], "skeleton");
+    assert_eq!(facts["guided_nodes"], 0);
+    assert_eq!(facts["sampling"], "bsdf");
+    assert!(
+        plain == guided,
+        "the unguided skeleton method changed the image"
+    );
 }
 
 #[test]
