@@ -123,10 +123,12 @@ pub struct GuidingSettings {
 }
 
 impl Default for GuidingSettings {
-    /// `c = 0.25`, `s = 8`, chosen by measurement: at equal samples per pixel it had the
-    /// lowest 8-bit MSE of the settings tried on Veach Ajar and on two variants of the
-    /// corridor (light and camera moved), within 1.4 % of the lowest on the corridor, and
-    /// 2-7 % under AFIG 2012's `c = 0.5`, `s = 2` (NOTES §7) on all four; `docs/guiding.md`.
+    /// `c = 0.25`, `s = 8`, chosen by measurement (`scripts/sweep-guiding`): at equal
+    /// samples per pixel, near the benchmark's sample counts (1024 spp), it had the lowest
+    /// 8-bit MSE of the seven settings tried on the corridor, a variant of it that is not in
+    /// `../shared` and Veach Ajar, 4-5 % under AFIG 2012's `c = 0.5`, `s = 2` (NOTES §7);
+    /// at 128 spp it was within 0.7 % of the best (geometric mean over four guided scenes).
+    /// `docs/guiding.md`.
     fn default() -> Self {
         Self {
             guide_prob: 0.25,
