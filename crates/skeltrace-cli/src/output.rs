@@ -5,6 +5,13 @@ use anyhow::bail;
 use std::io::Write;
 use std::path::Path;
 
+/// The extension of `path`, lowercased: output formats go by it, whatever its case.
+pub fn extension(path: &Path) -> Option<String> {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase)
+}
+
 /// Prints `line` and a newline on standard output. Unlike `println!`, a closed pipe
 /// (`skeltrace compare a b | head -1`) is an error the caller can pass up, not a panic;
 /// [`is_broken_pipe`] tells `main` to end quietly then, as other Unix tools do.

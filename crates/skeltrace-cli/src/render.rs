@@ -2,7 +2,7 @@
 
 use crate::guiding::GuidingArgs;
 use crate::methods;
-use crate::output::check_output_dir;
+use crate::output::{check_output_dir, extension};
 use anyhow::{bail, Context};
 use indicatif::{ProgressBar, ProgressStyle};
 use skeltrace_io::{mem_available, Bytes};
@@ -82,13 +82,9 @@ enum Format {
 }
 
 fn output_format(path: &Path) -> anyhow::Result<Format> {
-    match path
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(str::to_ascii_lowercase)
-    {
-        Some(e) if e == "exr" => Ok(Format::Exr),
-        Some(e) if e == "png" => Ok(Format::Png),
+    match extension(path).as_deref() {
+        Some("exr") => Ok(Format::Exr),
+        Some("png") => Ok(Format::Png),
         _ => bail!("{}: output must end in .exr or .png", path.display()),
     }
 }
@@ -243,11 +239,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
 
 /// `--overlay` must name a PNG in an existing directory, and have a skeleton to draw.
 fn check_overlay(path: &Path, guiding: &GuidingArgs) -> anyhow::Result<()> {
-    if !path
-        .extension()
-        .and_then(|e| e.to_str())
-        .is_some_and(|e| e.eq_ignore_ascii_case("png"))
-    {
+    if extension(path).as_deref() != Some("png") {
         bail!("{}: --overlay must end in .png", path.display());
     }
     check_output_dir(path)?;

@@ -3,7 +3,7 @@
 
 use crate::guiding::check_voxels;
 use crate::methods::build_guide;
-use crate::output::check_output_dir;
+use crate::output::{check_output_dir, extension};
 use crate::render::scene_stem;
 use anyhow::{bail, Context};
 use skeltrace_guide::{GuideOptions, SkeletonGuide};
@@ -48,12 +48,7 @@ enum Format {
 }
 
 fn format(path: &Path) -> anyhow::Result<Format> {
-    match path
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(str::to_ascii_lowercase)
-        .as_deref()
-    {
+    match extension(path).as_deref() {
         Some("json") => Ok(Format::Json),
         Some("obj") => Ok(Format::Obj),
         Some("ply") => Ok(Format::Ply),
