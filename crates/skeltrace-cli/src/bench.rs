@@ -12,11 +12,11 @@
 
 use crate::chart::{self, Chart, Series};
 use crate::guiding::SkeletonArgs;
-use crate::methods;
 use crate::output::print_line;
 use crate::render::{parse_define, scene_stem};
 use anyhow::{bail, Context};
 use indicatif::{ProgressBar, ProgressStyle};
+use skeltrace_guide::methods;
 use skeltrace_render::accel::AccelBackend;
 use skeltrace_render::convergence::{converge, first_reaching, Checkpoint, Plan, Reference};
 use skeltrace_render::image_io::read_rgb;
@@ -158,6 +158,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     for method in &args.methods {
         let built =
             pool.install(|| methods::build(method, &loaded.scene, camera, &base, &options))?;
+        for warning in &built.warnings {
+            eprintln!("skeltrace: warning: {warning}");
+        }
         let plan = Plan {
             start_seconds: built.seconds.as_secs_f64(),
             max_time,

@@ -1,8 +1,8 @@
 //! The guiding options of `render`: which direction strategy the path tracer uses
-//! ([`crate::methods`]), and the skeleton guide's settings.
+//! ([`skeltrace_guide::methods`]), and the skeleton guide's settings.
 
-use crate::methods::MethodOptions;
 use anyhow::bail;
+use skeltrace_guide::methods::{MethodOptions, VOXELS};
 use skeltrace_render::integrators::GuidingSettings;
 
 /// How paths choose their next direction.
@@ -48,7 +48,7 @@ pub struct SkeletonArgs {
 }
 
 impl GuidingArgs {
-    /// The name of the chosen method in [`methods::METHODS`].
+    /// The name of the chosen method in [`skeltrace_guide::methods::METHODS`].
     pub fn method(&self) -> &'static str {
         match self.guiding {
             Guiding::None => "none",
@@ -67,7 +67,7 @@ impl SkeletonArgs {
         check_voxels(self.voxels)
     }
 
-    /// The settings [`methods::build`] takes.
+    /// The settings [`skeltrace_guide::methods::build`] takes.
     pub fn options(&self) -> MethodOptions {
         MethodOptions {
             guiding: GuidingSettings {
@@ -83,9 +83,11 @@ impl SkeletonArgs {
 /// `--voxels` must give a grid the skeleton can be computed on.
 pub fn check_voxels(voxels: Option<usize>) -> anyhow::Result<()> {
     match voxels {
-        Some(n) if !(2..=2048).contains(&n) => {
-            bail!("--voxels must be between 2 and 2048, found {n}")
-        }
+        Some(n) if !VOXELS.contains(&n) => bail!(
+            "--voxels must be between {} and {}, found {n}",
+            VOXELS.start(),
+            VOXELS.end()
+        ),
         _ => Ok(()),
     }
 }
@@ -106,7 +108,7 @@ mod tests {
                     no_cache: false,
                 },
             };
-            assert!(crate::methods::METHODS.contains(&args.method()));
+            assert!(skeltrace_guide::methods::METHODS.contains(&args.method()));
         }
     }
 }

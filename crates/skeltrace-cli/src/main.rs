@@ -10,7 +10,6 @@ mod chart;
 mod compare;
 mod guide_pictures;
 mod guiding;
-mod methods;
 mod output;
 mod render;
 mod scene_skeleton;

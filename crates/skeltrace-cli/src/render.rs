@@ -1,10 +1,10 @@
 //! `skeltrace render`: render a Mitsuba 3 scene (or a bare OBJ, or a built-in scene).
 
 use crate::guiding::GuidingArgs;
-use crate::methods;
 use crate::output::{check_output_dir, extension};
 use anyhow::{bail, Context};
 use indicatif::{ProgressBar, ProgressStyle};
+use skeltrace_guide::methods;
 use skeltrace_io::{mem_available, Bytes};
 use skeltrace_render::accel::AccelBackend;
 use skeltrace_render::image_io::{write_exr, write_png, RgbImage};
@@ -176,6 +176,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let (method, options) = (args.guiding.method(), args.guiding.skeleton.options());
     let prepared =
         pool.install(|| methods::build(method, &loaded.scene, &camera, &loaded.path, &options))?;
+    for warning in &prepared.warnings {
+        eprintln!("skeltrace: warning: {warning}");
+    }
     if let RenderBudget::Time(t) = &mut settings.budget {
         *t = t.saturating_sub(prepared.seconds);
     }

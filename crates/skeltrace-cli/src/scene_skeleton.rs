@@ -2,10 +2,10 @@
 //! importance points, in world space, for a look at what the guiding will do.
 
 use crate::guiding::check_voxels;
-use crate::methods::build_guide;
 use crate::output::{check_output_dir, extension};
 use crate::render::scene_stem;
 use anyhow::{bail, Context};
+use skeltrace_guide::methods::build_guide;
 use skeltrace_guide::{GuideOptions, SkeletonGuide};
 use skeltrace_render::job::load;
 use skeltrace_render::scene::SceneOptions;
@@ -79,8 +79,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         ..Default::default()
     };
     let sensor = &loaded.camera.sensor;
-    let (guide, _) = build_guide(&loaded.scene, sensor, &guide_options, !args.no_cache)
-        .with_context(|| format!("{}: cannot build the skeleton guide", args.scene))?;
+    let (built, warnings) = build_guide(&loaded.scene, sensor, &guide_options, !args.no_cache);
+    for warning in &warnings {
+        eprintln!("skeltrace: warning: {warning}");
+    }
+    let (guide, _) =
+        built.with_context(|| format!("{}: cannot build the skeleton guide", args.scene))?;
     let write = |out: &mut dyn Write| match format {
         Format::Json => write_json(out, &guide),
         Format::Obj => write_obj(out, &guide),

@@ -21,6 +21,7 @@
 pub mod cache;
 pub mod grid;
 pub mod importance;
+pub mod methods;
 pub mod nearest;
 pub mod void;
 pub mod voxelize;
