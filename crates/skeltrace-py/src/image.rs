@@ -1,4 +1,5 @@
-//! `render` (a Mitsuba 3 scene, as `skeltrace render`) and `compare` (as `skeltrace compare`).
+//! `render` (a Mitsuba 3 scene, as `skeltrace render`, plain or skeleton-guided: the methods
+//! of [`skeltrace_guide::methods`]) and `compare` (as `skeltrace compare`).
 
 use crate::errors::{image_error, scene_error};
 use crate::interruptible;
@@ -6,10 +7,12 @@ use numpy::ndarray::Array3;
 use numpy::{IntoPyArray, PyArray3, PyReadonlyArray3, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyMemoryError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyDict, PyList};
+use skeltrace_guide::methods::{self, MethodOptions, VOXELS};
 use skeltrace_io::{mem_available, Bytes};
 use skeltrace_render::accel::AccelBackend;
 use skeltrace_render::image_io::{read_rgb, RgbImage};
+use skeltrace_render::integrators::GuidingSettings;
 use skeltrace_render::job::{load, settle_budget};
 use skeltrace_render::metrics;
 use skeltrace_render::render::{peak_memory_estimate, render as render_film, RenderBudget};
@@ -48,20 +51,47 @@ const INTERRUPTIBLE_PASS_SAMPLES: u64 = 1 << 19;
 ///     ``"obvhs"``.
 /// lenient : bool, optional
 ///     Replace unsupported plugins with a grey diffuse, with a warning, instead of failing.
+/// guiding : {"none", "skeleton"}, optional
+///     Direction sampling, as ``--guiding``: ``"none"`` (the default: BSDF sampling with
+///     next-event estimation and MIS, as Mitsuba's ``path``) or ``"skeleton"``: at each
+///     bounce off a non-delta surface, a lobe toward the importance point of the nearest node
+///     of the skeleton of the scene's void, mixed with BSDF sampling (paper Sec. 5; unbiased).
+///     A scene that cannot be guided (no light, a camera shut away from every light, a grid
+///     too coarse for the camera's room, no shape) renders plain path tracing, with a warning.
+/// guide_prob : float, optional
+///     Probability ``c`` of sampling the guiding lobe instead of the BSDF, in [0, 1)
+///     (default 0.25), as ``--guide-prob``.
+/// skeleton_strength : float, optional
+///     Exponent ``s`` of the guiding lobe ``(s+1)/2π cos^s``, finite and >= 0 (default 8):
+///     larger is narrower, as ``--skeleton-strength``.
+/// voxels : int, optional
+///     Voxels along the scene's longest side for the void's skeleton, 2 to 2048 (default:
+///     128, fewer when the grid would exceed 2**19 voxels), as ``--voxels``.
+/// cache : bool, optional
+///     Load the skeleton guide from the guide cache and store it there (default), as the
+///     command line does (``$SKELTRACE_CACHE_DIR``, else ``$XDG_CACHE_HOME/skeltrace/guide``,
+///     else ``~/.cache/skeltrace/guide``); ``False`` is ``--no-cache``.
 ///
 /// Returns
 /// -------
 /// image : (H, W, 3) ndarray of float32
 ///     Linear RGB, row 0 at the top.
 /// info : dict
-///     What the command line's sidecar JSON records: ``spp``, ``time``, ``seed``,
-///     ``resolution``, ``crop``, ``integrator``, ``max_depth``, ``threads``, ``accel``,
-///     ``sampler``, ``requested_spp`` (when rounded) and ``warnings``.
+///     What the command line's sidecar JSON records: ``spp``, ``time`` (the preprocessing
+///     included), ``preprocessing_time``, ``guiding``, ``seed``, ``resolution``, ``crop``,
+///     ``integrator``, ``max_depth``, ``threads``, ``accel``, ``sampler``, ``requested_spp``
+///     (when rounded) and ``warnings`` (what the command line prints as warnings: the
+///     scene's, the sampler's and the guide's). ``guiding`` is the sidecar's: ``method``,
+///     and for ``"skeleton"`` the settings, the grid, the skeleton's ``nodes``, ``edges``,
+///     ``guided_nodes`` and ``light_nodes``, ``preprocessing_s`` with ``timings_s``, and
+///     ``cache`` (``"hit"``, ``"miss"`` or ``"off"``) with ``cache_file``; after a fallback,
+///     ``method`` is ``"none"``, with ``requested`` and ``fallback_reason``.
 ///
 /// Raises
 /// ------
 /// ValueError
-///     For a scene with an error (located: file, line, plugin) or a bad option.
+///     For a scene with an error (located: file, line, plugin) or a bad option (the message
+///     names the parameter).
 /// OSError
 ///     When the scene or a file it names cannot be read.
 /// MemoryError
@@ -75,8 +105,16 @@ const INTERRUPTIBLE_PASS_SAMPLES: u64 = 1 << 19;
 /// >>> image, info = skeltrace.render("cornell", spp=4, defines={"resx": "32", "resy": "24"})
 /// >>> image.shape, info["spp"]
 /// ((24, 32, 3), 4)
+/// >>> image, info = skeltrace.render("corridor", spp=1, defines={"res": "8"},
+/// ...                                guiding="skeleton", voxels=40, cache=False)
+/// >>> info["guiding"]["method"], info["guiding"]["sampling"], info["guiding"]["cache"]
+/// ('skeleton', 'mixture', 'off')
 #[pyfunction]
-#[pyo3(signature = (scene, *, spp = None, time = None, seed = 0, threads = None, defines = None, accel = None, lenient = false))]
+#[pyo3(signature = (
+    scene, *, spp = None, time = None, seed = 0, threads = None, defines = None, accel = None,
+    lenient = false, guiding = "none", guide_prob = None, skeleton_strength = None,
+    voxels = None, cache = true
+))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn render<'py>(
     py: Python<'py>,
@@ -88,6 +126,11 @@ pub(crate) fn render<'py>(
     defines: Option<HashMap<String, String>>,
     accel: Option<&str>,
     lenient: bool,
+    guiding: &str,
+    guide_prob: Option<f32>,
+    skeleton_strength: Option<f32>,
+    voxels: Option<i64>,
+    cache: bool,
 ) -> PyResult<(Bound<'py, PyArray3<f32>>, Bound<'py, PyDict>)> {
     let requested = match (spp, time) {
         (Some(_), Some(_)) => return Err(PyValueError::new_err("give spp or time, not both")),
@@ -104,6 +147,7 @@ pub(crate) fn render<'py>(
     if threads == Some(0) {
         return Err(PyValueError::new_err("threads must be at least 1"));
     }
+    let method_options = method_options(guiding, guide_prob, skeleton_strength, voxels, cache)?;
     let accel = accel
         .map(str::parse::<AccelBackend>)
         .transpose()
@@ -147,9 +191,28 @@ pub(crate) fn render<'py>(
     let pool = pool
         .build()
         .map_err(|e| PyRuntimeError::new_err(format!("cannot start the worker threads: {e}")))?;
+    // The method's preprocessing (the skeleton guide) counts in a time budget and in
+    // `time`, as on the command line.
+    let prepared = py
+        .detach(|| {
+            pool.install(|| {
+                methods::build(
+                    guiding,
+                    &loaded.scene,
+                    camera,
+                    &loaded.path,
+                    &method_options,
+                )
+            })
+        })
+        .map_err(|e| PyValueError::new_err(e.to_string()))?;
+    warnings.extend(prepared.warnings.iter().cloned());
+    if let RenderBudget::Time(t) = &mut settings.budget {
+        *t = t.saturating_sub(prepared.seconds);
+    }
     let radiance = SceneRadiance {
         scene: &loaded.scene,
-        integrator: &loaded.path,
+        integrator: prepared.integrator.as_ref(),
     };
     let rendered = interruptible(py, |cancel| {
         pool.install(|| {
@@ -162,7 +225,10 @@ pub(crate) fn render<'py>(
     let info = PyDict::new(py);
     info.set_item("scene", &scene_name)?;
     info.set_item("spp", rendered.spp)?;
-    info.set_item("time", rendered.elapsed.as_secs_f64())?;
+    let preprocessing = prepared.seconds.as_secs_f64();
+    info.set_item("time", rendered.elapsed.as_secs_f64() + preprocessing)?;
+    info.set_item("preprocessing_time", preprocessing)?;
+    info.set_item("guiding", json_object(py, &prepared.facts)?)?;
     info.set_item("seed", seed)?;
     info.set_item("resolution", (camera.film.width, camera.film.height))?;
     let crop_info = PyDict::new(py);
@@ -183,6 +249,91 @@ pub(crate) fn render<'py>(
     }
     info.set_item("warnings", warnings)?;
     Ok((to_array(py, &image), info))
+}
+
+/// The [`MethodOptions`] of `render`'s guiding arguments (`None`: the library's defaults),
+/// checked before anything is loaded, with the command line's messages prefixed by the
+/// parameter at fault.
+fn method_options(
+    guiding: &str,
+    guide_prob: Option<f32>,
+    skeleton_strength: Option<f32>,
+    voxels: Option<i64>,
+    cache: bool,
+) -> PyResult<MethodOptions> {
+    methods::check(guiding).map_err(|e| PyValueError::new_err(format!("guiding: {e}")))?;
+    let defaults = GuidingSettings::default();
+    let settings = GuidingSettings {
+        guide_prob: guide_prob.unwrap_or(defaults.guide_prob),
+        exponent: skeleton_strength.unwrap_or(defaults.exponent),
+    };
+    // Each setting beside the other's default, so that the error names the one at fault.
+    let alone = [
+        ("guide_prob", settings.guide_prob, defaults.exponent),
+        ("skeleton_strength", defaults.guide_prob, settings.exponent),
+    ];
+    for (name, guide_prob, exponent) in alone {
+        GuidingSettings {
+            guide_prob,
+            exponent,
+        }
+        .validate()
+        .map_err(|e| PyValueError::new_err(format!("{name}: {e}")))?;
+    }
+    let voxels = voxels
+        .map(|n| {
+            usize::try_from(n)
+                .ok()
+                .filter(|n| VOXELS.contains(n))
+                .ok_or_else(|| {
+                    PyValueError::new_err(format!(
+                        "voxels must be between {} and {}, found {n}",
+                        VOXELS.start(),
+                        VOXELS.end()
+                    ))
+                })
+        })
+        .transpose()?;
+    Ok(MethodOptions {
+        guiding: settings,
+        voxels,
+        use_cache: cache,
+    })
+}
+
+/// A JSON object (a method's facts) as the dict `json.loads` would give.
+fn json_object<'py>(
+    py: Python<'py>,
+    map: &serde_json::Map<String, serde_json::Value>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let dict = PyDict::new(py);
+    for (key, value) in map {
+        dict.set_item(key, json_value(py, value)?)?;
+    }
+    Ok(dict)
+}
+
+/// A JSON value as the object `json.loads` would give (integers stay integers).
+fn json_value<'py>(py: Python<'py>, value: &serde_json::Value) -> PyResult<Bound<'py, PyAny>> {
+    use serde_json::Value;
+    Ok(match value {
+        Value::Null => py.None().into_bound(py),
+        Value::Bool(b) => b.into_pyobject(py)?.to_owned().into_any(),
+        Value::Number(n) => match (n.as_i64(), n.as_u64()) {
+            (Some(i), _) => i.into_pyobject(py)?.into_any(),
+            (None, Some(u)) => u.into_pyobject(py)?.into_any(),
+            _ => n.as_f64().into_pyobject(py)?.into_any(),
+        },
+        Value::String(s) => s.into_pyobject(py)?.into_any(),
+        Value::Array(items) => {
+            let items = items
+                .iter()
+                .map(|v| json_value(py, v))
+                .collect::<PyResult<Vec<_>>>()?;
+            PyList::new(py, items)?.into_any()
+        }
+        Value::Object(map) => json_object(py, map)?.into_any(),
+    })
 }
 
 /// An image as an `(H, W, 3)` float32 array.

@@ -2,7 +2,7 @@
 with examples) are in the module, see ``help(skeltrace.skeletonize)``."""
 
 import os
-from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, List, Literal, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -120,8 +120,14 @@ def render(
     defines: Optional[Mapping[str, str]] = None,
     accel: Optional[str] = None,
     lenient: bool = False,
+    guiding: Literal["none", "skeleton"] = "none",
+    guide_prob: Optional[float] = None,
+    skeleton_strength: Optional[float] = None,
+    voxels: Optional[int] = None,
+    cache: bool = True,
 ) -> Tuple[npt.NDArray[np.float32], Dict[str, Any]]:
-    """Render a Mitsuba 3 scene: linear RGB (H, W, 3) and the sidecar's facts."""
+    """Render a Mitsuba 3 scene, plain or skeleton-guided: linear RGB (H, W, 3) and the
+    sidecar's facts (``info["guiding"]``: the guide's preprocessing)."""
 
 def compare(
     image: Union[_Path, npt.ArrayLike], reference: Union[_Path, npt.ArrayLike]
