@@ -5,9 +5,10 @@
 //! The key ([`CacheKey::new`]) digests the scene's content (geometry and emitters,
 //! [`Scene::content_digest`]), the sensor ([`Sensor::content_digest`]: the void is the part
 //! the camera reaches), the [`GuideOptions`], the acceleration backend (whose occlusion
-//! answers the visibility tests), the file format's version and the running executable's
-//! own bytes, so that a rebuilt program never trusts a guide an older build computed. File
-//! names and dates play no part.
+//! answers the visibility tests), the file format's version and the bytes of the running
+//! code's file (the executable, or the Python extension module: [`code_file`]), so that a
+//! rebuilt program never trusts a guide an older build computed. File names and dates play
+//! no part.
 //!
 //! The folder ([`GuideCache::from_env`]) is `$SKELTRACE_CACHE_DIR`, else
 //! `$XDG_CACHE_HOME/skeltrace/guide`, else `~/.cache/skeltrace/guide`. It is kept under
@@ -69,13 +70,12 @@ impl CacheKey {
     }
 }
 
-/// The BLAKE3 digest of the running executable, computed once.
+/// The BLAKE3 digest of the file of the running code ([`code_file`]), computed once.
 fn executable_digest() -> Option<&'static [u8; 32]> {
     static DIGEST: OnceLock<Option<[u8; 32]>> = OnceLock::new();
     DIGEST
         .get_or_init(|| {
-            let exe = std::env::current_exe().ok()?;
-            let bytes = std::fs::read(exe).ok()?;
+            let bytes = std::fs::read(code_file()?).ok()?;
             // Tens of megabytes (with line tables): hashed on every core.
             Some(
                 *blake3::Hasher::new()
@@ -85,6 +85,38 @@ fn executable_digest() -> Option<&'static [u8; 32]> {
             )
         })
         .as_ref()
+}
+
+/// The file this code was loaded from: the executable, or the shared library that holds it
+/// when a program loads it as one (the Python package's extension module, in a Python
+/// interpreter whose own executable says nothing of the skeltrace build).
+///
+/// On Linux, the file mapped at this function's address in `/proc/self/maps`; elsewhere, or
+/// when the maps cannot be read, the executable.
+fn code_file() -> Option<PathBuf> {
+    let here = code_file as fn() -> Option<PathBuf> as usize;
+    match std::fs::read_to_string("/proc/self/maps") {
+        Ok(maps) => maps.lines().find_map(|line| mapped_file(line, here)),
+        Err(_) => std::env::current_exe().ok(),
+    }
+}
+
+/// The file a line of `/proc/self/maps` maps, when its address range holds `address`.
+fn mapped_file(line: &str, address: usize) -> Option<PathBuf> {
+    // `start-end perms offset device inode path`, the path (which may hold spaces) last.
+    let (range, mut rest) = line.split_once(' ')?;
+    let (start, end) = range.split_once('-')?;
+    let start = usize::from_str_radix(start, 16).ok()?;
+    let end = usize::from_str_radix(end, 16).ok()?;
+    if !(start..end).contains(&address) {
+        return None;
+    }
+    for _ in 0..4 {
+        rest = rest.trim_start();
+        rest = &rest[rest.find(' ')?..];
+    }
+    let path = rest.trim_start();
+    path.starts_with('/').then(|| PathBuf::from(path))
 }
 
 /// Why a cache file could not be read or written.
@@ -357,4 +389,31 @@ pub fn build_cached(
         .timings
         .push(("cache store", t.elapsed().as_secs_f64()));
     Ok((guide, used))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_code_file_of_a_test_program_is_its_executable() {
+        let exe = std::env::current_exe().unwrap().canonicalize().unwrap();
+        assert_eq!(code_file().unwrap().canonicalize().unwrap(), exe);
+    }
+
+    #[test]
+    fn maps_lines_give_their_file_only_for_their_addresses() {
+        let line = "7f00a000-7f00b000 r-xp 00001000 fd:01 4242      /opt/a dir/_skeltrace.abi3.so";
+        let file = Some(PathBuf::from("/opt/a dir/_skeltrace.abi3.so"));
+        assert_eq!(mapped_file(line, 0x7f00a000), file);
+        assert_eq!(mapped_file(line, 0x7f00afff), file);
+        assert_eq!(mapped_file(line, 0x7f00b000), None);
+        assert_eq!(mapped_file(line, 0x7f009fff), None);
+        let anonymous = "7ffd0000-7ffd1000 rw-p 00000000 00:00 0                          [stack]";
+        assert_eq!(mapped_file(anonymous, 0x7ffd0000), None);
+        assert_eq!(
+            mapped_file("7ffd0000-7ffd1000 rw-p 00000000 00:00 0", 0x7ffd0000),
+            None
+        );
+    }
 }
