@@ -192,3 +192,16 @@ def test05_a_guide_without_importance_points_renders_the_plain_image(tmp_path):
     assert facts["method"] == "skeleton" and facts["sampling"] == "bsdf"
     assert facts["guided_nodes"] == 0 and info["warnings"] == []
     np.testing.assert_array_equal(bits(image), bits(plain))
+
+
+def test06_the_preprocessing_counts_inside_the_time_budget():
+    # A 128-voxel guide, built (not loaded): a quarter of a second in the test build, against
+    # passes of 64 samples that take microseconds.
+    budget = 0.6
+    _, info = skeltrace.render(
+        "corridor", time=budget, defines={"res": "8"}, guiding="skeleton", voxels=128, cache=False
+    )
+    pre = info["preprocessing_time"]
+    assert info["guiding"]["cache"] == "off" and pre > 0.05
+    # Rendering stops at the budget less the preprocessing: not a budget after it.
+    assert budget <= info["time"] < budget + pre / 2
