@@ -149,6 +149,7 @@ impl<S: DirectionStrategy> PathIntegrator<S> {
     #[inline]
     fn emitter_contribution(
         &self,
+        at: &S::Vertex,
         si: &SurfaceInteraction,
         bsdf: &dyn Bsdf,
         sample: &EmitterSample,
@@ -156,7 +157,10 @@ impl<S: DirectionStrategy> PathIntegrator<S> {
         let mis = if sample.delta {
             1.0
         } else {
-            power_heuristic(sample.pdf, self.strategy.pdf(si, bsdf, si.wi, sample.wi))
+            power_heuristic(
+                sample.pdf,
+                self.strategy.pdf(at, si, bsdf, si.wi, sample.wi),
+            )
         };
         sample.beta * (sample.f_weight * mis)
     }
@@ -205,12 +209,12 @@ impl<S: DirectionStrategy> PathIntegrator<S> {
         &self,
         scene: &Scene,
         path: &mut PathState,
-        si: &SurfaceInteraction,
+        (si, at): (&SurfaceInteraction, &S::Vertex),
         depth: u32,
         sampler: &mut dyn Sampler,
     ) -> bool {
         let bsdf = scene.shape(si).bsdf.as_ref();
-        let Some(bs) = self.strategy.sample(si, bsdf, si.wi, sampler) else {
+        let Some(bs) = self.strategy.sample(at, si, bsdf, si.wi, sampler) else {
             return false;
         };
         let wi = si.to_world(bs.wi);
@@ -290,14 +294,18 @@ impl<S: DirectionStrategy> PathIntegrator<S> {
                     }
                 }
             }
+            // What the strategy works out at a vertex serves its sample here and the MIS
+            // weight of its light sample below.
+            let mut at = [S::Vertex::default(); PACKET];
             for &k in scattering {
                 let (lane, si) = (lanes[k], hit_at(&hits, k));
+                at[lane] = self.strategy.at_vertex(si, scene.shape(si).bsdf.as_ref());
                 let sampler = &mut samplers[lane];
-                if !self.scatter(scene, &mut paths[lane], si, depth, sampler) {
+                if !self.scatter(scene, &mut paths[lane], (si, &at[lane]), depth, sampler) {
                     live &= !(1 << lane);
                 }
             }
-            self.add_unblocked(scene, &hits, &lanes[..n], &samples, &mut paths);
+            self.add_unblocked(scene, (&hits, &at), &lanes[..n], &samples, &mut paths);
             depth += 1;
         }
         for (o, path) in out.iter_mut().zip(&paths) {
@@ -306,11 +314,12 @@ impl<S: DirectionStrategy> PathIntegrator<S> {
     }
 
     /// Traces the shadow rays of the packet's emitter samples together and adds the
-    /// contributions of those not blocked. `hits[k]` is the hit of lane `lanes[k]`.
+    /// contributions of those not blocked. `hits[k]` is the hit of lane `lanes[k]`, `at[lane]`
+    /// the strategy's vertex there.
     fn add_unblocked(
         &self,
         scene: &Scene,
-        hits: &[Option<SurfaceInteraction>; PACKET],
+        (hits, at): (&[Option<SurfaceInteraction>; PACKET], &[S::Vertex; PACKET]),
         lanes: &[usize],
         samples: &[Option<EmitterSample>; PACKET],
         paths: &mut [PathState; PACKET],
@@ -335,7 +344,7 @@ impl<S: DirectionStrategy> PathIntegrator<S> {
             let (lane, si) = (shadow_lanes[j], hit_at(hits, hit_of[j]));
             let sample = samples[lane].as_ref().expect("a shadow ray has its sample");
             let bsdf = scene.shape(si).bsdf.as_ref();
-            paths[lane].result += self.emitter_contribution(si, bsdf, sample);
+            paths[lane].result += self.emitter_contribution(&at[lane], si, bsdf, sample);
         }
     }
 }

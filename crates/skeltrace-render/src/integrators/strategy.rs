@@ -8,23 +8,39 @@ use crate::sampler::Sampler;
 
 /// A way of sampling the next direction of a path at a surface point.
 ///
-/// `sample` returns a [`BsdfSample`] whose `pdf` is the strategy's *full* density of `wi`
-/// (for a mixture: the mixture density) and whose `weight` is `bsdf.eval(wo, wi) / pdf`;
-/// `pdf` must return that same density, because the integrator's MIS weights for next-event
-/// estimation use it. Delta samples keep the BSDF's meaning (no MIS). Directions are in the
-/// local shading frame of `si`.
+/// What the strategy needs to know of a vertex (for a guide: the lobe toward its
+/// importance point) is worked out once, by [`DirectionStrategy::at_vertex`], and handed
+/// to `sample` and to each `pdf` at that vertex. `sample` returns a [`BsdfSample`] whose
+/// `pdf` is the strategy's *full* density of `wi` (for a mixture: the mixture density) and
+/// whose `weight` is `bsdf.eval(wo, wi) / pdf`; `pdf` must return that same density, because
+/// the integrator's MIS weights for next-event estimation use it. Delta samples keep the
+/// BSDF's meaning (no MIS). Directions are in the local shading frame of `si`.
 pub trait DirectionStrategy: Send + Sync {
-    /// Samples `wi` for outgoing direction `wo`.
+    /// What the strategy keeps of a vertex between its sample and its densities.
+    type Vertex: Copy + Default;
+
+    /// Works out what `sample` and `pdf` need at `si` with `bsdf`; draws no number.
+    fn at_vertex(&self, si: &SurfaceInteraction, bsdf: &dyn Bsdf) -> Self::Vertex;
+
+    /// Samples `wi` for outgoing direction `wo` at the vertex `at` (of `si`).
     fn sample(
         &self,
+        at: &Self::Vertex,
         si: &SurfaceInteraction,
         bsdf: &dyn Bsdf,
         wo: Vec3,
         sampler: &mut dyn Sampler,
     ) -> Option<BsdfSample>;
 
-    /// The density with which [`DirectionStrategy::sample`] returns `wi`.
-    fn pdf(&self, si: &SurfaceInteraction, bsdf: &dyn Bsdf, wo: Vec3, wi: Vec3) -> f32;
+    /// The density with which [`DirectionStrategy::sample`] returns `wi` at vertex `at`.
+    fn pdf(
+        &self,
+        at: &Self::Vertex,
+        si: &SurfaceInteraction,
+        bsdf: &dyn Bsdf,
+        wo: Vec3,
+        wi: Vec3,
+    ) -> f32;
 }
 
 /// Plain BSDF importance sampling (Mitsuba's `path`): one number for the lobe, two for the
@@ -33,9 +49,15 @@ pub trait DirectionStrategy: Send + Sync {
 pub struct BsdfSampling;
 
 impl DirectionStrategy for BsdfSampling {
+    type Vertex = ();
+
+    #[inline]
+    fn at_vertex(&self, _si: &SurfaceInteraction, _bsdf: &dyn Bsdf) {}
+
     #[inline]
     fn sample(
         &self,
+        _at: &(),
         si: &SurfaceInteraction,
         bsdf: &dyn Bsdf,
         wo: Vec3,
@@ -47,7 +69,7 @@ impl DirectionStrategy for BsdfSampling {
     }
 
     #[inline]
-    fn pdf(&self, si: &SurfaceInteraction, bsdf: &dyn Bsdf, wo: Vec3, wi: Vec3) -> f32 {
+    fn pdf(&self, _at: &(), si: &SurfaceInteraction, bsdf: &dyn Bsdf, wo: Vec3, wi: Vec3) -> f32 {
         bsdf.pdf(si, wo, wi)
     }
 }

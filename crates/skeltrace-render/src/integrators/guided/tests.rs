@@ -1,6 +1,7 @@
 use super::*;
 use crate::bsdfs::BsdfFlags;
 use crate::chi2::{assert_chi2, Chi2Test, Pcg32};
+use crate::integrators::BsdfSampling;
 use crate::materials::tests::object;
 use crate::materials::MaterialLoader;
 use crate::test_util::{Lambert, Stats};
@@ -129,14 +130,16 @@ fn mixture_draws_the_density_its_pdf_reports() {
     for axis in axes() {
         for (c, s) in [(0.5, 2.0), (0.8, 10.0)] {
             let strategy = strategy(si.p + axis * 3.0, c, s);
+            let at = strategy.at_vertex(&si, &UniformSphere);
+            assert!(at.is_some(), "the mixture is on at a smooth BSDF");
             assert_chi2(
                 &format!("mixture axis {axis} c {c} s {s}"),
                 &test,
                 |rng| {
-                    let bs = strategy.sample(&si, &UniformSphere, wo, rng)?;
+                    let bs = strategy.sample(&at, &si, &UniformSphere, wo, rng)?;
                     Some(bs.wi)
                 },
-                |wi| strategy.pdf(&si, &UniformSphere, wo, wi) as f64,
+                |wi| strategy.pdf(&at, &si, &UniformSphere, wo, wi) as f64,
             );
         }
     }
@@ -164,12 +167,13 @@ fn samples_weigh_eval_over_the_mixture_pdf() {
     for bsdf in &bsdfs {
         let strategy = strategy(si.p + Vec3::new(1.0, 0.0, 0.2), 0.6, 4.0);
         let mut rng = Pcg32::new(11);
+        let at = strategy.at_vertex(&si, bsdf.as_ref());
         for _ in 0..2000 {
-            let Some(bs) = strategy.sample(&si, bsdf.as_ref(), wo, &mut rng) else {
+            let Some(bs) = strategy.sample(&at, &si, bsdf.as_ref(), wo, &mut rng) else {
                 continue;
             };
             assert!(bs.wi.z > 0.0, "{}", bs.wi);
-            let pdf = strategy.pdf(&si, bsdf.as_ref(), wo, bs.wi);
+            let pdf = strategy.pdf(&at, &si, bsdf.as_ref(), wo, bs.wi);
             assert!((bs.pdf - pdf).abs() <= 1e-5 * pdf, "{} vs {pdf}", bs.pdf);
             assert!(pdf > bsdf.pdf(&si, wo, bs.wi) * 0.4 - 1e-6);
             let expected = bsdf.eval(&si, wo, bs.wi) / pdf;
@@ -190,9 +194,10 @@ fn mixture_estimates_the_albedo_for_any_importance_point() {
         let strategy = strategy(si.p + axis, 0.5, 8.0);
         let mut rng = Pcg32::new(5);
         let mut stats = Stats::default();
+        let at = strategy.at_vertex(&si, &lambert);
         for _ in 0..200_000 {
             let w = strategy
-                .sample(&si, &lambert, wo, &mut rng)
+                .sample(&at, &si, &lambert, wo, &mut rng)
                 .map_or(0.0, |bs| bs.weight.x);
             stats.add(w as f64);
         }
@@ -221,4 +226,31 @@ fn settings_outside_their_range_are_refused() {
         assert!(settings.validate().is_err(), "c {c} s {s}");
     }
     assert!(GuidingSettings::default().validate().is_ok());
+}
+
+/// At a delta BSDF the vertex has no mixture, and the strategy is the BSDF's own sampling:
+/// same draws, same sample.
+#[test]
+fn delta_bsdfs_are_sampled_as_the_bsdf_samples() {
+    let mut loader = MaterialLoader::new(".", false);
+    let mirror = loader
+        .bsdf(&Arc::new(object(ObjectKind::Bsdf, "conductor", vec![])))
+        .unwrap();
+    let si = si();
+    let wo = Vec3::new(0.3, 0.1, 0.9).normalize();
+    let strategy = strategy(si.p + Vec3::Z, 0.6, 4.0);
+    let at = strategy.at_vertex(&si, mirror.as_ref());
+    assert!(at.is_none());
+    let (mut a, mut b) = (Pcg32::new(3), Pcg32::new(3));
+    let guided = strategy
+        .sample(&at, &si, mirror.as_ref(), wo, &mut a)
+        .unwrap();
+    let plain = BsdfSampling
+        .sample(&(), &si, mirror.as_ref(), wo, &mut b)
+        .unwrap();
+    assert_eq!(
+        (guided.wi, guided.weight, guided.delta),
+        (plain.wi, plain.weight, plain.delta)
+    );
+    assert!(guided.delta);
 }
