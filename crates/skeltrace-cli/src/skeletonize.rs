@@ -24,7 +24,7 @@ const PROGRESS_DELAY: Duration = Duration::from_secs(1);
 pub struct Args {
     /// Input volume: .npy, .vol (DGtal), .pgm (PINK 3D), .nrrd, .nii/.nii.gz (NIfTI-1),
     /// .tif/.tiff (a multi-page stack), raw data with --shape and --dtype, or
-    /// builtin:NAME[:SIZE] for a generated shape.
+    /// builtin:NAME or builtin:NAME:SIZE for a generated shape.
     input: String,
     /// Output skeleton: .json, .obj, .ply, .vtk, .swc, .npy (voxels) or .png (a picture).
     #[arg(short, long)]

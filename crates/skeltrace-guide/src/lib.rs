@@ -105,7 +105,7 @@ pub enum GuideError {
     /// No camera ray crosses a void voxel before its first hit.
     #[error(
         "the camera sees no empty voxel of the {0:?} grid: it is inside geometry, or the grid \
-         is too coarse for its room (try a larger --voxels)"
+         is too coarse for its room (try more voxels: --voxels, or voxels= in Python)"
     )]
     NoVoidAtCamera([usize; 3]),
     /// The void's skeleton has no node.
