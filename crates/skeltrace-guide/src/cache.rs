@@ -6,7 +6,7 @@
 //! [`Scene::content_digest`]), the sensor ([`Sensor::content_digest`]: the void is the part
 //! the camera reaches), the [`GuideOptions`], the acceleration backend (whose occlusion
 //! answers the visibility tests), the file format's version and the bytes of the running
-//! code's file (the executable, or the Python extension module: [`code_file`]), so that a
+//! code's file (the executable, or the Python extension module), so that a
 //! rebuilt program never trusts a guide an older build computed. File names and dates play
 //! no part.
 //!

@@ -1,16 +1,16 @@
 //! The `skeltrace` Python package's native module, `skeltrace._skeltrace`: a thin shell over
 //! the skeltrace crates, as the command line is.
 //!
-//! - [`skeleton`]: `skeletonize` (CurvilinearSkeleton, paper Alg. 2) and the `Skeleton` it
+//! - `skeleton`: `skeletonize` (CurvilinearSkeleton, paper Alg. 2) and the `Skeleton` it
 //!   returns;
-//! - [`maps`]: the maps of Sec. 4.2 (D1, Ω1) and the dates of the collapse (Def. 7-9);
-//! - [`files`]: `read_volume`, for the command line's volume formats;
-//! - [`image`]: `render` (a Mitsuba 3 scene) and `compare` (the paper's error metrics).
+//! - `maps`: the maps of Sec. 4.2 (D1, Ω1) and the dates of the collapse (Def. 7-9);
+//! - `files`: `read_volume`, for the command line's volume formats;
+//! - `image`: `render` (a Mitsuba 3 scene) and `compare` (the paper's error metrics).
 //!
 //! Long calls run on a worker thread with the GIL released, while the calling thread polls
 //! for signals, so that Ctrl-C raises `KeyboardInterrupt` and stops the work
-//! ([`interruptible`]). Errors are Python exceptions carrying the command line's one-line
-//! messages ([`errors`]).
+//! (`interruptible`). Errors are Python exceptions carrying the command line's one-line
+//! messages (`errors`).
 
 mod errors;
 mod files;
