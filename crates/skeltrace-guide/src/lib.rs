@@ -58,7 +58,10 @@ pub struct GuideOptions {
     /// Voxels along the longest side of the scene's bounds; `None` chooses them
     /// ([`DEFAULT_VOXELS`], fewer when the grid would exceed [`AUTO_GRID_BUDGET`]).
     pub voxels: Option<usize>,
-    /// The variant of Alg. 2 that skeletonizes the void.
+    /// The variant of Alg. 2 that skeletonizes the void: one-pass by default (the authors'
+    /// code, as the guide was specified; the skeleton library's default, pruned, only removes
+    /// spurs, and gives the very same skeletons on the five benchmark scenes'
+    /// voids).
     pub variant: Variant,
     /// No importance point at nodes that see a light: next-event estimation already samples
     /// the direct light there, and a lobe toward the light only takes samples from the BSDF.
@@ -69,7 +72,7 @@ impl Default for GuideOptions {
     fn default() -> Self {
         Self {
             voxels: None,
-            variant: Variant::default(),
+            variant: Variant::OnePass,
             unguided_where_lit: true,
         }
     }

@@ -224,9 +224,9 @@ fn every_input_of_the_preprocessing_changes_the_key_and_file_names_do_not() {
             },
         ),
         (
-            "one-pass",
+            "pruned",
             GuideOptions {
-                variant: Variant::OnePass,
+                variant: Variant::Pruned,
                 ..options
             },
         ),
