@@ -12,7 +12,7 @@
 
 use crate::chart::{self, Chart, Series};
 use crate::guiding::SkeletonArgs;
-use crate::output::print_line;
+use crate::output::{print_line, warn};
 use crate::render::{parse_define, scene_stem};
 use anyhow::{bail, Context};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -121,9 +121,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         accel: args.accel,
     };
     let loaded = load(&args.scene, &args.define, options)?;
-    for warning in loaded.scene.warnings.iter().chain(&loaded.camera_warnings) {
-        eprintln!("skeltrace: warning: {warning}");
-    }
+    loaded
+        .scene
+        .warnings
+        .iter()
+        .chain(&loaded.camera_warnings)
+        .for_each(warn);
     let camera = &loaded.camera;
     let image_size = camera.film.image_size();
     if image_size != (reference.width, reference.height) {
@@ -158,9 +161,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     for method in &args.methods {
         let built =
             pool.install(|| methods::build(method, &loaded.scene, camera, &base, &options))?;
-        for warning in &built.warnings {
-            eprintln!("skeltrace: warning: {warning}");
-        }
+        built.warnings.iter().for_each(warn);
         let plan = Plan {
             start_seconds: built.seconds.as_secs_f64(),
             max_time,

@@ -12,6 +12,12 @@ pub fn extension(path: &Path) -> Option<String> {
         .map(str::to_ascii_lowercase)
 }
 
+/// Tells the user of something that does not stop the command, on standard error, as
+/// `skeltrace: warning: {message}`.
+pub fn warn(message: impl std::fmt::Display) {
+    eprintln!("skeltrace: warning: {message}");
+}
+
 /// Prints `line` and a newline on standard output. Unlike `println!`, a closed pipe
 /// (`skeltrace compare a b | head -1`) is an error the caller can pass up, not a panic;
 /// [`is_broken_pipe`] tells `main` to end quietly then, as other Unix tools do.

@@ -1,7 +1,7 @@
 //! `skeltrace render`: render a Mitsuba 3 scene (or a bare OBJ, or a built-in scene).
 
 use crate::guiding::GuidingArgs;
-use crate::output::{check_output_dir, extension};
+use crate::output::{check_output_dir, extension, warn};
 use anyhow::{bail, Context};
 use indicatif::{ProgressBar, ProgressStyle};
 use skeltrace_guide::methods;
@@ -118,17 +118,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         accel: args.accel,
     };
     let loaded = load(&args.scene, &args.define, options)?;
-    for warning in &loaded.scene.warnings {
-        eprintln!("skeltrace: warning: {warning}");
-    }
-    for warning in &loaded.camera_warnings {
-        eprintln!("skeltrace: warning: {warning}");
-    }
+    loaded.scene.warnings.iter().for_each(warn);
+    loaded.camera_warnings.iter().for_each(warn);
     let camera = loaded.camera;
     let kind = camera.sampler.kind;
     let requested = budget.unwrap_or(RenderBudget::Spp(camera.sampler.sample_count));
-    let budget = settle_budget(requested, kind, |w| eprintln!("skeltrace: warning: {w}"))
-        .map_err(anyhow::Error::msg)?;
+    let budget = settle_budget(requested, kind, warn).map_err(anyhow::Error::msg)?;
     let mut settings = RenderSettings::new(budget);
     settings.seed = args.seed.unwrap_or(camera.sampler.seed);
     let crop = camera.film.crop;
@@ -176,9 +171,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let (method, options) = (args.guiding.method(), args.guiding.skeleton.options());
     let prepared =
         pool.install(|| methods::build(method, &loaded.scene, &camera, &loaded.path, &options))?;
-    for warning in &prepared.warnings {
-        eprintln!("skeltrace: warning: {warning}");
-    }
+    prepared.warnings.iter().for_each(warn);
     if let RenderBudget::Time(t) = &mut settings.budget {
         *t = t.saturating_sub(prepared.seconds);
     }
@@ -263,10 +256,11 @@ fn write_overlay(
     exposure: f32,
 ) -> anyhow::Result<()> {
     let Some(guide) = &prepared.guide else {
-        eprintln!(
-            "skeltrace: warning: no overlay written to {}: the render fell back to plain path              tracing, there is no skeleton to draw",
+        warn(format_args!(
+            "no overlay written to {}: the render fell back to plain path tracing, there is no \
+             skeleton to draw",
             path.display()
-        );
+        ));
         return Ok(());
     };
     let picture = crate::guide_pictures::overlay(guide, scene, camera, image, exposure)?;

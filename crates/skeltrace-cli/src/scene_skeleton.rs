@@ -2,7 +2,7 @@
 //! importance points, in world space, for a look at what the guiding will do.
 
 use crate::guiding::check_voxels;
-use crate::output::{check_output_dir, extension};
+use crate::output::{check_output_dir, extension, warn};
 use crate::render::scene_stem;
 use anyhow::{bail, Context};
 use skeltrace_guide::methods::build_guide;
@@ -80,9 +80,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     };
     let sensor = &loaded.camera.sensor;
     let (built, warnings) = build_guide(&loaded.scene, sensor, &guide_options, !args.no_cache);
-    for warning in &warnings {
-        eprintln!("skeltrace: warning: {warning}");
-    }
+    warnings.iter().for_each(warn);
     let (guide, _) =
         built.with_context(|| format!("{}: cannot build the skeleton guide", args.scene))?;
     let write = |out: &mut dyn Write| match format {
