@@ -172,19 +172,17 @@ impl GuidedSampling {
         Ok(Self { guide, settings })
     }
 
-    /// The mixture for paths leaving `si` through `bsdf` (local shading frame), or `None`
-    /// where the strategy is plain BSDF sampling.
+    /// The lobe for paths leaving `si` through `bsdf` (local shading frame), or `None` where
+    /// the strategy is plain BSDF sampling.
     #[inline]
-    fn mixture(&self, si: &SurfaceInteraction, bsdf: &dyn Bsdf) -> Option<Mixture> {
+    fn lobe(&self, si: &SurfaceInteraction, bsdf: &dyn Bsdf) -> Option<PowerCosineLobe> {
         let flags = bsdf.flags();
         if flags.delta || !flags.smooth || self.settings.guide_prob <= 0.0 {
             return None;
         }
         let target = self.guide.importance_point(si)?;
         let axis = si.to_local(target - si.p).normalize_or_zero();
-        (axis != Vec3::ZERO).then(|| Mixture {
-            lobe: PowerCosineLobe::new(axis, self.settings.exponent),
-        })
+        (axis != Vec3::ZERO).then(|| PowerCosineLobe::new(axis, self.settings.exponent))
     }
 
     /// The mixture density of `wi` given the lobe's and the BSDF's densities.
@@ -195,29 +193,22 @@ impl GuidedSampling {
     }
 }
 
-/// The mixture at a vertex: the lobe toward its importance point.
-#[derive(Clone, Copy, Debug)]
-pub struct Mixture {
-    lobe: PowerCosineLobe,
-}
-
 impl DirectionStrategy for GuidedSampling {
-    /// The vertex's mixture (`None`: plain BSDF sampling there).
-    type Vertex = Option<Mixture>;
+    /// The vertex's lobe toward its importance point (`None`: plain BSDF sampling there).
+    type Vertex = Option<PowerCosineLobe>;
 
-    /// Looks up the importance point (once per vertex: the nearest-node grid's load is
-    /// usually a cache miss, and the integrator asks for the vertices of a whole packet
-    /// together, so that their misses overlap).
+    /// Looks up the importance point, once per vertex: the nearest-node grid's load is
+    /// usually a cache miss, and the sample and the light sample's MIS weight both need it.
     #[inline]
-    fn at_vertex(&self, si: &SurfaceInteraction, bsdf: &dyn Bsdf) -> Option<Mixture> {
-        self.mixture(si, bsdf)
+    fn at_vertex(&self, si: &SurfaceInteraction, bsdf: &dyn Bsdf) -> Option<PowerCosineLobe> {
+        self.lobe(si, bsdf)
     }
 
     /// Draws the same three numbers as [`super::BsdfSampling`]: the first chooses the
     /// technique and, rescaled, the BSDF's lobe; the pair gives the direction.
     fn sample(
         &self,
-        at: &Option<Mixture>,
+        at: &Option<PowerCosineLobe>,
         si: &SurfaceInteraction,
         bsdf: &dyn Bsdf,
         wo: Vec3,
@@ -225,7 +216,7 @@ impl DirectionStrategy for GuidedSampling {
     ) -> Option<BsdfSample> {
         let u1 = sampler.next_1d();
         let u2 = sampler.next_2d();
-        let Some(Mixture { lobe }) = at else {
+        let Some(lobe) = at else {
             return bsdf.sample(si, wo, u1, u2);
         };
         let c = self.settings.guide_prob;
@@ -255,7 +246,7 @@ impl DirectionStrategy for GuidedSampling {
 
     fn pdf(
         &self,
-        at: &Option<Mixture>,
+        at: &Option<PowerCosineLobe>,
         si: &SurfaceInteraction,
         bsdf: &dyn Bsdf,
         wo: Vec3,
@@ -263,7 +254,7 @@ impl DirectionStrategy for GuidedSampling {
     ) -> f32 {
         let bsdf_pdf = bsdf.pdf(si, wo, wi);
         match at {
-            Some(m) => self.mixture_pdf(m.lobe.pdf_folded(wi, wo.z), bsdf_pdf),
+            Some(lobe) => self.mixture_pdf(lobe.pdf_folded(wi, wo.z), bsdf_pdf),
             None => bsdf_pdf,
         }
     }
